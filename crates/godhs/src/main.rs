@@ -1,0 +1,161 @@
+//! The `godhs` command line. Library crates do the work; this binary parses flags, prints, and
+//! maps errors to exit codes: 0 success, 2 invalid input (a scene, a house, a flag), 1 anything
+//! else (for example an output file that cannot be written).
+
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+use anyhow::{Context, Result};
+use clap::{Args, Parser, Subcommand};
+
+mod scene_cmd;
+
+/// godhs: find objects in unseen houses with language-guided hierarchical search (GODHS).
+#[derive(Debug, Parser)]
+#[command(name = "godhs", version, about, long_about = None, propagate_version = true)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Debug, Subcommand)]
+enum Command {
+    /// Household scenes: validate, inspect, import, generate, schema.
+    #[command(subcommand)]
+    Scene(SceneCommand),
+}
+
+#[derive(Debug, Subcommand)]
+enum SceneCommand {
+    /// Check a scene file and list every problem with its JSON path and a fix.
+    Validate(ValidateArgs),
+    /// Print a scene's rooms, carriers and items as tables (or JSON with --json).
+    Info(InfoArgs),
+    /// Import a scene from another format.
+    #[command(subcommand)]
+    Import(ImportCommand),
+    /// Generate a valid, varied flat from a seed.
+    Generate(GenerateArgs),
+    /// Print the JSON Schema of the scene file format.
+    Schema(SchemaArgs),
+}
+
+#[derive(Debug, Args)]
+struct ValidateArgs {
+    /// The scene file (native JSON, `godhs-scene/1`).
+    file: PathBuf,
+    /// Print the result as JSON: {"valid": bool, "issues": [...]}.
+    #[arg(long)]
+    json: bool,
+}
+
+#[derive(Debug, Args)]
+struct InfoArgs {
+    /// The scene file (native JSON, `godhs-scene/1`).
+    file: PathBuf,
+    /// Print machine-readable JSON instead of tables.
+    #[arg(long)]
+    json: bool,
+}
+
+#[derive(Debug, Subcommand)]
+enum ImportCommand {
+    /// Convert one ProcTHOR house (a line of a JSONL file) into a native scene.
+    Procthor(ProcthorArgs),
+}
+
+#[derive(Debug, Args)]
+struct ProcthorArgs {
+    /// The JSONL file of raw ProcTHOR houses, one house per line.
+    houses: PathBuf,
+    /// Which house: 0-based index among the non-blank lines.
+    #[arg(long, default_value_t = 0)]
+    index: usize,
+    /// The ProcTHOR asset database (bounding boxes of asset ids).
+    #[arg(long)]
+    assets: PathBuf,
+    /// Where to write the native scene; standard output when absent.
+    #[arg(long)]
+    out: Option<PathBuf>,
+    /// Print the import report as JSON (to standard error when the scene goes to standard output).
+    #[arg(long)]
+    json: bool,
+}
+
+#[derive(Debug, Args)]
+struct GenerateArgs {
+    /// Number of rooms besides the corridor, from 1 to 12.
+    #[arg(long, default_value_t = 6, value_parser = clap::value_parser!(u32).range(1..=12))]
+    rooms: u32,
+    /// Seed of the generator: the same seed gives the same flat, byte for byte.
+    #[arg(long, default_value_t = 0)]
+    seed: u64,
+    /// Where to write the scene; standard output when absent.
+    #[arg(long)]
+    out: Option<PathBuf>,
+}
+
+#[derive(Debug, Args)]
+struct SchemaArgs {
+    /// Where to write the schema; standard output when absent.
+    #[arg(long)]
+    out: Option<PathBuf>,
+}
+
+/// An error caused by the user's input: exit status 2.
+#[derive(Debug)]
+pub struct InputError;
+
+impl std::fmt::Display for InputError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str("invalid input")
+    }
+}
+
+impl std::error::Error for InputError {}
+
+/// Writes `text` to `out`, or to standard output.
+pub fn write_output(out: Option<&PathBuf>, text: &str) -> Result<()> {
+    match out {
+        Some(path) => std::fs::write(path, text).with_context(|| format!("cannot write {}", path.display())),
+        None => {
+            use std::io::Write;
+            let mut stdout = std::io::stdout().lock();
+            stdout.write_all(text.as_bytes()).context("cannot write to standard output")?;
+            stdout.flush().context("cannot write to standard output")
+        }
+    }
+}
+
+fn run(cli: Cli) -> Result<ExitCode> {
+    match cli.command {
+        Command::Scene(cmd) => match cmd {
+            SceneCommand::Validate(a) => scene_cmd::validate(&a.file, a.json),
+            SceneCommand::Info(a) => scene_cmd::info(&a.file, a.json),
+            SceneCommand::Import(ImportCommand::Procthor(a)) => {
+                scene_cmd::import_procthor(&a.houses, a.index, &a.assets, a.out.as_ref(), a.json)
+            }
+            SceneCommand::Generate(a) => scene_cmd::generate(a.rooms as usize, a.seed, a.out.as_ref()),
+            SceneCommand::Schema(a) => {
+                write_output(a.out.as_ref(), &godhs_scene::scene_schema_json())?;
+                Ok(ExitCode::SUCCESS)
+            }
+        },
+    }
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    match run(cli) {
+        Ok(code) => code,
+        Err(e) => {
+            if e.downcast_ref::<godhs_scene::SceneError>().is_some() || e.downcast_ref::<InputError>().is_some() {
+                eprintln!("error: {e}");
+                ExitCode::from(2)
+            } else {
+                eprintln!("error: {e:#}");
+                ExitCode::from(1)
+            }
+        }
+    }
+}
