@@ -51,7 +51,7 @@ pub enum SceneError {
         limit: u64,
     },
     /// The text is not a scene document (bad JSON, wrong types, unknown fields, ...).
-    #[error("{file}:{line}:{column}: {path}: {message}\n  fix: {fix}")]
+    #[error("{}: {path}: {message}\n  fix: {fix}", position(file, *line, *column))]
     Parse {
         /// The file.
         file: String,
@@ -74,6 +74,14 @@ pub enum SceneError {
         /// Every problem found.
         issues: Vec<Issue>,
     },
+}
+
+fn position(file: &str, line: usize, column: usize) -> String {
+    match (line, column) {
+        (0, _) => file.to_owned(),
+        (l, 0) => format!("{file}:{l}"),
+        (l, c) => format!("{file}:{l}:{c}"),
+    }
 }
 
 fn render_issues(file: &str, issues: &[Issue]) -> String {

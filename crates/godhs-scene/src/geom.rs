@@ -169,9 +169,7 @@ pub fn distance_to_segment(p: Point2, a: Point2, b: Point2) -> f64 {
 /// Distance from `p` to the boundary of the polygon, in metres.
 pub fn distance_to_boundary(p: Point2, poly: &[Point2]) -> f64 {
     let n = poly.len();
-    (0..n)
-        .map(|i| distance_to_segment(p, poly[i], poly[(i + 1) % n]))
-        .fold(f64::INFINITY, f64::min)
+    (0..n).map(|i| distance_to_segment(p, poly[i], poly[(i + 1) % n])).fold(f64::INFINITY, f64::min)
 }
 
 /// Signed distance from `p` to the polygon: negative inside, positive outside.
@@ -286,8 +284,12 @@ mod tests {
 
     #[test]
     fn bowtie_is_not_simple() {
-        let bowtie =
-            vec![Point2::new(0., 0.), Point2::new(2., 2.), Point2::new(2., 0.), Point2::new(0., 2.)];
+        let bowtie = vec![
+            Point2::new(0., 0.),
+            Point2::new(2., 2.),
+            Point2::new(2., 0.),
+            Point2::new(0., 2.),
+        ];
         assert!(first_self_intersection(&bowtie).is_some());
         assert!(first_self_intersection(&square()).is_none());
     }

@@ -19,6 +19,17 @@ pub fn parse_raw(text: &str, file: &str) -> Result<RawScene, SceneError> {
             fix: format!("write a scene document: {{\"format\": \"{FORMAT}\", ...}} (see `godhs scene schema`)"),
         });
     }
+    if !text.trim_start().starts_with('{') {
+        let line = text.lines().position(|l| !l.trim().is_empty()).map_or(0, |l| l + 1);
+        return Err(SceneError::Parse {
+            file: file.to_owned(),
+            line,
+            column: 0,
+            path: "/".into(),
+            message: "the document is not a JSON object".into(),
+            fix: format!("a scene file is one JSON object: {{\"format\": \"{FORMAT}\", ...}} (see `godhs scene schema`)"),
+        });
+    }
     let mut de = serde_json::Deserializer::from_str(text);
     let result: Result<RawScene, _> = serde_path_to_error::deserialize(&mut de);
     let raw = result.map_err(|e| {
@@ -32,12 +43,7 @@ pub fn parse_raw(text: &str, file: &str) -> Result<RawScene, SceneError> {
 
 fn parse_error(file: &str, path: String, e: &serde_json::Error) -> SceneError {
     use serde_json::error::Category;
-    let msg = e.to_string();
-    // serde_json appends " at line L column C"; the position is reported separately.
-    let message = match msg.rfind(" at line ") {
-        Some(i) => msg[..i].to_owned(),
-        None => msg.clone(),
-    };
+    let message = serde_message(e);
     let fix = match e.classify() {
         Category::Eof => "the document ends early: the file may be truncated; close every brace and bracket".to_owned(),
         Category::Syntax if message.contains("recursion limit") => {
@@ -51,11 +57,27 @@ fn parse_error(file: &str, path: String, e: &serde_json::Error) -> SceneError {
         Category::Data => "give the value the type the schema expects (`godhs scene schema`)".to_owned(),
         Category::Io => "check that the file can be read".to_owned(),
     };
-    SceneError::Parse { file: file.to_owned(), line: e.line(), column: e.column(), path, message, fix }
+    SceneError::Parse {
+        file: file.to_owned(),
+        line: e.line(),
+        column: e.column(),
+        path,
+        message,
+        fix,
+    }
+}
+
+/// serde_json's message without the " at line L column C" it appends (reported separately).
+pub(crate) fn serde_message(e: &serde_json::Error) -> String {
+    let msg = e.to_string();
+    match msg.rfind(" at line ") {
+        Some(i) => msg[..i].to_owned(),
+        None => msg,
+    }
 }
 
 /// Converts serde_path_to_error's path into a JSON Pointer.
-fn json_pointer_of(path: &serde_path_to_error::Path) -> String {
+pub(crate) fn json_pointer_of(path: &serde_path_to_error::Path) -> String {
     use serde_path_to_error::Segment;
     let mut out = String::new();
     for seg in path.iter() {
@@ -89,7 +111,11 @@ pub fn read_text(path: &Path) -> Result<String, SceneError> {
     let io = |source| SceneError::Io { path: path.to_owned(), source };
     let meta = std::fs::metadata(path).map_err(io)?;
     if meta.len() > MAX_FILE_BYTES {
-        return Err(SceneError::TooLarge { file: path.display().to_string(), bytes: meta.len(), limit: MAX_FILE_BYTES });
+        return Err(SceneError::TooLarge {
+            file: path.display().to_string(),
+            bytes: meta.len(),
+            limit: MAX_FILE_BYTES,
+        });
     }
     let bytes = std::fs::read(path).map_err(io)?;
     String::from_utf8(bytes).map_err(|e| SceneError::Parse {
@@ -97,7 +123,10 @@ pub fn read_text(path: &Path) -> Result<String, SceneError> {
         line: 0,
         column: 0,
         path: "/".into(),
-        message: format!("the file is not UTF-8 text (invalid byte at offset {})", e.utf8_error().valid_up_to()),
+        message: format!(
+            "the file is not UTF-8 text (invalid byte at offset {})",
+            e.utf8_error().valid_up_to()
+        ),
         fix: "save the file as UTF-8 JSON".into(),
     })
 }

@@ -152,7 +152,9 @@ impl AssetDatabase {
     pub fn from_json(text: &str, file: &str) -> Result<Self, SceneError> {
         let mut de = serde_json::Deserializer::from_str(text);
         let parsed: BTreeMap<String, Vec<PtAsset>> = serde_path_to_error::deserialize(&mut de)
-            .map_err(|e| pt_parse_error(file, 0, e.path().to_string(), e.inner()))?;
+            .map_err(|e| {
+                pt_parse_error(file, 0, crate::load::json_pointer_of(e.path()), e.inner())
+            })?;
         let mut assets = BTreeMap::new();
         for list in parsed.into_values() {
             for a in list {
@@ -162,7 +164,10 @@ impl AssetDatabase {
                 }
                 assets.insert(
                     a.asset_id,
-                    AssetInfo { size: b, can_open: a.secondary_properties.iter().any(|p| p == "CanOpen") },
+                    AssetInfo {
+                        size: b,
+                        can_open: a.secondary_properties.iter().any(|p| p == "CanOpen"),
+                    },
                 );
             }
         }
@@ -197,9 +202,26 @@ pub const BUILT_IN_DRAWERS: &[&str] = &["Dresser"];
 
 /// Words that, in the label of an asset missing from the database, mark it as openable.
 pub const OPENABLE_WORDS: &[&str] = &[
-    "cabinet", "cupboard", "closet", "wardrobe", "drawer", "dresser", "bureau", "commode", "chest",
-    "locker", "refrigerator", "fridge", "safe", "trunk", "suitcase", "toolbox", "cooler", "washer",
-    "microwave", "oven",
+    "cabinet",
+    "cupboard",
+    "closet",
+    "wardrobe",
+    "drawer",
+    "dresser",
+    "bureau",
+    "commode",
+    "chest",
+    "locker",
+    "refrigerator",
+    "fridge",
+    "safe",
+    "trunk",
+    "suitcase",
+    "toolbox",
+    "cooler",
+    "washer",
+    "microwave",
+    "oven",
 ];
 
 /// Labels of carriers whose support surface lies inside their box (a mattress below a
@@ -208,9 +230,8 @@ pub const SEATS_AND_BEDS: &[&str] = &["Bed", "Sofa", "ArmChair", "Chair", "Stool
 
 /// Labels of carriers with an open interior reachable without opening anything (a basin, a
 /// bin, shelves): items below their top count as `inside`.
-pub const OPEN_INTERIORS: &[&str] = &[
-    "Sink", "Bathtub", "GarbageCan", "LaundryHamper", "Box", "ShelvingUnit", "Shelf", "TVStand",
-];
+pub const OPEN_INTERIORS: &[&str] =
+    &["Sink", "Bathtub", "GarbageCan", "LaundryHamper", "Box", "ShelvingUnit", "Shelf", "TVStand"];
 
 /// How the box of an asset missing from the database is chosen (documented rule).
 ///
@@ -268,9 +289,9 @@ pub fn feature_of(
     let top = elevation_m + height_m;
     if out > FOOTPRINT_SLACK_M {
         Feature::Sides
-    } else if z >= top - FOOTPRINT_SLACK_M {
-        Feature::Top
-    } else if SEATS_AND_BEDS.contains(&label) && z >= elevation_m + 0.3 * height_m {
+    } else if z >= top - FOOTPRINT_SLACK_M
+        || (SEATS_AND_BEDS.contains(&label) && z >= elevation_m + 0.3 * height_m)
+    {
         Feature::Top
     } else if openable || OPEN_INTERIORS.contains(&label) {
         Feature::Inside
@@ -301,17 +322,12 @@ pub struct ImportReport {
 }
 
 fn pt_parse_error(file: &str, line: usize, path: String, e: &serde_json::Error) -> SceneError {
-    let msg = e.to_string();
-    let message = match msg.rfind(" at line ") {
-        Some(i) => msg[..i].to_owned(),
-        None => msg,
-    };
+    let message = crate::load::serde_message(e);
     let fix = if e.is_eof() {
         "the line ends early: the house JSON is truncated; re-export the line".to_owned()
     } else {
         "the line is not a ProcTHOR house (rooms, doors, walls, objects, metadata.agent); check the file".to_owned()
     };
-    let path = if path.is_empty() || path == "." { "/".into() } else { format!("/{}", path.replace('.', "/")) };
     SceneError::Parse { file: file.to_owned(), line, column: e.column(), path, message, fix }
 }
 
@@ -351,8 +367,9 @@ pub fn house_to_raw(
     line_no: usize,
 ) -> Result<(RawScene, ImportReport), SceneError> {
     let mut de = serde_json::Deserializer::from_str(line);
-    let house: PtHouse = serde_path_to_error::deserialize(&mut de)
-        .map_err(|e| pt_parse_error(file, line_no, e.path().to_string(), e.inner()))?;
+    let house: PtHouse = serde_path_to_error::deserialize(&mut de).map_err(|e| {
+        pt_parse_error(file, line_no, crate::load::json_pointer_of(e.path()), e.inner())
+    })?;
     let mut report = ImportReport::default();
 
     let rooms: Vec<RawRoom> = house
@@ -361,7 +378,11 @@ pub fn house_to_raw(
         .map(|r| {
             let pts: Vec<Point2> = r.floor_polygon.iter().map(|p| p.floor()).collect();
             let pts = simplify_polygon(&pts, 1e-6);
-            RawRoom { id: r.id.clone(), room_type: r.room_type.clone(), polygon: pts.iter().map(|p| [p.x, p.y]).collect() }
+            RawRoom {
+                id: r.id.clone(),
+                room_type: r.room_type.clone(),
+                polygon: pts.iter().map(|p| [p.x, p.y]).collect(),
+            }
         })
         .collect();
     report.rooms = rooms.len();
@@ -370,27 +391,31 @@ pub fn house_to_raw(
 
     // Walls: bottom edges, merged across the two sides of shared walls.
     let mut walls: Vec<RawWall> = Vec::new();
-    let mut wall_key: BTreeMap<((i64, i64), (i64, i64)), usize> = BTreeMap::new();
+    let mut wall_key: BTreeMap<crate::walls::SegmentKey, usize> = BTreeMap::new();
     let mut wall_start: BTreeMap<&str, (Point2, Point2)> = BTreeMap::new();
     let mut empty_walls: Vec<usize> = Vec::new();
     for w in &house.walls {
         let Some(min_y) = w.polygon.iter().map(|p| p.y).min_by(f64::total_cmp) else { continue };
         let max_y = w.polygon.iter().map(|p| p.y).fold(f64::NEG_INFINITY, f64::max);
-        let base: Vec<Point2> = w.polygon.iter().filter(|p| (p.y - min_y).abs() < 1e-6).map(|p| p.floor()).collect();
+        let base: Vec<Point2> =
+            w.polygon.iter().filter(|p| (p.y - min_y).abs() < 1e-6).map(|p| p.floor()).collect();
         if base.len() < 2 {
             continue;
         }
         let (s, e) = (base[0], base[1]);
         wall_start.insert(w.id.as_str(), (s, e));
-        let k = |p: Point2| ((p.x * 1000.0).round() as i64, (p.y * 1000.0).round() as i64);
-        let key = if k(s) <= k(e) { (k(s), k(e)) } else { (k(e), k(s)) };
+        let key = crate::walls::segment_key(s, e);
         let idx = *wall_key.entry(key).or_insert_with(|| {
             walls.push(RawWall {
                 id: w.id.clone(),
                 start: [s.x, s.y],
                 end: [e.x, e.y],
                 thickness_m: crate::raw::DEFAULT_WALL_THICKNESS_M,
-                height_m: if max_y - min_y >= 0.1 { max_y - min_y } else { crate::raw::DEFAULT_WALL_HEIGHT_M },
+                height_m: if max_y - min_y >= 0.1 {
+                    max_y - min_y
+                } else {
+                    crate::raw::DEFAULT_WALL_HEIGHT_M
+                },
             });
             walls.len() - 1
         });
@@ -407,7 +432,10 @@ pub fn house_to_raw(
                 line: line_no,
                 column: 0,
                 path: format!("/doors/{}", d.id),
-                message: format!("door {:?} names wall {:?}, which the house does not have", d.id, d.wall0),
+                message: format!(
+                    "door {:?} names wall {:?}, which the house does not have",
+                    d.id, d.wall0
+                ),
                 fix: "the house is inconsistent; re-export it".into(),
             });
         };
@@ -422,7 +450,13 @@ pub fn house_to_raw(
         if d.room1 != d.room0 {
             rs.push(d.room1.clone());
         }
-        doors.push(RawDoor { id: d.id.clone(), rooms: rs, center: [center.x, center.y], width_m: (b - a).abs(), kind: DoorKind::Doorway });
+        doors.push(RawDoor {
+            id: d.id.clone(),
+            rooms: rs,
+            center: [center.x, center.y],
+            width_m: (b - a).abs(),
+            kind: DoorKind::Doorway,
+        });
     }
     for idx in empty_walls {
         let w = &walls[idx];
@@ -436,7 +470,13 @@ pub fn house_to_raw(
             .collect();
         rs.sort();
         if rs.len() == 2 {
-            doors.push(RawDoor { id: format!("open|{}", w.id), rooms: rs, center: [mid.x, mid.y], width_m: s.distance(e), kind: DoorKind::OpenPassage });
+            doors.push(RawDoor {
+                id: format!("open|{}", w.id),
+                rooms: rs,
+                center: [mid.x, mid.y],
+                width_m: s.distance(e),
+                kind: DoorKind::OpenPassage,
+            });
         }
     }
     report.doors = doors.len();
@@ -488,7 +528,15 @@ pub fn house_to_raw(
         }
         for c in &o.children {
             let local = pose.inverse_transform(c.position.floor());
-            let f = feature_of(local, c.position.y, (size_m[0] / 2.0, size_m[1] / 2.0), elevation_m, size_m[2], &label, openable);
+            let f = feature_of(
+                local,
+                c.position.y,
+                (size_m[0] / 2.0, size_m[1] / 2.0),
+                elevation_m,
+                size_m[2],
+                &label,
+                openable,
+            );
             features.insert(f);
             *report.items_per_feature.entry(f).or_default() += 1;
             let top = elevation_m + size_m[2];
@@ -534,7 +582,11 @@ pub fn house_to_raw(
     }
 
     let a = &house.metadata.agent;
-    let start = Pose2::new(a.position.x, a.position.z, std::f64::consts::FRAC_PI_2 - a.rotation.y.to_radians());
+    let start = Pose2::new(
+        a.position.x,
+        a.position.z,
+        std::f64::consts::FRAC_PI_2 - a.rotation.y.to_radians(),
+    );
     let raw = RawScene {
         format: FORMAT.to_owned(),
         name: name.to_owned(),
@@ -550,11 +602,19 @@ pub fn house_to_raw(
 }
 
 /// Imports house `index` (0-based, blank lines skipped) of a ProcTHOR JSONL file and validates it.
-pub fn import_house(path: &Path, index: usize, assets: &AssetDatabase) -> Result<(Scene, RawScene, ImportReport), SceneError> {
+pub fn import_house(
+    path: &Path,
+    index: usize,
+    assets: &AssetDatabase,
+) -> Result<(Scene, RawScene, ImportReport), SceneError> {
     let (line_no, line) = read_house_line(path, index)?;
-    let stem = path.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_else(|| "houses".into());
+    let stem = path
+        .file_stem()
+        .map(|s| s.to_string_lossy().into_owned())
+        .unwrap_or_else(|| "houses".into());
     let file = path.display().to_string();
-    let (raw, report) = house_to_raw(&line, assets, &format!("procthor-{stem}-{index}"), &file, line_no)?;
+    let (raw, report) =
+        house_to_raw(&line, assets, &format!("procthor-{stem}-{index}"), &file, line_no)?;
     let scene = validate(&raw, &format!("{file} (house {index})"))?;
     Ok((scene, raw, report))
 }

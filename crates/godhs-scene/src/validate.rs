@@ -24,9 +24,8 @@ use std::collections::BTreeMap;
 
 use crate::error::{pointer, Issue, SceneError};
 use crate::geom::{
-    first_self_intersection, normalize_angle, polygon_area, signed_area2,
-    signed_distance, simplify_polygon, distance_to_boundary, distance_to_segment, Point2, Point3,
-    Pose2,
+    distance_to_boundary, distance_to_segment, first_self_intersection, normalize_angle,
+    polygon_area, signed_area2, signed_distance, simplify_polygon, Point2, Point3, Pose2,
 };
 use crate::model::{
     Carrier, CarrierId, Door, DoorId, FeatureSet, GroundTruth, Item, ItemId, Layout, Room, RoomId,
@@ -112,7 +111,11 @@ impl Checker<'_> {
         if v.is_finite() {
             true
         } else {
-            self.push(path.to_owned(), format!("{v} is not a finite number"), "write a finite number in metres or radians");
+            self.push(
+                path.to_owned(),
+                format!("{v} is not a finite number"),
+                "write a finite number in metres or radians",
+            );
             false
         }
     }
@@ -172,7 +175,10 @@ impl Checker<'_> {
         let problem = if s.trim().is_empty() {
             Some(format!("the {what} is empty"))
         } else if s.chars().count() > MAX_NAME_CHARS {
-            Some(format!("the {what} has {} characters, more than {MAX_NAME_CHARS}", s.chars().count()))
+            Some(format!(
+                "the {what} has {} characters, more than {MAX_NAME_CHARS}",
+                s.chars().count()
+            ))
         } else if let Some(c) = bad_char {
             Some(format!("the {what} contains the character {c:?}, which is not allowed"))
         } else if s.trim() != s {
@@ -196,15 +202,28 @@ impl Checker<'_> {
 
     fn count(&mut self, path: &str, n: usize, max: usize, what: &str) {
         if n > max {
-            self.push(path.to_owned(), format!("{n} {what}, more than the limit of {max}"), format!("split the scene; at most {max} {what} are supported"));
+            self.push(
+                path.to_owned(),
+                format!("{n} {what}, more than the limit of {max}"),
+                format!("split the scene; at most {max} {what} are supported"),
+            );
         }
     }
 }
 
 fn choices<'a>(ids: impl Iterator<Item = &'a str>) -> String {
-    let all: Vec<&str> = ids.collect();
+    let mut all: Vec<&str> = Vec::new();
+    for id in ids {
+        if !all.contains(&id) {
+            all.push(id);
+        }
+    }
     let shown: Vec<&str> = all.iter().take(10).copied().collect();
-    let more = if all.len() > shown.len() { format!(" (and {} more)", all.len() - shown.len()) } else { String::new() };
+    let more = if all.len() > shown.len() {
+        format!(" (and {} more)", all.len() - shown.len())
+    } else {
+        String::new()
+    };
     if shown.is_empty() {
         "none are defined".to_owned()
     } else {
@@ -249,7 +268,11 @@ pub fn validate(raw: &RawScene, file: &str) -> Result<Scene, SceneError> {
     ck.name("/name", &raw.name, "scene name", false);
     if let Some(src) = &raw.source {
         if src.chars().any(char::is_control) || src.len() > 4096 {
-            ck.push("/source".into(), "the source text has control characters or more than 4096 bytes", "shorten the source to one plain line");
+            ck.push(
+                "/source".into(),
+                "the source text has control characters or more than 4096 bytes",
+                "shorten the source to one plain line",
+            );
         }
     }
     ck.count("/rooms", raw.rooms.len(), MAX_ROOMS, "rooms");
@@ -259,11 +282,16 @@ pub fn validate(raw: &RawScene, file: &str) -> Result<Scene, SceneError> {
     if let Some(w) = &raw.walls {
         ck.count("/walls", w.len(), MAX_WALLS, "walls");
     }
-    if !ck.issues.is_empty() && ck.issues.iter().any(|i| i.problem.contains("more than the limit")) {
+    if !ck.issues.is_empty() && ck.issues.iter().any(|i| i.problem.contains("more than the limit"))
+    {
         return Err(SceneError::Invalid { file: file.to_owned(), issues: ck.issues });
     }
     if raw.rooms.is_empty() {
-        ck.push("/rooms".into(), "the scene has no rooms", "add at least one room with a floor polygon");
+        ck.push(
+            "/rooms".into(),
+            "the scene has no rooms",
+            "add at least one room with a floor polygon",
+        );
     }
 
     // Rooms.
@@ -273,10 +301,16 @@ pub fn validate(raw: &RawScene, file: &str) -> Result<Scene, SceneError> {
     for (i, r) in raw.rooms.iter().enumerate() {
         let base = format!("/rooms/{i}");
         ck.name(&format!("{base}/type"), &r.room_type, "room type", false);
-        room_types.insert(RoomId(r.id.clone()), r.room_type.clone());
-        rooms.push(validate_polygon(&mut ck, &base, &r.polygon).map(|polygon| Room { id: RoomId(r.id.clone()), polygon }));
+        room_types.entry(RoomId(r.id.clone())).or_insert_with(|| r.room_type.clone());
+        let poly = validate_polygon(&mut ck, &base, &r.polygon);
+        let first = room_index.get(r.id.as_str()) == Some(&i);
+        rooms
+            .push(poly.filter(|_| first).map(|polygon| Room { id: RoomId(r.id.clone()), polygon }));
     }
     let room_ids = || raw.rooms.iter().map(|r| r.id.as_str());
+    // Rooms whose polygon failed: checks that depend on their geometry are skipped, so that one
+    // bad polygon does not cascade into a page of follow-on problems.
+    let broken_geometry = rooms.iter().any(Option::is_none);
     let valid_polys: Vec<(usize, &[Point2])> = rooms
         .iter()
         .enumerate()
@@ -292,11 +326,25 @@ pub fn validate(raw: &RawScene, file: &str) -> Result<Scene, SceneError> {
                 let base = format!("/walls/{i}");
                 let s = ck.point2(&format!("{base}/start"), w.start);
                 let e = ck.point2(&format!("{base}/end"), w.end);
-                let t = ck.ranged(&format!("{base}/thickness_m"), w.thickness_m, WALL_THICKNESS_M, "wall thickness");
-                let h = ck.ranged(&format!("{base}/height_m"), w.height_m, WALL_HEIGHT_M, "wall height");
+                let t = ck.ranged(
+                    &format!("{base}/thickness_m"),
+                    w.thickness_m,
+                    WALL_THICKNESS_M,
+                    "wall thickness",
+                );
+                let h = ck.ranged(
+                    &format!("{base}/height_m"),
+                    w.height_m,
+                    WALL_HEIGHT_M,
+                    "wall height",
+                );
                 let (Some(s), Some(e)) = (s, e) else { continue };
                 if s.distance(e) < MIN_WALL_LENGTH_M {
-                    ck.push(base.clone(), format!("the wall is {:.4} m long", s.distance(e)), format!("remove the wall or make it at least {MIN_WALL_LENGTH_M} m long"));
+                    ck.push(
+                        base.clone(),
+                        format!("the wall is {:.4} m long", s.distance(e)),
+                        format!("remove the wall or make it at least {MIN_WALL_LENGTH_M} m long"),
+                    );
                     continue;
                 }
                 let bordering: Vec<RoomId> = valid_polys
@@ -304,7 +352,10 @@ pub fn validate(raw: &RawScene, file: &str) -> Result<Scene, SceneError> {
                     .filter(|(_, poly)| {
                         distance_to_boundary(s, poly) <= ON_LINE_TOL_M
                             && distance_to_boundary(e, poly) <= ON_LINE_TOL_M
-                            && distance_to_boundary(Point2::new((s.x + e.x) / 2.0, (s.y + e.y) / 2.0), poly) <= ON_LINE_TOL_M
+                            && distance_to_boundary(
+                                Point2::new((s.x + e.x) / 2.0, (s.y + e.y) / 2.0),
+                                poly,
+                            ) <= ON_LINE_TOL_M
                     })
                     .map(|(ri, _)| RoomId(raw.rooms[*ri].id.clone()))
                     .collect();
@@ -314,14 +365,25 @@ pub fn validate(raw: &RawScene, file: &str) -> Result<Scene, SceneError> {
                 if t && h {
                     let mut bordering = bordering;
                     bordering.sort();
-                    walls.push(Wall { id: WallId(w.id.clone()), start: s, end: e, thickness_m: w.thickness_m, height_m: w.height_m, rooms: bordering });
+                    walls.push(Wall {
+                        id: WallId(w.id.clone()),
+                        start: s,
+                        end: e,
+                        thickness_m: w.thickness_m,
+                        height_m: w.height_m,
+                        rooms: bordering,
+                    });
                 }
             }
         }
         None => {
             let polys: Vec<Vec<Point2>> = valid_polys.iter().map(|(_, p)| p.to_vec()).collect();
             for (k, dw) in derive_walls(&polys).into_iter().enumerate() {
-                let mut rooms_of: Vec<RoomId> = dw.rooms.iter().map(|&j| RoomId(raw.rooms[valid_polys[j].0].id.clone())).collect();
+                let mut rooms_of: Vec<RoomId> = dw
+                    .rooms
+                    .iter()
+                    .map(|&j| RoomId(raw.rooms[valid_polys[j].0].id.clone()))
+                    .collect();
                 rooms_of.sort();
                 walls.push(Wall {
                     id: WallId(format!("wall-{k}")),
@@ -344,49 +406,78 @@ pub fn validate(raw: &RawScene, file: &str) -> Result<Scene, SceneError> {
         let w_ok = ck.ranged(&format!("{base}/width_m"), d.width_m, DOOR_WIDTH_M, "door width");
         let mut door_rooms: Vec<RoomId> = Vec::new();
         if d.rooms.is_empty() || d.rooms.len() > 2 {
-            ck.push(format!("{base}/rooms"), format!("a door joins 1 or 2 rooms, this one lists {}", d.rooms.len()), "list the room on each side (one room for a door to the outside)");
+            ck.push(
+                format!("{base}/rooms"),
+                format!("a door joins 1 or 2 rooms, this one lists {}", d.rooms.len()),
+                "list the room on each side (one room for a door to the outside)",
+            );
         }
         for (j, r) in d.rooms.iter().enumerate() {
             if !room_index.contains_key(r.as_str()) {
-                ck.push(format!("{base}/rooms/{j}"), format!("room {r:?} does not exist"), format!("use {}", choices(room_ids())));
+                ck.push(
+                    format!("{base}/rooms/{j}"),
+                    format!("room {r:?} does not exist"),
+                    format!("use {}", choices(room_ids())),
+                );
             } else if door_rooms.iter().any(|x| x.as_str() == r) {
-                ck.push(format!("{base}/rooms/{j}"), format!("room {r:?} is listed twice"), "list two different rooms, or one for a door to the outside");
+                ck.push(
+                    format!("{base}/rooms/{j}"),
+                    format!("room {r:?} is listed twice"),
+                    "list two different rooms, or one for a door to the outside",
+                );
             } else {
                 door_rooms.push(RoomId(r.clone()));
             }
         }
         door_rooms.sort();
         let (Some(c), true) = (c, w_ok) else { continue };
-        if door_rooms.len() != d.rooms.len() || d.rooms.is_empty() {
+        if door_rooms.len() != d.rooms.len() || d.rooms.is_empty() || broken_geometry {
             continue;
         }
-        let host = walls.iter().filter(|w| distance_to_segment(c, w.start, w.end) <= ON_LINE_TOL_M).find(|w| {
-            door_rooms.iter().all(|r| w.rooms.contains(r))
-        });
+        let host = walls
+            .iter()
+            .filter(|w| distance_to_segment(c, w.start, w.end) <= ON_LINE_TOL_M)
+            .find(|w| door_rooms.iter().all(|r| w.rooms.contains(r)));
         match host {
             None => ck.push(
                 format!("{base}/center"),
-                format!("no wall between {} passes within {ON_LINE_TOL_M} m of ({:.3}, {:.3})", door_rooms.iter().map(RoomId::as_str).collect::<Vec<_>>().join(" and "), c.x, c.y),
+                format!(
+                    "no wall between {} passes within {ON_LINE_TOL_M} m of ({:.3}, {:.3})",
+                    door_rooms.iter().map(RoomId::as_str).collect::<Vec<_>>().join(" and "),
+                    c.x,
+                    c.y
+                ),
                 "put the door's centre on the wall the rooms share",
             ),
             Some(w) => {
                 let len = w.length_m();
-                let t = ((c.x - w.start.x) * (w.end.x - w.start.x) + (c.y - w.start.y) * (w.end.y - w.start.y)) / len;
-                if t - d.width_m / 2.0 < -ON_LINE_TOL_M || t + d.width_m / 2.0 > len + ON_LINE_TOL_M {
+                let t = ((c.x - w.start.x) * (w.end.x - w.start.x)
+                    + (c.y - w.start.y) * (w.end.y - w.start.y))
+                    / len;
+                if t - d.width_m / 2.0 < -ON_LINE_TOL_M || t + d.width_m / 2.0 > len + ON_LINE_TOL_M
+                {
                     ck.push(
                         format!("{base}/width_m"),
                         format!("the opening of {:.3} m does not fit on wall {} ({:.3} m long, centre {:.3} m from its start)", d.width_m, w.id, len, t),
                         "make the door narrower or move its centre along the wall",
                     );
                 } else {
-                    doors.push(Door { id: DoorId(d.id.clone()), kind: d.kind, wall: w.id.clone(), center: c, width_m: d.width_m, rooms: door_rooms });
+                    doors.push(Door {
+                        id: DoorId(d.id.clone()),
+                        kind: d.kind,
+                        wall: w.id.clone(),
+                        center: c,
+                        width_m: d.width_m,
+                        rooms: door_rooms,
+                    });
                 }
             }
         }
     }
 
     // Carriers.
-    let carrier_index = unique(&mut ck, "carriers", raw.carriers.iter().map(|c| c.id.as_str()), "carrier");
+    let carrier_index =
+        unique(&mut ck, "carriers", raw.carriers.iter().map(|c| c.id.as_str()), "carrier");
     let mut carriers = Vec::new();
     for (i, c) in raw.carriers.iter().enumerate() {
         let base = format!("/carriers/{i}");
@@ -394,23 +485,45 @@ pub fn validate(raw: &RawScene, file: &str) -> Result<Scene, SceneError> {
         let pose = ck.pose(&format!("{base}/pose"), &c.pose);
         let mut ok = true;
         for (k, what) in ["depth", "width", "height"].iter().enumerate() {
-            ok &= ck.ranged(&format!("{base}/size_m/{k}"), c.size_m[k], CARRIER_SIZE_M, &format!("carrier {what}"));
+            ok &= ck.ranged(
+                &format!("{base}/size_m/{k}"),
+                c.size_m[k],
+                CARRIER_SIZE_M,
+                &format!("carrier {what}"),
+            );
         }
-        ok &= ck.ranged(&format!("{base}/elevation_m"), c.elevation_m, CARRIER_ELEVATION_M, "elevation");
+        ok &= ck.ranged(
+            &format!("{base}/elevation_m"),
+            c.elevation_m,
+            CARRIER_ELEVATION_M,
+            "elevation",
+        );
         let mut features = FeatureSet::EMPTY;
         for (k, f) in c.features.iter().enumerate() {
             if features.contains(*f) {
-                ck.push(format!("{base}/features/{k}"), format!("feature {f} is listed twice"), "list each feature once");
+                ck.push(
+                    format!("{base}/features/{k}"),
+                    format!("feature {f} is listed twice"),
+                    "list each feature once",
+                );
             }
             features.insert(*f);
         }
         if features.is_empty() {
-            ck.push(format!("{base}/features"), "the carrier has no features", "list the regions it has: top, bottom, sides, inside");
+            ck.push(
+                format!("{base}/features"),
+                "the carrier has no features",
+                "list the regions it has: top, bottom, sides, inside",
+            );
             ok = false;
         }
         let room_i = room_index.get(c.room.as_str()).copied();
         if room_i.is_none() {
-            ck.push(format!("{base}/room"), format!("room {:?} does not exist", c.room), format!("use {}", choices(room_ids())));
+            ck.push(
+                format!("{base}/room"),
+                format!("room {:?} does not exist", c.room),
+                format!("use {}", choices(room_ids())),
+            );
         }
         let Some(pose) = pose else { continue };
         if let Some(Some(room)) = room_i.map(|ri| rooms[ri].as_ref()) {
@@ -418,13 +531,17 @@ pub fn validate(raw: &RawScene, file: &str) -> Result<Scene, SceneError> {
             if d > CARRIER_IN_ROOM_TOL_M {
                 ck.push(
                     format!("{base}/pose"),
-                    format!("the carrier's centre ({:.3}, {:.3}) is {d:.3} m outside its room {:?}", pose.x, pose.y, c.room),
+                    format!(
+                        "the carrier's centre ({:.3}, {:.3}) is {d:.3} m outside its room {:?}",
+                        pose.x, pose.y, c.room
+                    ),
                     "move the carrier into its room or assign it to the room it stands in",
                 );
                 ok = false;
             }
         }
-        if ok && room_i.is_some() {
+        let first = carrier_index.get(c.id.as_str()) == Some(&i);
+        if ok && first && room_i.is_some() {
             carriers.push(Carrier {
                 id: CarrierId(c.id.clone()),
                 label: c.label.clone(),
@@ -441,7 +558,8 @@ pub fn validate(raw: &RawScene, file: &str) -> Result<Scene, SceneError> {
     // Items.
     let item_ids = unique(&mut ck, "items", raw.items.iter().map(|t| t.id.as_str()), "item");
     drop(item_ids);
-    let valid_carriers: BTreeMap<&str, &Carrier> = carriers.iter().map(|c| (c.id.as_str(), c)).collect();
+    let valid_carriers: BTreeMap<&str, &Carrier> =
+        carriers.iter().map(|c| (c.id.as_str(), c)).collect();
     let mut items = Vec::new();
     for (i, it) in raw.items.iter().enumerate() {
         let base = format!("/items/{i}");
@@ -454,14 +572,23 @@ pub fn validate(raw: &RawScene, file: &str) -> Result<Scene, SceneError> {
             ok &= ck.ranged(&format!("{base}/size_m/{k}"), *v, ITEM_SIZE_M, "item size");
         }
         if !carrier_index.contains_key(it.carrier.as_str()) {
-            ck.push(format!("{base}/carrier"), format!("carrier {:?} does not exist", it.carrier), format!("use {}", choices(raw.carriers.iter().map(|c| c.id.as_str()))));
+            ck.push(
+                format!("{base}/carrier"),
+                format!("carrier {:?} does not exist", it.carrier),
+                format!("use {}", choices(raw.carriers.iter().map(|c| c.id.as_str()))),
+            );
             continue;
         }
         let Some(carrier) = valid_carriers.get(it.carrier.as_str()) else { continue };
         if !carrier.features.contains(it.feature) {
             ck.push(
                 format!("{base}/feature"),
-                format!("carrier {:?} has no {} (it has {})", it.carrier, it.feature, carrier.features.iter().map(|f| f.as_str()).collect::<Vec<_>>().join(", ")),
+                format!(
+                    "carrier {:?} has no {} (it has {})",
+                    it.carrier,
+                    it.feature,
+                    carrier.features.iter().map(|f| f.as_str()).collect::<Vec<_>>().join(", ")
+                ),
                 "use one of the carrier's features, or add this feature to the carrier",
             );
             ok = false;
@@ -494,20 +621,41 @@ pub fn validate(raw: &RawScene, file: &str) -> Result<Scene, SceneError> {
         if p.z < carrier.elevation_m - ITEM_BELOW_TOL_M {
             ck.push(
                 format!("{base}/position/2"),
-                format!("the item is {:.3} m below the underside of carrier {:?}", carrier.elevation_m - p.z, it.carrier),
+                format!(
+                    "the item is {:.3} m below the underside of carrier {:?}",
+                    carrier.elevation_m - p.z,
+                    it.carrier
+                ),
                 "raise the item onto or into its carrier",
             );
             continue;
         }
-        items.push(Item { id: ItemId(it.id.clone()), label: it.label.clone(), carrier: carrier.id.clone(), feature: it.feature, position: p, size_m: size });
+        items.push(Item {
+            id: ItemId(it.id.clone()),
+            label: it.label.clone(),
+            carrier: carrier.id.clone(),
+            feature: it.feature,
+            position: p,
+            size_m: size,
+        });
     }
 
     // Robot start.
     let start = ck.pose("/robot_start", &raw.robot_start);
     if let Some(s) = start {
-        let best = valid_polys.iter().map(|(_, p)| signed_distance(s.position(), p)).fold(f64::INFINITY, f64::min);
-        if best > START_IN_ROOM_TOL_M && !valid_polys.is_empty() {
-            ck.push("/robot_start".into(), format!("the robot starts at ({:.3}, {:.3}), {best:.3} m outside every room", s.x, s.y), "put the start pose inside a room");
+        let best = valid_polys
+            .iter()
+            .map(|(_, p)| signed_distance(s.position(), p))
+            .fold(f64::INFINITY, f64::min);
+        if best > START_IN_ROOM_TOL_M && !valid_polys.is_empty() && !broken_geometry {
+            ck.push(
+                "/robot_start".into(),
+                format!(
+                    "the robot starts at ({:.3}, {:.3}), {best:.3} m outside every room",
+                    s.x, s.y
+                ),
+                "put the start pose inside a room",
+            );
         }
     }
 
@@ -528,11 +676,19 @@ pub fn validate(raw: &RawScene, file: &str) -> Result<Scene, SceneError> {
 fn validate_polygon(ck: &mut Checker<'_>, base: &str, raw: &[[f64; 2]]) -> Option<Vec<Point2>> {
     let path = format!("{base}/polygon");
     if raw.len() < 3 {
-        ck.push(path, format!("the polygon has {} vertices", raw.len()), "give at least 3 corners [x, y] of the floor, in order around the room");
+        ck.push(
+            path,
+            format!("the polygon has {} vertices", raw.len()),
+            "give at least 3 corners [x, y] of the floor, in order around the room",
+        );
         return None;
     }
     if raw.len() > MAX_POLYGON_VERTICES {
-        ck.push(path, format!("the polygon has {} vertices, more than {MAX_POLYGON_VERTICES}", raw.len()), "simplify the outline");
+        ck.push(
+            path,
+            format!("the polygon has {} vertices, more than {MAX_POLYGON_VERTICES}", raw.len()),
+            "simplify the outline",
+        );
         return None;
     }
     let mut pts = Vec::with_capacity(raw.len());
@@ -548,16 +704,28 @@ fn validate_polygon(ck: &mut Checker<'_>, base: &str, raw: &[[f64; 2]]) -> Optio
     }
     let simple = simplify_polygon(&pts, 1e-6);
     if simple.len() < 3 {
-        ck.push(path, "the polygon collapses to a line or a point", "give the corners of a room with a real floor area");
+        ck.push(
+            path,
+            "the polygon collapses to a line or a point",
+            "give the corners of a room with a real floor area",
+        );
         return None;
     }
     if let Some((a, b)) = first_self_intersection(&simple) {
-        ck.push(path, format!("the polygon is not simple: edge {a} touches or crosses edge {b}"), "list the corners in order around the room, without crossing edges");
+        ck.push(
+            path,
+            format!("the polygon is not simple: edge {a} touches or crosses edge {b}"),
+            "list the corners in order around the room, without crossing edges",
+        );
         return None;
     }
     let area = polygon_area(&simple);
     if area < MIN_ROOM_AREA_M2 {
-        ck.push(path, format!("the room's area is {area:.4} m2, less than {MIN_ROOM_AREA_M2} m2"), "check the corners: coordinates are in metres");
+        ck.push(
+            path,
+            format!("the room's area is {area:.4} m2, less than {MIN_ROOM_AREA_M2} m2"),
+            "check the corners: coordinates are in metres",
+        );
         return None;
     }
     let mut poly = simple;

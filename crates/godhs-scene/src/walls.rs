@@ -21,14 +21,27 @@ pub struct DerivedWall {
 
 const ON_EDGE_M: f64 = 1e-3;
 
+/// A segment keyed by its end points to the millimetre, the same whichever way round it runs.
+pub(crate) type SegmentKey = ((i64, i64), (i64, i64));
+
 fn key(p: Point2) -> (i64, i64) {
     ((p.x * 1000.0).round() as i64, (p.y * 1000.0).round() as i64)
 }
 
+/// The key of the segment `a`-`b`.
+pub(crate) fn segment_key(a: Point2, b: Point2) -> SegmentKey {
+    let (ka, kb) = (key(a), key(b));
+    if ka <= kb {
+        (ka, kb)
+    } else {
+        (kb, ka)
+    }
+}
+
 /// Walls for rooms given as polygons; deterministic, in order of first appearance.
 pub fn derive_walls(rooms: &[Vec<Point2>]) -> Vec<DerivedWall> {
-    let mut order: Vec<((i64, i64), (i64, i64))> = Vec::new();
-    let mut walls: BTreeMap<((i64, i64), (i64, i64)), DerivedWall> = BTreeMap::new();
+    let mut order: Vec<SegmentKey> = Vec::new();
+    let mut walls: BTreeMap<SegmentKey, DerivedWall> = BTreeMap::new();
     for (ri, poly) in rooms.iter().enumerate() {
         let n = poly.len();
         for i in 0..n {
@@ -44,7 +57,8 @@ pub fn derive_walls(rooms: &[Vec<Point2>]) -> Vec<DerivedWall> {
                 }
                 for &q in other {
                     if distance_to_segment(q, a, b) <= ON_EDGE_M {
-                        let t = ((q.x - a.x) * (b.x - a.x) + (q.y - a.y) * (b.y - a.y)) / (len * len);
+                        let t =
+                            ((q.x - a.x) * (b.x - a.x) + (q.y - a.y) * (b.y - a.y)) / (len * len);
                         if t > ON_EDGE_M / len && t < 1.0 - ON_EDGE_M / len {
                             ts.push(t);
                         }
@@ -56,8 +70,7 @@ pub fn derive_walls(rooms: &[Vec<Point2>]) -> Vec<DerivedWall> {
             for w in ts.windows(2) {
                 let p = Point2::new(a.x + w[0] * (b.x - a.x), a.y + w[0] * (b.y - a.y));
                 let q = Point2::new(a.x + w[1] * (b.x - a.x), a.y + w[1] * (b.y - a.y));
-                let (kp, kq) = (key(p), key(q));
-                let k = if kp <= kq { (kp, kq) } else { (kq, kp) };
+                let k = segment_key(p, q);
                 let entry = walls.entry(k).or_insert_with(|| {
                     order.push(k);
                     DerivedWall { start: p, end: q, rooms: Vec::new() }

@@ -117,7 +117,9 @@ impl std::error::Error for InputError {}
 /// Writes `text` to `out`, or to standard output.
 pub fn write_output(out: Option<&PathBuf>, text: &str) -> Result<()> {
     match out {
-        Some(path) => std::fs::write(path, text).with_context(|| format!("cannot write {}", path.display())),
+        Some(path) => {
+            std::fs::write(path, text).with_context(|| format!("cannot write {}", path.display()))
+        }
         None => {
             use std::io::Write;
             let mut stdout = std::io::stdout().lock();
@@ -135,7 +137,9 @@ fn run(cli: Cli) -> Result<ExitCode> {
             SceneCommand::Import(ImportCommand::Procthor(a)) => {
                 scene_cmd::import_procthor(&a.houses, a.index, &a.assets, a.out.as_ref(), a.json)
             }
-            SceneCommand::Generate(a) => scene_cmd::generate(a.rooms as usize, a.seed, a.out.as_ref()),
+            SceneCommand::Generate(a) => {
+                scene_cmd::generate(a.rooms as usize, a.seed, a.out.as_ref())
+            }
             SceneCommand::Schema(a) => {
                 write_output(a.out.as_ref(), &godhs_scene::scene_schema_json())?;
                 Ok(ExitCode::SUCCESS)
@@ -149,7 +153,9 @@ fn main() -> ExitCode {
     match run(cli) {
         Ok(code) => code,
         Err(e) => {
-            if e.downcast_ref::<godhs_scene::SceneError>().is_some() || e.downcast_ref::<InputError>().is_some() {
+            if e.downcast_ref::<godhs_scene::SceneError>().is_some()
+                || e.downcast_ref::<InputError>().is_some()
+            {
                 eprintln!("error: {e}");
                 ExitCode::from(2)
             } else {

@@ -86,13 +86,15 @@ pub fn info_text(scene: &Scene) -> String {
     let t = scene.ground_truth();
     let mut out = format!("scene {}: {}\n", scene.name(), summary(scene));
     let s = l.robot_start;
-    let _ = writeln!(out, "robot start: x {:.2} m, y {:.2} m, yaw {:.3} rad\n", s.x, s.y, s.yaw_rad);
+    let _ =
+        writeln!(out, "robot start: x {:.2} m, y {:.2} m, yaw {:.3} rad\n", s.x, s.y, s.yaw_rad);
     let rows: Vec<Vec<String>> = l
         .rooms
         .iter()
         .map(|r| {
             let carriers: Vec<_> = l.carriers_in(&r.id).collect();
-            let items = t.items.iter().filter(|i| carriers.iter().any(|c| c.id == i.carrier)).count();
+            let items =
+                t.items.iter().filter(|i| carriers.iter().any(|c| c.id == i.carrier)).count();
             vec![
                 r.id.to_string(),
                 t.room_types.get(&r.id).cloned().unwrap_or_default(),
@@ -120,7 +122,10 @@ pub fn info_text(scene: &Scene) -> String {
             ]
         })
         .collect();
-    out.push_str(&table(&["CARRIER", "LABEL", "ROOM", "X,Y,YAW", "SIZE m", "OPENS", "FEATURES", "ITEMS"], &rows));
+    out.push_str(&table(
+        &["CARRIER", "LABEL", "ROOM", "X,Y,YAW", "SIZE m", "OPENS", "FEATURES", "ITEMS"],
+        &rows,
+    ));
     out.push('\n');
     let rows: Vec<Vec<String>> = t
         .items
@@ -176,7 +181,13 @@ pub fn info(file: &Path, as_json: bool) -> Result<ExitCode> {
     Ok(ExitCode::SUCCESS)
 }
 
-pub fn import_procthor(houses: &Path, index: usize, assets: &Path, out: Option<&PathBuf>, as_json: bool) -> Result<ExitCode> {
+pub fn import_procthor(
+    houses: &Path,
+    index: usize,
+    assets: &Path,
+    out: Option<&PathBuf>,
+    as_json: bool,
+) -> Result<ExitCode> {
     let db = AssetDatabase::load(assets)?;
     if db.is_empty() {
         return Err(SceneError::Parse {
@@ -215,7 +226,10 @@ pub fn import_procthor(houses: &Path, index: usize, assets: &Path, out: Option<&
 }
 
 pub fn generate(rooms: usize, seed: u64, out: Option<&PathBuf>) -> Result<ExitCode> {
-    let raw = godhs_scene::generate::generate_raw(&godhs_scene::generate::GenerateConfig { rooms, seed })?;
+    let raw = godhs_scene::generate::generate_raw(&godhs_scene::generate::GenerateConfig {
+        rooms,
+        seed,
+    })?;
     write_output(out, &raw_to_json(&raw))?;
     Ok(ExitCode::SUCCESS)
 }

@@ -1,0 +1,168 @@
+//! The `godhs` binary end to end: exit codes, messages, tables, determinism, help.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+fn root() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../..")
+}
+
+fn godhs(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_godhs"))
+        .args(args)
+        .current_dir(root())
+        .output()
+        .expect("the binary runs")
+}
+
+fn stdout(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stdout).into_owned()
+}
+
+fn stderr(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stderr).into_owned()
+}
+
+fn tmp(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("godhs-cli-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    dir.join(name)
+}
+
+#[test]
+fn validate_accepts_the_flat() {
+    let o = godhs(&["scene", "validate", "examples/flat.json"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(stdout(&o).contains("valid: 7 rooms"), "{}", stdout(&o));
+}
+
+#[test]
+fn invalid_input_exits_2_with_path_and_fix() {
+    let o = godhs(&[
+        "scene",
+        "validate",
+        "crates/godhs-scene/tests/corpus/scene/item-floating-2m.json",
+    ]);
+    assert_eq!(o.status.code(), Some(2));
+    let e = stderr(&o);
+    assert!(e.contains("/items/1/position/2") && e.contains("fix:"), "{e}");
+
+    let o = godhs(&[
+        "scene",
+        "validate",
+        "--json",
+        "crates/godhs-scene/tests/corpus/scene/many-problems.json",
+    ]);
+    assert_eq!(o.status.code(), Some(2));
+    let v: serde_json::Value = serde_json::from_str(&stdout(&o)).unwrap();
+    assert_eq!(v["valid"], false);
+    assert_eq!(v["issues"].as_array().unwrap().len(), 4);
+
+    let o = godhs(&["scene", "info", "no/such/file.json"]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stderr(&o).contains("no/such/file.json"));
+}
+
+#[test]
+fn info_prints_tables_and_json() {
+    let o = godhs(&["scene", "info", "examples/flat.json"]);
+    assert!(o.status.success());
+    insta::assert_snapshot!("info_flat", stdout(&o));
+    let o = godhs(&["scene", "info", "--json", "examples/flat.json"]);
+    let v: serde_json::Value = serde_json::from_str(&stdout(&o)).unwrap();
+    assert_eq!(v["counts"]["rooms"], 7);
+    assert_eq!(v["counts"]["items"], 49);
+    let orange = v["items"].as_array().unwrap().iter().find(|i| i["id"] == "orange").unwrap();
+    assert_eq!(orange["carrier"], "fridge");
+    assert_eq!(orange["feature"], "inside");
+}
+
+#[test]
+fn generate_is_deterministic_and_valid() {
+    let a = godhs(&["scene", "generate", "--rooms", "5", "--seed", "11"]);
+    let b = godhs(&["scene", "generate", "--rooms", "5", "--seed", "11"]);
+    assert!(a.status.success());
+    assert_eq!(a.stdout, b.stdout);
+    let out = tmp("gen.json");
+    let o = godhs(&[
+        "scene",
+        "generate",
+        "--rooms",
+        "9",
+        "--seed",
+        "3",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let o = godhs(&["scene", "validate", out.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let o = godhs(&["scene", "generate", "--rooms", "0"]);
+    assert_eq!(o.status.code(), Some(2));
+}
+
+#[test]
+fn schema_command_prints_the_committed_schema() {
+    let o = godhs(&["scene", "schema"]);
+    assert!(o.status.success());
+    let committed = std::fs::read_to_string(root().join("schema/scene.schema.json")).unwrap();
+    assert_eq!(stdout(&o), committed);
+}
+
+#[test]
+fn import_procthor_writes_a_valid_scene() {
+    let out = tmp("mini.json");
+    let o = godhs(&[
+        "scene",
+        "import",
+        "procthor",
+        "crates/godhs-scene/tests/fixtures/procthor-mini.jsonl",
+        "--index",
+        "0",
+        "--assets",
+        "crates/godhs-scene/tests/fixtures/assets-mini.json",
+        "--out",
+        out.to_str().unwrap(),
+        "--json",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let report: serde_json::Value = serde_json::from_str(&stdout(&o)).unwrap();
+    assert_eq!(report["items"], 6);
+    assert_eq!(report["items_per_feature"]["sides"], 1);
+    let o = godhs(&["scene", "validate", out.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let o = godhs(&[
+        "scene",
+        "import",
+        "procthor",
+        "crates/godhs-scene/tests/fixtures/procthor-mini.jsonl",
+        "--index",
+        "9",
+        "--assets",
+        "crates/godhs-scene/tests/fixtures/assets-mini.json",
+    ]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stderr(&o).contains("holds 2 houses"), "{}", stderr(&o));
+}
+
+#[test]
+fn help_documents_every_flag_and_bad_flags_exit_2() {
+    for (cmd, flags) in [
+        (vec!["scene", "validate"], vec!["--json"]),
+        (vec!["scene", "info"], vec!["--json"]),
+        (vec!["scene", "import", "procthor"], vec!["--index", "--assets", "--out", "--json"]),
+        (vec!["scene", "generate"], vec!["--rooms", "--seed", "--out"]),
+        (vec!["scene", "schema"], vec!["--out"]),
+    ] {
+        let mut args = cmd.clone();
+        args.push("--help");
+        let o = godhs(&args);
+        assert!(o.status.success());
+        let text = stdout(&o);
+        for f in flags {
+            assert!(text.contains(f), "`{}` does not document {f}:\n{text}", cmd.join(" "));
+        }
+    }
+    let o = godhs(&["scene", "validate", "--frobnicate", "x"]);
+    assert_eq!(o.status.code(), Some(2));
+}
