@@ -240,7 +240,9 @@ pub const OPEN_INTERIORS: &[&str] =
 /// twice the centre height (within 0.05 to 2.0 m) and its footprint a square with side equal to
 /// the height (within 0.3 to 1.0 m). An object centred higher is taken to hang on a wall (the
 /// paintings, posters and clocks among the Obja assets): a panel of
-/// [`SizeRule::PANEL_M`] (depth, width, height) centred on its position.
+/// [`SizeRule::PANEL_M`] (depth, width, height) centred on its position. ProcTHOR places every
+/// object inside its room, so a floor-standing footprint is then shrunk (both sides alike, to no
+/// less than 20%) until it lies inside the room polygon with 1 cm to spare.
 #[derive(Debug, Clone, Copy)]
 pub struct SizeRule;
 
@@ -494,6 +496,30 @@ pub fn house_to_raw(
             .unwrap_or_default()
     };
 
+    let fit_in_room = |pose: Pose2, size: [f64; 3], room: &str| -> [f64; 3] {
+        let Some(poly) = rooms.iter().position(|r| r.id == room).map(|i| &polys[i]) else {
+            return size;
+        };
+        let fits = |s: f64| {
+            let (hx, hy) = (size[0] * s / 2.0, size[1] * s / 2.0);
+            [(-hx, -hy), (hx, -hy), (hx, hy), (-hx, hy)]
+                .iter()
+                .all(|&(x, y)| signed_distance(pose.transform(Point2::new(x, y)), poly) <= -0.01)
+        };
+        if fits(1.0) || !fits(0.2) {
+            return size;
+        }
+        let (mut lo, mut hi) = (0.2, 1.0);
+        for _ in 0..30 {
+            let mid = (lo + hi) / 2.0;
+            if fits(mid) {
+                lo = mid;
+            } else {
+                hi = mid;
+            }
+        }
+        [size[0] * lo, size[1] * lo, size[2]]
+    };
     let mut carriers = Vec::new();
     let mut items = Vec::new();
     for o in &house.objects {
@@ -504,7 +530,12 @@ pub fn house_to_raw(
             Some(a) => ([a.size.z, a.size.x, a.size.y], (o.position.y - a.size.y / 2.0).max(0.0)),
             None => {
                 report.carriers_sized_by_rule += 1;
-                SizeRule::carrier(o.position.y)
+                let (size, elevation) = SizeRule::carrier(o.position.y);
+                if elevation == 0.0 {
+                    (fit_in_room(pose, size, &room_of(pose.position())), elevation)
+                } else {
+                    (size, elevation)
+                }
             }
         };
         let size_m = size_m.map(|v| v.max(0.01));

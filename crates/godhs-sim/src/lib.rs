@@ -1,9 +1,44 @@
-//! # godhs-sim: the household simulator (to be built; see the simulator issue)
+//! # godhs-sim: the household simulator
 //!
-//! The paper ran GODHS in Isaac Sim on a DARKO robot (omnidirectional base, Franka Panda, 2D
-//! LiDAR, hand camera). This crate will run the same loop on an ordinary machine: it owns a
-//! [`godhs_scene::Scene`], including its ground truth, and lets a searcher learn the world only
-//! through sensors and actions (LiDAR scans and frontier exploration, room segmentation, camera
-//! detections with occlusion, navigation, arm motion, opening carriers) on an injected clock.
+//! The paper ran GODHS in Isaac Sim on a DARKO robot (omnidirectional RB-KAIROS base, 7-DOF
+//! Franka Panda, Ouster OS1 LiDAR, RealSense D435 hand camera; Sec. IV-A). This crate runs the
+//! same loop on an ordinary machine. A [`Simulator`] owns a [`godhs_scene::Scene`], ground truth
+//! included, and gives a searcher only what sensors and actions give:
 //!
-//! It may depend on `godhs-scene` only. Nothing is implemented yet.
+//! - [`world`]: walls with door gaps and carriers as boxes (shells when open), ray casts by
+//!   parry3d over a bounding-volume hierarchy;
+//! - [`maps`]: the true occupancy grid (5 cm cells, inflated by the base's radius) and the
+//!   log-odds map built from 2D LiDAR scans;
+//! - [`explore`]: frontier exploration until no reachable frontier is left;
+//! - [`segment`]: rooms from the explored map and the doors seen, with the carriers seen in each;
+//! - [`camera`]: hand-camera detections with frustum, range and occlusion, and a seeded noise
+//!   model (all rates zero by default);
+//! - [`robot`]: the Panda's kinematics from its URDF, mounted on the base, and the camera;
+//! - actions on [`Simulator`]: navigate, move the arm, open and close carriers, look, focused
+//!   scan; each advances the simulated clock and is written to the episode log.
+//!
+//! ```
+//! use godhs_sim::{Simulator, SimConfig};
+//! let text = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/../../examples/flat.json")).unwrap();
+//! let scene = godhs_scene::scene_from_str(&text, "flat.json").unwrap();
+//! let mut sim = Simulator::new(scene, SimConfig::default(), 7).unwrap();
+//! let report = sim.explore();
+//! assert!(report.coverage > 0.95);
+//! let rooms = godhs_sim::segment::segment_rooms(&sim);
+//! assert_eq!(rooms.rooms.len(), 7);
+//! ```
+
+pub mod camera;
+pub mod config;
+pub mod explore;
+pub mod grid;
+pub mod maps;
+pub mod robot;
+pub mod segment;
+pub mod sim;
+pub mod svg;
+pub mod world;
+
+pub use config::SimConfig;
+pub use explore::{ExplorationReport, ExploreOutcome};
+pub use sim::{ActionError, NavError, SimError, Simulator};

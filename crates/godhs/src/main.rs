@@ -9,6 +9,7 @@ use anyhow::{Context, Result};
 use clap::{Args, Parser, Subcommand};
 
 mod scene_cmd;
+mod sim_cmd;
 
 /// godhs: find objects in unseen houses with language-guided hierarchical search (GODHS).
 #[derive(Debug, Parser)]
@@ -23,6 +24,47 @@ enum Command {
     /// Household scenes: validate, inspect, import, generate, schema.
     #[command(subcommand)]
     Scene(SceneCommand),
+    /// The household simulator.
+    #[command(subcommand)]
+    Sim(SimCommand),
+}
+
+#[derive(Debug, Subcommand)]
+enum SimCommand {
+    /// Explore a scene with LiDAR until no reachable frontier is left, then segment its rooms.
+    Explore(ExploreArgs),
+}
+
+/// Where a scene comes from: a native file, or a ProcTHOR JSONL with an index.
+#[derive(Debug, Args)]
+pub struct SceneSource {
+    /// Scene file (native JSON), or a ProcTHOR JSONL of houses (then --index and --assets).
+    #[arg(long)]
+    pub scene: PathBuf,
+    /// With a JSONL: which house (0-based).
+    #[arg(long, default_value_t = 0)]
+    pub index: usize,
+    /// With a JSONL: the ProcTHOR asset database.
+    #[arg(long)]
+    pub assets: Option<PathBuf>,
+}
+
+#[derive(Debug, Args)]
+struct ExploreArgs {
+    #[command(flatten)]
+    source: SceneSource,
+    /// Seed of the simulator's noise.
+    #[arg(long, default_value_t = 0)]
+    seed: u64,
+    /// Print the result as JSON.
+    #[arg(long)]
+    json: bool,
+    /// Draw the explored map, the rooms found and the route to this SVG file.
+    #[arg(long)]
+    svg: Option<PathBuf>,
+    /// Write the episode log (JSON Lines) to this file.
+    #[arg(long)]
+    log: Option<PathBuf>,
 }
 
 #[derive(Debug, Subcommand)]
@@ -145,6 +187,9 @@ fn run(cli: Cli) -> Result<ExitCode> {
                 Ok(ExitCode::SUCCESS)
             }
         },
+        Command::Sim(SimCommand::Explore(a)) => {
+            sim_cmd::explore(&a.source, a.seed, a.json, a.svg.as_ref(), a.log.as_ref())
+        }
     }
 }
 

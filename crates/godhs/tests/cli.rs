@@ -166,3 +166,35 @@ fn help_documents_every_flag_and_bad_flags_exit_2() {
     let o = godhs(&["scene", "validate", "--frobnicate", "x"]);
     assert_eq!(o.status.code(), Some(2));
 }
+
+#[test]
+fn sim_explore_maps_the_flat_and_draws_it() {
+    let svg = tmp("flat.svg");
+    let o = godhs(&[
+        "sim",
+        "explore",
+        "--scene",
+        "examples/flat.json",
+        "--json",
+        "--svg",
+        svg.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let v: serde_json::Value = serde_json::from_str(&stdout(&o)).unwrap();
+    assert!(v["exploration"]["coverage"].as_f64().unwrap() >= 0.98);
+    assert_eq!(v["rooms"].as_array().unwrap().len(), 7);
+    let drawing = std::fs::read_to_string(&svg).unwrap();
+    assert!(drawing.starts_with("<svg") && drawing.contains("polyline"));
+    let o = godhs(&[
+        "sim",
+        "explore",
+        "--scene",
+        "crates/godhs-scene/tests/fixtures/procthor-mini.jsonl",
+    ]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stderr(&o).contains("--assets"), "{}", stderr(&o));
+    let o = godhs(&["sim", "explore", "--help"]);
+    for f in ["--scene", "--index", "--assets", "--seed", "--json", "--svg", "--log"] {
+        assert!(stdout(&o).contains(f), "sim explore --help lacks {f}");
+    }
+}

@@ -1,0 +1,434 @@
+//! Regular 2D grids over the floor (default 5 cm cells) and the searches the simulator runs on
+//! them: Dijkstra distance fields, shortest paths, flood fills, inflation by the robot's radius.
+//!
+//! The searches work on flat arrays indexed by cell, which keeps a whole-house distance field to
+//! a few milliseconds; cell `(i, j)` covers `[x0 + i r, x0 + (i+1) r) x [y0 + j r, y0 + (j+1) r)`.
+
+use std::cmp::Reverse;
+use std::collections::{BinaryHeap, VecDeque};
+
+use godhs_scene::Point2;
+
+/// A cell index `(i, j)`: column and row.
+pub type Cell = (i32, i32);
+
+/// Where a grid lies on the floor.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct GridGeometry {
+    /// World x of the grid's lower-left corner, metres.
+    pub x0: f64,
+    /// World y of the grid's lower-left corner, metres.
+    pub y0: f64,
+    /// Cell side, metres.
+    pub resolution_m: f64,
+    /// Columns.
+    pub width: usize,
+    /// Rows.
+    pub height: usize,
+}
+
+impl GridGeometry {
+    /// A grid covering `[min, max]` with cells of `resolution_m`.
+    pub fn covering(min: Point2, max: Point2, resolution_m: f64) -> Self {
+        let width = (((max.x - min.x) / resolution_m).ceil() as usize).max(1);
+        let height = (((max.y - min.y) / resolution_m).ceil() as usize).max(1);
+        Self { x0: min.x, y0: min.y, resolution_m, width, height }
+    }
+
+    /// Number of cells.
+    pub fn len(&self) -> usize {
+        self.width * self.height
+    }
+
+    /// Whether the grid has no cells.
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+
+    /// The cell containing a world point (possibly outside the grid).
+    pub fn cell_of(&self, p: Point2) -> Cell {
+        (
+            ((p.x - self.x0) / self.resolution_m).floor() as i32,
+            ((p.y - self.y0) / self.resolution_m).floor() as i32,
+        )
+    }
+
+    /// The centre of a cell.
+    pub fn center(&self, c: Cell) -> Point2 {
+        Point2::new(
+            self.x0 + (c.0 as f64 + 0.5) * self.resolution_m,
+            self.y0 + (c.1 as f64 + 0.5) * self.resolution_m,
+        )
+    }
+
+    /// Whether a cell lies in the grid.
+    pub fn contains(&self, c: Cell) -> bool {
+        c.0 >= 0 && c.1 >= 0 && (c.0 as usize) < self.width && (c.1 as usize) < self.height
+    }
+
+    /// The flat index of a cell in the grid.
+    pub fn index(&self, c: Cell) -> Option<usize> {
+        self.contains(c).then(|| c.1 as usize * self.width + c.0 as usize)
+    }
+
+    /// The cell of a flat index.
+    pub fn cell(&self, idx: usize) -> Cell {
+        ((idx % self.width) as i32, (idx / self.width) as i32)
+    }
+
+    /// Area of one cell in square metres.
+    pub fn cell_area_m2(&self) -> f64 {
+        self.resolution_m * self.resolution_m
+    }
+}
+
+const N4: [(i32, i32); 4] = [(1, 0), (-1, 0), (0, 1), (0, -1)];
+const N8: [(i32, i32, f64); 8] = [
+    (1, 0, 1.0),
+    (-1, 0, 1.0),
+    (0, 1, 1.0),
+    (0, -1, 1.0),
+    (1, 1, std::f64::consts::SQRT_2),
+    (1, -1, std::f64::consts::SQRT_2),
+    (-1, 1, std::f64::consts::SQRT_2),
+    (-1, -1, std::f64::consts::SQRT_2),
+];
+
+/// The 4-neighbours of a cell inside the grid, as flat indices.
+pub fn neighbours4(g: &GridGeometry, idx: usize) -> impl Iterator<Item = usize> + '_ {
+    let c = g.cell(idx);
+    N4.iter().filter_map(move |(dx, dy)| g.index((c.0 + dx, c.1 + dy)))
+}
+
+/// Distances in metres from `sources` over cells where `passable` holds (8-connected, diagonal
+/// moves may not cut corners). Unreached cells are `f64::INFINITY`.
+pub fn distance_field(g: &GridGeometry, passable: &[bool], sources: &[usize]) -> Vec<f64> {
+    distance_field_until(g, passable, sources, |_| false).0
+}
+
+/// Like [`distance_field`], but stops at the first cell (in order of distance, ties by index)
+/// for which `goal` holds, and returns it. Distances beyond it are left unsettled.
+pub fn distance_field_until(
+    g: &GridGeometry,
+    passable: &[bool],
+    sources: &[usize],
+    goal: impl Fn(usize) -> bool,
+) -> (Vec<f64>, Option<usize>) {
+    let mut dist = vec![f64::INFINITY; g.len()];
+    let mut heap = BinaryHeap::new();
+    for &s in sources {
+        if s < dist.len() && passable[s] {
+            dist[s] = 0.0;
+            heap.push(Reverse((0u64, s)));
+        }
+    }
+    let r = g.resolution_m;
+    while let Some(Reverse((dq, idx))) = heap.pop() {
+        let d = dq as f64 / 1e6;
+        if d > dist[idx] + 1e-9 {
+            continue;
+        }
+        if goal(idx) {
+            return (dist, Some(idx));
+        }
+        let c = g.cell(idx);
+        for (dx, dy, w) in N8 {
+            let Some(n) = g.index((c.0 + dx, c.1 + dy)) else { continue };
+            if !passable[n] {
+                continue;
+            }
+            if dx != 0 && dy != 0 {
+                let (a, b) = (g.index((c.0 + dx, c.1)), g.index((c.0, c.1 + dy)));
+                if !a.is_some_and(|a| passable[a]) || !b.is_some_and(|b| passable[b]) {
+                    continue;
+                }
+            }
+            let nd = d + w * r;
+            if nd + 1e-12 < dist[n] {
+                dist[n] = nd;
+                heap.push(Reverse(((nd * 1e6) as u64, n)));
+            }
+        }
+    }
+    (dist, None)
+}
+
+/// The shortest path from the source of `dist` to `goal`, by descending the field with the moves
+/// the field was built with (no diagonal step past a cell that is not `passable`); cells from
+/// source to goal. `None` when the goal was not reached.
+pub fn descend(
+    g: &GridGeometry,
+    passable: &[bool],
+    dist: &[f64],
+    goal: usize,
+) -> Option<Vec<usize>> {
+    if !dist.get(goal)?.is_finite() {
+        return None;
+    }
+    let mut path = vec![goal];
+    let mut cur = goal;
+    let mut guard = 0usize;
+    while dist[cur] > 0.0 {
+        let c = g.cell(cur);
+        let mut best = cur;
+        let mut best_d = dist[cur];
+        for (dx, dy, _) in N8 {
+            let Some(n) = g.index((c.0 + dx, c.1 + dy)) else { continue };
+            if dx != 0 && dy != 0 {
+                let (a, b) = (g.index((c.0 + dx, c.1)), g.index((c.0, c.1 + dy)));
+                if !a.is_some_and(|a| passable[a]) || !b.is_some_and(|b| passable[b]) {
+                    continue;
+                }
+            }
+            if dist[n] < best_d {
+                best_d = dist[n];
+                best = n;
+            }
+        }
+        if best == cur {
+            return None;
+        }
+        cur = best;
+        path.push(cur);
+        guard += 1;
+        if guard > g.len() {
+            return None;
+        }
+    }
+    path.reverse();
+    Some(path)
+}
+
+/// Labels the 4-connected components of the cells where `mask` holds: `labels[idx]` is the
+/// component number (from 0, in scan order) or `u32::MAX`. Returns the labels and each
+/// component's size.
+pub fn components(g: &GridGeometry, mask: &[bool]) -> (Vec<u32>, Vec<usize>) {
+    let mut labels = vec![u32::MAX; g.len()];
+    let mut sizes = Vec::new();
+    let mut queue = VecDeque::new();
+    for start in 0..g.len() {
+        if !mask[start] || labels[start] != u32::MAX {
+            continue;
+        }
+        let id = sizes.len() as u32;
+        let mut size = 0;
+        labels[start] = id;
+        queue.push_back(start);
+        while let Some(idx) = queue.pop_front() {
+            size += 1;
+            for n in neighbours4(g, idx) {
+                if mask[n] && labels[n] == u32::MAX {
+                    labels[n] = id;
+                    queue.push_back(n);
+                }
+            }
+        }
+        sizes.push(size);
+    }
+    (labels, sizes)
+}
+
+/// Squared Euclidean distance, in cells, from every cell to the nearest set cell of `mask`
+/// (exact, by Felzenszwalb and Huttenlocher's separable transform; linear in the grid size).
+/// Cells far from any set cell get `f64::INFINITY`.
+pub fn squared_distance_transform(g: &GridGeometry, mask: &[bool]) -> Vec<f64> {
+    let (w, h) = (g.width, g.height);
+    let inf = 1e20;
+    let mut f: Vec<f64> = mask.iter().map(|m| if *m { 0.0 } else { inf }).collect();
+    let n = w.max(h);
+    let (mut v, mut z, mut d, mut col) =
+        (vec![0usize; n], vec![0.0f64; n + 1], vec![0.0f64; n], vec![0.0f64; n]);
+    // Columns first, then rows.
+    for i in 0..w {
+        for j in 0..h {
+            col[j] = f[j * w + i];
+        }
+        dt1(&col[..h], &mut d[..h], &mut v, &mut z);
+        for j in 0..h {
+            f[j * w + i] = d[j];
+        }
+    }
+    for j in 0..h {
+        col[..w].copy_from_slice(&f[j * w..(j + 1) * w]);
+        dt1(&col[..w], &mut d[..w], &mut v, &mut z);
+        f[j * w..(j + 1) * w].copy_from_slice(&d[..w]);
+    }
+    f.iter().map(|&x| if x >= inf / 2.0 { f64::INFINITY } else { x }).collect()
+}
+
+/// One-dimensional squared distance transform of `f` into `d` (lower envelope of parabolas).
+fn dt1(f: &[f64], d: &mut [f64], v: &mut [usize], z: &mut [f64]) {
+    let n = f.len();
+    if n == 0 {
+        return;
+    }
+    let mut k = 0usize;
+    v[0] = 0;
+    z[0] = f64::NEG_INFINITY;
+    z[1] = f64::INFINITY;
+    for q in 1..n {
+        loop {
+            let p = v[k];
+            let s =
+                ((f[q] + (q * q) as f64) - (f[p] + (p * p) as f64)) / (2.0 * (q as f64 - p as f64));
+            if s <= z[k] && k > 0 {
+                k -= 1;
+                continue;
+            }
+            if s <= z[k] {
+                // k == 0 and the new parabola dominates from the start.
+                v[0] = q;
+                z[0] = f64::NEG_INFINITY;
+                z[1] = f64::INFINITY;
+                break;
+            }
+            k += 1;
+            v[k] = q;
+            z[k] = s;
+            z[k + 1] = f64::INFINITY;
+            break;
+        }
+    }
+    k = 0;
+    for (q, dq) in d.iter_mut().enumerate() {
+        while z[k + 1] < q as f64 {
+            k += 1;
+        }
+        let p = v[k];
+        *dq = (q as f64 - p as f64).powi(2) + f[p];
+    }
+}
+
+/// Grows `mask` by `radius_m`: every cell whose centre lies within that distance of a set
+/// cell's centre.
+pub fn dilate(g: &GridGeometry, mask: &[bool], radius_m: f64) -> Vec<bool> {
+    let r = radius_m / g.resolution_m;
+    let limit = r * r + 1e-9;
+    squared_distance_transform(g, mask).iter().map(|d| *d <= limit).collect()
+}
+
+/// Fills the holes of `mask`: cells not in it that cannot reach the grid's border through
+/// other such cells (4-connected) are added.
+pub fn fill_holes(g: &GridGeometry, mask: &[bool]) -> Vec<bool> {
+    let mut outside = vec![false; g.len()];
+    let mut queue = VecDeque::new();
+    for idx in 0..g.len() {
+        let (i, j) = g.cell(idx);
+        let border = i == 0 || j == 0 || i as usize == g.width - 1 || j as usize == g.height - 1;
+        if border && !mask[idx] {
+            outside[idx] = true;
+            queue.push_back(idx);
+        }
+    }
+    while let Some(idx) = queue.pop_front() {
+        for n in neighbours4(g, idx) {
+            if !mask[n] && !outside[n] {
+                outside[n] = true;
+                queue.push_back(n);
+            }
+        }
+    }
+    outside.iter().map(|o| !o).collect()
+}
+
+/// Cells visited by the straight segment from `a` to `b` (inclusive), by Bresenham's algorithm.
+pub fn line_cells(a: Cell, b: Cell) -> Vec<Cell> {
+    let (mut x, mut y) = a;
+    let dx = (b.0 - a.0).abs();
+    let dy = -(b.1 - a.1).abs();
+    let sx = if a.0 < b.0 { 1 } else { -1 };
+    let sy = if a.1 < b.1 { 1 } else { -1 };
+    let mut err = dx + dy;
+    let mut out = Vec::with_capacity((dx - dy) as usize + 1);
+    loop {
+        out.push((x, y));
+        if (x, y) == b {
+            break;
+        }
+        let e2 = 2 * err;
+        if e2 >= dy {
+            err += dy;
+            x += sx;
+        }
+        if e2 <= dx {
+            err += dx;
+            y += sy;
+        }
+    }
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn g(w: usize, h: usize) -> GridGeometry {
+        GridGeometry { x0: 0.0, y0: 0.0, resolution_m: 1.0, width: w, height: h }
+    }
+
+    #[test]
+    fn distance_field_goes_around_walls() {
+        let geo = g(5, 5);
+        let mut pass = vec![true; 25];
+        for j in 0..4 {
+            pass[geo.index((2, j)).unwrap()] = false;
+        }
+        let d = distance_field(&geo, &pass, &[geo.index((0, 0)).unwrap()]);
+        let goal = geo.index((4, 0)).unwrap();
+        assert!(d[goal] > 6.0 && d[goal].is_finite());
+        let path = descend(&geo, &pass, &d, goal).unwrap();
+        assert_eq!(path[0], geo.index((0, 0)).unwrap());
+        assert!(path.iter().all(|&c| pass[c]));
+    }
+
+    #[test]
+    fn components_and_holes() {
+        let geo = g(6, 6);
+        let mut m = vec![false; 36];
+        for i in 1..5 {
+            for j in 1..5 {
+                m[geo.index((i, j)).unwrap()] = !(i == 2 && j == 2);
+            }
+        }
+        let (_, sizes) = components(&geo, &m);
+        assert_eq!(sizes, vec![15]);
+        let filled = fill_holes(&geo, &m);
+        assert!(filled[geo.index((2, 2)).unwrap()]);
+        assert!(!filled[geo.index((0, 0)).unwrap()]);
+    }
+
+    #[test]
+    fn distance_transform_is_exact_on_random_masks() {
+        let geo = g(23, 17);
+        let mut state = 12345u64;
+        for _ in 0..20 {
+            let mask: Vec<bool> = (0..geo.len())
+                .map(|_| {
+                    state =
+                        state.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+                    (state >> 33).is_multiple_of(13)
+                })
+                .collect();
+            let d = squared_distance_transform(&geo, &mask);
+            for (idx, got) in d.iter().enumerate() {
+                let (i, j) = geo.cell(idx);
+                let brute = (0..geo.len())
+                    .filter(|&k| mask[k])
+                    .map(|k| {
+                        let (a, b) = geo.cell(k);
+                        ((a - i) * (a - i) + (b - j) * (b - j)) as f64
+                    })
+                    .fold(f64::INFINITY, f64::min);
+                assert_eq!(*got, brute, "cell {i},{j}");
+            }
+        }
+    }
+
+    #[test]
+    fn bresenham_endpoints() {
+        let cells = line_cells((0, 0), (5, 2));
+        assert_eq!(cells.first(), Some(&(0, 0)));
+        assert_eq!(cells.last(), Some(&(5, 2)));
+        assert_eq!(cells.len(), 6);
+    }
+}

@@ -1,0 +1,881 @@
+//! The simulator: the robot in a scene, its sensors and actions, a simulated clock and the
+//! episode log.
+//!
+//! The simulator owns the scene, ground truth included, and hands a searcher only what sensors
+//! give: LiDAR scans folded into an occupancy map, doors and carriers recognised during
+//! exploration (label, position, track id), camera detections (label, position; items without
+//! ids) and carrier point clouds. Time is simulated: every action advances the clock by its
+//! documented cost and is written to the log, so the same scene, seed and actions give the same
+//! log byte for byte.
+
+use std::collections::{BTreeMap, BTreeSet};
+
+use godhs_scene::{CarrierId, DoorKind, Feature, Point2, Point3, Pose2, Scene};
+use nalgebra::Isometry3;
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use serde::Serialize;
+
+use crate::camera::{visible, CameraPose, Detection, DetectionKind, Target};
+use crate::config::SimConfig;
+use crate::grid::{descend, distance_field};
+use crate::maps::{OccupancyMap, TrueMap};
+use crate::robot::{arm_base_in_world, camera_from_hand, PandaModel, RobotState, HOME_JOINTS};
+use crate::world::{Owner, World};
+
+/// Height of the exploration sensors (the head camera used to recognise doors and carriers).
+pub const LANDMARK_SENSOR_HEIGHT_M: f64 = 1.0;
+
+/// How far the start may be moved onto free floor, metres.
+pub const START_SNAP_M: f64 = 1.0;
+
+/// How close the base must be to a carrier's front to open it, metres.
+pub const OPEN_REACH_M: f64 = 1.5;
+
+/// Why the simulator could not start.
+#[derive(Debug, thiserror::Error, PartialEq)]
+pub enum SimError {
+    /// No free floor within [`START_SNAP_M`] of the start pose.
+    #[error("the robot starts at ({x:.2}, {y:.2}) inside a wall or furniture, with no free floor within {snap_m} m")]
+    StartBlocked {
+        /// Start x.
+        x: f64,
+        /// Start y.
+        y: f64,
+        /// The snapping distance tried.
+        snap_m: f64,
+    },
+    /// The robot model could not be built.
+    #[error("{0}")]
+    Robot(String),
+}
+
+/// Why a navigation goal was not reached.
+#[derive(Debug, Clone, thiserror::Error, PartialEq, Serialize)]
+pub enum NavError {
+    /// The goal is inside an obstacle or too close to one for the base.
+    #[error("goal ({x:.2}, {y:.2}) is blocked for the base (inside or within the inflation radius of an obstacle)")]
+    GoalBlocked {
+        /// Goal x.
+        x: f64,
+        /// Goal y.
+        y: f64,
+    },
+    /// No collision-free path leads there.
+    #[error("goal ({x:.2}, {y:.2}) cannot be reached from ({from_x:.2}, {from_y:.2})")]
+    Unreachable {
+        /// Goal x.
+        x: f64,
+        /// Goal y.
+        y: f64,
+        /// Start x.
+        from_x: f64,
+        /// Start y.
+        from_y: f64,
+    },
+    /// A coordinate is not finite.
+    #[error("the goal is not a finite pose")]
+    NotFinite,
+}
+
+/// Why an arm or carrier action failed.
+#[derive(Debug, Clone, thiserror::Error, PartialEq, Serialize)]
+pub enum ActionError {
+    /// Joint `joint` (0-based) at `value` rad lies outside its limits.
+    #[error("joint {joint} at {value:.4} rad is outside its limits [{lower:.4}, {upper:.4}]")]
+    JointLimit {
+        /// Joint index.
+        joint: usize,
+        /// Requested value.
+        value: f64,
+        /// Lower limit.
+        lower: f64,
+        /// Upper limit.
+        upper: f64,
+    },
+    /// No carrier has this id.
+    #[error("no carrier {0}")]
+    UnknownCarrier(String),
+    /// The carrier has no doors or drawers.
+    #[error("carrier {0} cannot be opened")]
+    NotOpenable(String),
+    /// The base stands too far from the carrier's front.
+    #[error("carrier {id} is {distance_m:.2} m from the base; opening needs at most {reach_m} m")]
+    OutOfReach {
+        /// The carrier.
+        id: String,
+        /// Distance from the base to the carrier's front.
+        distance_m: f64,
+        /// The reach.
+        reach_m: f64,
+    },
+}
+
+/// One entry of the episode log.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct LogEntry {
+    /// Simulated time when the action started, seconds.
+    pub t_s: f64,
+    /// What was done.
+    pub action: String,
+    /// Its duration, seconds.
+    pub cost_s: f64,
+    /// Distance the base travelled, metres.
+    pub base_m: f64,
+    /// Details (target, outcome).
+    pub detail: String,
+}
+
+/// A carrier recognised during exploration.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct CarrierSighting {
+    /// Track id (the carrier's scene id: carriers are visible furniture).
+    pub track: String,
+    /// The detector's label.
+    pub label: String,
+    /// Estimated footprint centre.
+    pub position: [f64; 2],
+    /// Estimated heading of its front (the detector's oriented box).
+    pub yaw_rad: f64,
+    /// Estimated `[depth, width, height]`, metres.
+    pub size_m: [f64; 3],
+    /// Estimated height of its underside above the floor, metres.
+    pub elevation_m: f64,
+}
+
+/// A doorway or open passage recognised during exploration.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct DoorSighting {
+    /// Index of the door in the layout.
+    pub index: usize,
+    /// Centre of the opening.
+    pub center: [f64; 2],
+    /// Direction of the wall it is in (unit vector).
+    pub along: [f64; 2],
+    /// Width, metres.
+    pub width_m: f64,
+    /// Whether it is an open passage rather than a doorway.
+    pub open_passage: bool,
+}
+
+/// A carrier's observed surface (M_C) and its occupied grid (M_C*).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct CarrierObservation {
+    /// The carrier's track id.
+    pub track: String,
+    /// Visible surface points, metres.
+    pub points: Vec<[f64; 3]>,
+    /// Occupied cells `(i, j)` of the floor grid under it.
+    pub footprint_cells: Vec<(i32, i32)>,
+    /// The grid's cell side, metres.
+    pub resolution_m: f64,
+}
+
+/// The robot in a scene.
+#[derive(Debug, Clone)]
+pub struct Simulator {
+    scene: Scene,
+    config: SimConfig,
+    world: World,
+    truth: TrueMap,
+    map: OccupancyMap,
+    panda: PandaModel,
+    state: RobotState,
+    time_s: f64,
+    log: Vec<LogEntry>,
+    rng: ChaCha8Rng,
+    seen_doors: BTreeSet<usize>,
+    seen_carriers: BTreeMap<usize, CarrierSighting>,
+    base_path_m: f64,
+    item_labels: Vec<String>,
+    start: Pose2,
+    trail: Vec<Point2>,
+    seen_items: Vec<Detection>,
+}
+
+impl Simulator {
+    /// Puts the robot at the scene's start pose (moved onto the nearest free floor within
+    /// [`START_SNAP_M`] if it stands in an obstacle, as logged) with the arm at home.
+    pub fn new(scene: Scene, config: SimConfig, seed: u64) -> Result<Self, SimError> {
+        let world = World::new(&scene);
+        let truth = TrueMap::new(
+            &scene,
+            &world,
+            config.grid_resolution_m.0,
+            config.base.body_height_m,
+            config.base.inflation_radius_m,
+        );
+        let map = OccupancyMap::new(truth.geometry);
+        let panda = PandaModel::load().map_err(|e| SimError::Robot(e.to_string()))?;
+        let start = scene.layout().robot_start;
+        let mut item_labels: Vec<String> =
+            scene.ground_truth().items.iter().map(|i| i.label.clone()).collect();
+        item_labels.sort();
+        item_labels.dedup();
+        let mut sim = Self {
+            state: RobotState { base: start, joints: HOME_JOINTS },
+            scene,
+            config,
+            world,
+            truth,
+            map,
+            panda,
+            time_s: 0.0,
+            log: Vec::new(),
+            rng: ChaCha8Rng::seed_from_u64(seed),
+            seen_doors: BTreeSet::new(),
+            seen_carriers: BTreeMap::new(),
+            base_path_m: 0.0,
+            item_labels,
+            start,
+            trail: vec![start.position()],
+            seen_items: Vec::new(),
+        };
+        if !sim.truth.is_navigable(start.position()) {
+            let g = sim.truth.geometry;
+            let c0 = g.cell_of(start.position());
+            let r = (START_SNAP_M / g.resolution_m).ceil() as i32;
+            let mut best: Option<(f64, Point2)> = None;
+            for dj in -r..=r {
+                for di in -r..=r {
+                    let c = (c0.0 + di, c0.1 + dj);
+                    let Some(idx) = g.index(c) else { continue };
+                    if !sim.truth.navigable[idx] {
+                        continue;
+                    }
+                    let p = g.center(c);
+                    let d = p.distance(start.position());
+                    if d <= START_SNAP_M && best.is_none_or(|(bd, _)| d < bd) {
+                        best = Some((d, p));
+                    }
+                }
+            }
+            let Some((d, p)) = best else {
+                return Err(SimError::StartBlocked {
+                    x: start.x,
+                    y: start.y,
+                    snap_m: START_SNAP_M,
+                });
+            };
+            sim.state.base = Pose2::new(p.x, p.y, start.yaw_rad);
+            sim.start = sim.state.base;
+            sim.trail = vec![p];
+            sim.record(
+                "start_adjusted",
+                0.0,
+                0.0,
+                format!(
+                    "moved {d:.2} m from ({:.2}, {:.2}) to free floor ({:.2}, {:.2})",
+                    start.x, start.y, p.x, p.y
+                ),
+            );
+        }
+        Ok(sim)
+    }
+
+    fn record(&mut self, action: &str, cost_s: f64, base_m: f64, detail: String) {
+        self.log.push(LogEntry {
+            t_s: round6(self.time_s),
+            action: action.to_owned(),
+            cost_s: round6(cost_s),
+            base_m: round6(base_m),
+            detail,
+        });
+        self.time_s += cost_s;
+        self.base_path_m += base_m;
+    }
+
+    /// The settings.
+    pub fn config(&self) -> &SimConfig {
+        &self.config
+    }
+
+    /// The scene (with its ground truth: for evaluation and rendering, never for searching).
+    pub fn scene(&self) -> &Scene {
+        &self.scene
+    }
+
+    /// The true occupancy (for evaluation and rendering).
+    pub fn true_map(&self) -> &TrueMap {
+        &self.truth
+    }
+
+    /// The map built so far from LiDAR scans (M_S).
+    pub fn map(&self) -> &OccupancyMap {
+        &self.map
+    }
+
+    /// Where the robot actually started (the scene's start, or the free floor it was moved to).
+    pub fn start_pose(&self) -> Pose2 {
+        self.start
+    }
+
+    /// The robot's state.
+    pub fn state(&self) -> RobotState {
+        self.state
+    }
+
+    /// Simulated time so far, seconds.
+    pub fn time_s(&self) -> f64 {
+        self.time_s
+    }
+
+    /// Distance the base has driven, metres.
+    pub fn base_path_m(&self) -> f64 {
+        self.base_path_m
+    }
+
+    /// Every position the base has passed through, in order.
+    pub fn trail(&self) -> &[Point2] {
+        &self.trail
+    }
+
+    /// The episode log.
+    pub fn log(&self) -> &[LogEntry] {
+        &self.log
+    }
+
+    /// The episode log as JSON Lines.
+    pub fn log_jsonl(&self) -> String {
+        self.log.iter().map(|e| serde_json::to_string(e).unwrap_or_default() + "\n").collect()
+    }
+
+    /// The world's solids.
+    pub fn world(&self) -> &World {
+        &self.world
+    }
+
+    /// The arm model.
+    pub fn panda(&self) -> &PandaModel {
+        &self.panda
+    }
+
+    /// Doors recognised so far.
+    pub fn seen_doors(&self) -> Vec<DoorSighting> {
+        let l = self.scene.layout();
+        self.seen_doors
+            .iter()
+            .filter_map(|&i| {
+                let d = &l.doors[i];
+                let w = l.walls.iter().find(|w| w.id == d.wall)?;
+                let len = w.length_m().max(1e-9);
+                Some(DoorSighting {
+                    index: i,
+                    center: [d.center.x, d.center.y],
+                    along: [(w.end.x - w.start.x) / len, (w.end.y - w.start.y) / len],
+                    width_m: d.width_m,
+                    open_passage: d.kind == DoorKind::OpenPassage,
+                })
+            })
+            .collect()
+    }
+
+    /// Items the coarse detector reported during exploration: always empty unless
+    /// [`SimConfig::items_only_in_inspection`] is switched off.
+    pub fn seen_items(&self) -> &[Detection] {
+        &self.seen_items
+    }
+
+    /// Carriers recognised so far, by layout index.
+    pub fn seen_carriers(&self) -> Vec<CarrierSighting> {
+        self.seen_carriers.values().cloned().collect()
+    }
+
+    pub(crate) fn map_mut(&mut self) -> &mut OccupancyMap {
+        &mut self.map
+    }
+
+    /// One LiDAR scan from the current base pose, folded into the map. Returns the beam ranges.
+    pub fn lidar_scan(&mut self) -> Vec<f64> {
+        let cfg = self.config.lidar;
+        let base = self.state.base;
+        let n = ((std::f64::consts::TAU / cfg.resolution_rad).round() as usize).max(1);
+        let mut ranges = Vec::with_capacity(n);
+        let origin = [base.x, base.y, cfg.height_m];
+        for k in 0..n {
+            let a = base.yaw_rad + k as f64 * std::f64::consts::TAU / n as f64;
+            let dir = [a.cos(), a.sin(), 0.0];
+            let hit = self.world.body().cast_with_normal(origin, dir, cfg.range_m);
+            let mut r = hit.map_or(cfg.range_m, |(t, _)| t);
+            if cfg.range_noise_m > 0.0 {
+                r = (r + gaussian(&mut self.rng) * cfg.range_noise_m).clamp(0.0, cfg.range_m);
+            }
+            let end = Point2::new(base.x + a.cos() * r, base.y + a.sin() * r);
+            // The cell of a hit is the one just inside the struck surface (against its normal),
+            // so that beams grazing a corner do not mark the free side as occupied.
+            let end = match hit {
+                Some((_, n)) => Point2::new(end.x - n[0] * 0.01, end.y - n[1] * 0.01),
+                None => end,
+            };
+            self.map.integrate_beam(base.position(), end, hit.is_some());
+            ranges.push(r);
+        }
+        let cost = self.config.time.lidar_scan_s;
+        self.record(
+            "lidar_scan",
+            cost,
+            0.0,
+            format!("{n} beams at ({:.2}, {:.2})", base.x, base.y),
+        );
+        ranges
+    }
+
+    /// Recognises doors and carriers within the exploration detector's range that are in line of
+    /// sight from the head sensor. Returns how many new ones were seen.
+    pub fn sense_landmarks(&mut self) -> usize {
+        let range = self.config.explore.detect_range_m;
+        let base = self.state.base;
+        let eye = [base.x, base.y, LANDMARK_SENSOR_HEIGHT_M];
+        let mut new = 0;
+        let layout = self.scene.layout();
+        for (i, d) in layout.doors.iter().enumerate() {
+            if self.seen_doors.contains(&i) || d.center.distance(base.position()) > range {
+                continue;
+            }
+            if self.world.body().line_of_sight(
+                eye,
+                [d.center.x, d.center.y, LANDMARK_SENSOR_HEIGHT_M],
+                0.05,
+                None,
+            ) {
+                self.seen_doors.insert(i);
+                new += 1;
+            }
+        }
+        let mut sightings = Vec::new();
+        for (i, c) in layout.carriers.iter().enumerate() {
+            if self.seen_carriers.contains_key(&i)
+                || c.pose.position().distance(base.position())
+                    > range + c.size_m[0].max(c.size_m[1])
+            {
+                continue;
+            }
+            let zc = c.elevation_m + c.size_m[2] / 2.0;
+            let pts: Vec<[f64; 3]> = std::iter::once([c.pose.x, c.pose.y, zc])
+                .chain(c.footprint().iter().map(|p| {
+                    let q = Point2::new(p.x + (c.pose.x - p.x) * 0.2, p.y + (c.pose.y - p.y) * 0.2);
+                    [q.x, q.y, zc]
+                }))
+                .chain(std::iter::once([c.pose.x, c.pose.y, c.top_z_m() - 0.02]))
+                .collect();
+            let seen = pts.iter().any(|p| {
+                let d = ((p[0] - eye[0]).powi(2) + (p[1] - eye[1]).powi(2)).sqrt();
+                d <= range
+                    && self.world.body().line_of_sight(eye, *p, 0.02, Some(Owner::Carrier(i)))
+            });
+            if seen {
+                sightings.push((
+                    i,
+                    c.id.to_string(),
+                    c.label.clone(),
+                    [c.pose.x, c.pose.y],
+                    c.pose.yaw_rad,
+                    c.size_m,
+                    c.elevation_m,
+                ));
+            }
+        }
+        if !self.config.items_only_in_inspection.0 {
+            let mut items = Vec::new();
+            for item in &self.scene.ground_truth().items {
+                let p = item.position;
+                let d = ((p.x - eye[0]).powi(2) + (p.y - eye[1]).powi(2) + (p.z - eye[2]).powi(2))
+                    .sqrt();
+                let known = self.seen_items.iter().any(|s| s.position == [p.x, p.y, p.z]);
+                if !known
+                    && d <= range
+                    && self.world.optical().line_of_sight(eye, [p.x, p.y, p.z], 0.01, None)
+                {
+                    items.push(Detection {
+                        kind: DetectionKind::Item,
+                        label: item.label.clone(),
+                        position: [p.x, p.y, p.z],
+                        distance_m: d,
+                        track: None,
+                    });
+                }
+            }
+            new += items.len();
+            self.seen_items.extend(items);
+        }
+        for (i, track, label, position, yaw_rad, size_m, elevation_m) in sightings {
+            let label = self.maybe_confuse(&label, true);
+            self.seen_carriers.insert(
+                i,
+                CarrierSighting { track, label, position, yaw_rad, size_m, elevation_m },
+            );
+            new += 1;
+        }
+        new
+    }
+
+    fn maybe_confuse(&mut self, label: &str, carrier: bool) -> String {
+        let p = self.config.noise.confusion_probability;
+        if p <= 0.0 || !self.rng.random_bool(p.clamp(0.0, 1.0)) {
+            return label.to_owned();
+        }
+        let pool: Vec<String> = if carrier {
+            let mut v: Vec<String> =
+                self.scene.layout().carriers.iter().map(|c| c.label.clone()).collect();
+            v.sort();
+            v.dedup();
+            v
+        } else {
+            self.item_labels.clone()
+        };
+        if pool.is_empty() {
+            return label.to_owned();
+        }
+        pool[self.rng.random_range(0..pool.len())].clone()
+    }
+
+    /// Drives the base along cells of the true map's grid (exploration's internal mover),
+    /// scanning every `scan_spacing_m`. Returns the distance driven.
+    pub(crate) fn drive_cells(&mut self, cells: &[usize], scan: bool) -> f64 {
+        let g = self.truth.geometry;
+        let spacing = self.config.explore.scan_spacing_m;
+        let mut since_scan = 0.0;
+        let mut total = 0.0;
+        let mut prev = self.state.base.position();
+        for (k, &idx) in cells.iter().enumerate().skip(1) {
+            let p = g.center(g.cell(idx));
+            let step = prev.distance(p);
+            total += step;
+            since_scan += step;
+            let yaw = (p.y - prev.y).atan2(p.x - prev.x);
+            self.state.base = Pose2::new(p.x, p.y, yaw);
+            self.trail.push(p);
+            prev = p;
+            if scan && (since_scan >= spacing || k + 1 == cells.len()) {
+                let leg = since_scan;
+                let cost = leg / self.config.base.linear_speed_mps;
+                self.record("drive", cost, leg, format!("to ({:.2}, {:.2})", p.x, p.y));
+                since_scan = 0.0;
+                self.lidar_scan();
+                self.sense_landmarks();
+            }
+        }
+        if !scan && total > 0.0 {
+            let cost = total / self.config.base.linear_speed_mps;
+            self.record("drive", cost, total, format!("to ({:.2}, {:.2})", prev.x, prev.y));
+        } else if scan && since_scan > 0.0 {
+            let cost = since_scan / self.config.base.linear_speed_mps;
+            self.record("drive", cost, since_scan, format!("to ({:.2}, {:.2})", prev.x, prev.y));
+        }
+        total
+    }
+
+    /// Shortest collision-free path length from the base to `goal`, metres (on the true map,
+    /// which exploration has made the robot's own). Does not move.
+    pub fn path_length_to(&self, goal: Point2) -> Result<f64, NavError> {
+        let (_, len) = self.plan(goal)?;
+        Ok(len)
+    }
+
+    fn plan(&self, goal: Point2) -> Result<(Vec<usize>, f64), NavError> {
+        if !goal.x.is_finite() || !goal.y.is_finite() {
+            return Err(NavError::NotFinite);
+        }
+        let g = self.truth.geometry;
+        let Some(gi) = g.index(g.cell_of(goal)).filter(|&i| self.truth.navigable[i]) else {
+            return Err(NavError::GoalBlocked { x: goal.x, y: goal.y });
+        };
+        let here = self.state.base.position();
+        let mut passable = self.truth.navigable.clone();
+        let si = g.index(g.cell_of(here)).ok_or(NavError::Unreachable {
+            x: goal.x,
+            y: goal.y,
+            from_x: here.x,
+            from_y: here.y,
+        })?;
+        passable[si] = true;
+        let dist = distance_field(&g, &passable, &[si]);
+        let path = descend(&g, &passable, &dist, gi).ok_or(NavError::Unreachable {
+            x: goal.x,
+            y: goal.y,
+            from_x: here.x,
+            from_y: here.y,
+        })?;
+        Ok((path, dist[gi]))
+    }
+
+    /// Drives the base to `goal` along the shortest collision-free path. Time: path length over
+    /// the cruise speed plus the final turn over the turning speed.
+    pub fn navigate_to(&mut self, goal: Pose2) -> Result<f64, NavError> {
+        if !goal.yaw_rad.is_finite() {
+            return Err(NavError::NotFinite);
+        }
+        let (path, len) = match self.plan(goal.position()) {
+            Ok(p) => p,
+            Err(e) => {
+                self.record("navigate_failed", 0.0, 0.0, e.to_string());
+                return Err(e);
+            }
+        };
+        let turn = godhs_scene::geom::normalize_angle(goal.yaw_rad - self.state.base.yaw_rad).abs();
+        let cost =
+            len / self.config.base.linear_speed_mps + turn / self.config.base.angular_speed_radps;
+        let g = self.truth.geometry;
+        self.trail.extend(path.iter().skip(1).map(|&k| g.center(g.cell(k))));
+        self.state.base = goal;
+        self.record(
+            "navigate",
+            cost,
+            len,
+            format!("to ({:.2}, {:.2}, {:.2})", goal.x, goal.y, goal.yaw_rad),
+        );
+        Ok(len)
+    }
+
+    /// Moves the arm to joint configuration `q`. Time: the largest joint change over that joint's
+    /// rated speed times [`crate::config::TimeModel::arm_speed_scale`].
+    pub fn move_arm(&mut self, q: [f64; 7]) -> Result<f64, ActionError> {
+        for (k, ((lo, hi), v)) in self.panda.limits().iter().zip(&q).enumerate() {
+            if !v.is_finite() || v < lo || v > hi {
+                return Err(ActionError::JointLimit {
+                    joint: k,
+                    value: *v,
+                    lower: *lo,
+                    upper: *hi,
+                });
+            }
+        }
+        let speeds = self.panda.max_speeds();
+        let scale = self.config.time.arm_speed_scale.max(1e-3);
+        let cost = q
+            .iter()
+            .zip(&self.state.joints)
+            .zip(&speeds)
+            .map(|((a, b), s)| (a - b).abs() / (s * scale))
+            .fold(0.0, f64::max);
+        self.state.joints = q;
+        self.record("move_arm", cost, 0.0, format!("{q:.3?}"));
+        Ok(cost)
+    }
+
+    /// The camera's pose in the world for the current base and arm.
+    pub fn camera_pose(&self) -> CameraPose {
+        let hand = self.panda.forward(&self.state.joints);
+        arm_base_in_world(self.state.base) * camera_from_hand(hand)
+    }
+
+    fn carrier_index(&self, id: &str) -> Result<usize, ActionError> {
+        self.scene
+            .layout()
+            .carriers
+            .iter()
+            .position(|c| c.id.as_str() == id)
+            .ok_or_else(|| ActionError::UnknownCarrier(id.to_owned()))
+    }
+
+    /// Opens (or, with `open = false`, closes) a carrier's doors or drawers.
+    pub fn set_open(&mut self, id: &CarrierId, open: bool) -> Result<(), ActionError> {
+        let i = self.carrier_index(id.as_str())?;
+        let c = &self.scene.layout().carriers[i];
+        if !c.openable {
+            return Err(ActionError::NotOpenable(id.to_string()));
+        }
+        let front = c.pose.transform(Point2::new(c.size_m[0] / 2.0, 0.0));
+        let d = front.distance(self.state.base.position());
+        if d > OPEN_REACH_M {
+            return Err(ActionError::OutOfReach {
+                id: id.to_string(),
+                distance_m: d,
+                reach_m: OPEN_REACH_M,
+            });
+        }
+        if self.world.is_open(i) != open {
+            self.world.set_open(i, open);
+            let cost = self.config.time.open_close_s;
+            self.record(if open { "open" } else { "close" }, cost, 0.0, id.to_string());
+        }
+        Ok(())
+    }
+
+    /// What the hand camera sees from its current pose (one inspection view).
+    pub fn look(&mut self) -> Vec<Detection> {
+        let cam = self.camera_pose();
+        let dets = self.detect_from(&cam);
+        let cost = self.config.time.look_s;
+        let p = cam.translation.vector;
+        self.record(
+            "look",
+            cost,
+            0.0,
+            format!("from ({:.2}, {:.2}, {:.2}): {} detections", p.x, p.y, p.z, dets.len()),
+        );
+        dets
+    }
+
+    /// What a camera at `camera` would see (no time passes; the planner and tests use this to
+    /// evaluate views). Noise draws still advance the seeded generator.
+    pub fn detect_from(&mut self, camera: &CameraPose) -> Vec<Detection> {
+        let cfg = self.config.camera;
+        let mut out = Vec::new();
+        let layout = self.scene.layout();
+        let mut found: Vec<Detection> = Vec::new();
+        for (i, c) in layout.carriers.iter().enumerate() {
+            let t = Target {
+                center: Point3::new(c.pose.x, c.pose.y, c.elevation_m + c.size_m[2] / 2.0),
+                half: [c.size_m[0] / 2.0, c.size_m[1] / 2.0, c.size_m[2] / 2.0],
+                yaw_rad: c.pose.yaw_rad,
+            };
+            if let Some(d) =
+                visible(&cfg, camera, &t, self.world.optical(), Some(Owner::Carrier(i)))
+            {
+                found.push(Detection {
+                    kind: DetectionKind::Carrier,
+                    label: c.label.clone(),
+                    position: [t.center.x, t.center.y, t.center.z],
+                    distance_m: d,
+                    track: Some(c.id.to_string()),
+                });
+            }
+        }
+        for item in &self.scene.ground_truth().items {
+            let t = Target {
+                center: item.position,
+                half: [item.size_m[0] / 2.0, item.size_m[1] / 2.0, item.size_m[2] / 2.0],
+                yaw_rad: 0.0,
+            };
+            if let Some(d) = visible(&cfg, camera, &t, self.world.optical(), None) {
+                found.push(Detection {
+                    kind: DetectionKind::Item,
+                    label: item.label.clone(),
+                    position: [item.position.x, item.position.y, item.position.z],
+                    distance_m: d,
+                    track: None,
+                });
+            }
+        }
+        for mut det in found {
+            let n = self.config.noise;
+            let p_miss = (n.miss_probability + n.miss_per_m * det.distance_m).clamp(0.0, 1.0);
+            if p_miss > 0.0 && self.rng.random_bool(p_miss) {
+                continue;
+            }
+            det.label = self.maybe_confuse(&det.label, det.kind == DetectionKind::Carrier);
+            out.push(det);
+        }
+        out
+    }
+
+    /// Focused scanning of a carrier (Algorithm 1, line 12): its surface points visible from the
+    /// given camera positions (by default, from the base at two heights), sampled every grid
+    /// cell, and the floor cells it occupies (M_C*: the projected points, holes filled).
+    pub fn focused_scan(
+        &mut self,
+        id: &CarrierId,
+        viewpoints: Option<&[Point3]>,
+    ) -> Result<CarrierObservation, ActionError> {
+        let i = self.carrier_index(id.as_str())?;
+        let c = self.scene.layout().carriers[i].clone();
+        let base = self.state.base;
+        let default_views = [Point3::new(base.x, base.y, 0.8), Point3::new(base.x, base.y, 1.4)];
+        let views: &[Point3] = viewpoints.unwrap_or(&default_views);
+        let step = self.truth.geometry.resolution_m;
+        let (hx, hy) = (c.size_m[0] / 2.0, c.size_m[1] / 2.0);
+        let (z0, z1) = (c.elevation_m, c.top_z_m());
+        let mut points = Vec::new();
+        // (local point, outward local normal) samples on the top and four side faces.
+        let mut samples: Vec<([f64; 3], [f64; 3])> = Vec::new();
+        let n = |len: f64| ((len / step).ceil() as usize).max(1);
+        for a in 0..=n(2.0 * hx) {
+            for b in 0..=n(2.0 * hy) {
+                let x = -hx + 2.0 * hx * a as f64 / n(2.0 * hx) as f64;
+                let y = -hy + 2.0 * hy * b as f64 / n(2.0 * hy) as f64;
+                samples.push(([x, y, z1], [0.0, 0.0, 1.0]));
+            }
+        }
+        for k in 0..=n(z1 - z0) {
+            let z = z0 + (z1 - z0) * k as f64 / n(z1 - z0) as f64;
+            for a in 0..=n(2.0 * hx) {
+                let x = -hx + 2.0 * hx * a as f64 / n(2.0 * hx) as f64;
+                samples.push(([x, -hy, z], [0.0, -1.0, 0.0]));
+                samples.push(([x, hy, z], [0.0, 1.0, 0.0]));
+            }
+            for b in 0..=n(2.0 * hy) {
+                let y = -hy + 2.0 * hy * b as f64 / n(2.0 * hy) as f64;
+                samples.push(([-hx, y, z], [-1.0, 0.0, 0.0]));
+                samples.push(([hx, y, z], [1.0, 0.0, 0.0]));
+            }
+        }
+        let (s, co) = c.pose.yaw_rad.sin_cos();
+        for (lp, ln) in samples {
+            let wp = c.pose.transform(Point2::new(lp[0], lp[1]));
+            let wn = [co * ln[0] - s * ln[1], s * ln[0] + co * ln[1], ln[2]];
+            let p = [wp.x, wp.y, lp[2]];
+            let seen = views.iter().any(|v| {
+                let to_view = [v.x - p[0], v.y - p[1], v.z - p[2]];
+                let facing = to_view[0] * wn[0] + to_view[1] * wn[1] + to_view[2] * wn[2] > 0.0;
+                facing
+                    && self.world.body().line_of_sight(
+                        [v.x, v.y, v.z],
+                        p,
+                        0.02,
+                        Some(Owner::Carrier(i)),
+                    )
+            });
+            if seen {
+                points.push([round6(p[0]), round6(p[1]), round6(p[2])]);
+            }
+        }
+        let g = self.truth.geometry;
+        let mut mask = vec![false; g.len()];
+        for p in &points {
+            if let Some(idx) = g.index(g.cell_of(Point2::new(p[0], p[1]))) {
+                mask[idx] = true;
+            }
+        }
+        // Fill the footprint between the seen boundary points (holes only; a local window).
+        let filled = crate::grid::fill_holes(&g, &mask);
+        let footprint_cells: Vec<(i32, i32)> =
+            (0..g.len()).filter(|&k| filled[k]).map(|k| g.cell(k)).collect();
+        let cost = self.config.time.focused_scan_s;
+        self.record("focused_scan", cost, 0.0, format!("{}: {} points", c.id, points.len()));
+        Ok(CarrierObservation {
+            track: c.id.to_string(),
+            points,
+            footprint_cells,
+            resolution_m: step,
+        })
+    }
+
+    /// Whether any item of `label` is inside the camera's current view (ground-truth check for
+    /// evaluation, never for searching).
+    pub fn truth_items_in_view(&self, camera: &Isometry3<f64>, label: &str) -> Vec<usize> {
+        let cfg = self.config.camera;
+        self.scene
+            .ground_truth()
+            .items
+            .iter()
+            .enumerate()
+            .filter(|(_, i)| i.label == label)
+            .filter(|(_, i)| {
+                let t = Target {
+                    center: i.position,
+                    half: [i.size_m[0] / 2.0, i.size_m[1] / 2.0, i.size_m[2] / 2.0],
+                    yaw_rad: 0.0,
+                };
+                visible(&cfg, camera, &t, self.world.optical(), None).is_some()
+            })
+            .map(|(k, _)| k)
+            .collect()
+    }
+
+    /// The features of carriers, for convenience.
+    pub fn carrier_features(&self, id: &CarrierId) -> Option<Vec<Feature>> {
+        self.scene.layout().carrier(id).map(|c| c.features.iter().collect())
+    }
+}
+
+fn round6(v: f64) -> f64 {
+    (v * 1e6).round() / 1e6
+}
+
+/// A standard normal draw (Box-Muller) from the seeded generator.
+fn gaussian(rng: &mut ChaCha8Rng) -> f64 {
+    let u1: f64 = rng.random_range(f64::EPSILON..1.0);
+    let u2: f64 = rng.random::<f64>();
+    (-2.0 * u1.ln()).sqrt() * (std::f64::consts::TAU * u2).cos()
+}

@@ -1,0 +1,246 @@
+//! Simulator behaviour: determinism, typed outcomes for bad starts and unreachable goals, a
+//! must-terminate world, camera visibility (frustum, range, occlusion, closed containers), noise,
+//! actions and their time costs.
+
+use godhs_scene::{scene_from_str, CarrierId, Point3, Scene};
+use godhs_sim::camera::{camera_looking_at, DetectionKind};
+use godhs_sim::config::NoiseConfig;
+use godhs_sim::segment::{score_segmentation, segment_rooms};
+use godhs_sim::{ActionError, NavError, SimConfig, SimError, Simulator};
+
+fn flat() -> Scene {
+    let text =
+        std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/../../examples/flat.json"))
+            .unwrap();
+    scene_from_str(&text, "flat.json").unwrap()
+}
+
+/// Two rooms side by side; `door` adds a doorway between them; extra JSON for carriers/items.
+fn two_rooms(door: bool, start: (f64, f64), carriers: &str, items: &str) -> Scene {
+    let doors = if door {
+        r#"[{"id": "d", "rooms": ["a", "b"], "center": [4, 1.5], "width_m": 1.0}]"#
+    } else {
+        "[]"
+    };
+    let text = format!(
+        r#"{{"format": "godhs-scene/1", "name": "two rooms",
+        "robot_start": {{"x": {}, "y": {}, "yaw_rad": 0.0}},
+        "rooms": [{{"id": "a", "type": "kitchen", "polygon": [[0,0],[4,0],[4,3],[0,3]]}},
+                  {{"id": "b", "type": "bedroom", "polygon": [[4,0],[8,0],[8,3],[4,3]]}}],
+        "doors": {doors}, "carriers": [{carriers}], "items": [{items}]}}"#,
+        start.0, start.1
+    );
+    scene_from_str(&text, "two-rooms.json").unwrap()
+}
+
+const FRIDGE: &str = r#"{"id": "fridge", "label": "fridge", "room": "a", "pose": {"x": 0.5, "y": 1.5, "yaw_rad": 0.0},
+    "size_m": [0.7, 0.8, 1.8], "openable": true, "features": ["top", "sides", "inside"]}"#;
+const ORANGE: &str = r#"{"id": "orange", "label": "orange", "carrier": "fridge", "feature": "inside", "position": [0.5, 1.5, 1.0]}"#;
+
+#[test]
+fn same_seed_same_log_byte_for_byte() {
+    let mut cfg = SimConfig {
+        noise: NoiseConfig { miss_probability: 0.2, miss_per_m: 0.05, confusion_probability: 0.1 },
+        ..Default::default()
+    };
+    cfg.lidar.range_noise_m = 0.01;
+    let run = |seed| {
+        let mut sim = Simulator::new(flat(), cfg, seed).unwrap();
+        sim.explore();
+        let cam = camera_looking_at(Point3::new(-4.2, -4.5, 1.2), Point3::new(-5.5, -4.5, 1.0));
+        let dets = sim.detect_from(&cam);
+        (sim.log_jsonl(), format!("{dets:?}"), format!("{:?}", sim.seen_carriers()))
+    };
+    assert_eq!(run(3), run(3));
+    assert_ne!(run(3).0, run(4).0, "noise must depend on the seed");
+}
+
+#[test]
+fn the_flat_is_explored_and_segmented() {
+    let mut sim = Simulator::new(flat(), SimConfig::default(), 0).unwrap();
+    let report = sim.explore();
+    assert!(report.coverage >= 0.98, "{report:?}");
+    let seg = segment_rooms(&sim);
+    let score = score_segmentation(&sim, &seg);
+    assert_eq!(score.found_rooms, 7);
+    assert!(score.mean_iou > 0.85, "{score:?}");
+    let kitchen = seg.rooms.iter().find(|r| r.objects.iter().any(|o| o.label == "fridge")).unwrap();
+    assert!(kitchen.objects.iter().any(|o| o.label == "oven"));
+    assert!(!kitchen.objects.iter().any(|o| o.label == "bed"));
+}
+
+#[test]
+fn a_world_without_doors_terminates_and_stays_in_its_room() {
+    let mut sim =
+        Simulator::new(two_rooms(false, (2.0, 1.5), "", ""), SimConfig::default(), 0).unwrap();
+    let report = sim.explore();
+    assert_eq!(report.outcome, godhs_sim::ExploreOutcome::Complete);
+    assert!(report.coverage >= 0.98);
+    assert!(report.reachable_free_m2 < 12.0);
+    assert_eq!(segment_rooms(&sim).rooms.len(), 1);
+    let err = sim.navigate_to(godhs_scene::Pose2::new(6.0, 1.5, 0.0)).unwrap_err();
+    assert!(matches!(err, NavError::Unreachable { .. }), "{err}");
+}
+
+#[test]
+fn a_start_with_no_free_floor_is_a_typed_error() {
+    let text = r#"{"format": "godhs-scene/1", "name": "closet", "robot_start": {"x": 0.3, "y": 0.3, "yaw_rad": 0},
+        "rooms": [{"id": "c", "type": "closet", "polygon": [[0,0],[0.6,0],[0.6,0.6],[0,0.6]]}], "carriers": []}"#;
+    match Simulator::new(scene_from_str(text, "closet.json").unwrap(), SimConfig::default(), 0) {
+        Err(SimError::StartBlocked { .. }) => {}
+        Err(e) => panic!("unexpected error {e}"),
+        Ok(_) => panic!("a closet smaller than the robot was accepted"),
+    }
+}
+
+#[test]
+fn a_start_inside_furniture_is_moved_and_logged() {
+    let table = r#"{"id": "t", "label": "table", "room": "a", "pose": {"x": 2.0, "y": 1.5, "yaw_rad": 0.0},
+        "size_m": [0.6, 0.6, 0.75], "openable": false, "features": ["top"]}"#;
+    let sim =
+        Simulator::new(two_rooms(true, (2.0, 1.5), table, ""), SimConfig::default(), 0).unwrap();
+    assert_eq!(sim.log()[0].action, "start_adjusted");
+    assert!(sim.true_map().is_navigable(sim.start_pose().position()));
+}
+
+#[test]
+fn a_carrier_blocking_the_doorway_makes_the_other_room_unreachable() {
+    let block = r#"{"id": "wardrobe", "label": "wardrobe", "room": "b", "pose": {"x": 4.4, "y": 1.5, "yaw_rad": 0.0},
+        "size_m": [0.6, 1.4, 2.0], "openable": true, "features": ["inside"]}"#;
+    let mut sim =
+        Simulator::new(two_rooms(true, (2.0, 1.5), block, ""), SimConfig::default(), 0).unwrap();
+    let report = sim.explore();
+    assert_eq!(report.outcome, godhs_sim::ExploreOutcome::Complete);
+    let err = sim.navigate_to(godhs_scene::Pose2::new(6.5, 1.5, 0.0)).unwrap_err();
+    assert!(matches!(err, NavError::Unreachable { .. }), "{err}");
+    let err = sim.navigate_to(godhs_scene::Pose2::new(4.4, 1.5, 0.0)).unwrap_err();
+    assert!(matches!(err, NavError::GoalBlocked { .. }), "{err}");
+    let err = sim.navigate_to(godhs_scene::Pose2::new(f64::NAN, 1.5, 0.0)).unwrap_err();
+    assert_eq!(err, NavError::NotFinite);
+}
+
+#[test]
+fn a_closed_fridge_hides_the_orange_until_opened() {
+    let mut sim =
+        Simulator::new(two_rooms(true, (1.6, 1.5), FRIDGE, ORANGE), SimConfig::default(), 0)
+            .unwrap();
+    let cam = camera_looking_at(Point3::new(1.6, 1.5, 1.2), Point3::new(0.5, 1.5, 1.0));
+    let items = |d: &[godhs_sim::camera::Detection]| {
+        d.iter().filter(|d| d.kind == DetectionKind::Item).count()
+    };
+    assert_eq!(items(&sim.detect_from(&cam)), 0);
+    assert!(sim
+        .detect_from(&cam)
+        .iter()
+        .any(|d| d.label == "fridge" && d.track.as_deref() == Some("fridge")));
+    sim.set_open(&CarrierId::from("fridge"), true).unwrap();
+    let dets = sim.detect_from(&cam);
+    let orange = dets
+        .iter()
+        .find(|d| d.kind == DetectionKind::Item)
+        .expect("the orange is seen once the fridge is open");
+    assert_eq!(orange.label, "orange");
+    assert!(orange.track.is_none(), "items carry no ids");
+    // Out of range, behind the camera, or behind a wall: not seen.
+    let far = camera_looking_at(Point3::new(3.9, 1.5, 1.2), Point3::new(0.5, 1.5, 1.0));
+    assert_eq!(items(&sim.detect_from(&far)), 0);
+    let away = camera_looking_at(Point3::new(1.6, 1.5, 1.2), Point3::new(3.0, 1.5, 1.0));
+    assert_eq!(items(&sim.detect_from(&away)), 0);
+}
+
+#[test]
+fn full_miss_noise_hides_everything() {
+    let cfg = SimConfig {
+        noise: NoiseConfig { miss_probability: 1.0, ..Default::default() },
+        ..Default::default()
+    };
+    let mut sim = Simulator::new(two_rooms(true, (1.6, 1.5), FRIDGE, ORANGE), cfg, 1).unwrap();
+    sim.set_open(&CarrierId::from("fridge"), true).unwrap();
+    let cam = camera_looking_at(Point3::new(1.6, 1.5, 1.2), Point3::new(0.5, 1.5, 1.0));
+    assert!(sim.detect_from(&cam).is_empty());
+}
+
+#[test]
+fn opening_needs_an_openable_carrier_in_reach() {
+    let table = r#"{"id": "t", "label": "table", "room": "b", "pose": {"x": 6.0, "y": 1.5, "yaw_rad": 0.0},
+        "size_m": [0.6, 0.6, 0.75], "openable": false, "features": ["top"]}"#;
+    let carriers = format!("{FRIDGE}, {table}");
+    let mut sim =
+        Simulator::new(two_rooms(true, (3.0, 1.5), &carriers, ORANGE), SimConfig::default(), 0)
+            .unwrap();
+    assert!(matches!(
+        sim.set_open(&CarrierId::from("fridge"), true),
+        Err(ActionError::OutOfReach { .. })
+    ));
+    assert!(matches!(sim.set_open(&CarrierId::from("t"), true), Err(ActionError::NotOpenable(_))));
+    assert!(matches!(
+        sim.set_open(&CarrierId::from("nope"), true),
+        Err(ActionError::UnknownCarrier(_))
+    ));
+    let t0 = sim.time_s();
+    sim.navigate_to(godhs_scene::Pose2::new(1.6, 1.5, std::f64::consts::PI)).unwrap();
+    assert!(sim.time_s() > t0);
+    let t1 = sim.time_s();
+    sim.set_open(&CarrierId::from("fridge"), true).unwrap();
+    assert!((sim.time_s() - t1 - sim.config().time.open_close_s).abs() < 1e-9);
+}
+
+#[test]
+fn arm_moves_respect_limits_and_cost_time() {
+    let mut sim = Simulator::new(flat(), SimConfig::default(), 0).unwrap();
+    let mut q = godhs_sim::robot::HOME_JOINTS;
+    q[3] = 0.5; // joint 4 must stay below -0.0698
+    assert!(matches!(sim.move_arm(q), Err(ActionError::JointLimit { joint: 3, .. })));
+    let mut q = godhs_sim::robot::HOME_JOINTS;
+    q[0] = 1.0;
+    let t = sim.move_arm(q).unwrap();
+    // 1 rad at half of 2.175 rad/s.
+    assert!((t - 1.0 / (2.175 * 0.5)).abs() < 1e-9, "{t}");
+    let cam = sim.camera_pose();
+    assert!(cam.translation.vector.z > 0.6, "the camera is above the arm's mount");
+}
+
+#[test]
+fn focused_scan_returns_the_visible_surface_and_footprint() {
+    let mut sim =
+        Simulator::new(two_rooms(true, (1.8, 1.5), FRIDGE, ORANGE), SimConfig::default(), 0)
+            .unwrap();
+    let obs = sim.focused_scan(&CarrierId::from("fridge"), None).unwrap();
+    assert!(obs.points.len() > 100, "{} points", obs.points.len());
+    // Only the front (+x) face and the top are visible from in front of it.
+    assert!(obs.points.iter().all(|p| p[0] >= 0.5 - 0.35 - 1e-6));
+    assert!(
+        obs.points.iter().any(|p| (p[2] - 1.8).abs() < 1e-6),
+        "the top is seen from 1.4 m? {}",
+        obs.points.len()
+    );
+    assert!(!obs.footprint_cells.is_empty());
+    assert!(matches!(
+        sim.focused_scan(&CarrierId::from("x"), None),
+        Err(ActionError::UnknownCarrier(_))
+    ));
+}
+
+#[test]
+fn items_are_reported_during_exploration_only_when_switched_on() {
+    let scene = || {
+        two_rooms(
+            true,
+            (2.0, 1.5),
+            r#"{"id": "t", "label": "table", "room": "a", "pose": {"x": 1.0, "y": 1.0, "yaw_rad": 0.0},
+        "size_m": [0.6, 0.6, 0.75], "openable": false, "features": ["top"]}"#,
+            r#"{"id": "cup", "label": "cup", "carrier": "t", "feature": "top", "position": [1.0, 1.0, 0.8]}"#,
+        )
+    };
+    let mut sim = Simulator::new(scene(), SimConfig::default(), 0).unwrap();
+    sim.explore();
+    assert!(sim.seen_items().is_empty());
+    let cfg = SimConfig {
+        items_only_in_inspection: godhs_sim::config::ItemsOnlyInInspection(false),
+        ..Default::default()
+    };
+    let mut sim = Simulator::new(scene(), cfg, 0).unwrap();
+    sim.explore();
+    assert_eq!(sim.seen_items().len(), 1);
+    assert_eq!(sim.seen_items()[0].label, "cup");
+}
