@@ -1,10 +1,45 @@
-//! # godhs-reason: the language reasoner layer (to be built; see the reasoner issues)
+//! # godhs-reason: the reasoner layer
 //!
-//! Every level of the GODHS hierarchy asks a question (paper Algorithm 1, eqs. 1-3): InferRoom,
-//! SortRooms, ClassifyCarrier, SortCarriers, ReasonFeatures. This crate will hold one small
-//! reasoner trait, structured prompts, the clean / reason / correct pipeline of Fig. 3 that only
-//! lets validated decisions out, the embedded offline reasoner (the default), and the Ollama and
-//! OpenAI-compatible backends behind Cargo features.
+//! In GODHS every level of the hierarchy asks a question (paper Algorithm 1, eqs. 1-3): InferRoom,
+//! SortRooms, ClassifyCarrier, SortCarriers, ReasonFeatures ([`query`]). A [`Reasoner`] answers
+//! them; only a validated [`Decision`] leaves this crate.
 //!
-//! It may depend on `godhs-scene` only (for labels and the [`godhs_scene::Feature`] set); it
-//! never sees ground truth. Nothing is implemented yet.
+//! The language-model path is the paper's multi-stage pipeline (Fig. 3): [`clean`] the input
+//! (plain-word labels, candidates as ids), reason with a structured [`prompt`] and the answer's
+//! JSON schema as the backend's output constraint ([`chat`]), [`correct`] the answer strictly and
+//! re-ask with feedback ([`reasoner::LlmReasoner`]), then fall back ([`reasoner::Fallback`]).
+//! Fault tolerance ([`faults`]) and recorded answers ([`cache`]) wrap any backend. HTTP backends
+//! for Ollama and OpenAI-compatible servers sit behind the `ollama` and `openai` features.
+//!
+//! ```
+//! use godhs_reason::{LlmReasoner, Reasoner};
+//! use godhs_reason::scripted::{Reply, Scripted};
+//!
+//! let backend = Scripted::new(vec![Reply::Text(r#"{"order": ["r2", "r1"]}"#.into())]);
+//! let reasoner = LlmReasoner::new(backend, "test-model");
+//! let rooms = vec![("bath".to_string(), "bathroom".to_string()), ("k".to_string(), "kitchen".to_string())];
+//! let d = reasoner.sort_rooms("orange", &rooms).unwrap();
+//! assert_eq!(d.order(), ["k", "bath"]);
+//! assert_eq!(d.provenance().reasks, 0);
+//! ```
+
+pub mod assemble;
+pub mod cache;
+pub mod chat;
+pub mod clean;
+pub mod config;
+pub mod correct;
+pub mod decision;
+pub mod faults;
+#[cfg(any(feature = "ollama", feature = "openai"))]
+pub mod http;
+pub mod prompt;
+pub mod query;
+pub mod reasoner;
+pub mod scripted;
+pub mod spec;
+
+pub use chat::{BackendError, ChatBackend, ChatRequest, ChatResponse};
+pub use decision::{Correction, Decision, Provenance};
+pub use query::{Query, QueryKind};
+pub use reasoner::{Fallback, LlmReasoner, OrderReasoner, ReasonError, Reasoner};

@@ -8,6 +8,7 @@ use std::process::ExitCode;
 use anyhow::{Context, Result};
 use clap::{Args, Parser, Subcommand};
 
+mod ask_cmd;
 mod scene_cmd;
 mod sim_cmd;
 
@@ -27,6 +28,9 @@ enum Command {
     /// The household simulator.
     #[command(subcommand)]
     Sim(SimCommand),
+    /// Ask the reasoner one GODHS query and show the prompt, the raw answer, the corrections and
+    /// the validated decision.
+    Ask(ask_cmd::AskArgs),
 }
 
 #[derive(Debug, Subcommand)]
@@ -187,6 +191,7 @@ fn run(cli: Cli) -> Result<ExitCode> {
                 Ok(ExitCode::SUCCESS)
             }
         },
+        Command::Ask(a) => ask_cmd::ask(&a),
         Command::Sim(SimCommand::Explore(a)) => {
             sim_cmd::explore(&a.source, a.seed, a.json, a.svg.as_ref(), a.log.as_ref())
         }

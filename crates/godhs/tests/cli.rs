@@ -198,3 +198,91 @@ fn sim_explore_maps_the_flat_and_draws_it() {
         assert!(stdout(&o).contains(f), "sim explore --help lacks {f}");
     }
 }
+
+#[test]
+fn ask_answers_with_the_order_reasoner_and_replays_recordings() {
+    let o = godhs(&[
+        "ask",
+        "sort-rooms",
+        "--target",
+        "orange",
+        "--rooms",
+        "kitchen,bathroom",
+        "--json",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let v: serde_json::Value = serde_json::from_str(&stdout(&o)).unwrap();
+    assert_eq!(v["decision"]["order"], serde_json::json!(["kitchen", "bathroom"]));
+    assert_eq!(v["decision"]["provenance"]["uninformed"], true);
+
+    // Record with a scripted model, then replay through the CLI.
+    use godhs_reason::cache::{CacheMode, Recorded};
+    use godhs_reason::scripted::{Reply, Scripted};
+    use godhs_reason::{LlmReasoner, Reasoner};
+    let dir = tmp("recording");
+    let _ = std::fs::remove_dir_all(&dir);
+    let model = Scripted::new(vec![Reply::Text(r#"{"order": ["r2", "r1"]}"#.into())]);
+    let rec = LlmReasoner::new(
+        Recorded::new(Some(model), "scripted", &dir, CacheMode::Record).unwrap(),
+        "m1",
+    );
+    rec.sort_rooms(
+        "orange",
+        &[("kitchen".into(), "kitchen".into()), ("bathroom".into(), "bathroom".into())],
+    )
+    .unwrap();
+    let spec = format!("replay:{}", dir.display());
+    let o = godhs(&[
+        "ask",
+        "sort-rooms",
+        "--target",
+        "orange",
+        "--rooms",
+        "kitchen,bathroom",
+        "--reasoner",
+        &spec,
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let text = stdout(&o);
+    assert!(
+        text.contains("decision: bathroom, kitchen") && text.contains("recorded true"),
+        "{text}"
+    );
+    // A question never recorded: no valid decision, non-zero exit.
+    let o = godhs(&[
+        "ask",
+        "sort-rooms",
+        "--target",
+        "towel",
+        "--rooms",
+        "kitchen,bathroom",
+        "--reasoner",
+        &spec,
+    ]);
+    assert_eq!(o.status.code(), Some(1));
+    assert!(stderr(&o).contains("no recorded answer"), "{}", stderr(&o));
+}
+
+#[test]
+fn ask_rejects_bad_input_with_exit_2() {
+    for args in [
+        vec!["ask", "sort-rooms", "--target", "orange"],
+        vec!["ask", "sort-rooms", "--target", "orange", "--rooms", "a", "--reasoner", "gpt"],
+        vec![
+            "ask",
+            "reason-features",
+            "--target",
+            "orange",
+            "--carrier",
+            "fridge",
+            "--features",
+            "front",
+        ],
+        vec!["ask", "classify-carrier", "--target", "x", "--objects", "Floor,Wall"],
+        vec!["ask", "frobnicate"],
+    ] {
+        let o = godhs(&args);
+        assert_eq!(o.status.code(), Some(2), "{args:?}: {}", stderr(&o));
+        assert!(stderr(&o).contains("error"), "{args:?}");
+    }
+}

@@ -1,0 +1,179 @@
+//! `godhs.toml`: the reasoner's settings in a file (every key optional; the command line's
+//! `--reasoner` wins over `reasoner.backend`). Its JSON Schema is committed at
+//! `schema/godhs.toml.schema.json` and checked against the code by a test.
+//!
+//! ```toml
+//! [reasoner]
+//! backend = "ollama:qwen2.5:7b"   # embedded | order | ollama:MODEL | openai:MODEL | replay:DIR
+//! cache = "replay-or-record"      # off | record | replay | replay-or-record
+//! cache_dir = "recordings/qwen"
+//! seed = 0
+//! max_reasks = 2
+//! connect_timeout_s = 5
+//! request_timeout_s = 120
+//! max_attempts = 3                # requests per question, retries included
+//! max_calls_per_episode = 500
+//! api_key_file = "~/.config/godhs/openai.key"   # instead of OPENAI_API_KEY
+//! ```
+
+use std::path::{Path, PathBuf};
+use std::time::Duration;
+
+use schemars::JsonSchema;
+use serde::{Deserialize, Serialize};
+
+use crate::assemble::ReasonerSettings;
+use crate::cache::CacheMode;
+use crate::spec::ReasonerSpec;
+
+/// The whole file.
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize, JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct ConfigFile {
+    /// Reasoner settings.
+    #[serde(default)]
+    pub reasoner: ReasonerSection,
+}
+
+/// The `[reasoner]` table.
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize, JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct ReasonerSection {
+    /// `embedded`, `order`, `ollama:MODEL`, `openai:MODEL` or `replay:DIR`.
+    pub backend: Option<String>,
+    /// `off`, `record`, `replay` or `replay-or-record`.
+    pub cache: Option<String>,
+    /// Directory of recorded answers.
+    pub cache_dir: Option<PathBuf>,
+    /// Sampling and jitter seed.
+    pub seed: Option<u64>,
+    /// Re-asks after a bad answer (0 to 5).
+    pub max_reasks: Option<u32>,
+    /// Connect timeout, seconds.
+    pub connect_timeout_s: Option<f64>,
+    /// Whole-request timeout, seconds.
+    pub request_timeout_s: Option<f64>,
+    /// Requests per question, retries included (1 to 10).
+    pub max_attempts: Option<u32>,
+    /// Most reasoner requests in one search episode.
+    pub max_calls_per_episode: Option<u32>,
+    /// File holding the API key.
+    pub api_key_file: Option<PathBuf>,
+}
+
+/// The JSON Schema of `godhs.toml`, pretty-printed.
+pub fn config_schema_json() -> String {
+    let mut s =
+        serde_json::to_string_pretty(&schemars::schema_for!(ConfigFile)).unwrap_or_default();
+    s.push('\n');
+    s
+}
+
+/// Reads and checks a config file; errors name the file, the key and the fix.
+pub fn load(path: &Path) -> Result<ConfigFile, String> {
+    let text = std::fs::read_to_string(path)
+        .map_err(|e| format!("{}: cannot read the config: {e}", path.display()))?;
+    parse(&text, &path.display().to_string())
+}
+
+/// Parses config text.
+pub fn parse(text: &str, file: &str) -> Result<ConfigFile, String> {
+    let cfg: ConfigFile = toml::from_str(text).map_err(|e| {
+        format!(
+            "{file}: {}\n  fix: see schema/godhs.toml.schema.json for the allowed keys",
+            e.to_string().trim()
+        )
+    })?;
+    let r = &cfg.reasoner;
+    if let Some(b) = &r.backend {
+        ReasonerSpec::parse(b).map_err(|e| format!("{file}: reasoner.backend: {e}"))?;
+    }
+    if let Some(c) = &r.cache {
+        CacheMode::parse(c).ok_or_else(|| format!("{file}: reasoner.cache: `{c}` is not a mode\n  fix: use off, record, replay or replay-or-record"))?;
+    }
+    for (key, v) in
+        [("connect_timeout_s", r.connect_timeout_s), ("request_timeout_s", r.request_timeout_s)]
+    {
+        if let Some(v) = v {
+            if !(v.is_finite() && v > 0.0 && v <= 3600.0) {
+                return Err(format!("{file}: reasoner.{key}: {v} is not a timeout\n  fix: give seconds between 0 and 3600"));
+            }
+        }
+    }
+    if r.max_reasks.is_some_and(|v| v > 5) {
+        return Err(format!("{file}: reasoner.max_reasks: at most 5"));
+    }
+    if r.max_attempts.is_some_and(|v| v == 0 || v > 10) {
+        return Err(format!("{file}: reasoner.max_attempts: between 1 and 10"));
+    }
+    Ok(cfg)
+}
+
+impl ConfigFile {
+    /// The backend the file names, if any.
+    pub fn spec(&self) -> Option<ReasonerSpec> {
+        self.reasoner.backend.as_deref().and_then(|b| ReasonerSpec::parse(b).ok())
+    }
+
+    /// Settings with the file's values over the defaults.
+    pub fn settings(&self) -> ReasonerSettings {
+        let r = &self.reasoner;
+        let mut s = ReasonerSettings::default();
+        if let Some(v) = r.seed {
+            s.seed = v;
+        }
+        if let Some(v) = r.max_reasks {
+            s.max_reasks = v;
+        }
+        if let Some(v) = r.connect_timeout_s {
+            s.connect_timeout = Duration::from_secs_f64(v);
+        }
+        if let Some(v) = r.request_timeout_s {
+            s.request_timeout = Duration::from_secs_f64(v);
+        }
+        if let Some(v) = r.max_attempts {
+            s.retry.max_attempts = v;
+        }
+        if let Some(v) = r.max_calls_per_episode {
+            s.budget.max_calls = Some(v);
+        }
+        if let Some(c) = r.cache.as_deref().and_then(CacheMode::parse) {
+            s.cache = c;
+        }
+        if let Some(d) = &r.cache_dir {
+            s.cache_dir = d.clone();
+        }
+        s.api_key_file = r.api_key_file.clone();
+        s
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_full_file_parses_into_settings() {
+        let cfg = parse("[reasoner]\nbackend = \"ollama:qwen2.5:7b\"\ncache = \"record\"\nseed = 3\nrequest_timeout_s = 2.5\n", "godhs.toml").unwrap();
+        assert_eq!(cfg.spec(), Some(ReasonerSpec::Ollama("qwen2.5:7b".into())));
+        let s = cfg.settings();
+        assert_eq!(s.seed, 3);
+        assert_eq!(s.cache, CacheMode::Record);
+        assert_eq!(s.request_timeout, Duration::from_millis(2500));
+    }
+
+    #[test]
+    fn bad_files_name_the_key_and_the_fix() {
+        for (text, want) in [
+            ("[reasoner]\nbackend = \"gpt\"\n", "reasoner.backend"),
+            ("[reasoner]\ncache = \"sometimes\"\n", "reasoner.cache"),
+            ("[reasoner]\nrequest_timeout_s = -1\n", "request_timeout_s"),
+            ("[reasoner]\nbakend = \"order\"\n", "unknown field"),
+            ("[reasoner\n", "godhs.toml"),
+            ("[reasoner]\nmax_attempts = 0\n", "max_attempts"),
+        ] {
+            let e = parse(text, "godhs.toml").unwrap_err();
+            assert!(e.contains(want), "{text:?}: {e}");
+        }
+    }
+}

@@ -1,0 +1,182 @@
+//! One conformance suite every backend passes: the scripted backend always, and the Ollama and
+//! OpenAI backends against the loopback test server when their features are on
+//! (`cargo test -p godhs-reason --all-features`).
+
+mod support;
+
+use godhs_reason::chat::ChatBackend;
+use godhs_reason::{LlmReasoner, QueryKind, ReasonError, Reasoner};
+use godhs_scene::Feature;
+
+/// What a model says: text and how it finished.
+#[derive(Clone)]
+struct Said(String, &'static str);
+
+fn said(t: &str) -> Said {
+    Said(t.to_owned(), "stop")
+}
+
+fn rooms() -> Vec<(String, String)> {
+    vec![
+        ("k".into(), "Kitchen".into()),
+        ("b".into(), "Bathroom".into()),
+        ("l".into(), "LivingRoom".into()),
+    ]
+}
+
+fn objects() -> Vec<(String, String)> {
+    vec![
+        ("f1".into(), "Fridge".into()),
+        ("t1".into(), "DiningTable".into()),
+        ("w".into(), "Wall".into()),
+    ]
+}
+
+/// The suite: `make` builds a reasoner whose model says the given things, in order (and lists
+/// the allowed ids in order once the script runs out).
+fn suite<R: Reasoner>(make: &dyn Fn(Vec<Said>) -> R) {
+    // All five queries with valid answers.
+    let r = make(vec![said(r#"{"order": ["kitchen", "bathroom"]}"#)]);
+    let d =
+        r.infer_room(&["Fridge", "Oven", "Floor"], &["bathroom", "kitchen", "bedroom"]).unwrap();
+    assert_eq!(d.first(), Some("kitchen"));
+    assert_eq!(d.order(), ["kitchen", "bathroom", "bedroom"], "total orders are completed");
+
+    let r = make(vec![said(r#"{"order": ["r1", "r3", "r2"]}"#)]);
+    let d = r.sort_rooms("orange", &rooms()).unwrap();
+    assert_eq!(d.order(), ["k", "l", "b"]);
+    assert_eq!(d.kind(), QueryKind::SortRooms);
+    assert_eq!(d.provenance().reasks, 0);
+    assert!(d.provenance().template.starts_with("sort-rooms/v"));
+
+    let r = make(vec![said(r#"{"order": ["c1"]}"#)]);
+    let d = r.classify_carrier("orange", "kitchen", &objects()).unwrap();
+    assert_eq!(d.order(), ["f1"]);
+
+    let r = make(vec![said(r#"{"order": ["c2", "c1"]}"#)]);
+    let d = r.sort_carriers("cup", "kitchen", &objects()).unwrap();
+    assert_eq!(d.order(), ["t1", "f1"]);
+
+    let r = make(vec![said(r#"{"order": ["inside", "top"]}"#)]);
+    let d = r
+        .reason_features("orange", "Fridge", &[Feature::Top, Feature::Sides, Feature::Inside])
+        .unwrap();
+    assert_eq!(d.order(), ["inside", "top"]);
+
+    // Out-of-set and duplicated ids are corrected without a re-ask.
+    let r = make(vec![said(r#"{"order": ["r2", "garage", "r2", "r1"]}"#)]);
+    let d = r.sort_rooms("towel", &rooms()).unwrap();
+    assert_eq!(d.order(), ["b", "k", "l"]);
+    assert_eq!(d.provenance().reasks, 0);
+
+    // Prose, then a valid answer: one re-ask.
+    let r = make(vec![said("The kitchen, obviously."), said(r#"{"order": ["r1"]}"#)]);
+    let d = r.sort_rooms("orange", &rooms()).unwrap();
+    assert_eq!(d.provenance().reasks, 1);
+    assert_eq!(d.first(), Some("k"));
+
+    // A truncated answer, then a valid one: one re-ask.
+    let r = make(vec![Said(r#"{"order": ["r1", "#.into(), "length"), said(r#"{"order": ["r1"]}"#)]);
+    assert_eq!(r.sort_rooms("orange", &rooms()).unwrap().provenance().reasks, 1);
+
+    // Garbage three times: a typed error after two re-asks.
+    let r = make(vec![said("no"), said("still no"), said("[1, 2]")]);
+    match r.sort_rooms("orange", &rooms()) {
+        Err(ReasonError::InvalidAnswer { reasks: 2, .. }) => {}
+        other => panic!("expected InvalidAnswer after 2 re-asks, got {other:?}"),
+    }
+
+    // No candidates: a typed error, nothing asked.
+    let r = make(vec![]);
+    assert!(matches!(r.sort_rooms("orange", &[]), Err(ReasonError::NoCandidates { .. })));
+}
+
+#[test]
+fn scripted_backend_passes_the_conformance_suite() {
+    use godhs_reason::scripted::{Reply, Scripted};
+    suite(&|script: Vec<Said>| {
+        let replies: Vec<Reply> = script
+            .into_iter()
+            .map(|Said(t, f)| if f == "length" { Reply::Truncated(t) } else { Reply::Text(t) })
+            .collect();
+        let ids_in_order = |req: &godhs_reason::ChatRequest| {
+            Reply::Text(
+                serde_json::json!({"order": godhs_reason::scripted::allowed_ids(req)}).to_string(),
+            )
+        };
+        let s = Scripted::new(replies);
+        let fallback = Scripted::with(ids_in_order);
+        LlmReasoner::new(Chain(s, fallback), "scripted-model")
+    });
+}
+
+/// Scripted replies first, then a function.
+struct Chain(godhs_reason::scripted::Scripted, godhs_reason::scripted::Scripted);
+
+impl ChatBackend for Chain {
+    fn name(&self) -> &str {
+        "scripted"
+    }
+    fn complete(
+        &self,
+        r: &godhs_reason::ChatRequest,
+    ) -> Result<godhs_reason::ChatResponse, godhs_reason::BackendError> {
+        self.0.complete(r).or_else(|_| self.1.complete(r))
+    }
+}
+
+#[cfg(feature = "ollama")]
+#[test]
+fn ollama_backend_passes_the_conformance_suite() {
+    use godhs_reason::http::{HttpSettings, Ollama};
+    use support::{Action, Proto, TestServer};
+    suite(&|script: Vec<Said>| {
+        let server = TestServer::start(
+            Proto::Ollama,
+            script.into_iter().map(|Said(t, f)| Action::Model { text: t, finish: f }).collect(),
+        );
+        let base = server.base.clone();
+        std::mem::forget(server);
+        LlmReasoner::new(Ollama::new(&base, HttpSettings::default()), "qwen2.5:7b")
+    });
+}
+
+#[cfg(feature = "openai")]
+#[test]
+fn openai_backend_passes_the_conformance_suite() {
+    use godhs_reason::http::{HttpSettings, OpenAi};
+    use support::{Action, Proto, TestServer};
+    suite(&|script: Vec<Said>| {
+        let server = TestServer::start(
+            Proto::OpenAi,
+            script.into_iter().map(|Said(t, f)| Action::Model { text: t, finish: f }).collect(),
+        );
+        let base = server.base.clone();
+        std::mem::forget(server);
+        LlmReasoner::new(OpenAi::new(&base, None, HttpSettings::default()), "gpt-4o")
+    });
+}
+
+#[test]
+#[ignore = "needs a real server: set OLLAMA_HOST or OPENAI_BASE_URL (and GODHS_TEST_MODEL)"]
+fn real_server_passes_the_conformance_suite() {
+    let model = std::env::var("GODHS_TEST_MODEL").unwrap_or_else(|_| "qwen2.5:7b".into());
+    #[cfg(feature = "ollama")]
+    if std::env::var_os("OLLAMA_HOST").is_some() {
+        let r = LlmReasoner::new(godhs_reason::http::Ollama::from_env(Default::default()), &model);
+        let d = r.sort_rooms("orange", &rooms()).expect("a real model answers");
+        assert_eq!(d.order().len(), 3);
+        return;
+    }
+    #[cfg(feature = "openai")]
+    if std::env::var_os("OPENAI_BASE_URL").is_some() {
+        let r = LlmReasoner::new(
+            godhs_reason::http::OpenAi::from_env(None, Default::default()).unwrap(),
+            &model,
+        );
+        let d = r.sort_rooms("orange", &rooms()).expect("a real model answers");
+        assert_eq!(d.order().len(), 3);
+        return;
+    }
+    panic!("set OLLAMA_HOST or OPENAI_BASE_URL, and build with --features ollama,openai");
+}

@@ -1,0 +1,59 @@
+//! Every rendered prompt is snapshot-tested (with its template version and answer schema).
+
+use godhs_reason::clean;
+use godhs_reason::prompt::{render, template_version};
+use godhs_scene::Feature;
+
+fn show(p: &clean::Prepared) -> String {
+    format!(
+        "template: {}\n\n{}\n\nschema: {}",
+        template_version(p.query.kind),
+        render(&p.query),
+        serde_json::to_string_pretty(&p.query.answer_schema()).unwrap()
+    )
+}
+
+#[test]
+fn rendered_prompts() {
+    let objs = |v: &[(&str, &str)]| {
+        v.iter().map(|(a, b)| ((*a).to_owned(), (*b).to_owned())).collect::<Vec<_>>()
+    };
+    insta::assert_snapshot!(
+        "infer_room",
+        show(&clean::infer_room(
+            &["Fridge", "Oven", "Floor", "CounterTop"],
+            &["kitchen", "bathroom", "bedroom", "living room"]
+        ))
+    );
+    insta::assert_snapshot!(
+        "sort_rooms",
+        show(&clean::sort_rooms(
+            "orange",
+            &objs(&[("room|1", "Kitchen"), ("room|2", "LivingRoom"), ("room|3", "Bathroom")])
+        ))
+    );
+    insta::assert_snapshot!(
+        "classify_carrier",
+        show(&clean::classify_carrier(
+            "ObjaAvocado",
+            "Kitchen",
+            &objs(&[("f", "Fridge"), ("t", "DiningTable"), ("w", "Wall"), ("p", "Painting")])
+        ))
+    );
+    insta::assert_snapshot!(
+        "sort_carriers",
+        show(&clean::sort_carriers(
+            "orange",
+            "kitchen",
+            &objs(&[("f", "Fridge"), ("t", "DiningTable")])
+        ))
+    );
+    insta::assert_snapshot!(
+        "reason_features",
+        show(&clean::reason_features(
+            "orange",
+            "Fridge",
+            &[Feature::Top, Feature::Sides, Feature::Inside]
+        ))
+    );
+}

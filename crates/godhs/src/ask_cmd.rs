@@ -1,0 +1,228 @@
+//! `godhs ask QUERY ...`: one query against any reasoner.
+
+use std::path::PathBuf;
+use std::process::ExitCode;
+use std::sync::Arc;
+
+use anyhow::Result;
+use clap::{Args, ValueEnum};
+use godhs_reason::assemble::{build, Transcript};
+use godhs_reason::spec::ReasonerSpec;
+use godhs_reason::{clean, Decision, ReasonError, Reasoner};
+use godhs_scene::Feature;
+use serde_json::json;
+
+use crate::{write_output, InputError};
+
+/// The five queries.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum AskQuery {
+    /// Room type from the objects seen (needs --objects; --room-types optional).
+    InferRoom,
+    /// Rank rooms for the target (needs --target and --rooms).
+    SortRooms,
+    /// Which objects can hold the target (needs --target and --objects; --room-type optional).
+    ClassifyCarrier,
+    /// Rank carriers for the target (needs --target and --objects; --room-type optional).
+    SortCarriers,
+    /// Which regions of a carrier to inspect (needs --target and --carrier; --features optional).
+    ReasonFeatures,
+}
+
+#[derive(Debug, Args)]
+pub struct AskArgs {
+    /// Which query.
+    #[arg(value_enum)]
+    query: AskQuery,
+    /// What the robot searches for, for example `orange`.
+    #[arg(long, default_value = "")]
+    target: String,
+    /// Rooms to rank, comma-separated: room types, or `id=type` pairs.
+    #[arg(long, value_delimiter = ',')]
+    rooms: Vec<String>,
+    /// Objects, comma-separated: the objects seen (infer-room) or the candidate carriers.
+    #[arg(long, value_delimiter = ',')]
+    objects: Vec<String>,
+    /// Allowed room types for infer-room, comma-separated.
+    #[arg(
+        long,
+        value_delimiter = ',',
+        default_value = "kitchen,living room,bedroom,bathroom,dining room,study,corridor"
+    )]
+    room_types: Vec<String>,
+    /// The room's type, for classify-carrier and sort-carriers.
+    #[arg(long, default_value = "room")]
+    room_type: String,
+    /// The carrier's label, for reason-features.
+    #[arg(long, default_value = "")]
+    carrier: String,
+    /// Features to choose from, comma-separated (default: all four).
+    #[arg(long, value_delimiter = ',', default_value = "top,bottom,sides,inside")]
+    features: Vec<String>,
+    /// order | ollama:MODEL | openai:MODEL | replay:DIR (default: the config's, else order).
+    #[arg(long)]
+    reasoner: Option<String>,
+    /// Settings file (godhs.toml).
+    #[arg(long)]
+    config: Option<PathBuf>,
+    /// Print machine-readable JSON.
+    #[arg(long)]
+    json: bool,
+}
+
+fn input_error(msg: String) -> anyhow::Error {
+    eprintln!("error: {msg}");
+    InputError.into()
+}
+
+fn pairs(items: &[String]) -> Vec<(String, String)> {
+    items
+        .iter()
+        .filter(|s| !s.trim().is_empty())
+        .enumerate()
+        .map(|(i, s)| match s.split_once('=') {
+            Some((k, v)) => (k.trim().to_owned(), v.trim().to_owned()),
+            None => (
+                if s.trim().is_empty() { format!("{i}") } else { s.trim().to_owned() },
+                s.trim().to_owned(),
+            ),
+        })
+        .collect()
+}
+
+pub fn ask(a: &AskArgs) -> Result<ExitCode> {
+    let cfg = match &a.config {
+        Some(p) => godhs_reason::config::load(p).map_err(input_error)?,
+        None => Default::default(),
+    };
+    let spec = match &a.reasoner {
+        Some(s) => ReasonerSpec::parse(s).map_err(|e| input_error(format!("--reasoner: {e}")))?,
+        None => cfg.spec().unwrap_or(ReasonerSpec::Order),
+    };
+    let transcript = Arc::new(Transcript::default());
+    let reasoner = build(&spec, &cfg.settings(), Some(transcript.clone()))
+        .map_err(|e| input_error(format!("--reasoner: {e}")))?;
+    let need = |ok: bool, what: &str| if ok { Ok(()) } else { Err(input_error(what.to_owned())) };
+    let prepared = match a.query {
+        AskQuery::InferRoom => {
+            need(
+                !a.objects.is_empty(),
+                "infer-room needs --objects (the labels seen in the room)",
+            )?;
+            let objs: Vec<&str> = a.objects.iter().map(String::as_str).collect();
+            let types: Vec<&str> = a.room_types.iter().map(String::as_str).collect();
+            clean::infer_room(&objs, &types)
+        }
+        AskQuery::SortRooms => {
+            need(
+                !a.target.trim().is_empty() && !a.rooms.is_empty(),
+                "sort-rooms needs --target and --rooms",
+            )?;
+            clean::sort_rooms(&a.target, &pairs(&a.rooms))
+        }
+        AskQuery::ClassifyCarrier | AskQuery::SortCarriers => {
+            need(
+                !a.target.trim().is_empty() && !a.objects.is_empty(),
+                "this query needs --target and --objects",
+            )?;
+            if a.query == AskQuery::ClassifyCarrier {
+                clean::classify_carrier(&a.target, &a.room_type, &pairs(&a.objects))
+            } else {
+                clean::sort_carriers(&a.target, &a.room_type, &pairs(&a.objects))
+            }
+        }
+        AskQuery::ReasonFeatures => {
+            need(
+                !a.target.trim().is_empty() && !a.carrier.trim().is_empty(),
+                "reason-features needs --target and --carrier",
+            )?;
+            let mut fs = Vec::new();
+            for f in &a.features {
+                let f = Feature::parse(f.trim()).ok_or_else(|| {
+                    input_error(format!(
+                        "--features: `{f}` is not a feature; use top, bottom, sides, inside"
+                    ))
+                })?;
+                fs.push(f);
+            }
+            clean::reason_features(&a.target, &a.carrier, &fs)
+        }
+    };
+    let outcome = reasoner.decide(&prepared);
+    let exchanges = transcript.exchanges();
+    if a.json {
+        let v = json!({
+            "reasoner": reasoner.name(),
+            "query": prepared.query,
+            "prompt": godhs_reason::prompt::render(&prepared.query),
+            "exchanges": exchanges,
+            "decision": outcome.as_ref().ok(),
+            "error": outcome.as_ref().err().map(ToString::to_string),
+        });
+        write_output(None, &format!("{v:#}\n"))?;
+    } else {
+        let mut out = format!(
+            "reasoner: {}\n\nprompt ({}):\n{}\n",
+            reasoner.name(),
+            godhs_reason::prompt::template_version(prepared.query.kind),
+            godhs_reason::prompt::render(&prepared.query)
+        );
+        for (k, e) in exchanges.iter().enumerate() {
+            let said = match &e.response {
+                Ok(r) => format!(
+                    "{} ({:?}{})",
+                    r.text,
+                    r.finish,
+                    if r.cache_hit { ", recorded" } else { "" }
+                ),
+                Err(err) => format!("error: {err}"),
+            };
+            out.push_str(&format!("\nraw answer {}: {said}\n", k + 1));
+        }
+        match &outcome {
+            Ok(d) => out.push_str(&describe(d)),
+            Err(e) => out.push_str(&format!("\nno valid decision: {e}\n")),
+        }
+        write_output(None, &out)?;
+    }
+    match outcome {
+        Ok(_) => Ok(ExitCode::SUCCESS),
+        Err(ReasonError::NoCandidates { .. }) => {
+            eprintln!("error: nothing to choose from: every candidate was dropped while cleaning");
+            Ok(ExitCode::from(2))
+        }
+        Err(e) => {
+            eprintln!("error: no valid decision: {e}");
+            Ok(ExitCode::from(1))
+        }
+    }
+}
+
+fn describe(d: &Decision) -> String {
+    let p = d.provenance();
+    let mut s = String::from("\ncorrections:");
+    if p.corrections.is_empty() {
+        s.push_str(" none");
+    }
+    for c in &p.corrections {
+        s.push_str(&format!("\n  {}", serde_json::to_string(c).unwrap_or_default()));
+    }
+    s.push_str(&format!("\n\ndecision: {}\n", d.order().join(", ")));
+    if let Some(probs) = d.probabilities() {
+        s.push_str(&format!(
+            "probabilities: {}\n",
+            probs.iter().map(|p| format!("{p:.3}")).collect::<Vec<_>>().join(", ")
+        ));
+    }
+    s.push_str(&format!(
+        "provenance: backend {}, model {}, re-asks {}, requests {}, recorded {}, fallback {}{}\n",
+        p.backend,
+        if p.model.is_empty() { "-" } else { &p.model },
+        p.reasks,
+        p.requests,
+        p.cache_hit,
+        p.fallback.as_deref().unwrap_or("no"),
+        if p.uninformed { ", uninformed (input order)" } else { "" }
+    ));
+    s
+}
