@@ -144,11 +144,27 @@ fn status_error(url: &str, status: u16, retry_after_s: Option<u64>, body: &str) 
     BackendError::Status { url: url.to_owned(), status, retry_after_s, detail: cut(&detail) }
 }
 
-fn parse_json(url: &str, body: &str) -> Result<serde_json::Value, BackendError> {
-    serde_json::from_str(body).map_err(|_| BackendError::Protocol {
+/// The JSON of a successful reply: a non-200 status, a body that is not JSON, or an
+/// `{"error": ...}` body (also under status 200) is an error.
+fn check_reply(
+    url: &str,
+    reply: (u16, Option<u64>, String),
+) -> Result<serde_json::Value, BackendError> {
+    let (status, retry_after, body) = reply;
+    if status != 200 {
+        return Err(status_error(url, status, retry_after, &body));
+    }
+    let v: serde_json::Value = serde_json::from_str(&body).map_err(|_| BackendError::Protocol {
         url: url.to_owned(),
-        detail: format!("not JSON: {}", cut(body)),
-    })
+        detail: format!("not JSON: {}", cut(&body)),
+    })?;
+    if let Some(e) = v.get("error") {
+        return Err(BackendError::Protocol {
+            url: url.to_owned(),
+            detail: format!("error in a 200 reply: {}", cut(&e.to_string())),
+        });
+    }
+    Ok(v)
 }
 
 /// The Ollama base URL from `OLLAMA_HOST` (`host`, `host:port` or a URL).
@@ -205,18 +221,8 @@ impl ChatBackend for Ollama {
             "options": {"temperature": request.temperature, "seed": request.seed, "num_predict": request.max_tokens},
             "keep_alive": self.keep_alive,
         });
-        let (status, retry_after, text) =
-            post(&self.agent, &url, None, &body, self.settings.request_timeout)?;
-        if status != 200 {
-            return Err(status_error(&url, status, retry_after, &text));
-        }
-        let v = parse_json(&url, &text)?;
-        if let Some(e) = v.get("error") {
-            return Err(BackendError::Protocol {
-                url,
-                detail: format!("error in a 200 reply: {}", cut(&e.to_string())),
-            });
-        }
+        let reply = post(&self.agent, &url, None, &body, self.settings.request_timeout)?;
+        let v = check_reply(&url, reply)?;
         let content = v.pointer("/message/content").and_then(|c| c.as_str()).ok_or_else(|| {
             BackendError::Protocol { url: url.clone(), detail: "no message.content".into() }
         })?;
@@ -305,18 +311,9 @@ impl ChatBackend for OpenAi {
             "max_tokens": request.max_tokens,
             "response_format": {"type": "json_schema", "json_schema": {"name": "answer", "schema": strict_schema(&request.schema), "strict": true}},
         });
-        let (status, retry_after, text) =
+        let reply =
             post(&self.agent, &url, self.key.as_ref(), &body, self.settings.request_timeout)?;
-        if status != 200 {
-            return Err(status_error(&url, status, retry_after, &text));
-        }
-        let v = parse_json(&url, &text)?;
-        if let Some(e) = v.get("error") {
-            return Err(BackendError::Protocol {
-                url,
-                detail: format!("error in a 200 reply: {}", cut(&e.to_string())),
-            });
-        }
+        let v = check_reply(&url, reply)?;
         let choice = v.pointer("/choices/0").ok_or_else(|| BackendError::Protocol {
             url: url.clone(),
             detail: "no choices".into(),

@@ -54,6 +54,13 @@ impl Solid {
     }
 }
 
+fn make_ray(origin: [f64; 3], dir: [f64; 3]) -> Ray {
+    Ray::new(
+        Vector::new(origin[0] as f32, origin[1] as f32, origin[2] as f32),
+        Vector::new(dir[0] as f32, dir[1] as f32, dir[2] as f32),
+    )
+}
+
 /// A set of solids with a bounding-volume hierarchy for ray casts.
 #[derive(Debug, Clone)]
 pub struct SolidSet {
@@ -82,10 +89,7 @@ impl SolidSet {
         max_t: f64,
         exclude: Option<Owner>,
     ) -> Option<(f64, Owner)> {
-        let ray = Ray::new(
-            Vector::new(origin[0] as f32, origin[1] as f32, origin[2] as f32),
-            Vector::new(dir[0] as f32, dir[1] as f32, dir[2] as f32),
-        );
+        let ray = make_ray(origin, dir);
         let hit = self.bvh.cast_ray(&ray, max_t as f32, |leaf, best| {
             let s = &self.solids[leaf as usize];
             if Some(s.owner) == exclude {
@@ -104,10 +108,7 @@ impl SolidSet {
         dir: [f64; 3],
         max_t: f64,
     ) -> Option<(f64, [f64; 3])> {
-        let ray = Ray::new(
-            Vector::new(origin[0] as f32, origin[1] as f32, origin[2] as f32),
-            Vector::new(dir[0] as f32, dir[1] as f32, dir[2] as f32),
-        );
+        let ray = make_ray(origin, dir);
         let (leaf, t) = self.bvh.cast_ray(&ray, max_t as f32, |leaf, best| {
             let s = &self.solids[leaf as usize];
             s.shape.cast_ray(&s.pose, &ray, best, true)
