@@ -158,11 +158,14 @@ pub fn build(
 ) -> Result<Box<dyn Reasoner>, String> {
     match spec {
         ReasonerSpec::Order => Ok(Box::new(OrderReasoner)),
-        ReasonerSpec::Embedded => Err("the embedded reasoner is not part of this build yet; use --reasoner order, ollama:MODEL, openai:MODEL or replay:DIR".into()),
+        ReasonerSpec::Embedded => Ok(Box::new(crate::embedded::EmbeddedReasoner)),
         ReasonerSpec::Ollama(model) => {
             #[cfg(feature = "ollama")]
             {
-                let http = crate::http::Ollama::from_env(crate::http::HttpSettings { connect_timeout: s.connect_timeout, request_timeout: s.request_timeout });
+                let http = crate::http::Ollama::from_env(crate::http::HttpSettings {
+                    connect_timeout: s.connect_timeout,
+                    request_timeout: s.request_timeout,
+                });
                 let b = wrap(Box::new(http), "ollama", s, transcript)?;
                 Ok(Box::new(crate::reasoner::Fallback::new(pipeline(b, model, s), OrderReasoner)))
             }
@@ -175,7 +178,13 @@ pub fn build(
         ReasonerSpec::OpenAi(model) => {
             #[cfg(feature = "openai")]
             {
-                let http = crate::http::OpenAi::from_env(s.api_key_file.as_deref(), crate::http::HttpSettings { connect_timeout: s.connect_timeout, request_timeout: s.request_timeout })?;
+                let http = crate::http::OpenAi::from_env(
+                    s.api_key_file.as_deref(),
+                    crate::http::HttpSettings {
+                        connect_timeout: s.connect_timeout,
+                        request_timeout: s.request_timeout,
+                    },
+                )?;
                 let b = wrap(Box::new(http), "openai", s, transcript)?;
                 Ok(Box::new(crate::reasoner::Fallback::new(pipeline(b, model, s), OrderReasoner)))
             }
@@ -187,7 +196,8 @@ pub fn build(
         }
         ReasonerSpec::Replay(dir) => {
             let records = read_records(dir).map_err(|e| e.to_string())?;
-            let mut pairs: Vec<(String, String)> = records.iter().map(|r| (r.backend.clone(), r.request.model.clone())).collect();
+            let mut pairs: Vec<(String, String)> =
+                records.iter().map(|r| (r.backend.clone(), r.request.model.clone())).collect();
             pairs.sort();
             pairs.dedup();
             let (backend, model) = match pairs.as_slice() {
@@ -195,7 +205,9 @@ pub fn build(
                 [] => return Err(format!("{} holds no recorded answers (answers.jsonl); record a run first with cache = \"record\"", dir.display())),
                 many => return Err(format!("{} mixes recordings of {} backend/model pairs ({}); keep one per directory", dir.display(), many.len(), many.iter().map(|(b, m)| format!("{b}:{m}")).collect::<Vec<_>>().join(", "))),
             };
-            let rec = Recorded::new(Some(Nothing(backend.clone())), &backend, dir, CacheMode::Replay).map_err(|e| e.to_string())?;
+            let rec =
+                Recorded::new(Some(Nothing(backend.clone())), &backend, dir, CacheMode::Replay)
+                    .map_err(|e| e.to_string())?;
             let b: Box<dyn ChatBackend> = match transcript {
                 Some(t) => Box::new(Transcribed { inner: rec, transcript: t }),
                 None => Box::new(rec),

@@ -30,6 +30,7 @@ pub mod clean;
 pub mod config;
 pub mod correct;
 pub mod decision;
+pub mod embedded;
 pub mod faults;
 #[cfg(any(feature = "ollama", feature = "openai"))]
 pub mod http;
@@ -41,5 +42,6 @@ pub mod spec;
 
 pub use chat::{BackendError, ChatBackend, ChatRequest, ChatResponse};
 pub use decision::{Correction, Decision, Provenance};
+pub use embedded::EmbeddedReasoner;
 pub use query::{Query, QueryKind};
 pub use reasoner::{Fallback, LlmReasoner, OrderReasoner, ReasonError, Reasoner};

@@ -163,16 +163,28 @@ fn openai_backend_passes_the_conformance_suite() {
 fn real_suite<R: Reasoner>(r: &R) {
     let objects = objects();
     let checks: Vec<(&str, Result<godhs_reason::Decision, ReasonError>, Vec<&str>)> = vec![
-        ("infer-room", r.infer_room(&["Fridge", "Oven", "Sink"], &["kitchen", "bathroom", "bedroom"]), vec!["kitchen", "bathroom", "bedroom"]),
+        (
+            "infer-room",
+            r.infer_room(&["Fridge", "Oven", "Sink"], &["kitchen", "bathroom", "bedroom"]),
+            vec!["kitchen", "bathroom", "bedroom"],
+        ),
         ("sort-rooms", r.sort_rooms("orange", &rooms()), vec!["k", "b", "l"]),
         ("classify-carrier", r.classify_carrier("orange", "kitchen", &objects), vec!["f1", "t1"]),
         ("sort-carriers", r.sort_carriers("orange", "kitchen", &objects), vec!["f1", "t1"]),
-        ("reason-features", r.reason_features("orange", "Fridge", &Feature::ALL), vec!["top", "bottom", "sides", "inside"]),
+        (
+            "reason-features",
+            r.reason_features("orange", "Fridge", &Feature::ALL),
+            vec!["top", "bottom", "sides", "inside"],
+        ),
     ];
     for (name, outcome, allowed) in checks {
         match outcome {
             Ok(d) => {
-                assert!(d.order().iter().all(|k| allowed.contains(&k.as_str())), "{name}: {:?}", d.order());
+                assert!(
+                    d.order().iter().all(|k| allowed.contains(&k.as_str())),
+                    "{name}: {:?}",
+                    d.order()
+                );
                 println!("{name}: {:?} (re-asks {})", d.order(), d.provenance().reasks);
             }
             Err(e @ ReasonError::InvalidAnswer { .. }) => println!("{name}: typed error {e}"),
@@ -187,12 +199,18 @@ fn real_server_passes_the_conformance_suite() {
     let model = std::env::var("GODHS_TEST_MODEL").unwrap_or_else(|_| "qwen2.5:7b".into());
     #[cfg(feature = "ollama")]
     if std::env::var_os("OLLAMA_HOST").is_some() {
-        real_suite(&LlmReasoner::new(godhs_reason::http::Ollama::from_env(Default::default()), &model));
+        real_suite(&LlmReasoner::new(
+            godhs_reason::http::Ollama::from_env(Default::default()),
+            &model,
+        ));
         return;
     }
     #[cfg(feature = "openai")]
     if std::env::var_os("OPENAI_BASE_URL").is_some() {
-        real_suite(&LlmReasoner::new(godhs_reason::http::OpenAi::from_env(None, Default::default()).unwrap(), &model));
+        real_suite(&LlmReasoner::new(
+            godhs_reason::http::OpenAi::from_env(None, Default::default()).unwrap(),
+            &model,
+        ));
         return;
     }
     let _ = &model;

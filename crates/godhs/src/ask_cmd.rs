@@ -59,7 +59,7 @@ pub struct AskArgs {
     /// Features to choose from, comma-separated (default: all four).
     #[arg(long, value_delimiter = ',', default_value = "top,bottom,sides,inside")]
     features: Vec<String>,
-    /// order | ollama:MODEL | openai:MODEL | replay:DIR (default: the config's, else order).
+    /// embedded | order | ollama:MODEL | openai:MODEL | replay:DIR (default: the config's, else embedded).
     #[arg(long)]
     reasoner: Option<String>,
     /// Settings file (godhs.toml).
@@ -97,7 +97,7 @@ pub fn ask(a: &AskArgs) -> Result<ExitCode> {
     };
     let spec = match &a.reasoner {
         Some(s) => ReasonerSpec::parse(s).map_err(|e| input_error(format!("--reasoner: {e}")))?,
-        None => cfg.spec().unwrap_or(ReasonerSpec::Order),
+        None => cfg.spec().unwrap_or(ReasonerSpec::Embedded),
     };
     let transcript = Arc::new(Transcript::default());
     let reasoner = build(&spec, &cfg.settings(), Some(transcript.clone()))

@@ -9,6 +9,7 @@ use anyhow::{Context, Result};
 use clap::{Args, Parser, Subcommand};
 
 mod ask_cmd;
+mod reasoner_cmd;
 mod scene_cmd;
 mod sim_cmd;
 
@@ -31,6 +32,15 @@ enum Command {
     /// Ask the reasoner one GODHS query and show the prompt, the raw answer, the corrections and
     /// the validated decision.
     Ask(ask_cmd::AskArgs),
+    /// Reasoners: evaluate against real houses.
+    #[command(subcommand)]
+    Reasoner(ReasonerCommand),
+}
+
+#[derive(Debug, Subcommand)]
+enum ReasonerCommand {
+    /// Score a reasoner level by level against the ground truth of ProcTHOR houses.
+    Eval(reasoner_cmd::EvalArgs),
 }
 
 #[derive(Debug, Subcommand)]
@@ -192,6 +202,7 @@ fn run(cli: Cli) -> Result<ExitCode> {
             }
         },
         Command::Ask(a) => ask_cmd::ask(&a),
+        Command::Reasoner(ReasonerCommand::Eval(a)) => reasoner_cmd::eval(&a),
         Command::Sim(SimCommand::Explore(a)) => {
             sim_cmd::explore(&a.source, a.seed, a.json, a.svg.as_ref(), a.log.as_ref())
         }

@@ -209,6 +209,8 @@ fn ask_answers_with_the_order_reasoner_and_replays_recordings() {
         "--rooms",
         "kitchen,bathroom",
         "--json",
+        "--reasoner",
+        "order",
     ]);
     assert!(o.status.success(), "{}", stderr(&o));
     let v: serde_json::Value = serde_json::from_str(&stdout(&o)).unwrap();
@@ -285,4 +287,14 @@ fn ask_rejects_bad_input_with_exit_2() {
         assert_eq!(o.status.code(), Some(2), "{args:?}: {}", stderr(&o));
         assert!(stderr(&o).contains("error"), "{args:?}");
     }
+}
+
+#[test]
+fn ask_defaults_to_the_embedded_reasoner() {
+    let o =
+        godhs(&["ask", "reason-features", "--target", "orange", "--carrier", "Fridge", "--json"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let v: serde_json::Value = serde_json::from_str(&stdout(&o)).unwrap();
+    assert_eq!(v["decision"]["provenance"]["backend"], "embedded");
+    assert_eq!(v["decision"]["order"][0], "inside");
 }

@@ -1,0 +1,447 @@
+//! The embedded offline reasoner: commonsense from human annotations, in-process, in
+//! microseconds, with probabilities.
+//!
+//! Knowledge: the tables in `crates/godhs-reason/knowledge/` (compiled in), derived by
+//! `scripts/build-knowledge.py` from Housekeep, BEHAVIOR BDDL and TidyBot (all MIT; never from
+//! ProcTHOR or iTHOR, which are what it is scored on).
+//!
+//! Vocabulary: a label is normalised to plain words ([`crate::clean::normalize_label`]); then, in
+//! order, the phrase, its singular, our synonym table, the WordNet-hypernym lexicon, and the same
+//! for its head noun (last word) are tried until one names a concept the table at hand knows.
+//! Labels that resolve to nothing get an uninformed answer, flagged in the provenance.
+//!
+//! Probabilities (each argsorted for the ranking, ties in input order):
+//! - P(room type | target): the table's mixed distribution plus 0.02 times the room prior (the
+//!   mean of those distributions over all objects, which breaks ties) plus 0.002, renormalised
+//!   over the candidates (eq. 2); a target that resolves to nothing gets the prior alone.
+//! - P(room type | observed objects): naive Bayes over the room inventories with add-0.5
+//!   smoothing and a uniform prior over the candidates (eq. 1).
+//! - P(carrier | target): 0.8 P(receptacle | target) + 0.2 P(receptacle), the second being how
+//!   often the receptacle holds anything at all; carriers that resolve to no receptacle get a
+//!   floor of 0.002 (eq. 3).
+//! - ClassifyCarrier keeps the carriers scoring at least a quarter of the best (the paper uses no
+//!   numeric threshold; this keeps the plausible ones and drops paintings and lamps).
+//! - P(feature | carrier): the receptacle's feature counts plus 0.5 each, over the carrier's
+//!   features; an unknown carrier gets the prior top 0.5, inside 0.3, bottom 0.15, sides 0.05.
+
+use std::collections::BTreeMap;
+use std::sync::LazyLock;
+
+use godhs_scene::Feature;
+
+use crate::clean::{normalize_label, Prepared};
+use crate::decision::{Decision, Provenance};
+use crate::query::QueryKind;
+use crate::reasoner::{ReasonError, Reasoner};
+
+const OBJECT_ROOM: &str = include_str!("../knowledge/object_room.tsv");
+const OBJECT_RECEPTACLE: &str = include_str!("../knowledge/object_receptacle.tsv");
+const RECEPTACLE_FEATURE: &str = include_str!("../knowledge/receptacle_feature.tsv");
+const ROOM_INVENTORY: &str = include_str!("../knowledge/room_inventory.tsv");
+const LEXICON: &str = include_str!("../knowledge/lexicon.tsv");
+
+/// Our own synonyms for common household words, mapped to the sources' names.
+pub const SYNONYMS: &[(&str, &str)] = &[
+    ("refrigerator", "fridge"),
+    ("counter top", "counter"),
+    ("countertop", "counter"),
+    ("kitchen counter", "counter"),
+    ("couch", "sofa"),
+    ("armchair", "sofa chair"),
+    ("arm chair", "sofa chair"),
+    ("dining table", "table"),
+    ("kitchen table", "table"),
+    ("side table", "table"),
+    ("end table", "table"),
+    ("study table", "table"),
+    ("desk", "table"),
+    ("console table", "console table"),
+    ("nightstand", "bottom cabinet"),
+    ("night stand", "bottom cabinet"),
+    ("bed table", "bottom cabinet"),
+    ("dresser", "chest"),
+    ("dressing table", "chest"),
+    ("bureau", "chest"),
+    ("commode", "chest"),
+    ("wardrobe", "closet"),
+    ("tv stand", "console table"),
+    ("tv shelf", "console table"),
+    ("shelving unit", "shelf"),
+    ("bookcase", "shelf"),
+    ("bookshelf", "shelf"),
+    ("cupboard", "top cabinet"),
+    ("kitchen cabinet", "bottom cabinet"),
+    ("filing cabinet", "bottom cabinet"),
+    ("file cabinet", "bottom cabinet"),
+    ("garbage can", "trash can"),
+    ("garbage bag", "trash can"),
+    ("bin", "trash can"),
+    ("tv", "television"),
+    ("cell phone", "cellular telephone"),
+    ("cellphone", "cellular telephone"),
+    ("mobile phone", "cellular telephone"),
+    ("phone", "cellular telephone"),
+    ("remote", "remote control"),
+    ("house plant", "pot plant"),
+    ("houseplant", "pot plant"),
+    ("plant", "pot plant"),
+    ("mug", "cup"),
+    ("dish sponge", "sponge"),
+    ("toilet paper", "toilet tissue"),
+    ("paper towel roll", "paper towel"),
+    ("soap bottle", "soap dispenser"),
+    ("spray bottle", "spray bottle"),
+    ("key chain", "key"),
+    ("keychain", "key"),
+    ("credit card", "credit card"),
+    ("alarm clock", "alarm clock"),
+    ("basket ball", "basketball"),
+    ("tennis racket", "tennis racket"),
+    ("teddy bear", "teddy bear"),
+    ("wine bottle", "wine bottle"),
+    ("salt shaker", "salt shaker"),
+    ("pepper shaker", "pepper shaker"),
+    ("butter knife", "table knife"),
+    ("desk lamp", "lamp"),
+    ("floor lamp", "lamp"),
+    ("laundry hamper", "hamper"),
+    ("washing machine", "washer"),
+    ("clothes dryer", "dryer"),
+    ("toilet", "toilet"),
+    ("bathtub", "bathtub"),
+    ("bath tub", "bathtub"),
+    ("sink", "sink"),
+    ("stove burner", "stove"),
+    ("stove", "stove"),
+    ("living", "living room"),
+];
+
+/// Room-type names mapped to the tables' room names.
+pub const ROOM_SYNONYMS: &[(&str, &str)] = &[
+    ("livingroom", "living room"),
+    ("living room", "living room"),
+    ("lounge", "living room"),
+    ("restroom", "bathroom"),
+    ("toilet", "bathroom"),
+    ("washroom", "bathroom"),
+    ("office", "study"),
+    ("study room", "study"),
+    ("studyroom", "study"),
+    ("home office", "study"),
+    ("hallway", "corridor"),
+    ("hall", "corridor"),
+    ("dining", "dining room"),
+    ("diningroom", "dining room"),
+];
+
+/// The compiled tables.
+pub struct Knowledge {
+    object_room: BTreeMap<String, BTreeMap<String, f64>>,
+    room_prior: BTreeMap<String, f64>,
+    object_recep: BTreeMap<String, BTreeMap<String, f64>>,
+    recep_prior: BTreeMap<String, f64>,
+    recep_feature: BTreeMap<String, BTreeMap<String, f64>>,
+    inventory: BTreeMap<String, BTreeMap<String, f64>>,
+    inventory_total: BTreeMap<String, f64>,
+    inventory_vocab: usize,
+    inventory_index: BTreeMap<String, ()>,
+    lexicon: BTreeMap<String, String>,
+}
+
+fn rows(text: &str) -> impl Iterator<Item = Vec<&str>> {
+    text.lines()
+        .filter(|l| !l.starts_with('#') && !l.trim().is_empty())
+        .map(|l| l.split('\t').collect())
+}
+
+fn table3(text: &str) -> BTreeMap<String, BTreeMap<String, f64>> {
+    let mut m: BTreeMap<String, BTreeMap<String, f64>> = BTreeMap::new();
+    for r in rows(text) {
+        if r.len() >= 3 {
+            if let Ok(w) = r[2].parse::<f64>() {
+                *m.entry(r[0].to_owned()).or_default().entry(r[1].to_owned()).or_default() += w;
+            }
+        }
+    }
+    m
+}
+
+impl Knowledge {
+    fn load() -> Self {
+        let object_room = table3(OBJECT_ROOM);
+        let object_recep = table3(OBJECT_RECEPTACLE);
+        let mut room_prior: BTreeMap<String, f64> = BTreeMap::new();
+        for dist in object_room.values() {
+            for (r, p) in dist {
+                *room_prior.entry(r.clone()).or_default() += p / object_room.len() as f64;
+            }
+        }
+        let mut recep_prior: BTreeMap<String, f64> = BTreeMap::new();
+        for dist in object_recep.values() {
+            for (r, p) in dist {
+                *recep_prior.entry(r.clone()).or_default() += p;
+            }
+        }
+        let total: f64 = recep_prior.values().sum::<f64>().max(1e-9);
+        for v in recep_prior.values_mut() {
+            *v /= total;
+        }
+        let inventory = table3(ROOM_INVENTORY);
+        let inventory_total =
+            inventory.iter().map(|(r, m)| (r.clone(), m.values().sum())).collect();
+        let mut vocab: Vec<&String> = inventory.values().flat_map(|m| m.keys()).collect();
+        vocab.sort();
+        vocab.dedup();
+        let inventory_vocab = vocab.len();
+        let inventory_index = vocab.iter().map(|k| ((*k).clone(), ())).collect();
+        let lexicon = rows(LEXICON)
+            .filter(|r| r.len() >= 2)
+            .map(|r| (r[0].to_owned(), r[1].to_owned()))
+            .collect();
+        Self {
+            object_room,
+            room_prior,
+            object_recep,
+            recep_prior,
+            recep_feature: table3(RECEPTACLE_FEATURE),
+            inventory,
+            inventory_total,
+            inventory_vocab,
+            inventory_index,
+            lexicon,
+        }
+    }
+
+    /// Whether an object label resolves to a concept with room or receptacle knowledge.
+    pub fn knows_object(&self, label: &str) -> bool {
+        resolve(label, &self.object_room, self).is_some()
+            || resolve(label, &self.object_recep, self).is_some()
+    }
+
+    /// Whether a carrier label resolves to a known receptacle.
+    pub fn knows_receptacle(&self, label: &str) -> bool {
+        resolve(label, &self.recep_prior, self).is_some()
+    }
+
+    /// The shared, compiled-in knowledge.
+    pub fn get() -> &'static Knowledge {
+        static K: LazyLock<Knowledge> = LazyLock::new(Knowledge::load);
+        &K
+    }
+}
+
+fn singular(w: &str) -> String {
+    if let Some(s) = w.strip_suffix("ies") {
+        format!("{s}y")
+    } else if w.ends_with("ches")
+        || w.ends_with("shes")
+        || w.ends_with("xes")
+        || w.ends_with("sses")
+    {
+        w[..w.len() - 2].to_owned()
+    } else if let Some(s) = w.strip_suffix('s').filter(|s| !s.ends_with('s') && s.len() > 2) {
+        s.to_owned()
+    } else {
+        w.to_owned()
+    }
+}
+
+/// How a label was resolved.
+pub fn resolve<'a, V>(
+    label: &str,
+    table: &'a BTreeMap<String, V>,
+    k: &Knowledge,
+) -> Option<(&'a str, &'static str)> {
+    let words = normalize_label(label)?;
+    let try_phrase = |p: &str| -> Option<(&'a str, &'static str)> {
+        let s = singular(p);
+        let mut cands: Vec<(String, &'static str)> =
+            vec![(p.to_owned(), "exact"), (s.clone(), "singular")];
+        for (from, to) in SYNONYMS {
+            if *from == p || *from == s {
+                cands.push(((*to).to_owned(), "synonym"));
+            }
+        }
+        if let Some(c) = k.lexicon.get(p).or_else(|| k.lexicon.get(&s)) {
+            cands.push((c.clone(), "hypernym"));
+        }
+        cands
+            .into_iter()
+            .find_map(|(c, via)| table.get_key_value(&c).map(|(key, _)| (key.as_str(), via)))
+    };
+    if let Some(r) = try_phrase(&words) {
+        return Some(r);
+    }
+    let ws: Vec<&str> = words.split(' ').collect();
+    for n in (1..ws.len()).rev() {
+        let tail = ws[ws.len() - n..].join(" ");
+        if let Some((c, _)) = try_phrase(&tail) {
+            return Some((c, "head noun"));
+        }
+    }
+    None
+}
+
+fn room_concept(label: &str) -> String {
+    let w = normalize_label(label).unwrap_or_default();
+    ROOM_SYNONYMS.iter().find(|(f, _)| *f == w).map_or(w, |(_, t)| (*t).to_owned())
+}
+
+/// The embedded reasoner.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct EmbeddedReasoner;
+
+fn argsort(scores: &[f64]) -> Vec<usize> {
+    let mut idx: Vec<usize> = (0..scores.len()).collect();
+    idx.sort_by(|&a, &b| scores[b].total_cmp(&scores[a]).then(a.cmp(&b)));
+    idx
+}
+
+fn normalise(v: &mut [f64]) {
+    let s: f64 = v.iter().sum();
+    if s > 0.0 && s.is_finite() {
+        for x in v.iter_mut() {
+            *x /= s;
+        }
+    } else {
+        let n = v.len().max(1) as f64;
+        for x in v.iter_mut() {
+            *x = 1.0 / n;
+        }
+    }
+}
+
+impl EmbeddedReasoner {
+    /// Scores of each candidate of a query (probabilities), and whether nothing was known.
+    pub fn scores(&self, p: &Prepared) -> (Vec<f64>, bool) {
+        let k = Knowledge::get();
+        let q = &p.query;
+        let n = q.candidates.len();
+        match q.kind {
+            QueryKind::SortRooms => {
+                let prior = |c: &crate::query::Candidate| {
+                    k.room_prior.get(&room_concept(&c.label)).copied().unwrap_or(0.0)
+                };
+                let Some((t, _)) = resolve(&q.target, &k.object_room, k) else {
+                    let mut s: Vec<f64> = q.candidates.iter().map(|c| prior(c) + 0.002).collect();
+                    normalise(&mut s);
+                    return (s, true);
+                };
+                let dist = &k.object_room[t];
+                let mut s: Vec<f64> = q
+                    .candidates
+                    .iter()
+                    .map(|c| {
+                        dist.get(&room_concept(&c.label)).copied().unwrap_or(0.0)
+                            + 0.02 * prior(c)
+                            + 0.002
+                    })
+                    .collect();
+                normalise(&mut s);
+                (s, false)
+            }
+            QueryKind::InferRoom => {
+                let objs: Vec<&str> = q
+                    .context
+                    .iter()
+                    .filter_map(|o| resolve(o, &k.inventory_index, k).map(|(c, _)| c))
+                    .collect();
+                let objs: Vec<String> = objs.into_iter().map(str::to_owned).collect();
+                if objs.is_empty() {
+                    return (vec![1.0 / n as f64; n], true);
+                }
+                let v = k.inventory_vocab as f64;
+                let logs: Vec<f64> = q
+                    .candidates
+                    .iter()
+                    .map(|c| {
+                        let r = room_concept(&c.label);
+                        let inv = k.inventory.get(&r);
+                        let total = k.inventory_total.get(&r).copied().unwrap_or(0.0);
+                        objs.iter()
+                            .map(|o| {
+                                ((inv.and_then(|m| m.get(o)).copied().unwrap_or(0.0) + 0.5)
+                                    / (total + 0.5 * v))
+                                    .ln()
+                            })
+                            .sum()
+                    })
+                    .collect();
+                let max = logs.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+                let mut s: Vec<f64> = logs.iter().map(|l| (l - max).exp()).collect();
+                normalise(&mut s);
+                (s, false)
+            }
+            QueryKind::ClassifyCarrier | QueryKind::SortCarriers => {
+                let target =
+                    resolve(&q.target, &k.object_recep, k).map(|(t, _)| &k.object_recep[t]);
+                let mut s: Vec<f64> = q
+                    .candidates
+                    .iter()
+                    .map(|c| match resolve(&c.label, &k.recep_prior, k) {
+                        Some((r, _)) => {
+                            let prior = k.recep_prior[r];
+                            match target {
+                                Some(d) => 0.8 * d.get(r).copied().unwrap_or(0.0) + 0.2 * prior,
+                                None => prior,
+                            }
+                        }
+                        None => 0.002,
+                    })
+                    .collect();
+                normalise(&mut s);
+                (s, target.is_none())
+            }
+            QueryKind::ReasonFeatures => {
+                let carrier = q.context.first().map(String::as_str).unwrap_or("");
+                let counts =
+                    resolve(carrier, &k.recep_feature, k).map(|(r, _)| &k.recep_feature[r]);
+                let mut s: Vec<f64> = q
+                    .candidates
+                    .iter()
+                    .map(|c| match counts {
+                        Some(m) => m.get(&c.id).copied().unwrap_or(0.0) + 0.5,
+                        None => match Feature::parse(&c.id) {
+                            Some(Feature::Top) => 0.5,
+                            Some(Feature::Inside) => 0.3,
+                            Some(Feature::Bottom) => 0.15,
+                            _ => 0.05,
+                        },
+                    })
+                    .collect();
+                normalise(&mut s);
+                (s, counts.is_none())
+            }
+        }
+    }
+}
+
+impl Reasoner for EmbeddedReasoner {
+    fn name(&self) -> &str {
+        "embedded"
+    }
+
+    fn decide(&self, prepared: &Prepared) -> Result<Decision, ReasonError> {
+        if prepared.query.candidates.is_empty() {
+            return Err(ReasonError::NoCandidates { kind: prepared.query.kind });
+        }
+        let (scores, uninformed) = self.scores(prepared);
+        let mut order = argsort(&scores);
+        if prepared.query.kind == QueryKind::ClassifyCarrier {
+            let best = scores[order[0]];
+            order.retain(|&i| scores[i] >= 0.25 * best);
+        }
+        let ids: Vec<String> =
+            order.iter().map(|&i| prepared.query.candidates[i].id.clone()).collect();
+        let probs: Vec<f64> = order.iter().map(|&i| scores[i]).collect();
+        let mut prov = Provenance::local("embedded");
+        prov.model = "commonsense-tables/v1".into();
+        prov.uninformed = uninformed;
+        if !prepared.cleaning.dropped.is_empty() {
+            prov.corrections.push(crate::decision::Correction::Cleaned {
+                dropped: prepared.cleaning.dropped.clone(),
+            });
+        }
+        Ok(Decision::from_ids(prepared, &ids, Some(probs), prov))
+    }
+}

@@ -1,0 +1,112 @@
+//! The embedded reasoner: valid decisions with probabilities for all five queries, sensible
+//! commonsense, explicit uninformed answers, and bad input handled without a panic.
+
+use godhs_reason::{EmbeddedReasoner, ReasonError, Reasoner};
+use godhs_scene::Feature;
+
+fn objs(v: &[(&str, &str)]) -> Vec<(String, String)> {
+    v.iter().map(|(a, b)| ((*a).to_owned(), (*b).to_owned())).collect()
+}
+
+fn check(d: &godhs_reason::Decision, allowed: &[&str]) {
+    assert!(d.order().iter().all(|k| allowed.contains(&k.as_str())), "{:?}", d.order());
+    let mut seen = d.order().to_vec();
+    seen.sort();
+    seen.dedup();
+    assert_eq!(seen.len(), d.order().len(), "each candidate at most once");
+    let p = d.probabilities().expect("the embedded reasoner gives probabilities");
+    assert_eq!(p.len(), d.order().len());
+    assert!((p.iter().sum::<f64>() - 1.0).abs() < 1e-9);
+    assert!(p.windows(2).all(|w| w[0] >= w[1] - 1e-12), "ranked by probability: {p:?}");
+    assert_eq!(d.provenance().backend, "embedded");
+}
+
+#[test]
+fn the_five_queries_give_commonsense_answers() {
+    let r = EmbeddedReasoner;
+    let d = r
+        .infer_room(
+            &["Bed", "Dresser", "Pillow"],
+            &["Kitchen", "LivingRoom", "Bedroom", "Bathroom"],
+        )
+        .unwrap();
+    check(&d, &["Kitchen", "LivingRoom", "Bedroom", "Bathroom"]);
+    assert_eq!(d.first(), Some("Bedroom"));
+    let d = r
+        .infer_room(
+            &["Fridge", "CounterTop", "Toaster"],
+            &["Kitchen", "LivingRoom", "Bedroom", "Bathroom"],
+        )
+        .unwrap();
+    assert_eq!(d.first(), Some("Kitchen"));
+
+    let rooms = objs(&[("k", "Kitchen"), ("b", "Bathroom"), ("r", "Bedroom")]);
+    let d = r.sort_rooms("Pillow", &rooms).unwrap();
+    check(&d, &["k", "b", "r"]);
+    assert_eq!(d.first(), Some("r"));
+
+    let carriers = objs(&[("p", "Painting"), ("f", "Fridge"), ("t", "DiningTable")]);
+    let d = r.sort_carriers("Apple", "Kitchen", &carriers).unwrap();
+    check(&d, &["p", "f", "t"]);
+    assert_eq!(
+        d.order().last().map(String::as_str),
+        Some("p"),
+        "a painting holds no apple: {:?}",
+        d.order()
+    );
+    let d = r.classify_carrier("Apple", "Kitchen", &carriers).unwrap();
+    assert!(!d.order().contains(&"p".to_owned()), "{:?}", d.order());
+
+    let d = r
+        .reason_features("Orange", "Fridge", &[Feature::Top, Feature::Sides, Feature::Inside])
+        .unwrap();
+    check(&d, &["top", "sides", "inside"]);
+    assert_eq!(d.first(), Some("inside"));
+    let d = r.reason_features("Book", "DiningTable", &Feature::ALL).unwrap();
+    assert_eq!(d.first(), Some("top"));
+}
+
+#[test]
+fn open_vocabulary_labels_resolve_and_unknown_ones_are_flagged() {
+    let r = EmbeddedReasoner;
+    let rooms = objs(&[("k", "Kitchen"), ("b", "Bathroom")]);
+    let d = r.sort_rooms("ObjaAvocado", &rooms).unwrap();
+    assert!(!d.provenance().uninformed, "an avocado is known through its hypernyms");
+    let d = r.sort_rooms("Xqzzyvf", &rooms).unwrap();
+    assert!(d.provenance().uninformed);
+    check(&d, &["k", "b"]);
+}
+
+#[test]
+fn bad_input_gives_decisions_or_typed_errors() {
+    let r = EmbeddedReasoner;
+    assert!(matches!(r.sort_rooms("orange", &[]), Err(ReasonError::NoCandidates { .. })));
+    assert!(matches!(
+        r.classify_carrier("orange", "kitchen", &objs(&[("w", "Wall"), ("f", "Floor")])),
+        Err(ReasonError::NoCandidates { .. })
+    ));
+    let long = "x".repeat(10_000);
+    let nasty = objs(&[
+        ("a", "Fri\u{0}dge\u{7}"),
+        ("b", &long),
+        ("a", "Fridge"),
+        ("c", "\u{202e}\u{1b}[31m"),
+    ]);
+    let d = r.sort_carriers(&long, "\u{0}", &nasty).unwrap();
+    assert!(d.order().len() <= 2);
+    assert!(d
+        .provenance()
+        .corrections
+        .iter()
+        .any(|c| matches!(c, godhs_reason::Correction::Cleaned { .. })));
+    assert!(r.reason_features("orange", "Fridge", &[]).is_err());
+}
+
+#[test]
+fn answers_are_deterministic() {
+    let r = EmbeddedReasoner;
+    let carriers = objs(&[("a", "Sofa"), ("b", "CounterTop"), ("c", "Bed"), ("d", "Dresser")]);
+    let a = r.sort_carriers("CellPhone", "LivingRoom", &carriers).unwrap();
+    let b = r.sort_carriers("CellPhone", "LivingRoom", &carriers).unwrap();
+    assert_eq!(a, b);
+}

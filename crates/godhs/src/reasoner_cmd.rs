@@ -1,0 +1,275 @@
+//! `godhs reasoner eval`: score a reasoner level by level against real houses' ground truth.
+//!
+//! Eligible targets: every item except fixtures ([`FIXTURES`]: things fixed to the building that
+//! nobody searches for). Levels:
+//! - room: rank of the item's true room type among the distinct room types of its house (houses
+//!   with one room type are skipped): top-1 and mean reciprocal rank;
+//! - carrier: rank of its true carrier's type among the distinct carrier types of its room: MRR;
+//! - feature: whether the first feature is the true one (among its carrier's features): top-1;
+//! - InferRoom: accuracy of the room type from the carrier labels of each room;
+//! - vocabulary: share of item and carrier types that resolve to a known concept.
+//!
+//! Each beside uniform random order (expected values) and a frequency baseline that knows only how
+//! often items are found in each room type and carrier type across the evaluated houses.
+
+use std::collections::{BTreeMap, BTreeSet};
+use std::path::PathBuf;
+use std::process::ExitCode;
+use std::time::Instant;
+
+use anyhow::Result;
+use clap::Args;
+use godhs_reason::embedded::Knowledge;
+use godhs_reason::Reasoner;
+use godhs_scene::procthor::{import_house, AssetDatabase};
+use serde_json::json;
+
+use crate::scene_cmd::table;
+use crate::write_output;
+
+/// Item types that are fixtures, not things people search for.
+pub const FIXTURES: &[&str] = &[
+    "Faucet",
+    "LightSwitch",
+    "ShowerHead",
+    "Curtains",
+    "Blinds",
+    "Window",
+    "ShowerCurtain",
+    "TowelHolder",
+    "ToiletPaperHanger",
+    "Painting",
+    "Poster",
+];
+
+#[derive(Debug, Args)]
+pub struct EvalArgs {
+    /// ProcTHOR JSONL of houses.
+    #[arg(long)]
+    houses: PathBuf,
+    /// The ProcTHOR asset database.
+    #[arg(long)]
+    assets: PathBuf,
+    /// Only the first N houses.
+    #[arg(long)]
+    limit: Option<usize>,
+    /// The reasoner (default: embedded).
+    #[arg(long, default_value = "embedded")]
+    reasoner: String,
+    /// Print JSON.
+    #[arg(long)]
+    json: bool,
+}
+
+#[derive(Default)]
+struct Level {
+    n: usize,
+    top1: f64,
+    rr: f64,
+    uni_top1: f64,
+    uni_rr: f64,
+    freq_top1: f64,
+    freq_rr: f64,
+}
+
+impl Level {
+    fn add(&mut self, rank: usize, n: usize, freq_rank: usize) {
+        self.n += 1;
+        self.top1 += f64::from(rank == 0);
+        self.rr += 1.0 / (rank + 1) as f64;
+        self.uni_top1 += 1.0 / n as f64;
+        self.uni_rr += (1..=n).map(|k| 1.0 / k as f64).sum::<f64>() / n as f64;
+        self.freq_top1 += f64::from(freq_rank == 0);
+        self.freq_rr += 1.0 / (freq_rank + 1) as f64;
+    }
+    fn mean(&self, v: f64) -> f64 {
+        if self.n == 0 {
+            0.0
+        } else {
+            v / self.n as f64
+        }
+    }
+}
+
+fn rank_of(order: &[String], truth: &str) -> usize {
+    order.iter().position(|k| k == truth).unwrap_or(order.len())
+}
+
+fn freq_rank(cands: &[String], counts: &BTreeMap<String, usize>, truth: &str) -> usize {
+    let mut c: Vec<&String> = cands.iter().collect();
+    c.sort_by(|a, b| counts.get(*b).unwrap_or(&0).cmp(counts.get(*a).unwrap_or(&0)).then(a.cmp(b)));
+    c.iter().position(|k| *k == truth).unwrap_or(c.len())
+}
+
+pub fn eval(a: &EvalArgs) -> Result<ExitCode> {
+    let spec = godhs_reason::spec::ReasonerSpec::parse(&a.reasoner).map_err(anyhow::Error::msg)?;
+    let reasoner = godhs_reason::assemble::build(&spec, &Default::default(), None)
+        .map_err(anyhow::Error::msg)?;
+    let db = AssetDatabase::load(&a.assets)?;
+    let mut scenes = Vec::new();
+    let mut index = 0;
+    loop {
+        if a.limit.is_some_and(|l| index >= l) {
+            break;
+        }
+        match import_house(&a.houses, index, &db) {
+            Ok((s, _, _)) => scenes.push(s),
+            Err(godhs_scene::SceneError::Parse { message, .. })
+                if message.starts_with("there is no house") =>
+            {
+                break
+            }
+            Err(e) => return Err(e.into()),
+        }
+        index += 1;
+    }
+    // Frequency baseline counts over the evaluated houses.
+    let (mut room_freq, mut carrier_freq): (BTreeMap<String, usize>, BTreeMap<String, usize>) =
+        Default::default();
+    for s in &scenes {
+        let t = s.ground_truth();
+        for i in t.items.iter().filter(|i| !FIXTURES.contains(&i.label.as_str())) {
+            if let Some(c) = s.layout().carrier(&i.carrier) {
+                *room_freq.entry(t.room_types[&c.room].clone()).or_default() += 1;
+                *carrier_freq.entry(c.label.clone()).or_default() += 1;
+            }
+        }
+    }
+    let (mut room, mut carrier, mut feature, mut infer) =
+        (Level::default(), Level::default(), Level::default(), Level::default());
+    let mut queries = 0usize;
+    let t0 = Instant::now();
+    let (mut item_types, mut carrier_types) = (BTreeSet::new(), BTreeSet::new());
+    for s in &scenes {
+        let l = s.layout();
+        let t = s.ground_truth();
+        let types: BTreeSet<String> = t.room_types.values().cloned().collect();
+        let types: Vec<String> = types.into_iter().collect();
+        for c in &l.carriers {
+            carrier_types.insert(c.label.clone());
+        }
+        // InferRoom from the carrier labels of each room.
+        let all_types: Vec<&str> = ["Kitchen", "LivingRoom", "Bedroom", "Bathroom"].to_vec();
+        for r in &l.rooms {
+            let labels: Vec<&str> = l.carriers_in(&r.id).map(|c| c.label.as_str()).collect();
+            if labels.is_empty() {
+                continue;
+            }
+            let d = reasoner.infer_room(&labels, &all_types)?;
+            queries += 1;
+            let truth = &t.room_types[&r.id];
+            let order: Vec<String> = d.order().to_vec();
+            let fr = freq_rank(
+                &all_types.iter().map(|s| (*s).to_owned()).collect::<Vec<_>>(),
+                &room_freq,
+                truth,
+            );
+            infer.add(rank_of(&order, truth), all_types.len(), fr);
+        }
+        for item in t.items.iter().filter(|i| !FIXTURES.contains(&i.label.as_str())) {
+            item_types.insert(item.label.clone());
+            let Some(c) = l.carrier(&item.carrier) else { continue };
+            let true_type = &t.room_types[&c.room];
+            if types.len() > 1 {
+                let rooms: Vec<(String, String)> =
+                    types.iter().map(|ty| (ty.clone(), ty.clone())).collect();
+                let d = reasoner.sort_rooms(&item.label, &rooms)?;
+                queries += 1;
+                room.add(
+                    rank_of(d.order(), true_type),
+                    types.len(),
+                    freq_rank(&types, &room_freq, true_type),
+                );
+            }
+            let mut labels: Vec<String> = l.carriers_in(&c.room).map(|x| x.label.clone()).collect();
+            labels.sort();
+            labels.dedup();
+            if labels.len() > 1 {
+                let cands: Vec<(String, String)> =
+                    labels.iter().map(|x| (x.clone(), x.clone())).collect();
+                let d = reasoner.sort_carriers(&item.label, true_type, &cands)?;
+                queries += 1;
+                carrier.add(
+                    rank_of(d.order(), &c.label),
+                    labels.len(),
+                    freq_rank(&labels, &carrier_freq, &c.label),
+                );
+            }
+            let feats: Vec<godhs_scene::Feature> = c.features.iter().collect();
+            if feats.len() > 1 {
+                let d = reasoner.reason_features(&item.label, &c.label, &feats)?;
+                queries += 1;
+                let order: Vec<String> = d.order().to_vec();
+                feature.add(
+                    rank_of(&order, item.feature.as_str()),
+                    feats.len(),
+                    usize::from(item.feature != godhs_scene::Feature::Top),
+                );
+            }
+        }
+    }
+    let per_query_us = t0.elapsed().as_secs_f64() * 1e6 / queries.max(1) as f64;
+    let k = Knowledge::get();
+    let known_items = item_types.iter().filter(|t| k.knows_object(t)).count();
+    let known_carriers = carrier_types.iter().filter(|t| k.knows_receptacle(t)).count();
+    let vocab_items = known_items as f64 / item_types.len().max(1) as f64;
+    let vocab_carriers = known_carriers as f64 / carrier_types.len().max(1) as f64;
+    let v = json!({
+        "houses": scenes.len(),
+        "reasoner": reasoner.name(),
+        "room": {"n": room.n, "top1": room.mean(room.top1), "mrr": room.mean(room.rr), "uniform_top1": room.mean(room.uni_top1), "uniform_mrr": room.mean(room.uni_rr), "frequency_top1": room.mean(room.freq_top1), "frequency_mrr": room.mean(room.freq_rr)},
+        "carrier": {"n": carrier.n, "top1": carrier.mean(carrier.top1), "mrr": carrier.mean(carrier.rr), "uniform_mrr": carrier.mean(carrier.uni_rr), "frequency_mrr": carrier.mean(carrier.freq_rr)},
+        "feature": {"n": feature.n, "top1": feature.mean(feature.top1), "uniform_top1": feature.mean(feature.uni_top1), "frequency_top1": feature.mean(feature.freq_top1)},
+        "infer_room": {"n": infer.n, "accuracy": infer.mean(infer.top1), "uniform": infer.mean(infer.uni_top1), "frequency": infer.mean(infer.freq_top1)},
+        "vocabulary": {"item_types": item_types.len(), "item_share": vocab_items, "carrier_types": carrier_types.len(), "carrier_share": vocab_carriers},
+        "microseconds_per_query": per_query_us,
+    });
+    if a.json {
+        write_output(None, &format!("{v:#}\n"))?;
+    } else {
+        let f = |x: f64| format!("{x:.3}");
+        let rows = vec![
+            vec![
+                "room top-1".into(),
+                f(room.mean(room.top1)),
+                f(room.mean(room.uni_top1)),
+                f(room.mean(room.freq_top1)),
+                room.n.to_string(),
+            ],
+            vec![
+                "room MRR".into(),
+                f(room.mean(room.rr)),
+                f(room.mean(room.uni_rr)),
+                f(room.mean(room.freq_rr)),
+                room.n.to_string(),
+            ],
+            vec![
+                "carrier MRR".into(),
+                f(carrier.mean(carrier.rr)),
+                f(carrier.mean(carrier.uni_rr)),
+                f(carrier.mean(carrier.freq_rr)),
+                carrier.n.to_string(),
+            ],
+            vec![
+                "feature top-1".into(),
+                f(feature.mean(feature.top1)),
+                f(feature.mean(feature.uni_top1)),
+                f(feature.mean(feature.freq_top1)),
+                feature.n.to_string(),
+            ],
+            vec![
+                "InferRoom accuracy".into(),
+                f(infer.mean(infer.top1)),
+                f(infer.mean(infer.uni_top1)),
+                f(infer.mean(infer.freq_top1)),
+                infer.n.to_string(),
+            ],
+        ];
+        let mut out = format!("reasoner {} on {} houses\n\n", reasoner.name(), scenes.len());
+        out.push_str(&table(&["LEVEL", "REASONER", "UNIFORM", "FREQUENCY", "N"], &rows));
+        out.push_str(&format!("\nvocabulary: {known_items}/{} item types ({:.1}%), {known_carriers}/{} carrier types ({:.1}%) resolve\n", item_types.len(), 100.0 * vocab_items, carrier_types.len(), 100.0 * vocab_carriers));
+        out.push_str(&format!("time: {per_query_us:.1} us per query (this build, all levels)\n"));
+        write_output(None, &out)?;
+    }
+    Ok(ExitCode::SUCCESS)
+}

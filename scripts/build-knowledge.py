@@ -1,0 +1,337 @@
+#!/usr/bin/env python3
+"""Derives the embedded reasoner's commonsense tables from human-annotated sources.
+
+Usage: scripts/build-knowledge.py [SHARED_DIR]   (default: ../shared beside the checkout)
+Writes crates/godhs-reason/knowledge/*.tsv (text, diffable). Sources, all MIT:
+  - Housekeep annotations: where 10 people put each of 269 objects, by room and receptacle
+    (housekeep_object_room_receptacle_votes.json: n_correct votes per room|receptacle);
+  - BEHAVIOR-1K BDDL: initial-state relations of 1,016 human-written activities (ontop, inside,
+    inroom, with the room), room inventories of 51 scenes, and synset hypernyms;
+  - TidyBot: 96 human-written tidy-up scenarios (object -> receptacle placements, with the room).
+ProcTHOR and iTHOR data are never read here: they are what the reasoner is scored on.
+
+Tables (object_room and object_receptacle hold mixed probabilities; the others, counts):
+  object_room.tsv       object  room        weight  sources
+  object_receptacle.tsv object  receptacle  weight  sources
+  receptacle_feature.tsv receptacle feature weight  sources
+  room_inventory.tsv    room    object      count
+  lexicon.tsv           term    concept     via     (synonyms and WordNet hypernyms, BDDL synsets)
+"""
+import csv
+import json
+import os
+import re
+import sys
+from collections import defaultdict
+
+ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+SHARED = sys.argv[1] if len(sys.argv) > 1 else os.path.join(ROOT, "..", "shared")
+DATA = os.path.join(SHARED, "data")
+OUT = os.path.join(ROOT, "crates", "godhs-reason", "knowledge")
+
+# Receptacles whose contents are inside them (doors, drawers, basins, bins); the rest hold things on top.
+INSIDE_RECEPTACLES = {
+    "bottom cabinet", "top cabinet", "cabinet", "fridge", "refrigerator", "dishwasher", "washer",
+    "dryer", "oven", "microwave", "chest", "basket", "shelf", "bookshelf", "drawer", "wardrobe",
+    "closet", "sink", "bathtub", "box", "bin", "trash can", "hamper", "bag", "pot", "bowl",
+    "container", "storage box", "jar", "bucket",
+}
+
+
+def check(path):
+    if not os.path.exists(path):
+        sys.exit(f"build-knowledge: {path} is missing; pass the shared/ folder as the first argument")
+    return path
+
+
+def words(name):
+    """A source name as plain lowercase words: 'coffee_table' -> 'coffee table'."""
+    name = name.split(".n.")[0] if ".n." in name else name
+    name = re.sub(r"-[a-z0-9]{6}$", "", name)  # BDDL scene object suffixes like '-lpwbgm'
+    name = name.replace("__", " ").replace("_", " ").replace("-", " ")
+    return re.sub(r"\s+", " ", name).strip().lower()
+
+
+ROOM_NAMES = {"childs room": "childs room", "home office": "study", "private office": "study",
+              "shared office": "study", "television room": "living room", "lobby": "corridor",
+              "entryway": "corridor"}
+
+
+def room_name(r):
+    w = words(r)
+    w = re.sub(r" \d+$", "", w)
+    return ROOM_NAMES.get(w, w)
+
+
+# Per source, so that each source's counts become a distribution per object before they are mixed.
+room_src = {"housekeep": defaultdict(float), "bddl": defaultdict(float), "tidybot": defaultdict(float)}
+recep_src = {"housekeep": defaultdict(float), "bddl": defaultdict(float), "tidybot": defaultdict(float)}
+# How much each source counts when mixed: Housekeep and TidyBot say where things belong; BDDL
+# relations come from chores (many set in kitchens) and count half.
+SOURCE_WEIGHT = {"housekeep": 1.0, "tidybot": 1.0, "bddl": 0.5}
+recep_feature = defaultdict(float)
+inventory = defaultdict(float)
+sources = defaultdict(set)
+
+# Housekeep: votes of 10 annotators per object, room and receptacle.
+votes = json.load(open(check(os.path.join(DATA, "housekeep/annotations/housekeep_object_room_receptacle_votes.json"))))
+# A room's weight for an object is its best receptacle's share of "correct" votes, discounted by
+# the mean rank annotators gave it (rooms differ in how many receptacles they list, so votes are not
+# summed over receptacles); a receptacle's weight sums over rooms.
+for obj, entries in votes.items():
+    o = words(obj)
+    best = defaultdict(float)
+    for e in entries:
+        room, recep = e["room_receptacle"].split("|")
+        n = e["n_correct"] / 10.0
+        if n <= 0:
+            continue
+        r, c = room_name(room), words(recep)
+        rank = max(e.get("mean_rank_correct") or 1.0, 1.0)
+        best[r] = max(best[r], n / rank)
+        recep_src["housekeep"][(o, c)] += n / rank
+        f = "inside" if c in INSIDE_RECEPTACLES else "top"
+        recep_feature[(c, f)] += n
+        sources[("room", o, r)].add("housekeep")
+        sources[("recep", o, c)].add("housekeep")
+        sources[("feat", c, f)].add("housekeep")
+    for r, w in best.items():
+        room_src["housekeep"][(o, r)] += w
+for line in open(check(os.path.join(DATA, "housekeep/annotations/room_recep.txt"))):
+    if "|" in line:
+        room, recep = line.strip().split("|")
+        inventory[(room_name(room), words(recep))] += 1
+
+# BDDL: initial-state relations with their rooms.
+PRED_FEATURE = {"ontop": "top", "inside": "inside", "under": "bottom"}
+IGNORE_TARGETS = {"floor", "agent", "wall", "ceiling", "ground"}
+with open(check(os.path.join(DATA, "bddl/bddl_init_relations.csv"))) as f:
+    for row in csv.DictReader(f):
+        p = row["predicate"]
+        o = words(row["obj_synset"])
+        room = room_name(row["target_room"]) if row["target_room"] else ""
+        if p == "inroom" and room:
+            room_src["bddl"][(o, room)] += 1
+            inventory[(room, o)] += 1
+            sources[("room", o, room)].add("bddl")
+        elif p in PRED_FEATURE:
+            t = words(row["target_synset"])
+            if room:
+                room_src["bddl"][(o, room)] += 1
+                sources[("room", o, room)].add("bddl")
+            if t in IGNORE_TARGETS:
+                continue
+            recep_src["bddl"][(o, t)] += 1
+            recep_feature[(t, PRED_FEATURE[p])] += 1
+            sources[("recep", o, t)].add("bddl")
+            sources[("feat", t, PRED_FEATURE[p])].add("bddl")
+
+# BDDL room inventories of 51 scenes.
+scenes = json.load(open(check(os.path.join(DATA, "bddl/combined_room_object_list.json"))))["scenes"]
+for scene in scenes.values():
+    for room, objs in scene.items():
+        r = room_name(room)
+        for name, count in objs.items():
+            inventory[(r, words(name))] += float(count)
+
+# TidyBot: human tidy-up placements (a tiny YAML subset, read by hand: stdlib only).
+def tidybot(path):
+    scenarios, cur, key = [], None, None
+    for raw in open(path):
+        line = raw.rstrip("\n")
+        if line.startswith("- annotator_notes:"):
+            cur = {"room": "", "placements": []}
+            scenarios.append(cur)
+            key = None
+            continue
+        if cur is None:
+            continue
+        m = re.match(r"^  (\w+):\s*(.*)$", line)
+        if m:
+            key = m.group(1)
+            if key == "room":
+                cur["room"] = m.group(2).strip()
+            continue
+        if key in ("seen_placements", "unseen_placements"):
+            m1 = re.match(r"^  - - (.*)$", line)
+            m2 = re.match(r"^    - (.*)$", line)
+            if m1:
+                cur["placements"].append([m1.group(1).strip()])
+            elif m2 and cur["placements"] and len(cur["placements"][-1]) == 1:
+                cur["placements"][-1].append(m2.group(1).strip())
+    return scenarios
+
+for sc in tidybot(check(os.path.join(DATA, "tidybot/scenarios.yml"))):
+    r = room_name(sc["room"]) if sc["room"] else ""
+    for pl in sc["placements"]:
+        if len(pl) != 2:
+            continue
+        o, c = words(pl[0]), words(pl[1])
+        recep_src["tidybot"][(o, c)] += 1
+        sources[("recep", o, c)].add("tidybot")
+        if r:
+            room_src["tidybot"][(o, r)] += 1
+            sources[("room", o, r)].add("tidybot")
+            inventory[(r, c)] += 1
+
+# Receptacle names of BDDL and TidyBot mapped onto Housekeep's, so that one receptacle is one row.
+RECEP_CANON = {
+    "countertop": "counter", "kitchen counter": "counter", "electric refrigerator": "fridge",
+    "refrigerator": "fridge", "top shelf": "shelf", "bottom shelf": "shelf", "shelving unit": "shelf",
+    "bookcase": "shelf", "bookshelf": "shelf", "dining table": "table", "kitchen table": "table",
+    "side table": "table", "nightstand": "bottom cabinet", "night stand": "bottom cabinet",
+    "dresser": "chest", "chest of drawers": "chest", "cabinet": "bottom cabinet", "ashcan": "trash can",
+    "garbage can": "trash can", "trash bin": "trash can", "wardrobe": "closet",
+}
+
+
+def canon_recep(table):
+    out = defaultdict(float)
+    for (o, c), w in table.items():
+        out[(o, RECEP_CANON.get(c, c))] += w
+    return out
+
+
+def mix_fast(per_source, weights=None):
+    by_obj = defaultdict(list)
+    for src, table in per_source.items():
+        for (o, k), w in table.items():
+            by_obj[o].append((src, k, w))
+    out = defaultdict(float)
+    for o, entries in by_obj.items():
+        tot = defaultdict(float)
+        for src, _, w in entries:
+            tot[src] += w
+        weights = weights or SOURCE_WEIGHT
+        norm = sum(weights[s] for s in tot if tot[s] > 0)
+        for src, k, w in entries:
+            out[(o, k)] += weights[src] * w / tot[src] / norm
+    return out
+
+# For rooms, BDDL's chores (cleaning a toothbrush in the kitchen) say little about where things are
+# kept: it counts a fifth; TidyBot's rooms are mostly living rooms: it counts half.
+ROOM_WEIGHT = {"housekeep": 1.0, "tidybot": 0.5, "bddl": 0.2}
+object_room = mix_fast(room_src, ROOM_WEIGHT)
+object_recep = mix_fast({k: canon_recep(v) for k, v in recep_src.items()})
+recep_feature = canon_recep(recep_feature)
+
+# Lexicon: BDDL synsets and their hypernyms, and BDDL category names, so that any term can back off
+# to a concept with knowledge. Hand-written synonyms (our own list) cover common household words.
+known = {o for (o, _) in object_room} | {o for (o, _) in object_recep} | {c for (_, c) in object_recep}
+hyper = {}
+with open(check(os.path.join(DATA, "bddl/synsets.csv"))) as f:
+    for row in csv.DictReader(f):
+        hs = [h.strip() for h in row["hypernyms"].split(",") if h.strip()]
+        hyper[row["synset"]] = hs
+categories = {}
+with open(check(os.path.join(DATA, "bddl/category_mapping.csv"))) as f:
+    for row in csv.DictReader(f):
+        categories[words(row["category"])] = row["synset"]
+
+def ancestor_with_knowledge(synset, depth=0, seen=None):
+    seen = seen or set()
+    if synset in seen or depth > 12:
+        return None
+    seen.add(synset)
+    w = words(synset)
+    if w in known and depth > 0:
+        return w
+    for h in hyper.get(synset, []):
+        a = ancestor_with_knowledge(h, depth + 1, seen)
+        if a:
+            return a
+    return None
+
+lexicon = {}
+for s in hyper:
+    w = words(s)
+    if w in known:
+        continue
+    a = ancestor_with_knowledge(s)
+    if a:
+        lexicon[w] = (a, "wordnet:" + s)
+for cat, s in categories.items():
+    if cat in known or cat in lexicon:
+        continue
+    w = words(s)
+    if w in known:
+        lexicon[cat] = (w, "bddl-category:" + s)
+    else:
+        a = ancestor_with_knowledge(s)
+        if a:
+            lexicon[cat] = (a, "bddl-category:" + s)
+
+# WordNet 3.0 (Debian's wordnet-base, /usr/share/wordnet; licence in knowledge/LICENSE-WordNet.txt):
+# every noun lemma whose hypernyms reach, within 10 steps, a synset with a lemma we have knowledge
+# of, maps to that concept. Missing WordNet only shrinks the lexicon (a message says so).
+WORDNET = os.environ.get("WORDNET_DIR", "/usr/share/wordnet")
+data_noun = os.path.join(WORDNET, "data.noun")
+if os.path.exists(data_noun):
+    syn_words, syn_hyper = {}, {}
+    for line in open(data_noun, encoding="latin-1"):
+        if line.startswith("  "):
+            continue
+        parts = line.split(" | ")[0].split()
+        off, n = parts[0], int(parts[3], 16)
+        lemmas = [parts[4 + 2 * i].lower().replace("_", " ") for i in range(n)]
+        lemmas = [re.sub(r"\(.*\)$", "", l) for l in lemmas]
+        k = 4 + 2 * n
+        npt = int(parts[k])
+        hypers = []
+        for j in range(npt):
+            sym, target, pos = parts[k + 1 + 4 * j], parts[k + 2 + 4 * j], parts[k + 3 + 4 * j]
+            if sym in ("@", "@i") and pos == "n":
+                hypers.append(target)
+        syn_words[off], syn_hyper[off] = lemmas, hypers
+    def wn_concept(off):
+        frontier, seen = [off], {off}
+        for _ in range(10):
+            nxt = []
+            for o in frontier:
+                for h in syn_hyper.get(o, []):
+                    if h in seen:
+                        continue
+                    seen.add(h)
+                    for w in syn_words.get(h, []):
+                        if w in known:
+                            return w, h
+                    nxt.append(h)
+            frontier = nxt
+        return None
+    added = 0
+    for off, lemmas in syn_words.items():
+        todo = [w for w in lemmas if w not in known and w not in lexicon]
+        if not todo:
+            continue
+        hit = next(((w, off) for w in lemmas if w in known), None) or wn_concept(off)
+        if hit:
+            for w in todo:
+                lexicon[w] = (hit[0], "wordnet3:" + hit[1])
+                added += 1
+    print(f"WordNet: {added} lemmas mapped")
+else:
+    print(f"WordNet not found at {data_noun}: install Debian's wordnet-base for the full lexicon")
+
+os.makedirs(OUT, exist_ok=True)
+
+def write(name, header, rows):
+    with open(os.path.join(OUT, name), "w") as f:
+        f.write("# " + "\t".join(header) + "\n")
+        for r in rows:
+            f.write("\t".join(str(x) for x in r) + "\n")
+
+def fmt(x):
+    return f"{x:.4f}".rstrip("0").rstrip(".")
+
+write("object_room.tsv", ["object", "room", "p", "sources"],
+      sorted((o, r, fmt(w), "+".join(sorted(sources[("room", o, r)]))) for (o, r), w in object_room.items() if w > 0))
+write("object_receptacle.tsv", ["object", "receptacle", "p", "sources"],
+      sorted((o, c, fmt(w), "+".join(sorted(sources[("recep", o, c)]))) for (o, c), w in object_recep.items() if w > 0))
+write("receptacle_feature.tsv", ["receptacle", "feature", "weight", "sources"],
+      sorted((c, f, fmt(w), "+".join(sorted(sources[("feat", c, f)]))) for (c, f), w in recep_feature.items() if w > 0))
+write("room_inventory.tsv", ["room", "object", "count"],
+      sorted((r, o, fmt(w)) for (r, o), w in inventory.items() if w > 0 and r and o))
+write("lexicon.tsv", ["term", "concept", "via"], sorted((t, c, v) for t, (c, v) in lexicon.items()))
+for name in ["object_room.tsv", "object_receptacle.tsv", "receptacle_feature.tsv", "room_inventory.tsv", "lexicon.tsv"]:
+    n = sum(1 for _ in open(os.path.join(OUT, name))) - 1
+    print(f"{name}: {n} rows")
