@@ -6,7 +6,8 @@ Writes crates/godhs-reason/knowledge/*.tsv (text, diffable). Sources, all MIT:
   - Housekeep annotations: where 10 people put each of 269 objects, by room and receptacle
     (housekeep_object_room_receptacle_votes.json: n_correct votes per room|receptacle);
   - BEHAVIOR-1K BDDL: initial-state relations of 1,016 human-written activities (ontop, inside,
-    inroom, with the room), room inventories of 51 scenes, and synset hypernyms;
+    inroom, with the room), room inventories of 51 scenes (also used as object -> room
+    evidence), and synset hypernyms;
   - TidyBot: 96 human-written tidy-up scenarios (object -> receptacle placements, with the room).
 ProcTHOR and iTHOR data are never read here: they are what the reasoner is scored on.
 
@@ -64,11 +65,11 @@ def room_name(r):
 
 
 # Per source, so that each source's counts become a distribution per object before they are mixed.
-room_src = {"housekeep": defaultdict(float), "bddl": defaultdict(float), "tidybot": defaultdict(float)}
+room_src = {"housekeep": defaultdict(float), "bddl": defaultdict(float), "tidybot": defaultdict(float), "scenes": defaultdict(float)}
 recep_src = {"housekeep": defaultdict(float), "bddl": defaultdict(float), "tidybot": defaultdict(float)}
 # How much each source counts when mixed: Housekeep and TidyBot say where things belong; BDDL
 # relations come from chores (many set in kitchens) and count half.
-SOURCE_WEIGHT = {"housekeep": 1.0, "tidybot": 1.0, "bddl": 0.5}
+SOURCE_WEIGHT = {"housekeep": 1.0, "tidybot": 1.0, "bddl": 0.5, "scenes": 1.0}
 recep_feature = defaultdict(float)
 inventory = defaultdict(float)
 sources = defaultdict(set)
@@ -133,6 +134,8 @@ for scene in scenes.values():
         r = room_name(room)
         for name, count in objs.items():
             inventory[(r, words(name))] += float(count)
+            room_src["scenes"][(words(name), r)] += float(count)
+            sources[("room", words(name), r)].add("bddl-scenes")
 
 # TidyBot: human tidy-up placements (a tiny YAML subset, read by hand: stdlib only).
 def tidybot(path):
@@ -208,9 +211,10 @@ def mix_fast(per_source, weights=None):
             out[(o, k)] += weights[src] * w / tot[src] / norm
     return out
 
-# For rooms, BDDL's chores (cleaning a toothbrush in the kitchen) say little about where things are
-# kept: it counts a fifth; TidyBot's rooms are mostly living rooms: it counts half.
-ROOM_WEIGHT = {"housekeep": 1.0, "tidybot": 0.5, "bddl": 0.2}
+# For rooms, the objects as they lie in the 51 BDDL scenes (human-designed layouts) count most;
+# BDDL's chores (cleaning a toothbrush in the kitchen) say little about where things are kept: a
+# fifth; TidyBot's rooms are mostly living rooms: half.
+ROOM_WEIGHT = {"housekeep": 1.0, "tidybot": 0.5, "bddl": 0.2, "scenes": 3.0}
 object_room = mix_fast(room_src, ROOM_WEIGHT)
 object_recep = mix_fast({k: canon_recep(v) for k, v in recep_src.items()})
 recep_feature = canon_recep(recep_feature)
