@@ -10,7 +10,7 @@
 //!   carrier, feature and position. Only the simulator (to render sensor data) and the evaluation
 //!   (to score a search) take it, through [`Scene::ground_truth`].
 //!
-//! Every value here has been validated (see [`crate::validate`]): numbers are finite, ids are
+//! Every value here has been validated (see [`mod@crate::validate`]): numbers are finite, ids are
 //! unique, references resolve, polygons are simple and counter-clockwise, carriers stand in their
 //! room, items rest on or in their carrier.
 

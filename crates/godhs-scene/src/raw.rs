@@ -1,6 +1,6 @@
 //! The native scene file format, version `godhs-scene/1`: raw serde types, exactly as written.
 //!
-//! These types only say what the JSON looks like; [`crate::validate`] turns them into the model
+//! These types only say what the JSON looks like; [`mod@crate::validate`] turns them into the model
 //! and checks every invariant. Every struct denies unknown fields, so a misspelt key is an error,
 //! not a silently ignored value. `godhs scene schema` prints the JSON Schema generated from these
 //! types; the copy committed at `schema/scene.schema.json` is checked against the code by a test.
