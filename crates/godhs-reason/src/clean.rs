@@ -183,38 +183,31 @@ pub fn sort_rooms(target: &str, rooms: &[(String, String)]) -> Prepared {
     }
 }
 
-/// ClassifyCarrier: which `(track, label)` objects seen in a room of `room_type` can hold `target`.
-pub fn classify_carrier(target: &str, room_type: &str, objects: &[(String, String)]) -> Prepared {
+/// A carrier query (ClassifyCarrier or SortCarriers) over `(track, label)` objects of a room.
+fn carrier_query(
+    kind: QueryKind,
+    target: &str,
+    room_type: &str,
+    objects: &[(String, String)],
+) -> Prepared {
     let mut cleaning = Cleaning { dropped: Vec::new() };
     let (candidates, keys) = candidates("c", objects, true, &mut cleaning);
     let context = vec![normalize_label(room_type).unwrap_or_else(|| "room".into())];
     Prepared {
-        query: Query {
-            kind: QueryKind::ClassifyCarrier,
-            target: clean_target(target),
-            context,
-            candidates,
-        },
+        query: Query { kind, target: clean_target(target), context, candidates },
         keys,
         cleaning,
     }
 }
 
+/// ClassifyCarrier: which `(track, label)` objects seen in a room of `room_type` can hold `target`.
+pub fn classify_carrier(target: &str, room_type: &str, objects: &[(String, String)]) -> Prepared {
+    carrier_query(QueryKind::ClassifyCarrier, target, room_type, objects)
+}
+
 /// SortCarriers: `(track, label)` carriers of a room of `room_type` ranked for `target`.
 pub fn sort_carriers(target: &str, room_type: &str, carriers: &[(String, String)]) -> Prepared {
-    let mut cleaning = Cleaning { dropped: Vec::new() };
-    let (candidates, keys) = candidates("c", carriers, true, &mut cleaning);
-    let context = vec![normalize_label(room_type).unwrap_or_else(|| "room".into())];
-    Prepared {
-        query: Query {
-            kind: QueryKind::SortCarriers,
-            target: clean_target(target),
-            context,
-            candidates,
-        },
-        keys,
-        cleaning,
-    }
+    carrier_query(QueryKind::SortCarriers, target, room_type, carriers)
 }
 
 /// ReasonFeatures: which of `features` of a carrier labelled `carrier` to inspect for `target`.

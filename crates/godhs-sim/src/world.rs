@@ -90,15 +90,20 @@ impl SolidSet {
         exclude: Option<Owner>,
     ) -> Option<(f64, Owner)> {
         let ray = make_ray(origin, dir);
-        let hit = self.bvh.cast_ray(&ray, max_t as f32, |leaf, best| {
+        let (leaf, t) = self.first_hit(&ray, max_t, exclude)?;
+        Some((t as f64, self.solids[leaf].owner))
+    }
+
+    /// The solid index and time of the first hit of `ray`, ignoring solids owned by `exclude`.
+    fn first_hit(&self, ray: &Ray, max_t: f64, exclude: Option<Owner>) -> Option<(usize, f32)> {
+        let (leaf, t) = self.bvh.cast_ray(ray, max_t as f32, |leaf, best| {
             let s = &self.solids[leaf as usize];
             if Some(s.owner) == exclude {
                 return None;
             }
-            s.shape.cast_ray(&s.pose, &ray, best, true)
+            s.shape.cast_ray(&s.pose, ray, best, true)
         })?;
-        let (leaf, t) = hit;
-        Some((t as f64, self.solids[leaf as usize].owner))
+        Some((leaf as usize, t))
     }
 
     /// Like [`SolidSet::cast`], also returning the surface normal at the hit.
@@ -109,11 +114,8 @@ impl SolidSet {
         max_t: f64,
     ) -> Option<(f64, [f64; 3])> {
         let ray = make_ray(origin, dir);
-        let (leaf, t) = self.bvh.cast_ray(&ray, max_t as f32, |leaf, best| {
-            let s = &self.solids[leaf as usize];
-            s.shape.cast_ray(&s.pose, &ray, best, true)
-        })?;
-        let s = &self.solids[leaf as usize];
+        let (leaf, t) = self.first_hit(&ray, max_t, None)?;
+        let s = &self.solids[leaf];
         let n = s.shape.cast_ray_and_get_normal(&s.pose, &ray, t + 1e-3, true).map(|h| h.normal);
         let n = n.map_or([0.0, 0.0, 0.0], |n| [n.x as f64, n.y as f64, n.z as f64]);
         Some((t as f64, n))
