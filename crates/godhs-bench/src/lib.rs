@@ -1,6 +1,9 @@
-//! # godhs-bench: benchmarks on real houses (to be built; see the benchmark issue)
+//! # godhs-bench: benchmarks on real houses
 //!
-//! Seeded episodes over ProcTHOR houses, every strategy on the same episodes, Table I and
-//! Table II with confidence intervals, reports with pictures.
+//! - [`planner`]: the paper's Table II (pose ordering) over every carrier feature of a set of
+//!   scenes, with coverage, IK success and planning time (`godhs bench planner`).
 //!
-//! It may depend on every library crate. Nothing is implemented yet.
+//! Still to come (the benchmark issue): seeded search episodes over ProcTHOR houses, every
+//! strategy on the same episodes, Table I with confidence intervals, reports with pictures.
+
+pub mod planner;

@@ -106,6 +106,25 @@ pub struct TimeModel {
     pub arm_speed_scale: f64,
 }
 
+impl SimConfig {
+    /// Time to drive a path of `length_m` and then turn by `turn_rad` (either sign): path length
+    /// over the cruise speed plus the turn over the turning speed.
+    pub fn drive_time_s(&self, length_m: f64, turn_rad: f64) -> f64 {
+        length_m / self.base.linear_speed_mps + turn_rad.abs() / self.base.angular_speed_radps
+    }
+
+    /// Time of an arm move from `from` to `to`: the largest joint change over that joint's rated
+    /// speed (`speeds_radps`) times [`TimeModel::arm_speed_scale`].
+    pub fn arm_time_s(&self, speeds_radps: &[f64], from: &[f64; 7], to: &[f64; 7]) -> f64 {
+        let scale = self.time.arm_speed_scale.max(1e-3);
+        to.iter()
+            .zip(from)
+            .zip(speeds_radps)
+            .map(|((a, b), s)| (a - b).abs() / (s * scale))
+            .fold(0.0, f64::max)
+    }
+}
+
 impl Default for TimeModel {
     fn default() -> Self {
         Self {

@@ -461,7 +461,7 @@ impl Simulator {
             let seen = pts.iter().any(|p| {
                 let d = ((p[0] - eye[0]).powi(2) + (p[1] - eye[1]).powi(2)).sqrt();
                 d <= range
-                    && self.world.body().line_of_sight(eye, *p, 0.02, Some(Owner::Carrier(i)))
+                    && self.world.optical().line_of_sight(eye, *p, 0.02, Some(Owner::Carrier(i)))
             });
             if seen {
                 sightings.push((
@@ -612,9 +612,8 @@ impl Simulator {
                 return Err(e);
             }
         };
-        let turn = godhs_scene::geom::normalize_angle(goal.yaw_rad - self.state.base.yaw_rad).abs();
-        let cost =
-            len / self.config.base.linear_speed_mps + turn / self.config.base.angular_speed_radps;
+        let turn = godhs_scene::geom::normalize_angle(goal.yaw_rad - self.state.base.yaw_rad);
+        let cost = self.config.drive_time_s(len, turn);
         let g = self.truth.geometry;
         self.trail.extend(path.iter().skip(1).map(|&k| g.center(g.cell(k))));
         self.state.base = goal;
@@ -641,13 +640,7 @@ impl Simulator {
             }
         }
         let speeds = self.panda.max_speeds();
-        let scale = self.config.time.arm_speed_scale.max(1e-3);
-        let cost = q
-            .iter()
-            .zip(&self.state.joints)
-            .zip(&speeds)
-            .map(|((a, b), s)| (a - b).abs() / (s * scale))
-            .fold(0.0, f64::max);
+        let cost = self.config.arm_time_s(&speeds, &self.state.joints, &q);
         self.state.joints = q;
         self.record("move_arm", cost, 0.0, format!("{q:.3?}"));
         Ok(cost)
@@ -809,7 +802,7 @@ impl Simulator {
                 let to_view = [v.x - p[0], v.y - p[1], v.z - p[2]];
                 let facing = to_view[0] * wn[0] + to_view[1] * wn[1] + to_view[2] * wn[2] > 0.0;
                 facing
-                    && self.world.body().line_of_sight(
+                    && self.world.optical().line_of_sight(
                         [v.x, v.y, v.z],
                         p,
                         0.02,

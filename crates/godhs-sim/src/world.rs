@@ -270,6 +270,13 @@ fn shell(i: usize, c: &Carrier, with_top: bool) -> Vec<Solid> {
     v
 }
 
+/// What hides a carrier's own surfaces from the camera, as the solids of its optical shape
+/// (open or closed), without the lowering of the top to resting items. The planner uses it to
+/// decide which of a carrier's own points a camera pose can see.
+pub fn carrier_optical_shape(i: usize, c: &Carrier, open: bool) -> Vec<Solid> {
+    optical_solids(i, c, open, None)
+}
+
 /// The optical shape of a carrier given whether it is open; `rest_z` is the lowest underside of
 /// an item resting on its top, if any.
 fn optical_solids(i: usize, c: &Carrier, open: bool, rest_z: Option<f64>) -> Vec<Solid> {

@@ -9,6 +9,7 @@ use anyhow::{Context, Result};
 use clap::{Args, Parser, Subcommand};
 
 mod ask_cmd;
+mod bench_cmd;
 mod reasoner_cmd;
 mod scene_cmd;
 mod sim_cmd;
@@ -35,6 +36,16 @@ enum Command {
     /// Reasoners: evaluate against real houses.
     #[command(subcommand)]
     Reasoner(ReasonerCommand),
+    /// Benchmarks.
+    #[command(subcommand)]
+    Bench(BenchCommand),
+}
+
+#[derive(Debug, Subcommand)]
+enum BenchCommand {
+    /// The paper's Table II: pose orderings over every carrier feature of the scenes, with
+    /// coverage, IK success and planning time.
+    Planner(bench_cmd::PlannerArgs),
 }
 
 #[derive(Debug, Subcommand)]
@@ -203,6 +214,7 @@ fn run(cli: Cli) -> Result<ExitCode> {
         },
         Command::Ask(a) => ask_cmd::ask(&a),
         Command::Reasoner(ReasonerCommand::Eval(a)) => reasoner_cmd::eval(&a),
+        Command::Bench(BenchCommand::Planner(a)) => bench_cmd::planner(&a),
         Command::Sim(SimCommand::Explore(a)) => {
             sim_cmd::explore(&a.source, a.seed, a.json, a.svg.as_ref(), a.log.as_ref())
         }

@@ -1,0 +1,395 @@
+//! The planner benchmark: the paper's Table II (Sec. IV-C) on our scenes.
+//!
+//! Protocol, for every scene and every carrier feature the scene declares:
+//! 1. the robot stands at the carrier's approach pose ([`godhs_plan::exec::approach_pose`]),
+//!    as the search brings it there, and focus-scans the carrier from its faces
+//!    ([`godhs_plan::exec::scan_viewpoints`]);
+//! 2. the planner plans the feature (points, EE cover, chassis cover, IK); the wall time of
+//!    planning and of our ordering is recorded;
+//! 3. each ordering of the same stops and views is measured: EE path (camera travel from each
+//!    stop's home view through its views), CH path (navigation distance from the start through
+//!    the stops) and execution time by the simulator's time model ([`Planner::metrics`]);
+//! 4. ratios per feature: EE path over the shortest EE path through the same views, CH path over
+//!    the shortest CH path through the same stops (both exact: Held-Karp), time over the
+//!    Unoptimized time. Table II gives their means: EE ratios over features with at least two
+//!    views at some stop, CH ratios over features with at least two stops, time ratios over
+//!    features with at least two views (with a single pose every order is the same).
+//!
+//! "Unoptimized" is generation order (set cover for views, greedy cover for stops). The paper's
+//! sorts are lexicographic (EE) and clockwise polar (CH); ours are the shortest open paths
+//! (exact up to 12 poses), and start-aware polar for CH.
+
+use std::collections::BTreeMap;
+use std::time::Instant;
+
+use godhs_plan::exec::{approach_pose, carrier_model, own_shape, scan_viewpoints, world_of};
+use godhs_plan::plan::{ChOrder, EeOrder, PathMetrics, PlanConfig, Planner};
+use godhs_scene::Scene;
+use godhs_sim::{SimConfig, Simulator};
+use serde::Serialize;
+
+/// The orderings measured: name, which sorts, EE order, CH order.
+pub const VARIANTS: [(&str, &str, EeOrder, ChOrder); 8] = [
+    ("Unoptimized", "-", EeOrder::Generation, ChOrder::Generation),
+    ("EE Sorting", "paper", EeOrder::Lexicographic, ChOrder::Generation),
+    ("CH Sorting", "paper", EeOrder::Generation, ChOrder::Polar),
+    ("Both Optimized", "paper", EeOrder::Lexicographic, ChOrder::Polar),
+    ("EE Sorting", "ours", EeOrder::Shortest, ChOrder::Generation),
+    ("CH Sorting", "ours", EeOrder::Generation, ChOrder::Shortest),
+    ("Both Optimized", "ours", EeOrder::Shortest, ChOrder::Shortest),
+    ("Both (start-aware polar CH)", "ours", EeOrder::Shortest, ChOrder::StartAwarePolar),
+];
+
+/// The outcome for one carrier feature.
+#[derive(Debug, Clone, Serialize)]
+pub struct FeatureResult {
+    /// Scene name.
+    pub scene: String,
+    /// Carrier id.
+    pub carrier: String,
+    /// Carrier label.
+    pub label: String,
+    /// Feature.
+    pub feature: String,
+    /// `planned`, or the error kind (`no_chassis_pose`, `nothing_reachable`, ...).
+    pub outcome: String,
+    /// The error's message, when not planned.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub error: Option<String>,
+    /// Feature points.
+    pub points: usize,
+    /// Coverage achieved (0 when not planned).
+    pub coverage: f64,
+    /// Whether the coverage target was met.
+    pub coverage_met: bool,
+    /// Stops.
+    pub stops: usize,
+    /// Views.
+    pub views: usize,
+    /// Most views at one stop.
+    pub max_views_per_stop: usize,
+    /// IK problems solved and converged.
+    pub ik_calls: usize,
+    /// Of which converged.
+    pub ik_converged: usize,
+    /// Wall time of planning plus our ordering, milliseconds.
+    pub plan_ms: f64,
+    /// Shortest EE path, metres.
+    pub shortest_ee_m: f64,
+    /// Shortest CH path, metres.
+    pub shortest_ch_m: f64,
+    /// Metrics per variant, in [`VARIANTS`] order.
+    pub variants: Vec<PathMetrics>,
+}
+
+/// Runs the protocol on one scene.
+pub fn bench_scene(
+    scene: Scene,
+    config: PlanConfig,
+    seed: u64,
+) -> Result<Vec<FeatureResult>, String> {
+    let name = scene.name().to_owned();
+    let mut sim =
+        Simulator::new(scene, SimConfig::default(), seed).map_err(|e| format!("{name}: {e}"))?;
+    let planner = Planner::new(sim.config(), config)?;
+    let carriers = sim.scene().layout().carriers.clone();
+    let mut out = Vec::new();
+    for c in &carriers {
+        let Some(model) = carrier_model(&sim, c.id.as_str()) else { continue };
+        let blank = |feature: String, outcome: &str, error: Option<String>| FeatureResult {
+            scene: name.clone(),
+            carrier: c.id.to_string(),
+            label: c.label.clone(),
+            feature,
+            outcome: outcome.to_owned(),
+            error,
+            points: 0,
+            coverage: 0.0,
+            coverage_met: false,
+            stops: 0,
+            views: 0,
+            max_views_per_stop: 0,
+            ik_calls: 0,
+            ik_converged: 0,
+            plan_ms: 0.0,
+            shortest_ee_m: 0.0,
+            shortest_ch_m: 0.0,
+            variants: Vec::new(),
+        };
+        let Some(start) = approach_pose(&sim, &model) else {
+            for f in c.features.iter() {
+                out.push(blank(
+                    f.to_string(),
+                    "no_approach",
+                    Some("no free floor within 1.5 m".into()),
+                ));
+            }
+            continue;
+        };
+        let views = scan_viewpoints(&sim, &model);
+        let obs = sim.focused_scan(&c.id, Some(&views)).map_err(|e| e.to_string())?;
+        for f in c.features.iter() {
+            let shape = own_shape(&sim, &model, f);
+            let t = Instant::now();
+            let planned = planner.plan(world_of(&sim), &model, shape, &obs, f, start);
+            let planned = planned.map(|m| {
+                let ours = m.ordered(EeOrder::Shortest, ChOrder::Shortest);
+                (m, ours)
+            });
+            let plan_ms = t.elapsed().as_secs_f64() * 1e3;
+            let (map, _) = match planned {
+                Ok(p) => p,
+                Err(e) => {
+                    let kind = serde_json::to_value(&e)
+                        .ok()
+                        .and_then(|v| v.get("error").and_then(|k| k.as_str()).map(str::to_owned))
+                        .unwrap_or_else(|| "error".into());
+                    let mut r = blank(f.to_string(), &kind, Some(e.to_string()));
+                    r.plan_ms = plan_ms;
+                    out.push(r);
+                    continue;
+                }
+            };
+            let variants: Vec<PathMetrics> = VARIANTS
+                .iter()
+                .map(|(_, _, ee, ch)| planner.metrics(&map, &map.ordered(*ee, *ch)))
+                .collect();
+            out.push(FeatureResult {
+                scene: name.clone(),
+                carrier: c.id.to_string(),
+                label: c.label.clone(),
+                feature: f.to_string(),
+                outcome: "planned".into(),
+                error: None,
+                points: map.stats.points,
+                coverage: map.coverage,
+                coverage_met: map.coverage_met,
+                stops: map.stops.len(),
+                views: map.view_count(),
+                max_views_per_stop: map.stops.iter().map(|s| s.views.len()).max().unwrap_or(0),
+                ik_calls: map.stats.ik_calls,
+                ik_converged: map.stats.ik_converged,
+                plan_ms,
+                shortest_ee_m: map.shortest_ee_path_m(),
+                shortest_ch_m: map.shortest_ch_path_m(),
+                variants,
+            });
+        }
+    }
+    Ok(out)
+}
+
+/// One row of Table II.
+#[derive(Debug, Clone, Serialize)]
+pub struct Row {
+    /// Sorting method.
+    pub method: String,
+    /// `paper`, `ours` or `-`.
+    pub sorts: String,
+    /// Mean normalized EE path length.
+    pub ee_ratio: f64,
+    /// Mean normalized CH path length.
+    pub ch_ratio: f64,
+    /// Mean execution time ratio to Unoptimized.
+    pub time_ratio: f64,
+}
+
+/// Table II and the planner's figures over a set of results.
+#[derive(Debug, Clone, Serialize)]
+pub struct Summary {
+    /// Scenes.
+    pub scenes: usize,
+    /// Carrier features tried.
+    pub features: usize,
+    /// Planned.
+    pub planned: usize,
+    /// Not planned, by outcome.
+    pub failures: BTreeMap<String, usize>,
+    /// Features in the EE / CH / time means.
+    pub n_ee: usize,
+    /// See `n_ee`.
+    pub n_ch: usize,
+    /// See `n_ee`.
+    pub n_time: usize,
+    /// The table.
+    pub rows: Vec<Row>,
+    /// Mean coverage of planned features.
+    pub coverage_mean: f64,
+    /// Share of planned features meeting the coverage target.
+    pub coverage_met_share: f64,
+    /// IK converged over IK problems, all features.
+    pub ik_success: f64,
+    /// Median planning time per feature (planned or not), milliseconds.
+    pub plan_ms_median: f64,
+    /// 90th percentile of it.
+    pub plan_ms_p90: f64,
+    /// Largest.
+    pub plan_ms_max: f64,
+    /// The paper's Table II, for reference: (method, EE, CH, time).
+    pub paper: Vec<(String, f64, f64, f64)>,
+}
+
+fn mean(v: &[f64]) -> f64 {
+    if v.is_empty() {
+        f64::NAN
+    } else {
+        v.iter().sum::<f64>() / v.len() as f64
+    }
+}
+
+fn quantile(v: &[f64], q: f64) -> f64 {
+    if v.is_empty() {
+        return f64::NAN;
+    }
+    let mut s = v.to_vec();
+    s.sort_by(f64::total_cmp);
+    let k = ((s.len() - 1) as f64 * q).round() as usize;
+    s[k]
+}
+
+/// Aggregates results into Table II.
+pub fn summarize(results: &[FeatureResult], scenes: usize) -> Summary {
+    let planned: Vec<&FeatureResult> = results.iter().filter(|r| r.outcome == "planned").collect();
+    let mut failures = BTreeMap::new();
+    for r in results.iter().filter(|r| r.outcome != "planned") {
+        *failures.entry(r.outcome.clone()).or_insert(0) += 1;
+    }
+    let ee_set: Vec<&&FeatureResult> =
+        planned.iter().filter(|r| r.max_views_per_stop >= 2 && r.shortest_ee_m > 0.0).collect();
+    let ch_set: Vec<&&FeatureResult> =
+        planned.iter().filter(|r| r.stops >= 2 && r.shortest_ch_m > 0.0).collect();
+    let t_set: Vec<&&FeatureResult> = planned.iter().filter(|r| r.views >= 2).collect();
+    let rows = VARIANTS
+        .iter()
+        .enumerate()
+        .map(|(k, (name, sorts, _, _))| Row {
+            method: (*name).to_owned(),
+            sorts: (*sorts).to_owned(),
+            ee_ratio: mean(
+                &ee_set
+                    .iter()
+                    .map(|r| r.variants[k].ee_path_m / r.shortest_ee_m)
+                    .collect::<Vec<_>>(),
+            ),
+            ch_ratio: mean(
+                &ch_set
+                    .iter()
+                    .map(|r| r.variants[k].ch_path_m / r.shortest_ch_m)
+                    .collect::<Vec<_>>(),
+            ),
+            time_ratio: mean(
+                &t_set
+                    .iter()
+                    .map(|r| r.variants[k].time_s / r.variants[0].time_s.max(1e-9))
+                    .collect::<Vec<_>>(),
+            ),
+        })
+        .collect();
+    let ik_calls: usize = results.iter().map(|r| r.ik_calls).sum();
+    let ik_ok: usize = results.iter().map(|r| r.ik_converged).sum();
+    let times: Vec<f64> = results.iter().map(|r| r.plan_ms).collect();
+    Summary {
+        scenes,
+        features: results.len(),
+        planned: planned.len(),
+        failures,
+        n_ee: ee_set.len(),
+        n_ch: ch_set.len(),
+        n_time: t_set.len(),
+        rows,
+        coverage_mean: mean(&planned.iter().map(|r| r.coverage).collect::<Vec<_>>()),
+        coverage_met_share: planned.iter().filter(|r| r.coverage_met).count() as f64
+            / planned.len().max(1) as f64,
+        ik_success: ik_ok as f64 / ik_calls.max(1) as f64,
+        plan_ms_median: quantile(&times, 0.5),
+        plan_ms_p90: quantile(&times, 0.9),
+        plan_ms_max: times.iter().copied().fold(0.0, f64::max),
+        paper: vec![
+            ("Unoptimized".into(), 2.81, 2.37, 1.00),
+            ("EE Sorting".into(), 1.75, 2.41, 0.87),
+            ("CH Sorting".into(), 2.79, 1.60, 0.83),
+            ("Both Optimized".into(), 1.77, 1.59, 0.66),
+        ],
+    }
+}
+
+/// Table II as Markdown, with the figures below it.
+pub fn render(s: &Summary) -> String {
+    let mut out = String::from("| Sorting method | sorts | EE ratio | CH ratio | Time ratio |\n| --- | --- | --- | --- | --- |\n");
+    for r in &s.rows {
+        out.push_str(&format!(
+            "| {} | {} | {:.2} | {:.2} | {:.2} |\n",
+            r.method, r.sorts, r.ee_ratio, r.ch_ratio, r.time_ratio
+        ));
+    }
+    for (m, e, c, t) in &s.paper {
+        out.push_str(&format!("| {m} | the paper's Table II | {e:.2} | {c:.2} | {t:.2} |\n"));
+    }
+    out.push_str(&format!(
+        "\nEE ratios over {} features with >= 2 views at a stop, CH over {} with >= 2 stops, time over {} with >= 2 views.\n",
+        s.n_ee, s.n_ch, s.n_time
+    ));
+    out.push_str(&format!(
+        "{} scenes, {} carrier features: {} planned; not planned: {}\n",
+        s.scenes,
+        s.features,
+        s.planned,
+        if s.failures.is_empty() {
+            "none".to_owned()
+        } else {
+            s.failures.iter().map(|(k, v)| format!("{k} {v}")).collect::<Vec<_>>().join(", ")
+        }
+    ));
+    out.push_str(&format!(
+        "coverage of planned features: mean {:.1}%, target met in {:.1}%\nIK: {:.1}% of pairs converged\nplanning time per feature: median {:.1} ms, p90 {:.1} ms, max {:.1} ms\n",
+        100.0 * s.coverage_mean,
+        100.0 * s.coverage_met_share,
+        100.0 * s.ik_success,
+        s.plan_ms_median,
+        s.plan_ms_p90,
+        s.plan_ms_max
+    ));
+    out
+}
+
+/// The planner issue's figures, each with whether it holds: the paper's sorts reproduce the
+/// paper's direction; our orders reach EE and CH ratios of at most 1.05 and a lower time ratio
+/// than the paper's sorts; planning one feature takes at most 20 ms median.
+pub fn check(s: &Summary) -> Vec<(String, bool)> {
+    let row = |m: &str, sorts: &str| s.rows.iter().find(|r| r.method == m && r.sorts == sorts);
+    let (Some(un), Some(pe), Some(pc), Some(pb), Some(ob)) = (
+        row("Unoptimized", "-"),
+        row("EE Sorting", "paper"),
+        row("CH Sorting", "paper"),
+        row("Both Optimized", "paper"),
+        row("Both Optimized", "ours"),
+    ) else {
+        return vec![("the table has every row".into(), false)];
+    };
+    vec![
+        (
+            format!(
+                "paper's Both better than Unoptimized: EE {:.2} < {:.2}, CH {:.2} < {:.2}, time {:.2} < {:.2}",
+                pb.ee_ratio, un.ee_ratio, pb.ch_ratio, un.ch_ratio, pb.time_ratio, un.time_ratio
+            ),
+            pb.ee_ratio < un.ee_ratio && pb.ch_ratio < un.ch_ratio && pb.time_ratio < un.time_ratio,
+        ),
+        (
+            format!(
+                "paper's Both faster than either sort alone: time {:.2} < {:.2} and < {:.2}",
+                pb.time_ratio, pe.time_ratio, pc.time_ratio
+            ),
+            pb.time_ratio < pe.time_ratio && pb.time_ratio < pc.time_ratio,
+        ),
+        (format!("our EE ratio {:.3} <= 1.05", ob.ee_ratio), ob.ee_ratio <= 1.05),
+        (format!("our CH ratio {:.3} <= 1.05", ob.ch_ratio), ob.ch_ratio <= 1.05),
+        (
+            format!("our time ratio {:.3} < the paper's sorts' {:.3}", ob.time_ratio, pb.time_ratio),
+            ob.time_ratio < pb.time_ratio,
+        ),
+        (
+            format!("median planning time per feature {:.1} ms <= 20 ms", s.plan_ms_median),
+            s.plan_ms_median <= 20.0,
+        ),
+    ]
+}

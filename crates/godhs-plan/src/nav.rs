@@ -1,0 +1,90 @@
+//! Navigation distances for ordering chassis poses: shortest collision-free path lengths on the
+//! navigable map (the base's centre, inflated by its footprint), not straight lines.
+//!
+//! Paths between poses around one carrier stay near it, so the Dijkstra searches run on a window
+//! of the map: the carrier's box grown by [`WINDOW_MARGIN_M`], grown further to hold the robot's
+//! start. A pose a path cannot reach within the window is at infinite distance.
+
+use godhs_scene::Point2;
+use godhs_sim::grid::{distance_field, GridGeometry};
+
+/// How far the window reaches beyond the carrier's box, metres.
+pub const WINDOW_MARGIN_M: f64 = 2.0;
+
+/// A window of the navigable map.
+#[derive(Debug, Clone)]
+pub struct NavWindow {
+    /// The window's grid (a sub-grid of the map's).
+    pub geometry: GridGeometry,
+    /// Navigable cells of the window.
+    pub navigable: Vec<bool>,
+}
+
+impl NavWindow {
+    /// The window of `navigable` (on `map`) covering `[min, max]`, clipped to the map.
+    pub fn new(map: &GridGeometry, navigable: &[bool], min: Point2, max: Point2) -> Self {
+        let lo = map.cell_of(min);
+        let hi = map.cell_of(max);
+        let i0 = lo.0.clamp(0, map.width as i32 - 1);
+        let j0 = lo.1.clamp(0, map.height as i32 - 1);
+        let i1 = hi.0.clamp(i0, map.width as i32 - 1);
+        let j1 = hi.1.clamp(j0, map.height as i32 - 1);
+        let r = map.resolution_m;
+        let geometry = GridGeometry {
+            x0: map.x0 + i0 as f64 * r,
+            y0: map.y0 + j0 as f64 * r,
+            resolution_m: r,
+            width: (i1 - i0 + 1) as usize,
+            height: (j1 - j0 + 1) as usize,
+        };
+        let mut nav = vec![false; geometry.len()];
+        for j in 0..geometry.height {
+            for i in 0..geometry.width {
+                let src = map.index((i0 + i as i32, j0 + j as i32));
+                nav[j * geometry.width + i] = src.is_some_and(|k| navigable.get(k) == Some(&true));
+            }
+        }
+        Self { geometry, navigable: nav }
+    }
+
+    /// Whether the base may stand at `p`.
+    pub fn is_navigable(&self, p: Point2) -> bool {
+        self.geometry.index(self.geometry.cell_of(p)).is_some_and(|k| self.navigable[k])
+    }
+
+    /// Path lengths from `from` to every cell of the window (`from` itself counts as passable,
+    /// as the simulator's navigation does for the robot's own cell).
+    pub fn field_from(&self, from: Point2) -> Vec<f64> {
+        let g = &self.geometry;
+        let Some(s) = g.index(g.cell_of(from)) else {
+            return vec![f64::INFINITY; g.len()];
+        };
+        let mut passable = self.navigable.clone();
+        passable[s] = true;
+        distance_field(g, &passable, &[s])
+    }
+
+    /// The value of a field at `p`.
+    pub fn at(&self, field: &[f64], p: Point2) -> f64 {
+        self.geometry
+            .index(self.geometry.cell_of(p))
+            .and_then(|k| field.get(k).copied())
+            .unwrap_or(f64::INFINITY)
+    }
+
+    /// The matrix of path lengths between `points` (symmetrised by the smaller direction).
+    pub fn matrix(&self, points: &[Point2]) -> Vec<Vec<f64>> {
+        let fields: Vec<Vec<f64>> = points.iter().map(|p| self.field_from(*p)).collect();
+        let n = points.len();
+        let mut m = vec![vec![0.0; n]; n];
+        for a in 0..n {
+            for b in 0..n {
+                if a != b {
+                    let d = self.at(&fields[a], points[b]).min(self.at(&fields[b], points[a]));
+                    m[a][b] = d;
+                }
+            }
+        }
+        m
+    }
+}

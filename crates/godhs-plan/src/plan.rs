@@ -1,0 +1,859 @@
+//! The planner pipeline (paper Sec. III-B, Fig. 4): feature -> EE poses -> chassis poses ->
+//! IK-checked pairs -> ordered stops.
+//!
+//! 1. **Feature points** from the carrier's scan ([`crate::features`]).
+//! 2. **Chassis candidates**: navigable cells of the map (the base's centre, its footprint
+//!    inflated, so every candidate is collision-free) at [`PlanConfig::chassis_min_m`] to
+//!    [`PlanConfig::chassis_max_m`] from the carrier's box, on a lattice of
+//!    [`PlanConfig::chassis_step_m`], reachable from the start; each faces the nearest point of
+//!    the box (the arm is mounted forward).
+//! 3. **EE candidates**: camera positions on rings around the box (above it for the top, beside
+//!    it at several heights for the sides, low for the bottom, before the opening for the
+//!    inside), each looking at the centroids of 0.5 m tiles of the feature and at its centroid;
+//!    kept when the camera is in free space and some chassis candidate passes the geometric
+//!    reachability test ([`reaches`]). Each covers the feature points of [`crate::view::covers`].
+//! 4. **Greedy set cover** of the feature points by EE candidates until
+//!    [`PlanConfig::coverage_target`] of them are covered or no candidate adds any.
+//! 5. **Greedy chassis cover** (deterministic: most uncovered EE poses reached, ties to the
+//!    shorter drive from the start, then the lower index) until every selected EE pose is
+//!    reached geometrically.
+//! 6. **IK** (Levenberg-Marquardt, [`crate::ik`]) for every pair of a selected chassis pose and an
+//!    EE pose it reaches; an EE pose is assigned to the first chassis pose (in greedy order) with
+//!    a converged solution. The camera's field of view is symmetric, so a view rolled by pi
+//!    covers the same points: IK tries roll 0, then pi. EE poses that no pair solves are dropped
+//!    and steps 4 to 6 repeat once more without them (at most [`PlanConfig::rounds`] rounds), so
+//!    the coverage lost to failed IK is won back where other views can.
+//! 7. **Ordering** ([`PoseMap::ordered`]) of the stops and of the views at each stop.
+//!
+//! The outcome says what was achieved: coverage of the feature's points, whether the target was
+//! met, and counts for every stage. Typed errors cover what cannot be planned at all
+//! ([`PlanError`]). Arm-environment collisions are not checked beyond the camera standing in free
+//! space (the paper leaves them to MoveIt); the base's are, by the inflated map.
+
+use godhs_scene::{Feature, Point2, Pose2};
+use godhs_sim::grid::GridGeometry;
+use godhs_sim::robot::{arm_base_in_world, camera_from_hand, ARM_MOUNT, HOME_JOINTS};
+use godhs_sim::sim::CarrierObservation;
+use godhs_sim::world::Solid;
+use godhs_sim::SimConfig;
+use nalgebra::Isometry3;
+use serde::Serialize;
+
+use crate::features::{extract, CarrierModel, FeatureConfig, FeatureError, FeatureRegion};
+use crate::ik::{IkConfig, IkOutcome, Joints, PandaIk};
+use crate::nav::{NavWindow, WINDOW_MARGIN_M};
+use crate::order;
+use crate::view::{covers, EePose, Occluders, ViewConfig};
+
+/// Planner settings.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct PlanConfig {
+    /// Feature extraction.
+    pub features: FeatureConfig,
+    /// Coverage conditions.
+    pub view: ViewConfig,
+    /// Share of the feature's points to cover.
+    pub coverage_target: f64,
+    /// IK settings for planning (fewer restarts than the acceptance test: a failed pair costs
+    /// little, another view or chassis pose usually serves).
+    pub ik: IkConfig,
+    /// Nearest chassis pose to the carrier's box (base centre to box), metres.
+    pub chassis_min_m: f64,
+    /// Farthest chassis pose from the carrier's box, metres.
+    pub chassis_max_m: f64,
+    /// Lattice spacing of chassis candidates, metres.
+    pub chassis_step_m: f64,
+    /// Spacing of camera positions along a ring, metres.
+    pub ring_step_m: f64,
+    /// Set-cover / chassis / IK rounds.
+    pub rounds: usize,
+}
+
+impl Default for PlanConfig {
+    fn default() -> Self {
+        Self {
+            features: FeatureConfig::default(),
+            view: ViewConfig::default(),
+            coverage_target: 0.95,
+            ik: IkConfig { restarts: 6, ..IkConfig::default() },
+            chassis_min_m: 0.3,
+            chassis_max_m: 1.0,
+            chassis_step_m: 0.15,
+            ring_step_m: 0.35,
+            rounds: 3,
+        }
+    }
+}
+
+/// Why a feature could not be planned at all.
+#[derive(Debug, Clone, PartialEq, thiserror::Error, Serialize)]
+#[serde(tag = "error", rename_all = "snake_case")]
+pub enum PlanError {
+    /// The feature could not be extracted.
+    #[error(transparent)]
+    Feature(#[from] FeatureError),
+    /// No free floor near the carrier is reachable from the start (a carrier boxed in, or in a
+    /// corner with no free side).
+    #[error("carrier {carrier}: no free floor within {max_m} m of it is reachable from the start")]
+    NoChassisPose {
+        /// The carrier.
+        carrier: String,
+        /// The distance searched, metres.
+        max_m: f64,
+    },
+    /// No camera pose that sees the feature is reachable by the arm from any free floor (for
+    /// example, a feature too low for the arm: the paper's failure mode (i)).
+    #[error("carrier {carrier}: no reachable camera pose sees its {feature} (points at z {z_min:.2}..{z_max:.2} m; {candidates} candidate views, {ik_failed} failed IK)")]
+    NothingReachable {
+        /// The carrier.
+        carrier: String,
+        /// The feature.
+        feature: Feature,
+        /// Lowest feature point, metres.
+        z_min: f64,
+        /// Highest feature point, metres.
+        z_max: f64,
+        /// Camera candidates that saw any point.
+        candidates: usize,
+        /// Views whose IK failed from every chassis pose tried.
+        ik_failed: usize,
+    },
+}
+
+/// One camera view at a stop.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct View {
+    /// The camera pose.
+    pub ee: EePose,
+    /// Arm joints reaching it from the stop.
+    pub joints: Joints,
+    /// Feature points this view covers.
+    pub covers: usize,
+}
+
+/// One chassis pose and the views taken from it.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Stop {
+    /// Base pose.
+    pub base: Pose2,
+    /// Views from this base.
+    pub views: Vec<View>,
+}
+
+/// Counts of every stage.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize)]
+pub struct PlanStats {
+    /// Feature points.
+    pub points: usize,
+    /// Chassis candidates.
+    pub chassis_candidates: usize,
+    /// Camera candidates that see at least one point and are reachable geometrically.
+    pub ee_candidates: usize,
+    /// Views chosen by set cover (all rounds).
+    pub ee_selected: usize,
+    /// Chassis poses chosen by the greedy cover (all rounds).
+    pub chassis_selected: usize,
+    /// IK problems solved (pairs times rolls tried).
+    pub ik_calls: usize,
+    /// Of which converged.
+    pub ik_converged: usize,
+    /// Chosen views dropped because no pair solved.
+    pub ee_dropped: usize,
+    /// Rounds run.
+    pub rounds: usize,
+}
+
+/// The planner's unordered result: stops in generation order (greedy selection), each with its
+/// views in generation order (the dictionary P_CH^EE of the paper).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct PoseMap {
+    /// The carrier.
+    pub carrier: String,
+    /// The feature.
+    pub feature: Feature,
+    /// Where the robot stands when planning starts.
+    pub start: Pose2,
+    /// Centroid of M_C (eq. 7).
+    pub centroid: [f64; 2],
+    /// Stops in generation order.
+    pub stops: Vec<Stop>,
+    /// Feature points covered by the views.
+    pub covered: usize,
+    /// `covered / points`.
+    pub coverage: f64,
+    /// The coverage asked for.
+    pub coverage_target: f64,
+    /// Whether it was reached.
+    pub coverage_met: bool,
+    /// Navigation distances: node 0 the start, node `i + 1` stop `i`.
+    pub ch_distances: Vec<Vec<f64>>,
+    /// The camera position at each stop with the arm at home (where each stop's views start).
+    pub home_cameras: Vec<[f64; 3]>,
+    /// Stage counts.
+    pub stats: PlanStats,
+}
+
+/// How to order the views at each stop.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum EeOrder {
+    /// As generated (set-cover order).
+    Generation,
+    /// The paper's lexicographic sort by z, y, x, psi, theta, phi.
+    Lexicographic,
+    /// Shortest open path from the arm's home view (exact up to 12 views).
+    Shortest,
+}
+
+/// How to order the stops.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum ChOrder {
+    /// As generated (greedy-cover order).
+    Generation,
+    /// The paper's polar angle sort (eq. 7), clockwise.
+    Polar,
+    /// Polar, entered nearest the start, the shorter way round, cut at a wall gap.
+    StartAwarePolar,
+    /// Shortest open path from the start over navigation distances (exact up to 12 stops).
+    Shortest,
+}
+
+/// Lengths and time of one ordering.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct PathMetrics {
+    /// Camera travel: from each stop's home view through its views, summed, metres.
+    pub ee_path_m: f64,
+    /// Base travel: from the start through the stops, by navigation distance, metres.
+    pub ch_path_m: f64,
+    /// Execution time by the simulator's time model, seconds.
+    pub time_s: f64,
+}
+
+/// The robot-dependent parts of planning, built once.
+#[derive(Debug, Clone)]
+pub struct Planner {
+    /// Settings.
+    pub config: PlanConfig,
+    ik: PandaIk,
+    speeds: Vec<f64>,
+    sim: SimConfig,
+    hand_from_camera: Isometry3<f64>,
+}
+
+/// What the planner needs of the world: the navigable map and the solids that hide things.
+#[derive(Debug, Clone, Copy)]
+pub struct World<'a> {
+    /// The map's grid.
+    pub map: &'a GridGeometry,
+    /// Navigable cells (the base's centre; the footprint is inflated in).
+    pub navigable: &'a [bool],
+    /// Solids that hide things from the camera.
+    pub solids: &'a [Solid],
+}
+
+impl Planner {
+    /// A planner for the robot of `sim` (its camera, time model) with `config`.
+    pub fn new(sim: &SimConfig, config: PlanConfig) -> Result<Self, String> {
+        let model = godhs_sim::robot::PandaModel::load().map_err(|e| e.to_string())?;
+        let ik = PandaIk::new(&model, config.ik);
+        let mut config = config;
+        config.view.camera = sim.camera;
+        Ok(Self {
+            config,
+            ik,
+            speeds: model.max_speeds(),
+            sim: *sim,
+            hand_from_camera: camera_from_hand(Isometry3::identity()).inverse(),
+        })
+    }
+
+    /// The IK solver.
+    pub fn ik(&self) -> &PandaIk {
+        &self.ik
+    }
+
+    /// The camera pose at `base` with the arm at home.
+    pub fn home_camera(&self, base: Pose2) -> [f64; 3] {
+        let c = arm_base_in_world(base) * camera_from_hand(self.ik.forward(&HOME_JOINTS));
+        let v = c.translation.vector;
+        [v.x, v.y, v.z]
+    }
+
+    /// Plans `feature` of `carrier`: unordered stops and views (see the module docs).
+    /// `own_shape` is the carrier's optical shape as it will be when looked at (open for the
+    /// inside of an openable carrier).
+    pub fn plan(
+        &self,
+        world: World<'_>,
+        carrier: &CarrierModel,
+        own_shape: Vec<Solid>,
+        obs: &CarrierObservation,
+        feature: Feature,
+        start: Pose2,
+    ) -> Result<PoseMap, PlanError> {
+        let cfg = &self.config;
+        let region = extract(feature, carrier, obs, world.map, &cfg.features)?;
+        let (bmin, bmax) = box_bounds(carrier);
+        let sp = start.position();
+        let wmin = Point2::new(
+            (bmin[0] - WINDOW_MARGIN_M).min(sp.x - 0.5),
+            (bmin[1] - WINDOW_MARGIN_M).min(sp.y - 0.5),
+        );
+        let wmax = Point2::new(
+            (bmax[0] + WINDOW_MARGIN_M).max(sp.x + 0.5),
+            (bmax[1] + WINDOW_MARGIN_M).max(sp.y + 0.5),
+        );
+        let window = NavWindow::new(world.map, world.navigable, wmin, wmax);
+        let from_start = window.field_from(sp);
+        let chassis = self.chassis_candidates(&window, &from_start, carrier);
+        if chassis.is_empty() {
+            return Err(PlanError::NoChassisPose {
+                carrier: carrier.id.clone(),
+                max_m: cfg.chassis_max_m,
+            });
+        }
+        let reach_margin = 1.5;
+        let occluders = Occluders::near(
+            world.solids,
+            [bmin[0] - reach_margin, bmin[1] - reach_margin],
+            [bmax[0] + reach_margin, bmax[1] + reach_margin],
+            carrier.index,
+            own_shape,
+        );
+        let cands = self.ee_candidates(carrier, &region, &occluders, &chassis);
+        let n_points = region.points.len();
+        let words = n_points.div_ceil(64);
+        let mut stats = PlanStats {
+            points: n_points,
+            chassis_candidates: chassis.len(),
+            ee_candidates: cands.len(),
+            ..PlanStats::default()
+        };
+        let mut covered = vec![0u64; words];
+        let mut failed = vec![false; cands.len()];
+        let mut assigned: Vec<(usize, View)> = Vec::new(); // (chassis index, view)
+        let mut stop_order: Vec<usize> = Vec::new();
+        let mut ik_failed = 0;
+        for _round in 0..cfg.rounds.max(1) {
+            stats.rounds += 1;
+            // 4. Greedy set cover.
+            let mut chosen: Vec<usize> = Vec::new();
+            let mut cov = covered.clone();
+            loop {
+                if count(&cov) as f64 >= cfg.coverage_target * n_points as f64 {
+                    break;
+                }
+                let mut best: Option<(usize, usize)> = None;
+                for (k, c) in cands.iter().enumerate() {
+                    if failed[k] || chosen.contains(&k) {
+                        continue;
+                    }
+                    let gain = gain(&c.bits, &cov);
+                    if gain > 0 && best.is_none_or(|(_, g)| gain > g) {
+                        best = Some((k, gain));
+                    }
+                }
+                let Some((k, _)) = best else { break };
+                chosen.push(k);
+                or_into(&mut cov, &cands[k].bits);
+            }
+            if chosen.is_empty() {
+                break;
+            }
+            stats.ee_selected += chosen.len();
+            // 5. Greedy chassis cover of the chosen views.
+            let mut unreached: Vec<usize> = chosen.clone();
+            let mut picked: Vec<usize> = Vec::new();
+            while !unreached.is_empty() {
+                let mut best: Option<(usize, usize, f64)> = None;
+                for (ci, ch) in chassis.iter().enumerate() {
+                    if picked.contains(&ci) {
+                        continue;
+                    }
+                    let n =
+                        unreached.iter().filter(|&&e| cands[e].reached_by.contains(&ci)).count();
+                    if n == 0 {
+                        continue;
+                    }
+                    let better = match best {
+                        None => true,
+                        Some((_, bn, bd)) => n > bn || (n == bn && ch.drive_m < bd),
+                    };
+                    if better {
+                        best = Some((ci, n, ch.drive_m));
+                    }
+                }
+                let Some((ci, _, _)) = best else { break };
+                picked.push(ci);
+                unreached.retain(|&e| !cands[e].reached_by.contains(&ci));
+            }
+            stats.chassis_selected += picked.len();
+            // 6. IK for every pair; assign each view to the first chassis that solves it.
+            let mut any_failed = false;
+            for &e in &chosen {
+                let mut done = false;
+                for &ci in &picked {
+                    if !cands[e].reached_by.contains(&ci) {
+                        continue;
+                    }
+                    let base = chassis[ci].pose;
+                    let seed = assigned
+                        .iter()
+                        .rev()
+                        .find(|(c, _)| *c == ci)
+                        .map_or(HOME_JOINTS, |(_, v)| v.joints);
+                    for roll in [0.0, std::f64::consts::PI] {
+                        let ee = cands[e].ee.rolled(roll);
+                        stats.ik_calls += 1;
+                        if let IkOutcome::Converged { joints, .. } = self.solve(base, &ee, seed) {
+                            stats.ik_converged += 1;
+                            let gained = gain(&cands[e].bits, &covered);
+                            if gained > 0 {
+                                or_into(&mut covered, &cands[e].bits);
+                                if !stop_order.contains(&ci) {
+                                    stop_order.push(ci);
+                                }
+                                assigned.push((ci, View { ee, joints, covers: gained }));
+                            }
+                            done = true;
+                            break;
+                        }
+                    }
+                    if done {
+                        break;
+                    }
+                }
+                if !done {
+                    failed[e] = true;
+                    any_failed = true;
+                    ik_failed += 1;
+                    stats.ee_dropped += 1;
+                }
+            }
+            if !any_failed || count(&covered) as f64 >= cfg.coverage_target * n_points as f64 {
+                break;
+            }
+        }
+        if assigned.is_empty() {
+            let z_min = region.points.iter().map(|p| p.p[2]).fold(f64::MAX, f64::min);
+            let z_max = region.points.iter().map(|p| p.p[2]).fold(f64::MIN, f64::max);
+            return Err(PlanError::NothingReachable {
+                carrier: carrier.id.clone(),
+                feature,
+                z_min,
+                z_max,
+                candidates: cands.len(),
+                ik_failed,
+            });
+        }
+        let stops: Vec<Stop> = stop_order
+            .iter()
+            .map(|&ci| Stop {
+                base: chassis[ci].pose,
+                views: assigned.iter().filter(|(c, _)| *c == ci).map(|(_, v)| *v).collect(),
+            })
+            .collect();
+        let mut nodes = vec![sp];
+        nodes.extend(stops.iter().map(|s| s.base.position()));
+        let ch_distances = window.matrix(&nodes);
+        let home_cameras = stops.iter().map(|s| self.home_camera(s.base)).collect();
+        let n_cov = count(&covered);
+        let coverage = n_cov as f64 / n_points.max(1) as f64;
+        Ok(PoseMap {
+            carrier: carrier.id.clone(),
+            feature,
+            start,
+            centroid: region.centroid,
+            stops,
+            covered: n_cov,
+            coverage,
+            coverage_target: cfg.coverage_target,
+            coverage_met: coverage + 1e-12 >= cfg.coverage_target,
+            ch_distances,
+            home_cameras,
+            stats,
+        })
+    }
+
+    /// IK for a camera pose from a base pose.
+    pub fn solve(&self, base: Pose2, ee: &EePose, seed: Joints) -> IkOutcome {
+        let target = arm_base_in_world(base).inverse() * ee.camera() * self.hand_from_camera;
+        if seed == HOME_JOINTS {
+            self.ik.solve(&target, &[HOME_JOINTS])
+        } else {
+            self.ik.solve(&target, &[seed, HOME_JOINTS])
+        }
+    }
+
+    fn chassis_candidates(
+        &self,
+        window: &NavWindow,
+        from_start: &[f64],
+        carrier: &CarrierModel,
+    ) -> Vec<Chassis> {
+        let g = &window.geometry;
+        let stride = ((self.config.chassis_step_m / g.resolution_m).round() as usize).max(1);
+        let mut out = Vec::new();
+        let (hx, hy) = (carrier.size_m[0] / 2.0, carrier.size_m[1] / 2.0);
+        for j in (0..g.height).step_by(stride) {
+            for i in (0..g.width).step_by(stride) {
+                let k = j * g.width + i;
+                if !window.navigable[k] || !from_start[k].is_finite() {
+                    continue;
+                }
+                let c = g.center((i as i32, j as i32));
+                let l = carrier.to_local([c.x, c.y, 0.0]);
+                let nearest = [l[0].clamp(-hx, hx), l[1].clamp(-hy, hy)];
+                let dist = (l[0] - nearest[0]).hypot(l[1] - nearest[1]);
+                if dist < self.config.chassis_min_m || dist > self.config.chassis_max_m {
+                    continue;
+                }
+                let w = carrier.to_world([nearest[0], nearest[1], 0.0]);
+                let yaw = (w[1] - c.y).atan2(w[0] - c.x);
+                out.push(Chassis { pose: Pose2::new(c.x, c.y, yaw), drive_m: from_start[k] });
+            }
+        }
+        out
+    }
+
+    fn ee_candidates(
+        &self,
+        carrier: &CarrierModel,
+        region: &FeatureRegion,
+        occ: &Occluders,
+        chassis: &[Chassis],
+    ) -> Vec<Candidate> {
+        let positions = camera_positions(carrier, region.feature, self.config.ring_step_m);
+        let aims = aim_points(region);
+        let cam = &self.config.view.camera;
+        let words = region.points.len().div_ceil(64);
+        let mut out = Vec::new();
+        for pos in positions {
+            if pos[2] < 0.1 || pos[2] > 1.9 || occ.contains(pos) {
+                continue;
+            }
+            let mut near: Vec<([f64; 3], f64)> = aims
+                .iter()
+                .map(|a| (*a, dist3(*a, pos)))
+                .filter(|(_, d)| *d >= cam.near_m + 0.1 && *d <= cam.far_m - 0.3)
+                .collect();
+            near.sort_by(|a, b| a.1.total_cmp(&b.1));
+            near.truncate(4);
+            for (aim, _) in near {
+                let ee = EePose::looking_at(pos, aim);
+                let reached_by: Vec<usize> = chassis
+                    .iter()
+                    .enumerate()
+                    .filter(|(_, c)| reaches(c.pose, &ee))
+                    .map(|(k, _)| k)
+                    .collect();
+                if reached_by.is_empty() {
+                    continue;
+                }
+                let camera = ee.camera();
+                let mut bits = vec![0u64; words];
+                let mut any = false;
+                for (k, sp) in region.points.iter().enumerate() {
+                    if covers(&self.config.view, &camera, pos, sp, occ) {
+                        bits[k / 64] |= 1 << (k % 64);
+                        any = true;
+                    }
+                }
+                if any {
+                    out.push(Candidate { ee, bits, reached_by });
+                }
+            }
+        }
+        out
+    }
+}
+
+/// Bounds of a carrier's box in the plane.
+fn box_bounds(c: &CarrierModel) -> ([f64; 2], [f64; 2]) {
+    let (hx, hy) = (c.size_m[0] / 2.0, c.size_m[1] / 2.0);
+    let mut lo = [f64::MAX; 2];
+    let mut hi = [f64::MIN; 2];
+    for (sx, sy) in [(-1.0, -1.0), (-1.0, 1.0), (1.0, -1.0), (1.0, 1.0)] {
+        let w = c.to_world([sx * hx, sy * hy, 0.0]);
+        lo = [lo[0].min(w[0]), lo[1].min(w[1])];
+        hi = [hi[0].max(w[0]), hi[1].max(w[1])];
+    }
+    (lo, hi)
+}
+
+#[derive(Debug, Clone)]
+struct Chassis {
+    pose: Pose2,
+    drive_m: f64,
+}
+
+#[derive(Debug, Clone)]
+struct Candidate {
+    ee: EePose,
+    bits: Vec<u64>,
+    reached_by: Vec<usize>,
+}
+
+fn count(bits: &[u64]) -> usize {
+    bits.iter().map(|w| w.count_ones() as usize).sum()
+}
+
+fn gain(bits: &[u64], covered: &[u64]) -> usize {
+    bits.iter().zip(covered).map(|(b, c)| (b & !c).count_ones() as usize).sum()
+}
+
+fn or_into(acc: &mut [u64], bits: &[u64]) {
+    for (a, b) in acc.iter_mut().zip(bits) {
+        *a |= b;
+    }
+}
+
+fn dist3(a: [f64; 3], b: [f64; 3]) -> f64 {
+    ((a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2) + (a[2] - b[2]).powi(2)).sqrt()
+}
+
+/// Height of the Panda's shoulder (joint 2) above `panda_link0`, metres (URDF joint 1 origin).
+const SHOULDER_M: f64 = 0.333;
+/// Camera to wrist along the view direction: flange (0.107) plus the camera offset, metres.
+const WRIST_BACK_M: f64 = 0.107 + godhs_sim::robot::CAMERA_OFFSET_M;
+
+/// The fast geometric reachability test (paper stage 3): whether the arm on `base` could hold the
+/// camera at `ee`. The wrist (the camera moved back along its view) must lie 0.12 to 0.80 m from
+/// the shoulder (the upper arm and forearm are 0.33 and 0.39 m), the camera must not look back
+/// at the shoulder, and it must lie within joint 1's swing (+-166 degrees) of the base's heading.
+pub fn reaches(base: Pose2, ee: &EePose) -> bool {
+    let m = base.transform(Point2::new(ARM_MOUNT[0], ARM_MOUNT[1]));
+    let shoulder = [m.x, m.y, ARM_MOUNT[2] + SHOULDER_M];
+    let d = ee.direction();
+    let wrist =
+        [ee.x - d[0] * WRIST_BACK_M, ee.y - d[1] * WRIST_BACK_M, ee.z - d[2] * WRIST_BACK_M];
+    let r = dist3(wrist, shoulder);
+    if !(0.12..=0.80).contains(&r) {
+        return false;
+    }
+    let out = [ee.x - shoulder[0], ee.y - shoulder[1], ee.z - shoulder[2]];
+    let on = (out[0] * out[0] + out[1] * out[1] + out[2] * out[2]).sqrt().max(1e-9);
+    if (d[0] * out[0] + d[1] * out[1] + d[2] * out[2]) / on < -0.3 {
+        return false;
+    }
+    let heading = (ee.y - m.y).atan2(ee.x - m.x);
+    godhs_scene::geom::normalize_angle(heading - base.yaw_rad).abs() <= 166f64.to_radians()
+}
+
+/// Positions along the ring at offset `d` around the box (carrier frame), every `step`.
+fn ring(c: &CarrierModel, d: f64, z: f64, step: f64) -> Vec<[f64; 3]> {
+    let (hx, hy) = (c.size_m[0] / 2.0 + d, c.size_m[1] / 2.0 + d);
+    let corners = [[hx, -hy], [hx, hy], [-hx, hy], [-hx, -hy]];
+    let mut out = Vec::new();
+    for k in 0..4 {
+        let (a, b) = (corners[k], corners[(k + 1) % 4]);
+        let len = (b[0] - a[0]).hypot(b[1] - a[1]);
+        let n = ((len / step).ceil() as usize).max(1);
+        for s in 0..n {
+            let t = (s as f64 + 0.5) / n as f64;
+            out.push(c.to_world([a[0] + (b[0] - a[0]) * t, a[1] + (b[1] - a[1]) * t, z]));
+        }
+    }
+    out
+}
+
+/// Candidate camera positions for a feature.
+fn camera_positions(c: &CarrierModel, feature: Feature, step: f64) -> Vec<[f64; 3]> {
+    let (z0, z1) = (c.elevation_m, c.top_z_m());
+    let (hx, hy) = (c.size_m[0] / 2.0, c.size_m[1] / 2.0);
+    let mut out = Vec::new();
+    let top_views = |out: &mut Vec<[f64; 3]>| {
+        for d in [0.05, 0.35] {
+            for h in [0.35, 0.6] {
+                out.extend(ring(c, d, z1 + h, step));
+            }
+        }
+        if c.size_m[0] > 0.7 || c.size_m[1] > 0.7 {
+            let nx = ((2.0 * hx / 0.5).floor() as usize).max(1);
+            let ny = ((2.0 * hy / 0.5).floor() as usize).max(1);
+            for a in 0..nx {
+                for b in 0..ny {
+                    let x = -hx + 2.0 * hx * (a as f64 + 0.5) / nx as f64;
+                    let y = -hy + 2.0 * hy * (b as f64 + 0.5) / ny as f64;
+                    out.push(c.to_world([x, y, z1 + 0.5]));
+                }
+            }
+        }
+    };
+    match feature {
+        Feature::Top => top_views(&mut out),
+        Feature::Sides => {
+            let mut heights: Vec<f64> = [0.3, 0.7, 1.1, 1.5]
+                .into_iter()
+                .filter(|h| *h <= z1 + 0.35 && *h >= z0 - 0.2)
+                .collect();
+            if heights.is_empty() {
+                heights.push(((z0 + z1) / 2.0).clamp(0.3, 1.6));
+            }
+            for d in [0.45, 0.8] {
+                for h in &heights {
+                    out.extend(ring(c, d, *h, step));
+                }
+            }
+        }
+        Feature::Bottom => {
+            for d in [0.35, 0.6] {
+                for h in [0.15, 0.3] {
+                    if h < z1 - 0.06 {
+                        out.extend(ring(c, d, h, step));
+                    }
+                }
+            }
+        }
+        Feature::Inside => {
+            let ny = (((2.0 * hy - 0.2) / step).ceil() as usize).max(1);
+            for d in [0.3, 0.55, 0.8] {
+                for b in 0..=ny {
+                    let y = if ny == 0 {
+                        0.0
+                    } else {
+                        -hy + 0.1 + (2.0 * hy - 0.2) * b as f64 / ny as f64
+                    };
+                    for z in [z0 + 0.15, (z0 + z1) / 2.0, z1 + 0.15] {
+                        out.push(c.to_world([hx + d, y, z.clamp(0.15, 1.8)]));
+                    }
+                }
+            }
+            if c.open_interior {
+                top_views(&mut out);
+            }
+        }
+    }
+    out
+}
+
+/// Where candidate views look: the centroids of 0.5 m tiles of the feature, and its centroid.
+fn aim_points(region: &FeatureRegion) -> Vec<[f64; 3]> {
+    let mut tiles: std::collections::BTreeMap<(i64, i64, i64), ([f64; 3], usize)> =
+        std::collections::BTreeMap::new();
+    let mut all = [0.0; 3];
+    for sp in &region.points {
+        let key = (
+            (sp.p[0] / 0.5).floor() as i64,
+            (sp.p[1] / 0.5).floor() as i64,
+            (sp.p[2] / 0.5).floor() as i64,
+        );
+        let e = tiles.entry(key).or_insert(([0.0; 3], 0));
+        for ((acc, sum), v) in e.0.iter_mut().zip(all.iter_mut()).zip(sp.p) {
+            *acc += v;
+            *sum += v;
+        }
+        e.1 += 1;
+    }
+    let n = region.points.len().max(1) as f64;
+    let mut out = vec![[all[0] / n, all[1] / n, all[2] / n]];
+    for (s, m) in tiles.values() {
+        let m = *m as f64;
+        out.push([s[0] / m, s[1] / m, s[2] / m]);
+    }
+    out
+}
+
+impl PoseMap {
+    /// Number of views over all stops.
+    pub fn view_count(&self) -> usize {
+        self.stops.iter().map(|s| s.views.len()).sum()
+    }
+
+    /// The stops and views in the given orders.
+    pub fn ordered(&self, ee: EeOrder, ch: ChOrder) -> Vec<Stop> {
+        let positions: Vec<[f64; 2]> = self.stops.iter().map(|s| [s.base.x, s.base.y]).collect();
+        let stop_order: Vec<usize> = match ch {
+            ChOrder::Generation => (0..self.stops.len()).collect(),
+            ChOrder::Polar => order::polar(&positions, self.centroid),
+            ChOrder::StartAwarePolar => {
+                order::start_aware_polar(&positions, self.centroid, &self.ch_distances)
+            }
+            ChOrder::Shortest => {
+                order::best(&self.ch_distances).into_iter().map(|k| k - 1).collect()
+            }
+        };
+        stop_order
+            .into_iter()
+            .map(|si| {
+                let s = &self.stops[si];
+                let views = match ee {
+                    EeOrder::Generation => s.views.clone(),
+                    EeOrder::Lexicographic => {
+                        let keys: Vec<[f64; 6]> = s
+                            .views
+                            .iter()
+                            .map(|v| [v.ee.z, v.ee.y, v.ee.x, v.ee.yaw, v.ee.pitch, v.ee.roll])
+                            .collect();
+                        order::lexicographic(&keys).into_iter().map(|k| s.views[k]).collect()
+                    }
+                    EeOrder::Shortest => {
+                        let d = ee_matrix(self.home_cameras[si], &s.views);
+                        order::best(&d).into_iter().map(|k| s.views[k - 1]).collect()
+                    }
+                };
+                Stop { base: s.base, views }
+            })
+            .collect()
+    }
+
+    /// The shortest camera travel through each stop's views (exact up to 12 views a stop, as
+    /// [`order::best`]), metres: the denominator of the normalized EE path length.
+    pub fn shortest_ee_path_m(&self) -> f64 {
+        self.stops
+            .iter()
+            .zip(&self.home_cameras)
+            .map(|(s, h)| {
+                let d = ee_matrix(*h, &s.views);
+                order::path_length(&d, &order::best(&d))
+            })
+            .sum()
+    }
+
+    /// The shortest base travel through the stops, metres: the denominator of the normalized CH
+    /// path length.
+    pub fn shortest_ch_path_m(&self) -> f64 {
+        order::path_length(&self.ch_distances, &order::best(&self.ch_distances))
+    }
+}
+
+fn ee_matrix(home: [f64; 3], views: &[View]) -> Vec<Vec<f64>> {
+    let mut pts = vec![home];
+    pts.extend(views.iter().map(|v| v.ee.position()));
+    pts.iter().map(|a| pts.iter().map(|b| dist3(*a, *b)).collect()).collect()
+}
+
+impl Planner {
+    /// Path lengths and execution time of `stops` (an ordering of `map`'s stops) from the map's
+    /// start: drive to each stop (path length over the cruise speed plus the turn), arm from
+    /// home through the views and back home, one look per view; the same formulas the simulator
+    /// charges ([`SimConfig::drive_time_s`], [`SimConfig::arm_time_s`]).
+    pub fn metrics(&self, map: &PoseMap, stops: &[Stop]) -> PathMetrics {
+        let index_of = |s: &Stop| map.stops.iter().position(|m| m.base == s.base).unwrap_or(0);
+        let mut ee = 0.0;
+        let mut ch = 0.0;
+        let mut time = 0.0;
+        let mut prev_node = 0;
+        let mut yaw = map.start.yaw_rad;
+        for s in stops {
+            let si = index_of(s);
+            let len = map.ch_distances[prev_node][si + 1];
+            ch += len;
+            let turn = godhs_scene::geom::normalize_angle(s.base.yaw_rad - yaw);
+            time += self.sim.drive_time_s(len, turn);
+            yaw = s.base.yaw_rad;
+            prev_node = si + 1;
+            let mut cam = map.home_cameras[si];
+            let mut q = HOME_JOINTS;
+            for v in &s.views {
+                ee += dist3(cam, v.ee.position());
+                cam = v.ee.position();
+                time += self.sim.arm_time_s(&self.speeds, &q, &v.joints) + self.sim.time.look_s;
+                q = v.joints;
+            }
+            time += self.sim.arm_time_s(&self.speeds, &q, &HOME_JOINTS);
+        }
+        PathMetrics { ee_path_m: ee, ch_path_m: ch, time_s: time }
+    }
+}

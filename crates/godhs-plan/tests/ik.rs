@@ -1,0 +1,85 @@
+//! IK acceptance: targets reachable by construction (forward kinematics of random joint vectors
+//! within the limits) converge; unreachable ones fail typed and bounded; FK(IK(p)) = p.
+
+use godhs_plan::ik::{IkConfig, IkOutcome, Joints, PandaIk};
+use godhs_sim::robot::{PandaModel, HOME_JOINTS};
+use nalgebra::{Isometry3, Translation3, UnitQuaternion};
+use proptest::prelude::*;
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+
+fn solver() -> PandaIk {
+    PandaIk::new(&PandaModel::load().unwrap(), IkConfig::default())
+}
+
+fn random_joints(ik: &PandaIk, rng: &mut ChaCha8Rng) -> Joints {
+    let (lo, hi) = ik.limits();
+    let mut q = [0.0; 7];
+    for k in 0..7 {
+        q[k] = rng.random_range(lo[k]..=hi[k]);
+    }
+    q
+}
+
+fn check(ik: &PandaIk, target: &Isometry3<f64>, q: &Joints) {
+    let t = ik.forward(q);
+    assert!((t.translation.vector - target.translation.vector).norm() <= 1e-3);
+    assert!(t.rotation.angle_to(&target.rotation) <= 1e-2);
+    let (lo, hi) = ik.limits();
+    assert!((0..7).all(|k| q[k] >= lo[k] && q[k] <= hi[k]), "{q:?}");
+}
+
+#[test]
+fn at_least_995_of_1000_reachable_targets_converge() {
+    let ik = solver();
+    let mut rng = ChaCha8Rng::seed_from_u64(2026);
+    let mut ok = 0;
+    let mut failures = Vec::new();
+    for n in 0..1000 {
+        let q = random_joints(&ik, &mut rng);
+        let target = ik.forward(&q);
+        match ik.solve(&target, &[HOME_JOINTS]) {
+            IkOutcome::Converged { joints, .. } => {
+                check(&ik, &target, &joints);
+                ok += 1;
+            }
+            IkOutcome::NotConverged { best, .. } => failures.push((n, best)),
+        }
+    }
+    assert!(ok >= 995, "{ok}/1000 converged; failures: {failures:?}");
+}
+
+#[test]
+fn unreachable_targets_fail_typed_with_residuals() {
+    let ik = solver();
+    for (x, z) in [(1.5, 0.4), (0.0, 2.0), (-1.2, -0.5), (0.0, 0.0)] {
+        let target =
+            Isometry3::from_parts(Translation3::new(x, 0.1, z), UnitQuaternion::identity());
+        let out = ik.solve(&target, &[HOME_JOINTS]);
+        if (x, z) == (0.0, 0.0) {
+            // Inside the arm's own base: reachable only by a pose the limits forbid.
+            continue;
+        }
+        match out {
+            IkOutcome::NotConverged { best, attempts, iterations } => {
+                assert!(best.position_m > 0.1, "{best:?}");
+                assert!(attempts > 1 && iterations > 0);
+            }
+            other => panic!("{x},{z}: {other:?}"),
+        }
+    }
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 64, ..ProptestConfig::default() })]
+    #[test]
+    fn fk_of_ik_is_the_target(seed in any::<u64>()) {
+        let ik = solver();
+        let mut rng = ChaCha8Rng::seed_from_u64(seed);
+        let q = random_joints(&ik, &mut rng);
+        let target = ik.forward(&q);
+        let sol = ik.solve(&target, &[HOME_JOINTS]).joints();
+        prop_assert!(sol.is_some(), "no solution for FK({q:?})");
+        check(&ik, &target, &sol.unwrap());
+    }
+}

@@ -1,0 +1,242 @@
+//! Planner behaviour on small scenes: coverage and valid IK on an open table, the views find an
+//! orange inside a fridge, typed outcomes for a boxed-in carrier, a feature out of the arm's
+//! reach and an empty scan, orderings as permutations with the exact one shortest, the time
+//! model agreeing with the simulator, determinism.
+
+use godhs_plan::exec::{
+    approach_pose, carrier_model, execute, own_shape, scan_viewpoints, world_of,
+};
+use godhs_plan::features::FeatureError;
+use godhs_plan::plan::{ChOrder, EeOrder, PlanConfig, PlanError, Planner, PoseMap};
+use godhs_scene::{scene_from_str, Feature, Scene};
+use godhs_sim::camera::DetectionKind;
+use godhs_sim::robot::{arm_base_in_world, camera_from_hand};
+use godhs_sim::sim::CarrierObservation;
+use godhs_sim::{SimConfig, Simulator};
+
+/// One 5 m x 4 m room with the given carriers and items.
+fn room(start: (f64, f64), carriers: &str, items: &str) -> Scene {
+    let text = format!(
+        r#"{{"format": "godhs-scene/1", "name": "room",
+        "robot_start": {{"x": {}, "y": {}, "yaw_rad": 0.0}},
+        "rooms": [{{"id": "a", "type": "kitchen", "polygon": [[0,0],[5,0],[5,4],[0,4]]}}],
+        "doors": [], "carriers": [{carriers}], "items": [{items}]}}"#,
+        start.0, start.1
+    );
+    scene_from_str(&text, "room.json").unwrap()
+}
+
+const TABLE: &str = r#"{"id": "table", "label": "table", "room": "a", "pose": {"x": 2.5, "y": 2.0, "yaw_rad": 0.3},
+    "size_m": [0.8, 1.2, 0.75], "openable": false, "features": ["top", "bottom", "sides"]}"#;
+const FRIDGE: &str = r#"{"id": "fridge", "label": "fridge", "room": "a", "pose": {"x": 0.4, "y": 2.0, "yaw_rad": 0.0},
+    "size_m": [0.7, 0.8, 1.8], "openable": true, "features": ["top", "sides", "inside"]}"#;
+const ORANGE: &str = r#"{"id": "orange", "label": "orange", "carrier": "fridge", "feature": "inside", "position": [0.4, 2.0, 0.9]}"#;
+
+struct Setup {
+    sim: Simulator,
+    planner: Planner,
+}
+
+fn setup(scene: Scene) -> Setup {
+    let sim = Simulator::new(scene, SimConfig::default(), 3).unwrap();
+    let planner = Planner::new(sim.config(), PlanConfig::default()).unwrap();
+    Setup { sim, planner }
+}
+
+fn plan(s: &mut Setup, id: &str, feature: Feature) -> Result<PoseMap, PlanError> {
+    let model = carrier_model(&s.sim, id).unwrap();
+    let start = approach_pose(&s.sim, &model).unwrap_or(s.sim.start_pose());
+    let views = scan_viewpoints(&s.sim, &model);
+    let obs = s.sim.focused_scan(&id.into(), Some(&views)).unwrap();
+    let shape = own_shape(&s.sim, &model, feature);
+    s.planner.plan(world_of(&s.sim), &model, shape, &obs, feature, start)
+}
+
+#[test]
+fn an_open_table_top_is_covered_by_views_the_arm_reaches() {
+    let mut s = setup(room((1.0, 1.0), TABLE, ""));
+    let map = plan(&mut s, "table", Feature::Top).unwrap();
+    assert!(map.coverage_met, "coverage {}", map.coverage);
+    assert!(map.coverage >= 0.95);
+    for stop in &map.stops {
+        assert!(s.sim.true_map().is_navigable(stop.base.position()), "{stop:?}");
+        for v in &stop.views {
+            assert!(v.covers > 0);
+            let hand = s.planner.ik().forward(&v.joints);
+            let cam = arm_base_in_world(stop.base) * camera_from_hand(hand);
+            let want = v.ee.camera();
+            assert!((cam.translation.vector - want.translation.vector).norm() <= 1e-3);
+            assert!(cam.rotation.angle_to(&want.rotation) <= 1e-2);
+            assert!(s.sim.panda().within_limits(&v.joints));
+        }
+    }
+}
+
+#[test]
+fn the_inside_views_find_the_orange_in_the_fridge() {
+    let mut s = setup(room((3.0, 2.0), FRIDGE, ORANGE));
+    let map = plan(&mut s, "fridge", Feature::Inside).unwrap();
+    assert!(map.coverage > 0.8, "{}", map.coverage);
+    let stops = map.ordered(EeOrder::Shortest, ChOrder::Shortest);
+    let model = carrier_model(&s.sim, "fridge").unwrap();
+    let mut seen = false;
+    let run = execute(&mut s.sim, &model, Feature::Inside, &stops, |dets| {
+        seen = dets.iter().any(|d| d.kind == DetectionKind::Item && d.label == "orange");
+        seen
+    })
+    .unwrap();
+    assert!(seen && run.stopped_early, "{run:?}");
+}
+
+#[test]
+fn predicted_time_equals_the_simulators() {
+    let mut s = setup(room((1.0, 1.0), TABLE, ""));
+    let map = plan(&mut s, "table", Feature::Sides).unwrap();
+    assert!(map.view_count() >= 2);
+    let model = carrier_model(&s.sim, "table").unwrap();
+    for (ee, ch) in
+        [(EeOrder::Generation, ChOrder::Generation), (EeOrder::Shortest, ChOrder::Shortest)]
+    {
+        let stops = map.ordered(ee, ch);
+        let predicted = s.planner.metrics(&map, &stops);
+        let mut sim = s.sim.clone();
+        sim.navigate_to(map.start).unwrap();
+        let run = execute(&mut sim, &model, Feature::Sides, &stops, |_| false).unwrap();
+        // Path lengths agree to a tenth of a millimetre (Dijkstra's queue keys are rounded to
+        // micrometres, so two equally short paths may differ in the last digits).
+        assert!(
+            (run.base_m - predicted.ch_path_m).abs() < 1e-4,
+            "{} vs {}",
+            run.base_m,
+            predicted.ch_path_m
+        );
+        assert!(
+            (run.time_s - predicted.time_s).abs() < 1e-3,
+            "{} vs {}",
+            run.time_s,
+            predicted.time_s
+        );
+    }
+}
+
+#[test]
+fn orderings_are_permutations_and_the_exact_one_is_shortest() {
+    let mut s = setup(room((1.0, 1.0), TABLE, ""));
+    let map = plan(&mut s, "table", Feature::Sides).unwrap();
+    let key = |stops: &[godhs_plan::plan::Stop]| {
+        let mut v: Vec<String> = stops
+            .iter()
+            .flat_map(|st| st.views.iter().map(move |w| format!("{:?}{:?}", st.base, w.ee)))
+            .collect();
+        v.sort();
+        v
+    };
+    let reference = key(&map.stops);
+    let best = s.planner.metrics(&map, &map.ordered(EeOrder::Shortest, ChOrder::Shortest));
+    assert!((best.ee_path_m - map.shortest_ee_path_m()).abs() < 1e-9);
+    assert!((best.ch_path_m - map.shortest_ch_path_m()).abs() < 1e-9);
+    for ee in [EeOrder::Generation, EeOrder::Lexicographic, EeOrder::Shortest] {
+        for ch in [ChOrder::Generation, ChOrder::Polar, ChOrder::StartAwarePolar, ChOrder::Shortest]
+        {
+            let stops = map.ordered(ee, ch);
+            assert_eq!(key(&stops), reference, "{ee:?} {ch:?}");
+            let m = s.planner.metrics(&map, &stops);
+            assert!(m.ee_path_m + 1e-9 >= best.ee_path_m && m.ch_path_m + 1e-9 >= best.ch_path_m);
+        }
+    }
+}
+
+#[test]
+fn a_carrier_boxed_in_has_no_chassis_pose() {
+    // A cabinet in the corner, walled in on its open sides by two wardrobes.
+    let carriers = r#"
+      {"id": "cab", "label": "cabinet", "room": "a", "pose": {"x": 0.35, "y": 0.35, "yaw_rad": 0.0},
+       "size_m": [0.6, 0.6, 0.9], "openable": false, "features": ["top", "sides"]},
+      {"id": "w1", "label": "wardrobe", "room": "a", "pose": {"x": 1.2, "y": 0.6, "yaw_rad": 0.0},
+       "size_m": [1.0, 1.2, 2.0], "openable": false, "features": ["top"]},
+      {"id": "w2", "label": "wardrobe", "room": "a", "pose": {"x": 0.4, "y": 1.3, "yaw_rad": 0.0},
+       "size_m": [0.8, 1.0, 2.0], "openable": false, "features": ["top"]}"#;
+    let mut s = setup(room((3.5, 3.0), carriers, ""));
+    // Scanned from above (a ceiling view), so the cloud is not empty.
+    let model = carrier_model(&s.sim, "cab").unwrap();
+    let obs = s
+        .sim
+        .focused_scan(&"cab".into(), Some(&[godhs_scene::Point3::new(0.6, 0.6, 2.4)]))
+        .unwrap();
+    assert!(!obs.points.is_empty());
+    let shape = own_shape(&s.sim, &model, Feature::Top);
+    let e = s
+        .planner
+        .plan(world_of(&s.sim), &model, shape, &obs, Feature::Top, s.sim.start_pose())
+        .unwrap_err();
+    assert!(matches!(e, PlanError::NoChassisPose { .. }), "{e}");
+}
+
+#[test]
+fn a_carrier_against_walls_is_seen_from_its_free_sides() {
+    let cab = r#"{"id": "cab", "label": "cabinet", "room": "a", "pose": {"x": 0.3, "y": 0.4, "yaw_rad": 0.0},
+       "size_m": [0.5, 0.7, 0.9], "openable": false, "features": ["top", "sides"]}"#;
+    let mut s = setup(room((3.0, 2.0), cab, ""));
+    let map = plan(&mut s, "cab", Feature::Sides).unwrap();
+    // The faces against the walls cannot be seen: coverage is partial and said so.
+    assert!(!map.coverage_met && map.coverage > 0.2 && map.coverage < 0.95, "{}", map.coverage);
+    for st in &map.stops {
+        assert!(st.base.x > 0.55 || st.base.y > 0.75, "{:?}", st.base);
+    }
+}
+
+#[test]
+fn a_feature_out_of_the_arms_reach_is_a_typed_outcome() {
+    // The top of a 2.1 m wardrobe: no camera the arm can hold is above it.
+    let tall = r#"{"id": "w", "label": "wardrobe", "room": "a", "pose": {"x": 2.5, "y": 2.0, "yaw_rad": 0.0},
+       "size_m": [0.6, 1.0, 2.1], "openable": false, "features": ["top", "sides"]}"#;
+    let mut s = setup(room((1.0, 1.0), tall, ""));
+    let e = plan(&mut s, "w", Feature::Top).unwrap_err();
+    assert!(matches!(e, PlanError::NothingReachable { feature: Feature::Top, .. }), "{e}");
+    // Under a low solid box (a futon, 0.28 m: no clearance under it) nothing can be seen.
+    let low = r#"{"id": "b", "label": "futon", "room": "a", "pose": {"x": 2.5, "y": 2.0, "yaw_rad": 0.0},
+       "size_m": [2.0, 1.4, 0.28], "openable": false, "features": ["top", "bottom"]}"#;
+    let mut s = setup(room((0.6, 0.6), low, ""));
+    let e = plan(&mut s, "b", Feature::Bottom).unwrap_err();
+    assert!(matches!(e, PlanError::NothingReachable { feature: Feature::Bottom, .. }), "{e}");
+}
+
+#[test]
+fn empty_and_degenerate_scans_are_typed_errors() {
+    let s = setup(room((1.0, 1.0), TABLE, ""));
+    let model = carrier_model(&s.sim, "table").unwrap();
+    let start = s.sim.start_pose();
+    let empty = CarrierObservation {
+        track: "table".into(),
+        points: vec![],
+        footprint_cells: vec![],
+        resolution_m: 0.05,
+    };
+    let e =
+        s.planner.plan(world_of(&s.sim), &model, vec![], &empty, Feature::Top, start).unwrap_err();
+    assert!(matches!(e, PlanError::Feature(FeatureError::EmptyCloud { .. })), "{e}");
+    let nan = CarrierObservation {
+        track: "table".into(),
+        points: vec![[f64::NAN, 1.0, 0.7]],
+        footprint_cells: vec![(1, 1)],
+        resolution_m: 0.05,
+    };
+    let e =
+        s.planner.plan(world_of(&s.sim), &model, vec![], &nan, Feature::Top, start).unwrap_err();
+    assert!(matches!(e, PlanError::Feature(FeatureError::Degenerate { .. })), "{e}");
+    // A single point far from the carrier still plans or fails typed, never panics.
+    let stray = CarrierObservation {
+        track: "table".into(),
+        points: vec![[40.0, 40.0, 0.7]],
+        footprint_cells: vec![(900, 900)],
+        resolution_m: 0.05,
+    };
+    let _ = s.planner.plan(world_of(&s.sim), &model, vec![], &stray, Feature::Top, start);
+}
+
+#[test]
+fn the_same_inputs_give_the_same_plan() {
+    let a = plan(&mut setup(room((1.0, 1.0), TABLE, "")), "table", Feature::Sides).unwrap();
+    let b = plan(&mut setup(room((1.0, 1.0), TABLE, "")), "table", Feature::Sides).unwrap();
+    assert_eq!(serde_json::to_string(&a).unwrap(), serde_json::to_string(&b).unwrap());
+}

@@ -1,0 +1,112 @@
+//! `godhs bench ...`: benchmarks.
+
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+use anyhow::Result;
+use clap::Args;
+use godhs_bench::planner::{bench_scene, check, render, summarize, FeatureResult};
+use godhs_plan::PlanConfig;
+use godhs_scene::procthor::{import_house, AssetDatabase};
+use godhs_scene::{load_scene, Scene};
+
+use crate::{write_output, InputError};
+
+#[derive(Debug, Args)]
+pub struct PlannerArgs {
+    /// Scenes: native JSON files, and/or ProcTHOR JSONL files (then --assets; the first --limit
+    /// houses of each are used). Default: examples/flat.json.
+    #[arg(long, num_args = 1..)]
+    pub scenes: Vec<PathBuf>,
+    /// Houses taken from each JSONL.
+    #[arg(long, default_value_t = 10)]
+    pub limit: usize,
+    /// The ProcTHOR asset database (for JSONL scenes).
+    #[arg(long)]
+    pub assets: Option<PathBuf>,
+    /// Seed of the simulator.
+    #[arg(long, default_value_t = 0)]
+    pub seed: u64,
+    /// Print the summary as JSON.
+    #[arg(long)]
+    pub json: bool,
+    /// Write one JSON line per carrier feature to this file.
+    #[arg(long)]
+    pub results: Option<PathBuf>,
+    /// Check the planner's target figures after the table; exit 1 when one is missed.
+    #[arg(long)]
+    pub check: bool,
+}
+
+fn load_all(args: &PlannerArgs) -> Result<Vec<Scene>> {
+    let paths = if args.scenes.is_empty() {
+        vec![PathBuf::from("examples/flat.json")]
+    } else {
+        args.scenes.clone()
+    };
+    let mut scenes = Vec::new();
+    let mut db: Option<AssetDatabase> = None;
+    for p in &paths {
+        if p.extension().is_some_and(|e| e == "jsonl") {
+            if db.is_none() {
+                let Some(a) = &args.assets else {
+                    eprintln!("error: {} is a ProcTHOR JSONL; pass the asset database with --assets (e.g. ../shared/data/procthor/asset-database.json)", p.display());
+                    return Err(InputError.into());
+                };
+                db = Some(AssetDatabase::load(a)?);
+            }
+            let db = db.as_ref().expect("loaded above");
+            for index in 0..args.limit {
+                match import_house(p, index, db) {
+                    Ok((scene, _, _)) => scenes.push(scene),
+                    Err(e) if index > 0 && e.to_string().contains("there is no house at index") => {
+                        break
+                    }
+                    Err(e) => return Err(e.into()),
+                }
+            }
+        } else {
+            scenes.push(load_scene(p)?);
+        }
+    }
+    Ok(scenes)
+}
+
+pub fn planner(args: &PlannerArgs) -> Result<ExitCode> {
+    let scenes = load_all(args)?;
+    let n = scenes.len();
+    let mut all: Vec<FeatureResult> = Vec::new();
+    for scene in scenes {
+        let name = scene.name().to_owned();
+        match bench_scene(scene, PlanConfig::default(), args.seed) {
+            Ok(r) => all.extend(r),
+            Err(e) => eprintln!("warning: {name} skipped: {e}"),
+        }
+    }
+    if let Some(path) = &args.results {
+        let mut text = String::new();
+        for r in &all {
+            text.push_str(&serde_json::to_string(r)?);
+            text.push('\n');
+        }
+        write_output(Some(path), &text)?;
+    }
+    let summary = summarize(&all, n);
+    if args.json {
+        write_output(None, &format!("{:#}\n", serde_json::to_value(&summary)?))?;
+    } else {
+        write_output(None, &render(&summary))?;
+    }
+    if args.check {
+        let results = check(&summary);
+        let mut text = String::from("\ntargets:\n");
+        for (what, ok) in &results {
+            text.push_str(&format!("  [{}] {what}\n", if *ok { "met" } else { "MISSED" }));
+        }
+        eprint!("{text}");
+        if results.iter().any(|(_, ok)| !ok) {
+            return Ok(ExitCode::from(1));
+        }
+    }
+    Ok(ExitCode::SUCCESS)
+}
