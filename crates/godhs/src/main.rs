@@ -12,6 +12,7 @@ mod ask_cmd;
 mod bench_cmd;
 mod reasoner_cmd;
 mod scene_cmd;
+mod search_cmd;
 mod sim_cmd;
 
 /// godhs: find objects in unseen houses with language-guided hierarchical search (GODHS).
@@ -36,6 +37,9 @@ enum Command {
     /// Reasoners: evaluate against real houses.
     #[command(subcommand)]
     Reasoner(ReasonerCommand),
+    /// Search a scene for a target: GODHS (Algorithm 1) or a baseline, with a readable account
+    /// and the paper's metrics.
+    Search(search_cmd::SearchArgs),
     /// Benchmarks.
     #[command(subcommand)]
     Bench(BenchCommand),
@@ -215,6 +219,7 @@ fn run(cli: Cli) -> Result<ExitCode> {
         Command::Ask(a) => ask_cmd::ask(&a),
         Command::Reasoner(ReasonerCommand::Eval(a)) => reasoner_cmd::eval(&a),
         Command::Bench(BenchCommand::Planner(a)) => bench_cmd::planner(&a),
+        Command::Search(a) => search_cmd::run(&a),
         Command::Sim(SimCommand::Explore(a)) => {
             sim_cmd::explore(&a.source, a.seed, a.json, a.svg.as_ref(), a.log.as_ref())
         }

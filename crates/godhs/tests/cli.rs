@@ -298,3 +298,51 @@ fn ask_defaults_to_the_embedded_reasoner() {
     assert_eq!(v["decision"]["provenance"]["backend"], "embedded");
     assert_eq!(v["decision"]["order"][0], "inside");
 }
+
+#[test]
+fn search_finds_the_orange_in_the_fridge_and_writes_trace_and_map() {
+    let trace = tmp("search-trace.jsonl");
+    let svg = tmp("search-map.svg");
+    let o = godhs(&[
+        "search",
+        "--scene",
+        "examples/flat.json",
+        "--target",
+        "orange",
+        "--trace",
+        trace.to_str().unwrap(),
+        "--svg",
+        svg.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let out = stdout(&o);
+    assert!(out.contains("FOUND orange") && out.contains("searching fridge inside"), "{out}");
+    assert!(out.contains("outcome: found") && out.contains("OSR"), "{out}");
+    let t = std::fs::read_to_string(&trace).unwrap();
+    assert!(t.lines().all(|l| serde_json::from_str::<serde_json::Value>(l).is_ok()));
+    assert!(t.contains("\"event\":\"found\""));
+    assert!(std::fs::read_to_string(&svg).unwrap().starts_with("<svg"));
+    let j = godhs(&["search", "--scene", "examples/flat.json", "--target", "orange", "--json"]);
+    let v: serde_json::Value = serde_json::from_slice(&j.stdout).unwrap();
+    assert_eq!(v["outcome"]["outcome"], "found");
+    assert_eq!(v["metrics"]["success"], true);
+}
+
+#[test]
+fn search_rejects_bad_input_with_exit_2() {
+    for (args, needle) in [
+        (vec!["--target", "orange", "--strategy", "bogus"], "unknown strategy"),
+        (vec!["--target", " "], "--target is empty"),
+        (vec!["--target", "orange", "--reasoner", "nonsense:x"], "--reasoner"),
+        (vec!["--target", "orange", "--max-time-s=-1"], "--max-time-s"),
+        (vec!["--target", "orange", "--max-time-s", "soon"], "invalid value"),
+    ] {
+        let mut all = vec!["search", "--scene", "examples/flat.json"];
+        all.extend(args);
+        let o = godhs(&all);
+        assert_eq!(o.status.code(), Some(2), "{all:?}: {}", stderr(&o));
+        assert!(stderr(&o).contains(needle), "{all:?}: {}", stderr(&o));
+    }
+    let o = godhs(&["search", "--scene", "no-such-file.json", "--target", "orange"]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+}

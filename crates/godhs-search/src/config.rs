@@ -1,0 +1,107 @@
+//! Search settings: the strategy, budgets, metric weights and the room-type vocabulary.
+
+use godhs_plan::PlanConfig;
+use serde::Serialize;
+
+/// Which search runs.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Strategy {
+    /// Algorithm 1: rooms, carriers and features ordered by the reasoner, dynamically updated.
+    Godhs,
+    /// The paper's full coverage search: rooms nearest first, carriers nearest first, every
+    /// feature of every carrier.
+    Coverage,
+    /// The paper's random walk: a seeded uniformly random order at every level.
+    Random,
+    /// Knows where the target is: goes straight there (the lower bound).
+    Oracle,
+    /// One reasoner call ranks every carrier of the house at once (no room level).
+    Flat,
+}
+
+impl Strategy {
+    /// Every strategy, in the order tables list them.
+    pub const ALL: [Strategy; 5] =
+        [Strategy::Godhs, Strategy::Coverage, Strategy::Random, Strategy::Oracle, Strategy::Flat];
+
+    /// The name used on the command line and in traces.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Strategy::Godhs => "godhs",
+            Strategy::Coverage => "coverage",
+            Strategy::Random => "random",
+            Strategy::Oracle => "oracle",
+            Strategy::Flat => "flat",
+        }
+    }
+
+    /// Parses a name; the error lists the choices.
+    pub fn parse(s: &str) -> Result<Self, String> {
+        Self::ALL.into_iter().find(|k| k.as_str() == s.trim()).ok_or_else(|| {
+            format!("unknown strategy {s:?}; choose one of godhs, coverage, random, oracle, flat")
+        })
+    }
+}
+
+/// Household room types InferRoom chooses among by default (common sense, not read from any
+/// benchmark house).
+pub const DEFAULT_ROOM_TYPES: [&str; 10] = [
+    "kitchen",
+    "living room",
+    "dining room",
+    "bedroom",
+    "bathroom",
+    "study",
+    "corridor",
+    "utility room",
+    "garage",
+    "childs room",
+];
+
+/// Search settings.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct SearchConfig {
+    /// The strategy.
+    pub strategy: Strategy,
+    /// Seed of the simulator and of the Random strategy.
+    pub seed: u64,
+    /// Re-evaluate the remaining order after each searched carrier and room (Sec. III-A).
+    pub dynamic: bool,
+    /// Search every remaining carrier feature, nearest first, once the strategy's own order is
+    /// exhausted (so that a present, reachable target is always found in the end).
+    pub exhaustive_fallback: bool,
+    /// OSR weights for rooms, carriers and items (eq. 8).
+    pub weights: [f64; 3],
+    /// Budget of simulated search time (exploration excluded), seconds.
+    pub max_time_s: f64,
+    /// Budget of reasoner calls.
+    pub max_reasoner_calls: usize,
+    /// Simulated time charged per reasoner call, seconds (0 for the embedded reasoner's
+    /// microseconds; set it to a model's latency to compare search times fairly).
+    pub reasoning_s_per_call: f64,
+    /// Room types InferRoom chooses among.
+    pub room_types: Vec<String>,
+    /// The planner's settings.
+    pub plan: PlanConfig,
+    /// Draw the explored map, rooms and route into the report.
+    pub render_svg: bool,
+}
+
+impl Default for SearchConfig {
+    fn default() -> Self {
+        Self {
+            strategy: Strategy::Godhs,
+            seed: 0,
+            dynamic: true,
+            exhaustive_fallback: true,
+            weights: [0.2, 0.3, 0.5],
+            max_time_s: 7200.0,
+            max_reasoner_calls: 500,
+            reasoning_s_per_call: 0.0,
+            room_types: DEFAULT_ROOM_TYPES.iter().map(|s| (*s).to_owned()).collect(),
+            plan: PlanConfig::default(),
+            render_svg: false,
+        }
+    }
+}

@@ -1,0 +1,847 @@
+//! The search loop: Algorithm 1 and the baselines over one simulator, one reasoner, one target.
+//!
+//! Every strategy shares the same primitive, *looking at one search unit* (a carrier and one of
+//! its features): go to the carrier and focus-scan it (once per carrier), plan the feature's views
+//! with the planner (our exact orders), execute them, and after every view check the detections
+//! for the target. Strategies differ only in the order of units:
+//!
+//! - **godhs** (Algorithm 1): InferRoom for every segmented room from the carriers seen in it;
+//!   SortRooms; for each room: enter it, ClassifyCarrier on the carriers seen there, focus-scan
+//!   each chosen carrier, SortCarriers; for each carrier: ReasonFeatures among the features its
+//!   structure offers; look at each chosen feature in order. *Dynamic updates* (Sec. III-A), when
+//!   [`SearchConfig::dynamic`] holds: carriers first detected during inspection views join their
+//!   room's list (ClassifyCarrier is asked about them); after each searched carrier whose room
+//!   still has candidates, SortCarriers is asked again over the remaining and new candidates;
+//!   after each searched room with two or more rooms left, SortRooms is asked again over the
+//!   rooms left. These re-asks are counted as `reevaluation_calls`.
+//! - **coverage**: rooms nearest first (navigation distance to the room's entry, from wherever
+//!   the robot is), in each room the carriers nearest first, every feature of every carrier.
+//! - **random**: a seeded uniformly random order of rooms, of carriers in each room and of
+//!   features of each carrier.
+//! - **oracle**: reads the ground truth and looks first at the carrier feature holding the
+//!   nearest instance of the target (then the next instances).
+//! - **flat**: one SortCarriers call over every carrier of the house, then ReasonFeatures per
+//!   carrier, in that order.
+//!
+//! After its own order, a strategy falls through to an *exhaustive pass* over every unit not yet
+//! searched, nearest carrier first ([`SearchConfig::exhaustive_fallback`]), so that a target that
+//! is present and reachable is always found when no budget runs out. A failed reasoner call never
+//! stops a search: the candidates' given order stands in and the fallback is counted.
+
+use std::collections::{BTreeMap, BTreeSet};
+use std::time::{Duration, Instant};
+
+use godhs_plan::exec::{
+    approach_pose, carrier_model, execute, own_shape, scan_viewpoints, world_of,
+};
+use godhs_plan::plan::{ChOrder, EeOrder, Planner};
+use godhs_reason::{Decision, ReasonError, Reasoner};
+use godhs_scene::{Feature, Point2, Pose2};
+use godhs_sim::camera::DetectionKind;
+use godhs_sim::grid::distance_field;
+use godhs_sim::segment::{segment_rooms, Segmentation};
+use godhs_sim::sim::CarrierObservation;
+use godhs_sim::Simulator;
+use rand::seq::SliceRandom;
+use rand::SeedableRng;
+use rand_chacha::ChaCha8Rng;
+
+use crate::config::{SearchConfig, Strategy};
+use crate::labels::matches;
+use crate::metrics::{compute, Metrics, Outcome};
+use crate::trace::{r6, DecisionRecord, Event};
+
+/// What a search produced.
+#[derive(Debug, Clone, serde::Serialize)]
+pub struct SearchReport {
+    /// The target as given.
+    pub target: String,
+    /// The strategy.
+    pub strategy: Strategy,
+    /// The reasoner's name.
+    pub reasoner: String,
+    /// The outcome.
+    pub outcome: Outcome,
+    /// Every metric.
+    pub metrics: Metrics,
+    /// The trace.
+    #[serde(skip)]
+    pub trace: Vec<Event>,
+    /// The explored map with the rooms and the route, when [`SearchConfig::render_svg`] asked.
+    #[serde(skip)]
+    pub map_svg: Option<String>,
+}
+
+/// A target sighting: the detector's label and the position.
+type Sighting = (String, [f64; 3]);
+
+/// A carrier the searcher knows of.
+#[derive(Debug, Clone)]
+struct Known {
+    track: String,
+    label: String,
+    room: usize,
+}
+
+pub(crate) struct Engine<'a> {
+    pub(crate) sim: Simulator,
+    reasoner: &'a dyn Reasoner,
+    planner: Planner,
+    pub(crate) cfg: SearchConfig,
+    pub(crate) target: String,
+    pub(crate) seg: Segmentation,
+    room_types: Vec<String>,
+    known: Vec<Known>,
+    pub(crate) trace: Vec<Event>,
+    pub(crate) calls: usize,
+    pub(crate) reeval_calls: usize,
+    pub(crate) fallbacks: usize,
+    pub(crate) tokens: u64,
+    pub(crate) wall_reason: Duration,
+    pub(crate) wall_plan: Duration,
+    scans: BTreeMap<String, Option<CarrierObservation>>,
+    pub(crate) searched_units: BTreeSet<(String, Feature)>,
+    pub(crate) found: Option<(String, [f64; 3], String, Feature)>,
+    pub(crate) stopped: Option<String>,
+    pub(crate) t0: f64,
+    pub(crate) base0: f64,
+    pub(crate) log0: usize,
+    pub(crate) start: Pose2,
+    pub(crate) ee_path: f64,
+    pub(crate) views: usize,
+    last_cam: Option<[f64; 3]>,
+    rng: ChaCha8Rng,
+    pub(crate) explore_time_s: f64,
+    pub(crate) explore_path_m: f64,
+    pub(crate) explore_coverage: f64,
+}
+
+/// Runs one search on an explored simulator (see [`crate::search`]).
+pub(crate) fn run(
+    sim: Simulator,
+    exploration: (f64, f64, f64),
+    reasoner: &dyn Reasoner,
+    target: &str,
+    cfg: &SearchConfig,
+) -> Result<SearchReport, String> {
+    let planner = Planner::new(sim.config(), cfg.plan)?;
+    let seg = segment_rooms(&sim);
+    let known: Vec<Known> = sim
+        .seen_carriers()
+        .into_iter()
+        .map(|s| Known { room: room_of(&seg, s.position), track: s.track, label: s.label })
+        .collect();
+    let t0 = sim.time_s();
+    let base0 = sim.base_path_m();
+    let log0 = sim.log().len();
+    let start = sim.state().base;
+    let mut e = Engine {
+        room_types: vec![String::new(); seg.rooms.len()],
+        sim,
+        reasoner,
+        planner,
+        cfg: cfg.clone(),
+        target: target.trim().to_owned(),
+        seg,
+        known,
+        trace: Vec::new(),
+        calls: 0,
+        reeval_calls: 0,
+        fallbacks: 0,
+        tokens: 0,
+        wall_reason: Duration::ZERO,
+        wall_plan: Duration::ZERO,
+        scans: BTreeMap::new(),
+        searched_units: BTreeSet::new(),
+        found: None,
+        stopped: None,
+        t0,
+        base0,
+        log0,
+        start,
+        ee_path: 0.0,
+        views: 0,
+        last_cam: None,
+        rng: ChaCha8Rng::seed_from_u64(cfg.seed ^ 0x9e37_79b9_7f4a_7c15),
+        explore_time_s: exploration.0,
+        explore_path_m: exploration.1,
+        explore_coverage: exploration.2,
+    };
+    e.push(Event::Start {
+        t_s: 0.0,
+        target: e.target.clone(),
+        strategy: cfg.strategy.as_str().to_owned(),
+        reasoner: reasoner.name().to_owned(),
+        seed: cfg.seed,
+    });
+    e.push(Event::Explored {
+        t_s: 0.0,
+        time_s: r6(e.explore_time_s),
+        coverage: r6(e.explore_coverage),
+        path_m: r6(e.explore_path_m),
+        rooms: e.seg.rooms.len(),
+        carriers: e.known.len(),
+    });
+    match cfg.strategy {
+        Strategy::Godhs => e.godhs(),
+        Strategy::Coverage => e.coverage(),
+        Strategy::Random => e.random(),
+        Strategy::Oracle => e.oracle(),
+        Strategy::Flat => e.flat(),
+    }
+    if !e.done() && cfg.exhaustive_fallback {
+        e.exhaustive();
+    }
+    let (outcome, metrics) = compute(&e);
+    e.push(Event::End { t_s: r6(e.sim.time_s() - e.t0), outcome: outcome.name().to_owned() });
+    let map_svg = cfg.render_svg.then(|| godhs_sim::svg::map_svg(&e.sim, Some(&e.seg)));
+    Ok(SearchReport {
+        map_svg,
+        target: e.target.clone(),
+        strategy: cfg.strategy,
+        reasoner: reasoner.name().to_owned(),
+        outcome,
+        metrics,
+        trace: e.trace,
+    })
+}
+
+/// The segmented room holding a point, or the one whose centroid is nearest.
+fn room_of(seg: &Segmentation, p: [f64; 2]) -> usize {
+    if let Some(r) = seg.room_at(Point2::new(p[0], p[1])) {
+        return r;
+    }
+    seg.rooms
+        .iter()
+        .enumerate()
+        .min_by(|a, b| {
+            let da = (a.1.centroid[0] - p[0]).hypot(a.1.centroid[1] - p[1]);
+            let db = (b.1.centroid[0] - p[0]).hypot(b.1.centroid[1] - p[1]);
+            da.total_cmp(&db)
+        })
+        .map_or(0, |(k, _)| k)
+}
+
+impl Engine<'_> {
+    fn push(&mut self, e: Event) {
+        self.trace.push(e);
+    }
+
+    fn now(&self) -> f64 {
+        r6(self.sim.time_s() - self.t0 + self.calls as f64 * self.cfg.reasoning_s_per_call)
+    }
+
+    fn done(&self) -> bool {
+        self.found.is_some() || self.stopped.is_some()
+    }
+
+    /// Whether the budgets allow going on; records why not.
+    fn budget_ok(&mut self) -> bool {
+        if self.done() {
+            return false;
+        }
+        if self.now() > self.cfg.max_time_s {
+            self.stopped = Some(format!("time budget of {} s", self.cfg.max_time_s));
+        } else if self.calls >= self.cfg.max_reasoner_calls {
+            self.stopped =
+                Some(format!("budget of {} reasoner calls", self.cfg.max_reasoner_calls));
+        }
+        self.stopped.is_none()
+    }
+
+    /// Asks the reasoner; on failure (or with the call budget spent) the candidates' order
+    /// stands in. `complete` appends candidates the answer left out (ranking queries).
+    fn ask(
+        &mut self,
+        query: &str,
+        about: &str,
+        candidates: &[String],
+        complete: bool,
+        reevaluation: bool,
+        call: impl FnOnce(&dyn Reasoner) -> Result<Decision, ReasonError>,
+    ) -> Vec<String> {
+        let t_s = self.now();
+        let mut record = DecisionRecord {
+            query: query.to_owned(),
+            about: about.to_owned(),
+            candidates: candidates.to_vec(),
+            answer: Vec::new(),
+            probabilities: None,
+            backend: self.reasoner.name().to_owned(),
+            template: String::new(),
+            fallback: None,
+            corrections: 0,
+            reasks: 0,
+            reevaluation,
+        };
+        let mut answer: Vec<String> = if !self.budget_ok() {
+            record.fallback = Some(self.stopped.clone().unwrap_or_default());
+            candidates.to_vec()
+        } else {
+            self.calls += 1;
+            if reevaluation {
+                self.reeval_calls += 1;
+            }
+            let t = Instant::now();
+            let out = call(self.reasoner);
+            self.wall_reason += t.elapsed();
+            match out {
+                Ok(d) => {
+                    let p = d.provenance();
+                    record.backend = if p.model.is_empty() {
+                        p.backend.clone()
+                    } else {
+                        format!("{}:{}", p.backend, p.model)
+                    };
+                    record.template = p.template.clone();
+                    record.fallback = p.fallback.clone();
+                    record.corrections = p.corrections.len();
+                    record.reasks = p.reasks;
+                    self.tokens += p.tokens;
+                    if p.fallback.is_some() {
+                        self.fallbacks += 1;
+                    }
+                    record.probabilities =
+                        d.probabilities().map(|v| v.iter().map(|x| r6(*x)).collect());
+                    d.order().iter().filter(|k| candidates.contains(k)).cloned().collect()
+                }
+                Err(e) => {
+                    self.fallbacks += 1;
+                    record.fallback = Some(format!("the search's own order: {e}"));
+                    candidates.to_vec()
+                }
+            }
+        };
+        let mut dedup = Vec::new();
+        for a in answer.drain(..) {
+            if !dedup.contains(&a) {
+                dedup.push(a);
+            }
+        }
+        if complete {
+            for c in candidates {
+                if !dedup.contains(c) {
+                    dedup.push(c.clone());
+                }
+            }
+        }
+        record.answer = dedup.clone();
+        self.push(Event::Decision { t_s, record });
+        dedup
+    }
+
+    fn label_of(&self, track: &str) -> String {
+        self.known.iter().find(|k| k.track == track).map_or_else(String::new, |k| k.label.clone())
+    }
+
+    fn carriers_in(&self, room: usize) -> Vec<String> {
+        self.known.iter().filter(|k| k.room == room).map(|k| k.track.clone()).collect()
+    }
+
+    fn features_of(&self, track: &str) -> Vec<Feature> {
+        self.sim.carrier_features(&track.into()).unwrap_or_default()
+    }
+
+    /// Navigation distances from the robot's current base to every map cell.
+    fn field_here(&self) -> Vec<f64> {
+        let map = self.sim.true_map();
+        let g = &map.geometry;
+        let here = self.sim.state().base.position();
+        let Some(s) = g.index(g.cell_of(here)) else { return vec![f64::INFINITY; g.len()] };
+        let mut passable = map.navigable.clone();
+        passable[s] = true;
+        distance_field(g, &passable, &[s])
+    }
+
+    fn field_at(&self, field: &[f64], p: [f64; 2]) -> f64 {
+        let g = &self.sim.true_map().geometry;
+        g.index(g.cell_of(Point2::new(p[0], p[1]))).map_or(f64::INFINITY, |k| field[k])
+    }
+
+    /// Distance to a carrier: to its approach pose, else (none) infinite.
+    fn carrier_distance(&self, field: &[f64], track: &str) -> f64 {
+        let Some(m) = carrier_model(&self.sim, track) else { return f64::INFINITY };
+        approach_pose(&self.sim, &m).map_or(f64::INFINITY, |p| self.field_at(field, [p.x, p.y]))
+    }
+
+    /// Sorts tracks nearest first (ties by track).
+    fn nearest_first(&self, tracks: &[String]) -> Vec<String> {
+        let field = self.field_here();
+        let mut v: Vec<(f64, String)> =
+            tracks.iter().map(|t| (self.carrier_distance(&field, t), t.clone())).collect();
+        v.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+        v.into_iter().map(|(_, t)| t).collect()
+    }
+
+    fn enter_room(&mut self, room: usize) {
+        let Some(r) = self.seg.rooms.get(room) else { return };
+        let entry = Pose2::new(r.entry[0], r.entry[1], self.sim.state().base.yaw_rad);
+        let t_s = self.now();
+        self.push(Event::EnterRoom {
+            t_s,
+            room: room.to_string(),
+            room_type: self.room_types.get(room).cloned().unwrap_or_default(),
+        });
+        if let Err(e) = self.sim.navigate_to(entry) {
+            let t_s = self.now();
+            self.push(Event::Skip {
+                t_s,
+                carrier: String::new(),
+                feature: String::new(),
+                reason: format!("cannot enter room {room}: {e}"),
+            });
+        }
+    }
+
+    /// Goes to a carrier and focus-scans it, once.
+    fn scan(&mut self, track: &str) -> bool {
+        if let Some(obs) = self.scans.get(track) {
+            return obs.is_some();
+        }
+        let Some(model) = carrier_model(&self.sim, track) else {
+            self.scans.insert(track.to_owned(), None);
+            return false;
+        };
+        let result = match approach_pose(&self.sim, &model) {
+            None => Err("no free floor within 1.5 m of it".to_owned()),
+            Some(p) => self.sim.navigate_to(p).map_err(|e| e.to_string()),
+        };
+        if let Err(reason) = result {
+            let t_s = self.now();
+            self.push(Event::Skip {
+                t_s,
+                carrier: track.to_owned(),
+                feature: String::new(),
+                reason,
+            });
+            self.scans.insert(track.to_owned(), None);
+            return false;
+        }
+        let views = scan_viewpoints(&self.sim, &model);
+        match self.sim.focused_scan(&track.into(), Some(&views)) {
+            Ok(obs) => {
+                let t_s = self.now();
+                self.push(Event::Scan {
+                    t_s,
+                    carrier: track.to_owned(),
+                    label: self.label_of(track),
+                    points: obs.points.len(),
+                });
+                self.scans.insert(track.to_owned(), Some(obs));
+                true
+            }
+            Err(e) => {
+                let t_s = self.now();
+                self.push(Event::Skip {
+                    t_s,
+                    carrier: track.to_owned(),
+                    feature: String::new(),
+                    reason: e.to_string(),
+                });
+                self.scans.insert(track.to_owned(), None);
+                false
+            }
+        }
+    }
+
+    /// Looks at one search unit. Returns whether the search should stop (found or budget).
+    fn look(&mut self, track: &str, feature: Feature) -> bool {
+        if self.searched_units.contains(&(track.to_owned(), feature)) {
+            return self.done();
+        }
+        if !self.budget_ok() {
+            return true;
+        }
+        self.searched_units.insert((track.to_owned(), feature));
+        let Some(model) = carrier_model(&self.sim, track) else { return false };
+        if !self.scan(track) {
+            return self.done();
+        }
+        let Some(Some(obs)) = self.scans.get(track).cloned() else { return false };
+        let shape = own_shape(&self.sim, &model, feature);
+        let t = Instant::now();
+        let planned = self.planner.plan(
+            world_of(&self.sim),
+            &model,
+            shape,
+            &obs,
+            feature,
+            self.sim.state().base,
+        );
+        let planned = planned.map(|m| {
+            let stops = m.ordered(EeOrder::Shortest, ChOrder::Shortest);
+            (m, stops)
+        });
+        self.wall_plan += t.elapsed();
+        let (map, stops) = match planned {
+            Ok(p) => p,
+            Err(e) => {
+                let t_s = self.now();
+                self.push(Event::Skip {
+                    t_s,
+                    carrier: track.to_owned(),
+                    feature: feature.to_string(),
+                    reason: e.to_string(),
+                });
+                return false;
+            }
+        };
+        let t_s = self.now();
+        self.push(Event::Plan {
+            t_s,
+            carrier: track.to_owned(),
+            feature: feature.to_string(),
+            stops: stops.len(),
+            views: map.view_count(),
+            coverage: r6(map.coverage),
+        });
+        let cams: Vec<[f64; 3]> =
+            stops.iter().flat_map(|s| s.views.iter().map(|v| v.ee.position())).collect();
+        let target = self.target.clone();
+        let mut seen: Vec<(usize, Option<Sighting>)> = Vec::new();
+        let mut discovered: Vec<(String, String, [f64; 3])> = Vec::new();
+        let log_before = self.sim.log().len();
+        let result = execute(&mut self.sim, &model, feature, &stops, |dets| {
+            let hit = dets
+                .iter()
+                .find(|d| d.kind == DetectionKind::Item && matches(&target, &d.label))
+                .map(|d| (d.label.clone(), d.position));
+            for d in dets.iter().filter(|d| d.kind == DetectionKind::Carrier) {
+                if let Some(t) = &d.track {
+                    discovered.push((t.clone(), d.label.clone(), d.position));
+                }
+            }
+            let found = hit.is_some();
+            seen.push((dets.len(), hit));
+            found
+        });
+        self.add_discovered(discovered);
+        // The simulated time at the end of each look, from the simulator's log.
+        let reasoning = self.calls as f64 * self.cfg.reasoning_s_per_call;
+        let look_times: Vec<f64> = self.sim.log()[log_before..]
+            .iter()
+            .filter(|e| e.action == "look")
+            .map(|e| r6(e.t_s + e.cost_s - self.t0 + reasoning))
+            .collect();
+        let now = self.now();
+        for (k, (n, hit)) in seen.iter().enumerate() {
+            let cam = cams.get(k).copied().unwrap_or([0.0; 3]);
+            if let Some(last) = self.last_cam {
+                self.ee_path += dist3(last, cam);
+            }
+            self.last_cam = Some(cam);
+            self.views += 1;
+            let t_s = look_times.get(k).copied().unwrap_or(now);
+            self.push(Event::View {
+                t_s,
+                carrier: track.to_owned(),
+                feature: feature.to_string(),
+                camera: [r6(cam[0]), r6(cam[1]), r6(cam[2])],
+                detections: *n,
+                target_seen: hit.is_some(),
+            });
+            if let Some((label, pos)) = hit {
+                self.push(Event::Found {
+                    t_s,
+                    label: label.clone(),
+                    position: [r6(pos[0]), r6(pos[1]), r6(pos[2])],
+                    carrier: track.to_owned(),
+                    feature: feature.to_string(),
+                });
+                self.found = Some((label.clone(), *pos, track.to_owned(), feature));
+                return true;
+            }
+        }
+        if let Err(e) = result {
+            self.push(Event::Skip {
+                t_s: now,
+                carrier: track.to_owned(),
+                feature: feature.to_string(),
+                reason: e.to_string(),
+            });
+        }
+        self.done()
+    }
+
+    /// Carriers first detected during inspection views join the known list.
+    fn add_discovered(&mut self, found: Vec<(String, String, [f64; 3])>) {
+        for (track, label, p) in found {
+            if self.known.iter().any(|k| k.track == track) {
+                continue;
+            }
+            self.known.push(Known { room: room_of(&self.seg, [p[0], p[1]]), track, label });
+        }
+    }
+
+    /// Looks at every listed feature of a carrier in order; whether to stop.
+    fn look_all(&mut self, track: &str, features: &[Feature]) -> bool {
+        for f in features {
+            if self.look(track, *f) {
+                return true;
+            }
+        }
+        false
+    }
+
+    fn feature_names(features: &[Feature]) -> Vec<String> {
+        features.iter().map(|f| f.to_string()).collect()
+    }
+
+    /// ReasonFeatures for a carrier (only the features its structure offers).
+    fn reasoned_features(&mut self, track: &str) -> Vec<Feature> {
+        let feats = self.features_of(track);
+        if feats.len() <= 1 {
+            return feats;
+        }
+        let label = self.label_of(track);
+        let names = Self::feature_names(&feats);
+        let target = self.target.clone();
+        let answer = self.ask("reason_features", track, &names, false, false, |r| {
+            r.reason_features(&target, &label, &feats)
+        });
+        let chosen: Vec<Feature> = answer.iter().filter_map(|n| Feature::parse(n)).collect();
+        if chosen.is_empty() {
+            feats
+        } else {
+            chosen
+        }
+    }
+
+    fn godhs(&mut self) {
+        // InferRoom for every room with objects.
+        let types: Vec<String> = self.cfg.room_types.clone();
+        for r in 0..self.seg.rooms.len() {
+            let labels: Vec<String> =
+                self.seg.rooms[r].objects.iter().map(|o| o.label.clone()).collect();
+            if labels.is_empty() {
+                self.room_types[r] = "unknown".into();
+                continue;
+            }
+            let about = format!("room {r}: {}", labels.join(", "));
+            let answer = self.ask("infer_room", &about, &types, false, false, |rs| {
+                let o: Vec<&str> = labels.iter().map(String::as_str).collect();
+                let t: Vec<&str> = types.iter().map(String::as_str).collect();
+                rs.infer_room(&o, &t)
+            });
+            self.room_types[r] = answer.first().cloned().unwrap_or_else(|| "unknown".into());
+        }
+        let all_rooms: Vec<String> = (0..self.seg.rooms.len()).map(|r| r.to_string()).collect();
+        let mut remaining = self.sort_rooms(&all_rooms, false);
+        while let Some(room_key) = (!remaining.is_empty()).then(|| remaining.remove(0)) {
+            if self.done() {
+                return;
+            }
+            let Ok(room) = room_key.parse::<usize>() else { continue };
+            if self.search_room(room) {
+                return;
+            }
+            if self.cfg.dynamic && remaining.len() >= 2 {
+                remaining = self.sort_rooms(&remaining, true);
+            }
+        }
+    }
+
+    fn sort_rooms(&mut self, keys: &[String], reevaluation: bool) -> Vec<String> {
+        let pairs: Vec<(String, String)> = keys
+            .iter()
+            .map(|k| {
+                let t = k.parse::<usize>().ok().and_then(|r| self.room_types.get(r).cloned());
+                (k.clone(), t.unwrap_or_default())
+            })
+            .collect();
+        let target = self.target.clone();
+        self.ask("sort_rooms", "", keys, true, reevaluation, |r| r.sort_rooms(&target, &pairs))
+    }
+
+    /// Searches one room the GODHS way; whether to stop.
+    fn search_room(&mut self, room: usize) -> bool {
+        self.enter_room(room);
+        let room_type = self.room_types.get(room).cloned().unwrap_or_default();
+        let mut considered: BTreeSet<String> = BTreeSet::new();
+        let mut queue: Vec<String> = self.classify(room, &room_type, &mut considered);
+        for t in &queue.clone() {
+            self.scan(t);
+        }
+        queue = self.sort_carriers(&room_type, &queue, false);
+        while !queue.is_empty() {
+            let track = queue.remove(0);
+            let feats = self.reasoned_features(&track);
+            if self.look_all(&track, &feats) {
+                return true;
+            }
+            if self.cfg.dynamic {
+                let new = self.classify(room, &room_type, &mut considered);
+                for t in &new {
+                    self.scan(t);
+                }
+                queue.extend(new);
+                if queue.len() >= 2 {
+                    queue = self.sort_carriers(&room_type, &queue, true);
+                }
+            }
+        }
+        false
+    }
+
+    /// ClassifyCarrier on the room's carriers not yet considered.
+    fn classify(
+        &mut self,
+        room: usize,
+        room_type: &str,
+        considered: &mut BTreeSet<String>,
+    ) -> Vec<String> {
+        let fresh: Vec<String> =
+            self.carriers_in(room).into_iter().filter(|t| !considered.contains(t)).collect();
+        if fresh.is_empty() {
+            return Vec::new();
+        }
+        considered.extend(fresh.iter().cloned());
+        let pairs: Vec<(String, String)> =
+            fresh.iter().map(|t| (t.clone(), self.label_of(t))).collect();
+        let target = self.target.clone();
+        let reeval = !self.searched_units.is_empty()
+            && self.searched_units.iter().any(|(c, _)| self.carriers_in(room).contains(c));
+        self.ask("classify_carrier", &format!("room {room}"), &fresh, false, reeval, |r| {
+            r.classify_carrier(&target, room_type, &pairs)
+        })
+    }
+
+    fn sort_carriers(&mut self, room_type: &str, tracks: &[String], reeval: bool) -> Vec<String> {
+        if tracks.len() <= 1 {
+            return tracks.to_vec();
+        }
+        let pairs: Vec<(String, String)> =
+            tracks.iter().map(|t| (t.clone(), self.label_of(t))).collect();
+        let target = self.target.clone();
+        self.ask("sort_carriers", room_type, tracks, true, reeval, |r| {
+            r.sort_carriers(&target, room_type, &pairs)
+        })
+    }
+
+    fn coverage(&mut self) {
+        let mut rooms: Vec<usize> = (0..self.seg.rooms.len()).collect();
+        while !rooms.is_empty() && !self.done() {
+            let field = self.field_here();
+            let (k, _) = rooms
+                .iter()
+                .enumerate()
+                .map(|(k, r)| (k, self.field_at(&field, self.seg.rooms[*r].entry)))
+                .min_by(|a, b| a.1.total_cmp(&b.1).then(a.0.cmp(&b.0)))
+                .expect("non-empty");
+            let room = rooms.remove(k);
+            self.enter_room(room);
+            let mut left = self.carriers_in(room);
+            while !left.is_empty() && !self.done() {
+                let next = self.nearest_first(&left).remove(0);
+                left.retain(|t| *t != next);
+                let feats = self.features_of(&next);
+                if self.look_all(&next, &feats) {
+                    return;
+                }
+                for t in self.carriers_in(room) {
+                    if !left.contains(&t) && !self.searched_units.iter().any(|(c, _)| *c == t) {
+                        left.push(t);
+                    }
+                }
+            }
+        }
+    }
+
+    fn random(&mut self) {
+        let mut rooms: Vec<usize> = (0..self.seg.rooms.len()).collect();
+        rooms.shuffle(&mut self.rng);
+        for room in rooms {
+            if self.done() {
+                return;
+            }
+            self.enter_room(room);
+            let mut carriers = self.carriers_in(room);
+            carriers.shuffle(&mut self.rng);
+            for t in carriers {
+                let mut feats = self.features_of(&t);
+                feats.shuffle(&mut self.rng);
+                if self.look_all(&t, &feats) {
+                    return;
+                }
+            }
+        }
+    }
+
+    fn oracle(&mut self) {
+        let items: Vec<(String, Feature)> = self
+            .sim
+            .scene()
+            .ground_truth()
+            .items
+            .iter()
+            .filter(|i| matches(&self.target, &i.label))
+            .map(|i| (i.carrier.to_string(), i.feature))
+            .collect();
+        let field = self.field_here();
+        let mut v: Vec<(f64, String, Feature)> =
+            items.into_iter().map(|(c, f)| (self.carrier_distance(&field, &c), c, f)).collect();
+        v.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+        for (_, c, f) in v {
+            if self.look(&c, f) {
+                return;
+            }
+        }
+    }
+
+    fn flat(&mut self) {
+        let tracks: Vec<String> = self.known.iter().map(|k| k.track.clone()).collect();
+        let order = self.sort_carriers("house", &tracks, false);
+        for t in order {
+            let feats = self.reasoned_features(&t);
+            if self.look_all(&t, &feats) {
+                return;
+            }
+        }
+    }
+
+    /// Every unit not yet searched, nearest carrier first.
+    fn exhaustive(&mut self) {
+        let units: usize = self
+            .known
+            .iter()
+            .map(|k| {
+                self.features_of(&k.track)
+                    .iter()
+                    .filter(|f| !self.searched_units.contains(&(k.track.clone(), **f)))
+                    .count()
+            })
+            .sum();
+        if units == 0 {
+            return;
+        }
+        let t_s = self.now();
+        self.push(Event::ExhaustivePass { t_s, units });
+        loop {
+            if self.done() {
+                return;
+            }
+            let left: Vec<String> = self
+                .known
+                .iter()
+                .filter(|k| {
+                    self.features_of(&k.track)
+                        .iter()
+                        .any(|f| !self.searched_units.contains(&(k.track.clone(), *f)))
+                })
+                .map(|k| k.track.clone())
+                .collect();
+            if left.is_empty() {
+                return;
+            }
+            let next = self.nearest_first(&left).remove(0);
+            let feats = self.features_of(&next);
+            if self.look_all(&next, &feats) {
+                return;
+            }
+        }
+    }
+}
+
+fn dist3(a: [f64; 3], b: [f64; 3]) -> f64 {
+    ((a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2) + (a[2] - b[2]).powi(2)).sqrt()
+}

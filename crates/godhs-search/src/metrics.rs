@@ -1,0 +1,260 @@
+//! The paper's metrics and the ones it should have had, per episode.
+//!
+//! With the scene's true rooms R, carriers C and search units U (every (carrier, feature) pair
+//! the scene declares), and S_C the carriers and S_U the units searched up to and including the
+//! one where the target was seen:
+//!
+//! - `R_c = |S_C| / |C|`, `R_i = |S_U| / |U|`, `R_r = |rooms of S_C| / |R|` (a room counts as
+//!   searched once one of its carriers was); each is 1 when the target was never found (the
+//!   paper's convention: the whole scene was searched to no avail);
+//! - `OSR = w1 R_r + w2 R_c + w3 R_i` (eq. 8), weights 0.2, 0.3, 0.5 by default;
+//! - `SPL = success * l / max(p, l)`, with `p` the base path of the search (exploration
+//!   excluded) and `l` the shortest path from where the search began to the nearest floor cell
+//!   within 1 m of an instance of the target (where the robot could see it);
+//! - base and camera path lengths; simulated search time split into travel, arm, opening,
+//!   looking, scanning and reasoning (calls times [`crate::SearchConfig::reasoning_s_per_call`]);
+//!   reasoner calls (and how many were re-evaluations or answered by a fallback), tokens; wall
+//!   time spent reasoning and planning; exploration reported apart from the search.
+//!
+//! Ground truth is read here, for evaluation only.
+
+use serde::Serialize;
+
+use godhs_sim::grid::distance_field;
+
+use crate::engine::Engine;
+use crate::labels::matches;
+
+/// How a search ended.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+#[serde(tag = "outcome", rename_all = "snake_case")]
+pub enum Outcome {
+    /// The target was seen.
+    Found {
+        /// The detector's label.
+        label: String,
+        /// Where.
+        position: [f64; 3],
+        /// The carrier searched when it was seen.
+        carrier: String,
+        /// The feature searched when it was seen.
+        feature: String,
+    },
+    /// Everything was searched and the target was not seen, though it is in the scene.
+    NotFound,
+    /// The scene holds no instance of the target (known from the ground truth at the end).
+    TargetAbsent,
+    /// A budget ran out.
+    BudgetExhausted {
+        /// Which.
+        budget: String,
+    },
+}
+
+impl Outcome {
+    /// A short name.
+    pub fn name(&self) -> &'static str {
+        match self {
+            Outcome::Found { .. } => "found",
+            Outcome::NotFound => "not_found",
+            Outcome::TargetAbsent => "target_absent",
+            Outcome::BudgetExhausted { .. } => "budget_exhausted",
+        }
+    }
+}
+
+/// Simulated search time by activity, seconds.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize)]
+pub struct TimeSplit {
+    /// Everything (the sum of the rest).
+    pub total_s: f64,
+    /// Driving the base.
+    pub travel_s: f64,
+    /// Moving the arm.
+    pub arm_s: f64,
+    /// Opening and closing carriers.
+    pub opening_s: f64,
+    /// Capturing views.
+    pub looking_s: f64,
+    /// Focused scans.
+    pub scanning_s: f64,
+    /// Reasoner calls.
+    pub reasoning_s: f64,
+}
+
+/// Every metric of one episode.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Metrics {
+    /// Whether the target was found.
+    pub success: bool,
+    /// Room search rate.
+    pub r_r: f64,
+    /// Carrier search rate.
+    pub r_c: f64,
+    /// Item (search unit) search rate.
+    pub r_i: f64,
+    /// Overall search rate (eq. 8).
+    pub osr: f64,
+    /// Success weighted by path length.
+    pub spl: f64,
+    /// The shortest path the SPL uses, metres (absent when no instance is reachable).
+    pub shortest_m: Option<f64>,
+    /// Rooms searched and in the scene.
+    pub rooms: [usize; 2],
+    /// Carriers searched and in the scene.
+    pub carriers: [usize; 2],
+    /// Units searched and in the scene.
+    pub units: [usize; 2],
+    /// Base path of the search, metres.
+    pub base_path_m: f64,
+    /// Camera path between views, metres.
+    pub ee_path_m: f64,
+    /// Camera views taken.
+    pub views: usize,
+    /// Simulated search time.
+    pub time: TimeSplit,
+    /// Exploration time, seconds.
+    pub exploration_time_s: f64,
+    /// Exploration path, metres.
+    pub exploration_path_m: f64,
+    /// Share of the reachable free floor exploration mapped.
+    pub exploration_coverage: f64,
+    /// Reasoner calls.
+    pub reasoner_calls: usize,
+    /// Of which re-evaluations after a failed look.
+    pub reevaluation_calls: usize,
+    /// Decisions a fallback made (a failed call or a fallback reasoner).
+    pub fallbacks: usize,
+    /// Tokens reported by model servers.
+    pub tokens: u64,
+    /// Wall time in reasoner calls, milliseconds (not part of the trace).
+    pub wall_reasoning_ms: f64,
+    /// Wall time planning, milliseconds (not part of the trace).
+    pub wall_planning_ms: f64,
+}
+
+fn r6(v: f64) -> f64 {
+    crate::trace::r6(v)
+}
+
+pub(crate) fn compute(e: &Engine<'_>) -> (Outcome, Metrics) {
+    let layout = e.sim.scene().layout();
+    let truth = e.sim.scene().ground_truth();
+    let searched_carriers: std::collections::BTreeSet<&String> =
+        e.searched_units.iter().map(|(c, _)| c).collect();
+    let searched_rooms: std::collections::BTreeSet<String> = layout
+        .carriers
+        .iter()
+        .filter(|c| searched_carriers.contains(&c.id.to_string()))
+        .map(|c| c.room.to_string())
+        .collect();
+    let units_total: usize = layout.carriers.iter().map(|c| c.features.iter().count()).sum();
+    let success = e.found.is_some();
+    let frac =
+        |n: usize, d: usize| if success { (n as f64 / d.max(1) as f64).min(1.0) } else { 1.0 };
+    let r_r = frac(searched_rooms.len(), layout.rooms.len());
+    let r_c = frac(searched_carriers.len(), layout.carriers.len());
+    let r_i = frac(e.searched_units.len(), units_total);
+    let w = e.cfg.weights;
+    let osr = w[0] * r_r + w[1] * r_c + w[2] * r_i;
+    // Time split from the simulator's log.
+    let mut time = TimeSplit::default();
+    for entry in &e.sim.log()[e.log0..] {
+        match entry.action.as_str() {
+            "navigate" | "drive" => time.travel_s += entry.cost_s,
+            "move_arm" => time.arm_s += entry.cost_s,
+            "open" | "close" => time.opening_s += entry.cost_s,
+            "look" => time.looking_s += entry.cost_s,
+            "focused_scan" => time.scanning_s += entry.cost_s,
+            _ => {}
+        }
+    }
+    time.reasoning_s = e.calls as f64 * e.cfg.reasoning_s_per_call;
+    time.total_s = time.travel_s
+        + time.arm_s
+        + time.opening_s
+        + time.looking_s
+        + time.scanning_s
+        + time.reasoning_s;
+    let base_path_m = e.sim.base_path_m() - e.base0;
+    let shortest_m = shortest_to_target(e);
+    let spl = match (success, shortest_m) {
+        (true, Some(l)) => l / base_path_m.max(l).max(1e-9),
+        _ => 0.0,
+    };
+    let present = truth.items.iter().any(|i| matches(&e.target, &i.label));
+    let outcome = match (&e.found, &e.stopped) {
+        (Some((label, pos, carrier, feature)), _) => Outcome::Found {
+            label: label.clone(),
+            position: [r6(pos[0]), r6(pos[1]), r6(pos[2])],
+            carrier: carrier.clone(),
+            feature: feature.to_string(),
+        },
+        (None, Some(b)) => Outcome::BudgetExhausted { budget: b.clone() },
+        (None, None) if !present => Outcome::TargetAbsent,
+        (None, None) => Outcome::NotFound,
+    };
+    let metrics = Metrics {
+        success,
+        r_r: r6(r_r),
+        r_c: r6(r_c),
+        r_i: r6(r_i),
+        osr: r6(osr),
+        spl: r6(spl),
+        shortest_m: shortest_m.map(r6),
+        rooms: [searched_rooms.len(), layout.rooms.len()],
+        carriers: [searched_carriers.len(), layout.carriers.len()],
+        units: [e.searched_units.len(), units_total],
+        base_path_m: r6(base_path_m),
+        ee_path_m: r6(e.ee_path),
+        views: e.views,
+        time: TimeSplit {
+            total_s: r6(time.total_s),
+            travel_s: r6(time.travel_s),
+            arm_s: r6(time.arm_s),
+            opening_s: r6(time.opening_s),
+            looking_s: r6(time.looking_s),
+            scanning_s: r6(time.scanning_s),
+            reasoning_s: r6(time.reasoning_s),
+        },
+        exploration_time_s: r6(e.explore_time_s),
+        exploration_path_m: r6(e.explore_path_m),
+        exploration_coverage: r6(e.explore_coverage),
+        reasoner_calls: e.calls,
+        reevaluation_calls: e.reeval_calls,
+        fallbacks: e.fallbacks,
+        tokens: e.tokens,
+        wall_reasoning_ms: e.wall_reason.as_secs_f64() * 1e3,
+        wall_planning_ms: e.wall_plan.as_secs_f64() * 1e3,
+    };
+    (outcome, metrics)
+}
+
+/// Shortest path from the search's start to the nearest navigable cell within 1 m of a target
+/// instance.
+fn shortest_to_target(e: &Engine<'_>) -> Option<f64> {
+    let map = e.sim.true_map();
+    let g = &map.geometry;
+    let s = g.index(g.cell_of(e.start.position()))?;
+    let mut passable = map.navigable.clone();
+    passable[s] = true;
+    let field = distance_field(g, &passable, &[s]);
+    let mut best: Option<f64> = None;
+    for item in e.sim.scene().ground_truth().items.iter().filter(|i| matches(&e.target, &i.label)) {
+        let c = g.cell_of(godhs_scene::Point2::new(item.position.x, item.position.y));
+        let r = (1.0 / g.resolution_m).ceil() as i32;
+        for j in c.1 - r..=c.1 + r {
+            for i in c.0 - r..=c.0 + r {
+                let Some(k) = g.index((i, j)) else { continue };
+                let p = g.center((i, j));
+                if p.distance(godhs_scene::Point2::new(item.position.x, item.position.y)) > 1.0 {
+                    continue;
+                }
+                if field[k].is_finite() && best.is_none_or(|b| field[k] < b) {
+                    best = Some(field[k]);
+                }
+            }
+        }
+    }
+    best
+}

@@ -1,0 +1,201 @@
+//! The search trace: every decision, move, view and detection as one JSON object per line.
+//!
+//! Events carry the simulated time `t_s` and nothing measured by a wall clock, so the same
+//! scene, target, strategy, seed and reasoner answers give the same trace byte for byte.
+
+use serde::Serialize;
+
+/// One reasoner decision as the trace records it.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct DecisionRecord {
+    /// The query (`infer_room`, `sort_rooms`, ...).
+    pub query: String,
+    /// What it was about (the room, the carrier), if anything.
+    #[serde(skip_serializing_if = "String::is_empty")]
+    pub about: String,
+    /// The candidates, in the caller's keys.
+    pub candidates: Vec<String>,
+    /// The validated answer, best first.
+    pub answer: Vec<String>,
+    /// Probabilities of the answer's entries, where given.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub probabilities: Option<Vec<f64>>,
+    /// Backend and model.
+    pub backend: String,
+    /// Prompt template and version, when one was used.
+    #[serde(skip_serializing_if = "String::is_empty")]
+    pub template: String,
+    /// Why a fallback answered, if one did (or why the search used its own order).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub fallback: Option<String>,
+    /// Corrections applied to the answer.
+    pub corrections: usize,
+    /// Re-asks after bad answers.
+    pub reasks: u32,
+    /// Whether this call re-evaluated an order after a failed look (Sec. III-A).
+    pub reevaluation: bool,
+}
+
+/// A trace event.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+#[serde(tag = "event", rename_all = "snake_case")]
+pub enum Event {
+    /// The search begins.
+    Start {
+        /// Simulated time, seconds.
+        t_s: f64,
+        /// The target.
+        target: String,
+        /// The strategy.
+        strategy: String,
+        /// The reasoner.
+        reasoner: String,
+        /// The seed.
+        seed: u64,
+    },
+    /// Exploration and mapping finished (Algorithm 1, lines 2-8); the search clock starts here.
+    Explored {
+        /// Simulated time, seconds (0: the search clock starts after exploration).
+        t_s: f64,
+        /// Exploration time, seconds.
+        time_s: f64,
+        /// Share of the reachable free floor mapped.
+        coverage: f64,
+        /// Base path, metres.
+        path_m: f64,
+        /// Rooms segmented.
+        rooms: usize,
+        /// Carriers recognised.
+        carriers: usize,
+    },
+    /// A reasoner decision.
+    Decision {
+        /// Simulated time, seconds.
+        t_s: f64,
+        /// The decision.
+        #[serde(flatten)]
+        record: DecisionRecord,
+    },
+    /// The robot moves to a room to search it.
+    EnterRoom {
+        /// Simulated time, seconds.
+        t_s: f64,
+        /// Segmented room id.
+        room: String,
+        /// Its inferred type.
+        room_type: String,
+    },
+    /// A carrier was focus-scanned.
+    Scan {
+        /// Simulated time, seconds.
+        t_s: f64,
+        /// The carrier.
+        carrier: String,
+        /// Its label.
+        label: String,
+        /// Points in its cloud.
+        points: usize,
+    },
+    /// A feature was planned.
+    Plan {
+        /// Simulated time, seconds.
+        t_s: f64,
+        /// The carrier.
+        carrier: String,
+        /// The feature.
+        feature: String,
+        /// Stops.
+        stops: usize,
+        /// Views.
+        views: usize,
+        /// Share of the feature's points the views cover.
+        coverage: f64,
+    },
+    /// A feature could not be planned or executed.
+    Skip {
+        /// Simulated time, seconds.
+        t_s: f64,
+        /// The carrier.
+        carrier: String,
+        /// The feature (empty when the whole carrier was skipped).
+        feature: String,
+        /// Why.
+        reason: String,
+    },
+    /// One camera view.
+    View {
+        /// Simulated time, seconds.
+        t_s: f64,
+        /// The carrier.
+        carrier: String,
+        /// The feature.
+        feature: String,
+        /// Camera position.
+        camera: [f64; 3],
+        /// Objects detected.
+        detections: usize,
+        /// Whether the target was among them.
+        target_seen: bool,
+    },
+    /// The target was detected.
+    Found {
+        /// Simulated time, seconds.
+        t_s: f64,
+        /// The label the detector gave.
+        label: String,
+        /// Where.
+        position: [f64; 3],
+        /// The carrier being searched.
+        carrier: String,
+        /// The feature being searched.
+        feature: String,
+    },
+    /// The strategy's own order is exhausted; the exhaustive pass begins.
+    ExhaustivePass {
+        /// Simulated time, seconds.
+        t_s: f64,
+        /// Carrier features left.
+        units: usize,
+    },
+    /// The search ended.
+    End {
+        /// Simulated time, seconds.
+        t_s: f64,
+        /// The outcome.
+        outcome: String,
+    },
+}
+
+impl Event {
+    /// The event's simulated time.
+    pub fn t_s(&self) -> f64 {
+        match self {
+            Event::Start { t_s, .. }
+            | Event::Explored { t_s, .. }
+            | Event::Decision { t_s, .. }
+            | Event::EnterRoom { t_s, .. }
+            | Event::Scan { t_s, .. }
+            | Event::Plan { t_s, .. }
+            | Event::Skip { t_s, .. }
+            | Event::View { t_s, .. }
+            | Event::Found { t_s, .. }
+            | Event::ExhaustivePass { t_s, .. }
+            | Event::End { t_s, .. } => *t_s,
+        }
+    }
+}
+
+/// Rounds to micro-units so that traces stay short and stable.
+pub fn r6(v: f64) -> f64 {
+    (v * 1e6).round() / 1e6
+}
+
+/// The trace as JSON Lines.
+pub fn to_jsonl(events: &[Event]) -> String {
+    let mut out = String::new();
+    for e in events {
+        out.push_str(&serde_json::to_string(e).unwrap_or_else(|_| "{}".into()));
+        out.push('\n');
+    }
+    out
+}

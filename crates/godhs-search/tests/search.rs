@@ -1,0 +1,159 @@
+//! Search end to end on the example flat: golden accounts and metrics for every strategy,
+//! byte-identical traces, a run replayed from recorded answers, a reasoner that is down or
+//! flaky, budgets and an absent target as typed outcomes, and the properties every strategy
+//! must have (it finds a present target; Oracle is never worse; metrics stay in [0, 1]).
+
+use std::sync::OnceLock;
+
+use godhs_reason::cache::{CacheMode, Recorded};
+use godhs_reason::scripted::{Chaos, Reply, Scripted};
+use godhs_reason::{BackendError, EmbeddedReasoner, Fallback, LlmReasoner, OrderReasoner};
+use godhs_search::account::account;
+use godhs_search::trace::to_jsonl;
+use godhs_search::{
+    explore, search_explored, Explored, Outcome, SearchConfig, SearchReport, Strategy,
+};
+
+fn flat() -> &'static Explored {
+    static FLAT: OnceLock<Explored> = OnceLock::new();
+    FLAT.get_or_init(|| {
+        let text = std::fs::read_to_string(concat!(
+            env!("CARGO_MANIFEST_DIR"),
+            "/../../examples/flat.json"
+        ))
+        .unwrap();
+        explore(godhs_scene::scene_from_str(&text, "flat.json").unwrap(), 0).unwrap()
+    })
+}
+
+fn run(strategy: Strategy, target: &str) -> SearchReport {
+    let cfg = SearchConfig { strategy, ..SearchConfig::default() };
+    search_explored(flat(), &EmbeddedReasoner, target, &cfg).unwrap()
+}
+
+/// The metrics without the wall-clock fields (which differ run to run).
+fn stable_metrics(r: &SearchReport) -> String {
+    let mut v = serde_json::to_value(&r.metrics).unwrap();
+    let m = v.as_object_mut().unwrap();
+    m.remove("wall_reasoning_ms");
+    m.remove("wall_planning_ms");
+    format!("{:#}", serde_json::Value::Object(m.clone()))
+}
+
+#[test]
+fn golden_accounts_and_metrics_on_the_flat() {
+    for s in Strategy::ALL {
+        let r = run(s, "orange");
+        assert!(r.metrics.success, "{s:?}: {:?}", r.outcome);
+        insta::assert_snapshot!(format!("account_{}", s.as_str()), account(&r));
+        insta::assert_snapshot!(format!("metrics_{}", s.as_str()), stable_metrics(&r));
+    }
+}
+
+#[test]
+fn godhs_finds_the_orange_inside_the_fridge() {
+    let r = run(Strategy::Godhs, "orange");
+    match &r.outcome {
+        Outcome::Found { carrier, feature, .. } => {
+            assert_eq!((carrier.as_str(), feature.as_str()), ("fridge", "inside"));
+        }
+        other => panic!("{other:?}"),
+    }
+    let coverage = run(Strategy::Coverage, "orange");
+    assert!(
+        r.metrics.osr < coverage.metrics.osr / 3.0,
+        "{} vs {}",
+        r.metrics.osr,
+        coverage.metrics.osr
+    );
+}
+
+#[test]
+fn the_same_inputs_give_byte_identical_traces() {
+    for s in [Strategy::Godhs, Strategy::Random] {
+        let a = to_jsonl(&run(s, "orange").trace);
+        let b = to_jsonl(&run(s, "orange").trace);
+        assert_eq!(a, b, "{s:?}");
+    }
+}
+
+#[test]
+fn a_run_replayed_from_recorded_answers_equals_the_recorded_run() {
+    let dir = std::env::temp_dir().join(format!("godhs-search-replay-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    let cfg = SearchConfig::default();
+    let recorder =
+        Recorded::new(Some(Chaos::new(0.0, 1)), "chaos", &dir, CacheMode::Record).unwrap();
+    let recorded =
+        search_explored(flat(), &LlmReasoner::new(recorder, "m"), "orange", &cfg).unwrap();
+    let replayer = Recorded::<Chaos>::new(None, "chaos", &dir, CacheMode::Replay).unwrap();
+    let replayed =
+        search_explored(flat(), &LlmReasoner::new(replayer, "m"), "orange", &cfg).unwrap();
+    assert!(recorded.metrics.reasoner_calls > 3);
+    assert_eq!(to_jsonl(&recorded.trace), to_jsonl(&replayed.trace));
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn a_reasoner_that_is_down_or_flaky_falls_back_and_the_search_completes() {
+    let down = Scripted::with(|_| Reply::Error(BackendError::Other("connection refused".into())));
+    let reasoner = Fallback::new(LlmReasoner::new(down, "m"), OrderReasoner);
+    let r = search_explored(flat(), &reasoner, "orange", &SearchConfig::default()).unwrap();
+    assert!(r.metrics.success);
+    assert!(r.metrics.reasoner_calls > 0);
+    assert_eq!(r.metrics.fallbacks, r.metrics.reasoner_calls);
+    let flaky = Fallback::new(LlmReasoner::new(Chaos::new(0.5, 7), "m"), OrderReasoner);
+    let r = search_explored(flat(), &flaky, "orange", &SearchConfig::default()).unwrap();
+    assert!(r.metrics.success);
+    assert!(
+        r.metrics.fallbacks > 0 && r.metrics.fallbacks < r.metrics.reasoner_calls,
+        "{:?}",
+        r.metrics
+    );
+    // A bare chat reasoner with no fallback: every call fails, the search's own order stands in.
+    let bare =
+        LlmReasoner::new(Scripted::with(|_| Reply::Error(BackendError::Other("down".into()))), "m");
+    let r = search_explored(flat(), &bare, "orange", &SearchConfig::default()).unwrap();
+    assert!(r.metrics.success);
+    assert_eq!(r.metrics.fallbacks, r.metrics.reasoner_calls);
+}
+
+#[test]
+fn budgets_and_an_absent_target_end_with_typed_outcomes() {
+    let cfg = SearchConfig { max_reasoner_calls: 3, ..SearchConfig::default() };
+    let r = search_explored(flat(), &EmbeddedReasoner, "orange", &cfg).unwrap();
+    assert!(matches!(r.outcome, Outcome::BudgetExhausted { .. }), "{:?}", r.outcome);
+    assert_eq!((r.metrics.r_r, r.metrics.r_c, r.metrics.r_i), (1.0, 1.0, 1.0));
+    let cfg = SearchConfig { max_time_s: 30.0, ..SearchConfig::default() };
+    let r = search_explored(flat(), &EmbeddedReasoner, "orange", &cfg).unwrap();
+    assert!(matches!(r.outcome, Outcome::BudgetExhausted { .. }), "{:?}", r.outcome);
+    let cfg = SearchConfig { strategy: Strategy::Coverage, ..SearchConfig::default() };
+    let r = search_explored(flat(), &EmbeddedReasoner, "unicorn", &cfg).unwrap();
+    assert_eq!(r.outcome, Outcome::TargetAbsent);
+    assert!(!r.metrics.success && r.metrics.osr == 1.0 && r.metrics.spl == 0.0);
+    assert!(search_explored(flat(), &EmbeddedReasoner, "  ", &SearchConfig::default()).is_err());
+}
+
+#[test]
+fn every_strategy_finds_present_targets_and_oracle_is_never_worse() {
+    for target in ["orange", "pillow", "keyboard"] {
+        let reports: Vec<SearchReport> = Strategy::ALL.iter().map(|s| run(*s, target)).collect();
+        let oracle = reports.iter().find(|r| r.strategy == Strategy::Oracle).unwrap();
+        for r in &reports {
+            let m = &r.metrics;
+            assert!(m.success, "{target} {:?}: {:?}", r.strategy, r.outcome);
+            for v in [m.r_r, m.r_c, m.r_i, m.osr, m.spl] {
+                assert!((0.0..=1.0).contains(&v), "{target} {:?}: {m:?}", r.strategy);
+            }
+            assert!(
+                oracle.metrics.r_r <= m.r_r
+                    && oracle.metrics.r_c <= m.r_c
+                    && oracle.metrics.r_i <= m.r_i,
+                "{target}: oracle {:?} vs {:?} {:?}",
+                oracle.metrics,
+                r.strategy,
+                m
+            );
+        }
+    }
+}

@@ -1,0 +1,124 @@
+//! `godhs search`: Algorithm 1 (or a baseline) on one scene, with a readable account.
+
+use std::path::PathBuf;
+use std::process::ExitCode;
+use std::sync::Arc;
+
+use anyhow::Result;
+use clap::Args;
+use godhs_reason::assemble::{build, Transcript};
+use godhs_reason::spec::ReasonerSpec;
+use godhs_search::{
+    account::account, search, trace::to_jsonl, SearchConfig, SearchError, Strategy,
+};
+
+use crate::sim_cmd::load_source;
+use crate::{write_output, InputError, SceneSource};
+
+#[derive(Debug, Args)]
+pub struct SearchArgs {
+    #[command(flatten)]
+    pub source: SceneSource,
+    /// What to find (a label, for example `orange` or `cell phone`).
+    #[arg(long)]
+    pub target: String,
+    /// godhs (Algorithm 1), coverage, random, oracle or flat.
+    #[arg(long, default_value = "godhs")]
+    pub strategy: String,
+    /// The reasoner: embedded (default), order, ollama:MODEL, openai:MODEL, replay:DIR.
+    #[arg(long)]
+    pub reasoner: Option<String>,
+    /// A godhs.toml with reasoner settings.
+    #[arg(long)]
+    pub config: Option<PathBuf>,
+    /// Seed of the simulator and of the random strategy.
+    #[arg(long, default_value_t = 0)]
+    pub seed: u64,
+    /// Keep the paper's static order (no re-evaluation after failed looks).
+    #[arg(long)]
+    pub no_dynamic: bool,
+    /// Simulated seconds charged per reasoner call.
+    #[arg(long, default_value_t = 0.0)]
+    pub reasoning_s: f64,
+    /// Budget of simulated search time, seconds.
+    #[arg(long, default_value_t = 7200.0)]
+    pub max_time_s: f64,
+    /// Budget of reasoner calls.
+    #[arg(long, default_value_t = 500)]
+    pub max_calls: usize,
+    /// Write the trace (JSON Lines) to this file.
+    #[arg(long)]
+    pub trace: Option<PathBuf>,
+    /// Draw the explored map and the route to this SVG file.
+    #[arg(long)]
+    pub svg: Option<PathBuf>,
+    /// Print the report as JSON.
+    #[arg(long)]
+    pub json: bool,
+}
+
+fn input(msg: String) -> anyhow::Error {
+    eprintln!("error: {msg}");
+    InputError.into()
+}
+
+pub fn run(a: &SearchArgs) -> Result<ExitCode> {
+    let strategy = Strategy::parse(&a.strategy).map_err(|e| input(format!("--strategy: {e}")))?;
+    if a.target.trim().is_empty() {
+        return Err(input(
+            "--target is empty; name the object to find (for example --target orange)".into(),
+        ));
+    }
+    if a.max_time_s.is_nan()
+        || a.max_time_s <= 0.0
+        || a.reasoning_s.is_nan()
+        || a.reasoning_s < 0.0
+        || !a.reasoning_s.is_finite()
+    {
+        return Err(input("--max-time-s must be positive and --reasoning-s zero or more".into()));
+    }
+    let cfg_file = match &a.config {
+        Some(p) => godhs_reason::config::load(p).map_err(|e| input(e.to_string()))?,
+        None => Default::default(),
+    };
+    let spec = match &a.reasoner {
+        Some(s) => ReasonerSpec::parse(s).map_err(|e| input(format!("--reasoner: {e}")))?,
+        None => cfg_file.spec().unwrap_or(ReasonerSpec::Embedded),
+    };
+    let transcript = Arc::new(Transcript::default());
+    let reasoner = build(&spec, &cfg_file.settings(), Some(transcript))
+        .map_err(|e| input(format!("--reasoner: {e}")))?;
+    let scene = load_source(&a.source)?;
+    let cfg = SearchConfig {
+        strategy,
+        seed: a.seed,
+        dynamic: !a.no_dynamic,
+        reasoning_s_per_call: a.reasoning_s,
+        max_time_s: a.max_time_s,
+        max_reasoner_calls: a.max_calls,
+        render_svg: a.svg.is_some(),
+        ..SearchConfig::default()
+    };
+    let report = match search(scene, reasoner.as_ref(), &a.target, &cfg) {
+        Ok(r) => r,
+        Err(SearchError::Sim(e)) => {
+            return Err(input(format!(
+                "{}: {e}\n  fix: move the scene's robot_start onto free floor",
+                a.source.scene.display()
+            )))
+        }
+        Err(e) => return Err(input(e.to_string())),
+    };
+    if let Some(p) = &a.trace {
+        write_output(Some(p), &to_jsonl(&report.trace))?;
+    }
+    if let (Some(p), Some(svg)) = (&a.svg, &report.map_svg) {
+        write_output(Some(p), svg)?;
+    }
+    if a.json {
+        write_output(None, &format!("{:#}\n", serde_json::to_value(&report)?))?;
+    } else {
+        write_output(None, &account(&report))?;
+    }
+    Ok(ExitCode::SUCCESS)
+}
