@@ -44,6 +44,8 @@ pub enum Outcome {
     NotFound,
     /// The scene holds no instance of the target (known from the ground truth at the end).
     TargetAbsent,
+    /// Every instance of the target lies where the base cannot come within 1 m of it.
+    Unreachable,
     /// A budget ran out.
     BudgetExhausted {
         /// Which.
@@ -58,6 +60,7 @@ impl Outcome {
             Outcome::Found { .. } => "found",
             Outcome::NotFound => "not_found",
             Outcome::TargetAbsent => "target_absent",
+            Outcome::Unreachable => "unreachable",
             Outcome::BudgetExhausted { .. } => "budget_exhausted",
         }
     }
@@ -192,6 +195,7 @@ pub(crate) fn compute(e: &Engine<'_>) -> (Outcome, Metrics) {
         },
         (None, Some(b)) => Outcome::BudgetExhausted { budget: b.clone() },
         (None, None) if !present => Outcome::TargetAbsent,
+        (None, None) if shortest_m.is_none() => Outcome::Unreachable,
         (None, None) => Outcome::NotFound,
     };
     let metrics = Metrics {

@@ -135,6 +135,26 @@ fn budgets_and_an_absent_target_end_with_typed_outcomes() {
 }
 
 #[test]
+fn a_target_in_a_closed_off_room_is_unreachable() {
+    // Two rooms without a door; the apple is in the room the robot cannot enter.
+    let text = r#"{"format": "godhs-scene/1", "name": "two rooms",
+        "robot_start": {"x": 1.0, "y": 1.5, "yaw_rad": 0.0},
+        "rooms": [{"id": "a", "type": "kitchen", "polygon": [[0,0],[4,0],[4,3],[0,3]]},
+                  {"id": "b", "type": "bedroom", "polygon": [[4,0],[8,0],[8,3],[4,3]]}],
+        "doors": [],
+        "carriers": [{"id": "t", "label": "table", "room": "b", "pose": {"x": 6.0, "y": 1.5, "yaw_rad": 0.0},
+                      "size_m": [0.8, 1.2, 0.75], "openable": false, "features": ["top"]},
+                     {"id": "c", "label": "counter", "room": "a", "pose": {"x": 2.0, "y": 0.4, "yaw_rad": 1.5708},
+                      "size_m": [0.6, 1.5, 0.9], "openable": false, "features": ["top"]}],
+        "items": [{"id": "apple", "label": "apple", "carrier": "t", "feature": "top", "position": [6.0, 1.5, 0.8]}]}"#;
+    let scene = godhs_scene::scene_from_str(text, "two-rooms.json").unwrap();
+    let cfg = SearchConfig { strategy: Strategy::Coverage, ..SearchConfig::default() };
+    let r = godhs_search::search(scene, &EmbeddedReasoner, "apple", &cfg).unwrap();
+    assert_eq!(r.outcome, Outcome::Unreachable, "{:?}", r.metrics);
+    assert_eq!(r.metrics.osr, 1.0);
+}
+
+#[test]
 fn every_strategy_finds_present_targets_and_oracle_is_never_worse() {
     for target in ["orange", "pillow", "keyboard"] {
         let reports: Vec<SearchReport> = Strategy::ALL.iter().map(|s| run(*s, target)).collect();
