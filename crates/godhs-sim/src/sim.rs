@@ -18,7 +18,7 @@ use serde::Serialize;
 
 use crate::camera::{visible, CameraPose, Detection, DetectionKind, Target};
 use crate::config::SimConfig;
-use crate::grid::{descend, distance_field};
+use crate::grid::{descend, distance_field_until};
 use crate::maps::{OccupancyMap, TrueMap};
 use crate::robot::{arm_base_in_world, camera_from_hand, PandaModel, RobotState, HOME_JOINTS};
 use crate::world::{Owner, World};
@@ -589,7 +589,9 @@ impl Simulator {
             from_y: here.y,
         })?;
         passable[si] = true;
-        let dist = distance_field(&g, &passable, &[si]);
+        // Dijkstra stops at the goal: every cell nearer than it is settled, which is all the
+        // descent back to the start reads (the same path as from the whole field).
+        let (dist, _) = distance_field_until(&g, &passable, &[si], |k| k == gi);
         let path = descend(&g, &passable, &dist, gi).ok_or(NavError::Unreachable {
             x: goal.x,
             y: goal.y,
