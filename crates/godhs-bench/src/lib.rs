@@ -2,8 +2,16 @@
 //!
 //! - [`planner`]: the paper's Table II (pose ordering) over every carrier feature of a set of
 //!   scenes, with coverage, IK success and planning time (`godhs bench planner`).
-//!
-//! Still to come (the benchmark issue): seeded search episodes over ProcTHOR houses, every
-//! strategy on the same episodes, Table I with confidence intervals, reports with pictures.
+//! - The search benchmark (`godhs bench search`), the paper's Table I on many houses:
+//!   [`episodes`] (the seeded protocol: houses, targets, starts), [`search`] (every strategy
+//!   on every episode, houses in parallel, results streamed), [`stats`] (bootstrap intervals),
+//!   [`summary`] (the tables, with the paper's rows beside ours), [`report`] (one HTML page
+//!   with tables, charts and pictures of chosen episodes) and [`picture`] (SVG to PNG).
 
+pub mod episodes;
+pub mod picture;
 pub mod planner;
+pub mod report;
+pub mod search;
+pub mod stats;
+pub mod summary;

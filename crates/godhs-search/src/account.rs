@@ -122,7 +122,7 @@ pub fn account(report: &SearchReport) -> String {
             Event::ExhaustivePass { t_s, units } => {
                 let _ = writeln!(out, "{t_s:7.1} s  the strategy's order is exhausted: searching the {units} carrier features left, nearest first");
             }
-            Event::End { .. } => {}
+            Event::Route { .. } | Event::End { .. } => {}
         }
     }
     flush(&mut out, &mut feature_views);

@@ -77,6 +77,10 @@ pub struct SearchConfig {
     pub max_time_s: f64,
     /// Budget of reasoner calls.
     pub max_reasoner_calls: usize,
+    /// A wall-clock limit on the search, seconds (none by default). The one budget read from a
+    /// clock: a run that reaches it is not reproducible, so benchmarks report it as a timed-out
+    /// episode rather than a result.
+    pub max_wall_s: Option<f64>,
     /// Simulated time charged per reasoner call, seconds (0 for the embedded reasoner's
     /// microseconds; set it to a model's latency to compare search times fairly).
     pub reasoning_s_per_call: f64,
@@ -98,6 +102,7 @@ impl Default for SearchConfig {
             weights: [0.2, 0.3, 0.5],
             max_time_s: 7200.0,
             max_reasoner_calls: 500,
+            max_wall_s: None,
             reasoning_s_per_call: 0.0,
             room_types: DEFAULT_ROOM_TYPES.iter().map(|s| (*s).to_owned()).collect(),
             plan: PlanConfig::default(),

@@ -114,12 +114,14 @@ pub(crate) struct Engine<'a> {
     pub(crate) explore_time_s: f64,
     pub(crate) explore_path_m: f64,
     pub(crate) explore_coverage: f64,
+    deadline: Option<Instant>,
+    trail0: usize,
 }
 
 /// Runs one search on an explored simulator (see [`crate::search`]).
 pub(crate) fn run(
     sim: Simulator,
-    exploration: (f64, f64, f64),
+    exploration: (f64, f64, f64, u64),
     reasoner: &dyn Reasoner,
     target: &str,
     cfg: &SearchConfig,
@@ -166,7 +168,10 @@ pub(crate) fn run(
         explore_time_s: exploration.0,
         explore_path_m: exploration.1,
         explore_coverage: exploration.2,
+        deadline: cfg.max_wall_s.map(|s| Instant::now() + Duration::from_secs_f64(s.max(0.0))),
+        trail0: 0,
     };
+    e.trail0 = e.sim.trail().len();
     e.push(Event::Start {
         t_s: 0.0,
         target: e.target.clone(),
@@ -176,6 +181,7 @@ pub(crate) fn run(
     });
     e.push(Event::Explored {
         t_s: 0.0,
+        seed: exploration.3,
         time_s: r6(e.explore_time_s),
         coverage: r6(e.explore_coverage),
         path_m: r6(e.explore_path_m),
@@ -193,6 +199,8 @@ pub(crate) fn run(
         e.exhaustive();
     }
     let (outcome, metrics) = compute(&e);
+    let route = route_points(&e.sim.trail()[e.trail0.min(e.sim.trail().len())..]);
+    e.push(Event::Route { t_s: e.now(), points: route });
     e.push(Event::End { t_s: r6(e.sim.time_s() - e.t0), outcome: outcome.name().to_owned() });
     let map_svg = cfg.render_svg.then(|| godhs_sim::svg::map_svg(&e.sim, Some(&e.seg)));
     Ok(SearchReport {
@@ -245,6 +253,9 @@ impl Engine<'_> {
         } else if self.calls >= self.cfg.max_reasoner_calls {
             self.stopped =
                 Some(format!("budget of {} reasoner calls", self.cfg.max_reasoner_calls));
+        } else if self.deadline.is_some_and(|d| Instant::now() > d) {
+            self.stopped =
+                Some(format!("wall-time limit of {} s", self.cfg.max_wall_s.unwrap_or(0.0)));
         }
         self.stopped.is_none()
     }
@@ -495,8 +506,13 @@ impl Engine<'_> {
             views: map.view_count(),
             coverage: r6(map.coverage),
         });
-        let cams: Vec<[f64; 3]> =
-            stops.iter().flat_map(|s| s.views.iter().map(|v| v.ee.position())).collect();
+        let cams: Vec<([f64; 3], [f64; 3])> = stops
+            .iter()
+            .flat_map(|s| {
+                let b = [s.base.x, s.base.y, s.base.yaw_rad];
+                s.views.iter().map(move |v| (v.ee.position(), b))
+            })
+            .collect();
         let target = self.target.clone();
         let mut seen: Vec<(usize, Option<Sighting>)> = Vec::new();
         let mut discovered: Vec<(String, String, [f64; 3])> = Vec::new();
@@ -525,7 +541,7 @@ impl Engine<'_> {
             .collect();
         let now = self.now();
         for (k, (n, hit)) in seen.iter().enumerate() {
-            let cam = cams.get(k).copied().unwrap_or([0.0; 3]);
+            let (cam, base) = cams.get(k).copied().unwrap_or(([0.0; 3], [0.0; 3]));
             if let Some(last) = self.last_cam {
                 self.ee_path += dist3(last, cam);
             }
@@ -537,6 +553,7 @@ impl Engine<'_> {
                 carrier: track.to_owned(),
                 feature: feature.to_string(),
                 camera: [r6(cam[0]), r6(cam[1]), r6(cam[2])],
+                base: [r6(base[0]), r6(base[1]), r6(base[2])],
                 detections: *n,
                 target_seen: hit.is_some(),
             });
@@ -840,6 +857,18 @@ impl Engine<'_> {
             }
         }
     }
+}
+
+/// The route driven, thinned to points at least 0.2 m apart (the last point always kept).
+fn route_points(trail: &[Point2]) -> Vec<[f64; 2]> {
+    let mut out: Vec<[f64; 2]> = Vec::new();
+    for (k, p) in trail.iter().enumerate() {
+        let far = out.last().is_none_or(|q| (q[0] - p.x).hypot(q[1] - p.y) >= 0.2);
+        if far || k + 1 == trail.len() {
+            out.push([r6(p.x), r6(p.y)]);
+        }
+    }
+    out
 }
 
 fn dist3(a: [f64; 3], b: [f64; 3]) -> f64 {

@@ -19,6 +19,7 @@ pub mod config;
 pub mod engine;
 pub mod labels;
 pub mod metrics;
+pub mod render;
 pub mod trace;
 
 pub use config::{SearchConfig, Strategy};
@@ -55,13 +56,21 @@ pub struct Explored {
     pub path_m: f64,
     /// Share of the reachable free floor mapped.
     pub coverage: f64,
+    /// The simulator's seed.
+    pub seed: u64,
 }
 
 /// Enters the scene and explores it.
 pub fn explore(scene: Scene, seed: u64) -> Result<Explored, SearchError> {
     let mut sim = Simulator::new(scene, SimConfig::default(), seed)?;
     let report = sim.explore();
-    Ok(Explored { time_s: sim.time_s(), path_m: sim.base_path_m(), coverage: report.coverage, sim })
+    Ok(Explored {
+        time_s: sim.time_s(),
+        path_m: sim.base_path_m(),
+        coverage: report.coverage,
+        seed,
+        sim,
+    })
 }
 
 /// Searches an explored scene (the simulator is cloned, so `explored` serves again).
@@ -76,7 +85,7 @@ pub fn search_explored(
     }
     engine::run(
         explored.sim.clone(),
-        (explored.time_s, explored.path_m, explored.coverage),
+        (explored.time_s, explored.path_m, explored.coverage, explored.seed),
         reasoner,
         target,
         config,

@@ -20,7 +20,9 @@
 
 use serde::Serialize;
 
+use godhs_scene::Pose2;
 use godhs_sim::grid::distance_field;
+use godhs_sim::Simulator;
 
 use crate::engine::Engine;
 use crate::labels::matches;
@@ -180,7 +182,7 @@ pub(crate) fn compute(e: &Engine<'_>) -> (Outcome, Metrics) {
         + time.scanning_s
         + time.reasoning_s;
     let base_path_m = e.sim.base_path_m() - e.base0;
-    let shortest_m = shortest_to_target(e);
+    let shortest_m = shortest_to_target(&e.sim, e.start, &e.target);
     let spl = match (success, shortest_m) {
         (true, Some(l)) => l / base_path_m.max(l).max(1e-9),
         _ => 0.0,
@@ -234,17 +236,17 @@ pub(crate) fn compute(e: &Engine<'_>) -> (Outcome, Metrics) {
     (outcome, metrics)
 }
 
-/// Shortest path from the search's start to the nearest navigable cell within 1 m of a target
-/// instance.
-fn shortest_to_target(e: &Engine<'_>) -> Option<f64> {
-    let map = e.sim.true_map();
+/// Shortest path from `start` to the nearest navigable cell within 1 m of an instance of
+/// `target` (ground truth; `None` when no instance can be approached that close).
+pub fn shortest_to_target(sim: &Simulator, start: Pose2, target: &str) -> Option<f64> {
+    let map = sim.true_map();
     let g = &map.geometry;
-    let s = g.index(g.cell_of(e.start.position()))?;
+    let s = g.index(g.cell_of(start.position()))?;
     let mut passable = map.navigable.clone();
     passable[s] = true;
     let field = distance_field(g, &passable, &[s]);
     let mut best: Option<f64> = None;
-    for item in e.sim.scene().ground_truth().items.iter().filter(|i| matches(&e.target, &i.label)) {
+    for item in sim.scene().ground_truth().items.iter().filter(|i| matches(target, &i.label)) {
         let c = g.cell_of(godhs_scene::Point2::new(item.position.x, item.position.y));
         let r = (1.0 / g.resolution_m).ceil() as i32;
         for j in c.1 - r..=c.1 + r {

@@ -3,15 +3,15 @@
 //! Events carry the simulated time `t_s` and nothing measured by a wall clock, so the same
 //! scene, target, strategy, seed and reasoner answers give the same trace byte for byte.
 
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 /// One reasoner decision as the trace records it.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct DecisionRecord {
     /// The query (`infer_room`, `sort_rooms`, ...).
     pub query: String,
     /// What it was about (the room, the carrier), if anything.
-    #[serde(skip_serializing_if = "String::is_empty")]
+    #[serde(default, skip_serializing_if = "String::is_empty")]
     pub about: String,
     /// The candidates, in the caller's keys.
     pub candidates: Vec<String>,
@@ -23,7 +23,7 @@ pub struct DecisionRecord {
     /// Backend and model.
     pub backend: String,
     /// Prompt template and version, when one was used.
-    #[serde(skip_serializing_if = "String::is_empty")]
+    #[serde(default, skip_serializing_if = "String::is_empty")]
     pub template: String,
     /// Why a fallback answered, if one did (or why the search used its own order).
     #[serde(skip_serializing_if = "Option::is_none")]
@@ -37,7 +37,7 @@ pub struct DecisionRecord {
 }
 
 /// A trace event.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(tag = "event", rename_all = "snake_case")]
 pub enum Event {
     /// The search begins.
@@ -57,6 +57,8 @@ pub enum Event {
     Explored {
         /// Simulated time, seconds (0: the search clock starts after exploration).
         t_s: f64,
+        /// Seed of the simulator that explored (reproduces the map).
+        seed: u64,
         /// Exploration time, seconds.
         time_s: f64,
         /// Share of the reachable free floor mapped.
@@ -132,6 +134,8 @@ pub enum Event {
         feature: String,
         /// Camera position.
         camera: [f64; 3],
+        /// The chassis pose of the view: x, y (metres), yaw (radians).
+        base: [f64; 3],
         /// Objects detected.
         detections: usize,
         /// Whether the target was among them.
@@ -157,6 +161,14 @@ pub enum Event {
         /// Carrier features left.
         units: usize,
     },
+    /// The route the base drove during the search (exploration excluded), thinned to points
+    /// at least 0.2 m apart.
+    Route {
+        /// Simulated time, seconds.
+        t_s: f64,
+        /// Positions, metres.
+        points: Vec<[f64; 2]>,
+    },
     /// The search ended.
     End {
         /// Simulated time, seconds.
@@ -180,6 +192,7 @@ impl Event {
             | Event::View { t_s, .. }
             | Event::Found { t_s, .. }
             | Event::ExhaustivePass { t_s, .. }
+            | Event::Route { t_s, .. }
             | Event::End { t_s, .. } => *t_s,
         }
     }
@@ -198,4 +211,19 @@ pub fn to_jsonl(events: &[Event]) -> String {
         out.push('\n');
     }
     out
+}
+
+/// Reads a trace written by [`to_jsonl`]; the error names the line.
+pub fn from_jsonl(text: &str) -> Result<Vec<Event>, String> {
+    let mut out = Vec::new();
+    for (no, line) in text.lines().enumerate() {
+        if line.trim().is_empty() {
+            continue;
+        }
+        let e: Event = serde_json::from_str(line).map_err(|e| {
+            format!("line {}: not a trace event ({e}); fix: pass a trace written by godhs search --trace", no + 1)
+        })?;
+        out.push(e);
+    }
+    Ok(out)
 }

@@ -19,6 +19,26 @@ pub const SCALE: f64 = 40.0;
 
 /// Draws the map, the segmentation (if any) and the route.
 pub fn map_svg(sim: &Simulator, seg: Option<&Segmentation>) -> String {
+    let mut s = map_layers(sim, seg, true, None);
+    s.push_str("</svg>\n");
+    s
+}
+
+/// Map coordinates (metres) to picture coordinates (pixels) for a simulator's map.
+pub fn to_px(sim: &Simulator) -> impl Fn(f64, f64) -> (f64, f64) {
+    let g = sim.map().geometry;
+    let h = g.height as f64 * g.resolution_m * SCALE;
+    move |x, y| ((x - g.x0) * SCALE, h - (y - g.y0) * SCALE)
+}
+
+/// The opening tag and the map layers of [`map_svg`], left open for more layers: the route
+/// when `trail`, and room labels from `room_names` (by segmented room) instead of `room N`.
+pub fn map_layers(
+    sim: &Simulator,
+    seg: Option<&Segmentation>,
+    trail: bool,
+    room_names: Option<&[String]>,
+) -> String {
     let g = sim.map().geometry;
     let (w, h) =
         (g.width as f64 * g.resolution_m * SCALE, g.height as f64 * g.resolution_m * SCALE);
@@ -88,10 +108,10 @@ pub fn map_svg(sim: &Simulator, seg: Option<&Segmentation>) -> String {
             xml(&c.label)
         );
     }
-    let trail = sim.trail();
-    if trail.len() > 1 {
+    let route = sim.trail();
+    if trail && route.len() > 1 {
         let pts: Vec<String> =
-            trail.iter().map(|p| format!("{:.1},{:.1}", px(p.x), py(p.y))).collect();
+            route.iter().map(|p| format!("{:.1},{:.1}", px(p.x), py(p.y))).collect();
         let _ = writeln!(
             s,
             r##"<polyline points="{}" fill="none" stroke="#d62728" stroke-width="1.5"/>"##,
@@ -100,19 +120,21 @@ pub fn map_svg(sim: &Simulator, seg: Option<&Segmentation>) -> String {
     }
     if let Some(seg) = seg {
         for r in &seg.rooms {
+            let name = room_names
+                .and_then(|n| n.get(r.id))
+                .map_or_else(|| format!("room {}", r.id), |n| xml(n));
             let _ = writeln!(
                 s,
-                r#"<text x="{:.1}" y="{:.1}" font-family="sans-serif" font-size="14">room {}</text>"#,
+                r#"<text x="{:.1}" y="{:.1}" font-family="sans-serif" font-size="14">{name}</text>"#,
                 px(r.centroid[0]),
                 py(r.centroid[1]),
-                r.id
             );
         }
     }
-    s.push_str("</svg>\n");
     s
 }
 
-fn xml(t: &str) -> String {
+/// Escapes text for SVG.
+pub fn xml(t: &str) -> String {
     t.replace('&', "&amp;").replace('<', "&lt;").replace('>', "&gt;").replace('"', "&quot;")
 }

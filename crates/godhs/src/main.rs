@@ -10,7 +10,9 @@ use clap::{Args, Parser, Subcommand};
 
 mod ask_cmd;
 mod bench_cmd;
+mod bench_search_cmd;
 mod reasoner_cmd;
+mod render_cmd;
 mod scene_cmd;
 mod search_cmd;
 mod sim_cmd;
@@ -43,6 +45,8 @@ enum Command {
     /// Benchmarks.
     #[command(subcommand)]
     Bench(BenchCommand),
+    /// Draw a scene, explored, as a top-down map (SVG or PNG), with a search trace over it.
+    Render(render_cmd::RenderArgs),
 }
 
 #[derive(Debug, Subcommand)]
@@ -50,6 +54,9 @@ enum BenchCommand {
     /// The paper's Table II: pose orderings over every carrier feature of the scenes, with
     /// coverage, IK success and planning time.
     Planner(bench_cmd::PlannerArgs),
+    /// The paper's Table I on many houses: every strategy on the same seeded episodes, in
+    /// parallel, with confidence intervals, summary tables and an HTML report with pictures.
+    Search(bench_search_cmd::SearchBenchArgs),
 }
 
 #[derive(Debug, Subcommand)]
@@ -219,6 +226,8 @@ fn run(cli: Cli) -> Result<ExitCode> {
         Command::Ask(a) => ask_cmd::ask(&a),
         Command::Reasoner(ReasonerCommand::Eval(a)) => reasoner_cmd::eval(&a),
         Command::Bench(BenchCommand::Planner(a)) => bench_cmd::planner(&a),
+        Command::Bench(BenchCommand::Search(a)) => bench_search_cmd::run_bench(&a),
+        Command::Render(a) => render_cmd::run(&a),
         Command::Search(a) => search_cmd::run(&a),
         Command::Sim(SimCommand::Explore(a)) => {
             sim_cmd::explore(&a.source, a.seed, a.json, a.svg.as_ref(), a.log.as_ref())

@@ -1,0 +1,208 @@
+//! The episode protocol of the search benchmark: which houses, which targets, which start.
+//!
+//! For every house (a ProcTHOR JSONL line, or a native scene file), in file order:
+//!
+//! 1. The robot starts at the house's agent pose (the scene's `robot_start`; the ProcTHOR
+//!    importer takes it from `metadata.agent`).
+//! 2. *Eligible targets* are the item types of the house (labels compared in their canonical
+//!    form, [`godhs_search::labels::canonical`]) that are not fixtures ([`FIXTURES`]: sinks,
+//!    pillows, televisions, lamps, house plants and the like, which sit where they are built in
+//!    rather than where someone left them) and of which at least one instance can be approached
+//!    within 1 m from the start on the true floor plan ([`shortest_to_target`]); a target no
+//!    robot could ever see would only add 100% rows for every strategy alike.
+//! 3. The eligible types are sorted, shuffled with ChaCha8 seeded from the run seed and the
+//!    house's number, and the first `K` (default 5) are the house's targets (all of them when
+//!    fewer are eligible). Finding any instance of the type ends the episode successfully.
+//! 4. Every strategy runs every episode from the same explored map: the house is explored once
+//!    (seed [`house_seed`]) and each search starts from a clone of it, with the episode's seed
+//!    ([`Episode::seed`]) for the Random strategy.
+//!
+//! The chosen episodes are written to `targets.jsonl` ([`Episode`] per line); `godhs bench
+//! search --episodes targets.jsonl` reruns exactly those.
+
+use std::path::{Path, PathBuf};
+
+use godhs_scene::procthor::{import_house, AssetDatabase};
+use godhs_scene::{load_scene, Scene};
+use godhs_search::labels::canonical;
+use godhs_search::metrics::shortest_to_target;
+use godhs_sim::Simulator;
+use rand::seq::SliceRandom;
+use rand::SeedableRng;
+use rand_chacha::ChaCha8Rng;
+use serde::{Deserialize, Serialize};
+
+/// Item types that are fixtures, not things a person looks for (canonical forms, compared as
+/// substrings of the canonical label: `sinkwithfaucet` contains `sink`).
+pub const FIXTURES: [&str; 14] = [
+    "sink",
+    "faucet",
+    "pillow",
+    "television",
+    "lamp",
+    "houseplant",
+    "painting",
+    "poster",
+    "mirror",
+    "curtain",
+    "showerhead",
+    "lightswitch",
+    "stoveburner",
+    "towelholder",
+];
+
+/// Whether an item label is a fixture.
+pub fn is_fixture(label: &str) -> bool {
+    let c = canonical(label);
+    FIXTURES.iter().any(|f| c.contains(f))
+}
+
+/// Where a house comes from.
+#[derive(Debug, Clone, PartialEq, Eq, PartialOrd, Ord, Serialize, Deserialize)]
+pub struct HouseRef {
+    /// The file: a ProcTHOR JSONL or a native scene.
+    pub source: PathBuf,
+    /// The house's line in a JSONL (0-based), 0 for a native scene.
+    pub index: usize,
+}
+
+impl HouseRef {
+    /// Whether the source is a ProcTHOR JSONL.
+    pub fn is_jsonl(&self) -> bool {
+        self.source.extension().is_some_and(|e| e == "jsonl")
+    }
+
+    /// Loads and validates the house.
+    pub fn load(&self, assets: Option<&AssetDatabase>) -> Result<Scene, String> {
+        if self.is_jsonl() {
+            let db = assets.ok_or_else(|| {
+                format!(
+                    "{} is a ProcTHOR JSONL: pass the asset database with --assets",
+                    self.source.display()
+                )
+            })?;
+            import_house(&self.source, self.index, db).map(|(s, _, _)| s).map_err(|e| e.to_string())
+        } else {
+            load_scene(&self.source).map_err(|e| e.to_string())
+        }
+    }
+
+    /// A short name for messages.
+    pub fn describe(&self) -> String {
+        if self.is_jsonl() {
+            format!("{} house {}", self.source.display(), self.index)
+        } else {
+            self.source.display().to_string()
+        }
+    }
+}
+
+/// One episode: a house, a target and a start (every strategy runs it).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Episode {
+    /// Its number in the run (0-based, file order).
+    pub episode: usize,
+    /// The house.
+    #[serde(flatten)]
+    pub house: HouseRef,
+    /// The scene's name.
+    pub name: String,
+    /// True rooms in the house.
+    pub rooms: usize,
+    /// The target type, as labelled in the scene.
+    pub target: String,
+    /// Seed of the Random strategy in this episode.
+    pub seed: u64,
+    /// Start pose: x, y (metres), yaw (radians).
+    pub start: [f64; 3],
+}
+
+/// SplitMix64: a well-mixed seed from the run seed and a number.
+pub fn mix(seed: u64, n: u64) -> u64 {
+    let mut z = seed ^ n.wrapping_mul(0x9e37_79b9_7f4a_7c15).wrapping_add(0x6a09_e667_f3bc_c909);
+    z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
+    z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
+    z ^ (z >> 31)
+}
+
+/// The simulator seed of house number `house_no` in a run seeded `seed`.
+pub fn house_seed(seed: u64, house_no: usize) -> u64 {
+    mix(seed, house_no as u64)
+}
+
+/// The eligible target types of a house, sorted by canonical form (one label per type: the
+/// alphabetically first spelling in the scene).
+pub fn eligible_targets(sim: &Simulator) -> Vec<String> {
+    let start = sim.state().base;
+    let mut types: std::collections::BTreeMap<String, String> = Default::default();
+    for item in &sim.scene().ground_truth().items {
+        if is_fixture(&item.label) {
+            continue;
+        }
+        let c = canonical(&item.label);
+        if c.is_empty() {
+            continue;
+        }
+        let e = types.entry(c).or_insert_with(|| item.label.clone());
+        if item.label < *e {
+            *e = item.label.clone();
+        }
+    }
+    types.into_values().filter(|label| shortest_to_target(sim, start, label).is_some()).collect()
+}
+
+/// The protocol's targets for house number `house_no`: `k` eligible types, seeded.
+pub fn pick_targets(sim: &Simulator, k: usize, seed: u64, house_no: usize) -> Vec<String> {
+    let mut eligible = eligible_targets(sim);
+    let mut rng = ChaCha8Rng::seed_from_u64(mix(seed ^ 0x7461_7267, house_no as u64));
+    eligible.shuffle(&mut rng);
+    eligible.truncate(k);
+    eligible
+}
+
+/// Reads a `targets.jsonl` written by an earlier run.
+pub fn read_episodes(path: &Path) -> Result<Vec<Episode>, String> {
+    let text = std::fs::read_to_string(path)
+        .map_err(|e| format!("cannot read {}: {e}", path.display()))?;
+    let mut out = Vec::new();
+    for (no, line) in text.lines().enumerate() {
+        if line.trim().is_empty() {
+            continue;
+        }
+        let ep: Episode = serde_json::from_str(line).map_err(|e| {
+            format!(
+                "{}:{}: not an episode ({e}); fix: pass a targets.jsonl written by godhs bench search",
+                path.display(),
+                no + 1
+            )
+        })?;
+        out.push(ep);
+    }
+    if out.is_empty() {
+        return Err(format!("{} holds no episodes", path.display()));
+    }
+    Ok(out)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn fixtures_are_recognised_in_every_spelling() {
+        assert!(is_fixture("sink-with-faucet"));
+        assert!(is_fixture("double-pillow"));
+        assert!(is_fixture("DeskLamp"));
+        assert!(is_fixture("HousePlant"));
+        assert!(!is_fixture("Apple"));
+        assert!(!is_fixture("CellPhone"));
+        assert!(!is_fixture("ObjaAvocado"));
+    }
+
+    #[test]
+    fn mixing_separates_houses_and_seeds() {
+        assert_ne!(house_seed(0, 0), house_seed(0, 1));
+        assert_ne!(house_seed(0, 0), house_seed(1, 0));
+        assert_eq!(house_seed(7, 3), house_seed(7, 3));
+    }
+}

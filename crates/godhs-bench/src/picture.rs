@@ -1,0 +1,27 @@
+//! Rasterising our SVG pictures to PNG with resvg (pure Rust). Text is drawn with the system's
+//! fonts where there are any; without fonts the picture is complete but unlabelled.
+
+use std::sync::OnceLock;
+
+use resvg::{tiny_skia, usvg};
+
+fn options() -> &'static usvg::Options<'static> {
+    static OPTIONS: OnceLock<usvg::Options<'static>> = OnceLock::new();
+    OPTIONS.get_or_init(|| {
+        let mut o = usvg::Options::default();
+        o.fontdb_mut().load_system_fonts();
+        o
+    })
+}
+
+/// Rasterises an SVG document to PNG bytes at its own size (one pixel per SVG unit).
+pub fn svg_to_png(svg: &str) -> Result<Vec<u8>, String> {
+    let tree =
+        usvg::Tree::from_str(svg, options()).map_err(|e| format!("the SVG does not parse: {e}"))?;
+    let size = tree.size().to_int_size();
+    let mut pixmap = tiny_skia::Pixmap::new(size.width(), size.height()).ok_or_else(|| {
+        format!("a {}x{} picture is too large to rasterise", size.width(), size.height())
+    })?;
+    resvg::render(&tree, tiny_skia::Transform::default(), &mut pixmap.as_mut());
+    pixmap.encode_png().map_err(|e| format!("PNG encoding failed: {e}"))
+}

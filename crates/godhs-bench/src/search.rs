@@ -1,0 +1,322 @@
+//! Running the search benchmark: every strategy on every episode, houses in parallel.
+//!
+//! Houses run in parallel on rayon's pool (one house per task: load, pick targets, explore
+//! once, then every target with every strategy from a clone of the explored map); results
+//! stream to the caller in house order, one [`Record`] per (episode, strategy), so memory
+//! holds a few houses at a time whatever the run's size. A house that cannot be loaded or
+//! explored, an episode that panics, and an episode that reaches the wall-clock limit each
+//! become a failed [`Record`] with the reason, and the run goes on.
+
+use std::panic::{catch_unwind, AssertUnwindSafe};
+use std::sync::mpsc;
+use std::time::Instant;
+
+use godhs_reason::Reasoner;
+use godhs_scene::procthor::AssetDatabase;
+use godhs_search::{explore, search_explored, Metrics, Outcome, SearchConfig, Strategy};
+use godhs_sim::{SimConfig, Simulator};
+use rayon::prelude::*;
+use serde::Serialize;
+
+use crate::episodes::{house_seed, mix, pick_targets, Episode, HouseRef};
+
+/// Where a run came from, written with every record.
+#[derive(Debug, Clone, Default, Serialize)]
+pub struct Provenance {
+    /// The run seed.
+    pub seed: u64,
+    /// `git describe --always --dirty` of the working tree, or `unknown`.
+    pub git: String,
+    /// The CPU model.
+    pub cpu: String,
+    /// The reasoner and model.
+    pub reasoner: String,
+    /// Answer cache mode: `off`, or `replay` for recorded answers.
+    pub cache: String,
+    /// Simulated-time budget per search, seconds.
+    pub max_time_s: f64,
+    /// Reasoner-call budget per search.
+    pub max_reasoner_calls: usize,
+    /// Wall-clock limit per search, seconds.
+    pub max_wall_s: f64,
+    /// Targets per house.
+    pub targets_per_house: usize,
+}
+
+impl Provenance {
+    /// The provenance of this process (git revision, CPU).
+    pub fn here(seed: u64, reasoner: &str, cache: &str, cfg: &SearchConfig, k: usize) -> Self {
+        let git = std::process::Command::new("git")
+            .args(["describe", "--always", "--dirty"])
+            .output()
+            .ok()
+            .filter(|o| o.status.success())
+            .map(|o| String::from_utf8_lossy(&o.stdout).trim().to_owned())
+            .filter(|s| !s.is_empty())
+            .unwrap_or_else(|| "unknown".into());
+        let cpu = std::fs::read_to_string("/proc/cpuinfo")
+            .ok()
+            .and_then(|t| {
+                t.lines()
+                    .find(|l| l.starts_with("model name"))
+                    .and_then(|l| l.split_once(':'))
+                    .map(|(_, v)| v.trim().to_owned())
+            })
+            .unwrap_or_else(|| std::env::consts::ARCH.to_owned());
+        Self {
+            seed,
+            git,
+            cpu,
+            reasoner: reasoner.to_owned(),
+            cache: cache.to_owned(),
+            max_time_s: cfg.max_time_s,
+            max_reasoner_calls: cfg.max_reasoner_calls,
+            max_wall_s: cfg.max_wall_s.unwrap_or(f64::INFINITY),
+            targets_per_house: k,
+        }
+    }
+}
+
+/// One (episode, strategy) result.
+#[derive(Debug, Clone, Serialize)]
+pub struct Record {
+    /// The episode (for a house that failed to load: its house, no target).
+    #[serde(flatten)]
+    pub episode: Episode,
+    /// House number in the run.
+    pub house_no: usize,
+    /// The strategy.
+    pub strategy: Strategy,
+    /// `ok` or `failed`.
+    pub status: &'static str,
+    /// Why it failed.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub failure: Option<String>,
+    /// The outcome, when it ran.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub outcome: Option<Outcome>,
+    /// Every metric, when it ran.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub metrics: Option<Metrics>,
+    /// Wall time of the search, milliseconds (exploration apart).
+    pub wall_ms: f64,
+    /// Wall time of the house's exploration, milliseconds (the same on each of its records).
+    pub explore_wall_ms: f64,
+}
+
+impl Record {
+    /// Whether the episode ran to an outcome (it did not fail).
+    pub fn ok(&self) -> bool {
+        self.failure.is_none()
+    }
+}
+
+/// A run's settings.
+#[derive(Debug, Clone)]
+pub struct RunOptions {
+    /// Strategies, in table order.
+    pub strategies: Vec<Strategy>,
+    /// Targets per house.
+    pub targets_per_house: usize,
+    /// The run seed.
+    pub seed: u64,
+    /// The search settings every episode starts from (strategy and seed are set per episode).
+    pub search: SearchConfig,
+}
+
+/// What one house is to run: its reference, number, and (when rerunning a list) its episodes.
+#[derive(Debug, Clone)]
+pub struct HouseJob {
+    /// The house.
+    pub house: HouseRef,
+    /// Its number in the run.
+    pub house_no: usize,
+    /// Episodes given by a `targets.jsonl`; `None` picks them by the protocol.
+    pub given: Option<Vec<Episode>>,
+    /// The first episode number of this house (protocol picks number from here).
+    pub first_episode: usize,
+}
+
+/// A message from the workers.
+#[derive(Debug)]
+pub enum Message {
+    /// One result.
+    Record(Box<Record>),
+    /// A house is finished; `episodes` it ran (records = episodes x strategies).
+    HouseDone {
+        /// The house number.
+        house_no: usize,
+        /// Episodes run.
+        episodes: usize,
+    },
+}
+
+fn panic_text(p: Box<dyn std::any::Any + Send>) -> String {
+    p.downcast_ref::<&str>()
+        .map(|s| (*s).to_owned())
+        .or_else(|| p.downcast_ref::<String>().cloned())
+        .unwrap_or_else(|| "a panic without a message".into())
+}
+
+fn failed_house(job: &HouseJob, opts: &RunOptions, why: &str, send: &mut dyn FnMut(Message)) {
+    for &strategy in &opts.strategies {
+        let episode = Episode {
+            episode: job.first_episode,
+            house: job.house.clone(),
+            name: String::new(),
+            rooms: 0,
+            target: String::new(),
+            seed: 0,
+            start: [0.0; 3],
+        };
+        send(Message::Record(Box::new(Record {
+            episode,
+            house_no: job.house_no,
+            strategy,
+            status: "failed",
+            failure: Some(why.to_owned()),
+            outcome: None,
+            metrics: None,
+            wall_ms: 0.0,
+            explore_wall_ms: 0.0,
+        })));
+    }
+    send(Message::HouseDone { house_no: job.house_no, episodes: 0 });
+}
+
+/// Runs one house: every episode with every strategy.
+pub fn run_house(
+    job: &HouseJob,
+    assets: Option<&AssetDatabase>,
+    reasoner: &dyn Reasoner,
+    opts: &RunOptions,
+    send: &mut dyn FnMut(Message),
+) {
+    let scene = match job.house.load(assets) {
+        Ok(s) => s,
+        Err(e) => return failed_house(job, opts, &format!("the house did not load: {e}"), send),
+    };
+    let name = scene.name().to_owned();
+    let rooms = scene.layout().rooms.len();
+    let seed = house_seed(opts.seed, job.house_no);
+    let sim = match Simulator::new(scene, SimConfig::default(), seed) {
+        Ok(s) => s,
+        Err(e) => return failed_house(job, opts, &format!("the robot cannot start: {e}"), send),
+    };
+    let start = sim.state().base;
+    let episodes: Vec<Episode> = match &job.given {
+        Some(list) => list.clone(),
+        None => pick_targets(&sim, opts.targets_per_house, opts.seed, job.house_no)
+            .into_iter()
+            .enumerate()
+            .map(|(k, target)| Episode {
+                episode: job.first_episode + k,
+                house: job.house.clone(),
+                name: name.clone(),
+                rooms,
+                target,
+                seed: mix(opts.seed, (job.first_episode + k) as u64),
+                start: [start.x, start.y, start.yaw_rad],
+            })
+            .collect(),
+    };
+    let t = Instant::now();
+    let explored = match catch_unwind(AssertUnwindSafe(|| explore(sim.scene().clone(), seed))) {
+        Ok(Ok(e)) => e,
+        Ok(Err(e)) => return failed_house(job, opts, &format!("exploration failed: {e}"), send),
+        Err(p) => {
+            return failed_house(
+                job,
+                opts,
+                &format!("exploration panicked: {}", panic_text(p)),
+                send,
+            )
+        }
+    };
+    drop(sim);
+    let explore_wall_ms = t.elapsed().as_secs_f64() * 1e3;
+    for ep in &episodes {
+        for &strategy in &opts.strategies {
+            let cfg = SearchConfig { strategy, seed: ep.seed, ..opts.search.clone() };
+            let t = Instant::now();
+            let result = catch_unwind(AssertUnwindSafe(|| {
+                search_explored(&explored, reasoner, &ep.target, &cfg)
+            }));
+            let wall_ms = t.elapsed().as_secs_f64() * 1e3;
+            let mut rec = Record {
+                episode: ep.clone(),
+                house_no: job.house_no,
+                strategy,
+                status: "ok",
+                failure: None,
+                outcome: None,
+                metrics: None,
+                wall_ms,
+                explore_wall_ms,
+            };
+            match result {
+                Ok(Ok(report)) => {
+                    if let Outcome::BudgetExhausted { budget } = &report.outcome {
+                        if budget.starts_with("wall-time") {
+                            rec.failure = Some(format!("timed out: {budget}"));
+                        }
+                    }
+                    rec.outcome = Some(report.outcome);
+                    rec.metrics = Some(report.metrics);
+                }
+                Ok(Err(e)) => rec.failure = Some(format!("the search could not start: {e}")),
+                Err(p) => rec.failure = Some(format!("the search panicked: {}", panic_text(p))),
+            }
+            if rec.failure.is_some() {
+                rec.status = "failed";
+            }
+            send(Message::Record(Box::new(rec)));
+        }
+    }
+    send(Message::HouseDone { house_no: job.house_no, episodes: episodes.len() });
+}
+
+/// Runs every house on rayon's pool and hands each message to `sink` on the calling thread, in
+/// house order (records of a house in episode, then strategy order). `tick` is called from the
+/// workers as each record is made (for a progress bar).
+pub fn run(
+    jobs: &[HouseJob],
+    assets: Option<&AssetDatabase>,
+    reasoner: &dyn Reasoner,
+    opts: &RunOptions,
+    tick: &(dyn Fn() + Sync),
+    mut sink: impl FnMut(Message),
+) {
+    let (tx, rx) = mpsc::channel::<(usize, Message)>();
+    std::thread::scope(|scope| {
+        scope.spawn(move || {
+            jobs.par_iter().for_each_with(tx, |tx, job| {
+                let mut send = |m: Message| {
+                    if matches!(m, Message::Record(_)) {
+                        tick();
+                    }
+                    let _ = tx.send((job.house_no, m));
+                };
+                run_house(job, assets, reasoner, opts, &mut send);
+            });
+        });
+        // Reorder: hold each house's messages until every earlier house is done.
+        let order: Vec<usize> = jobs.iter().map(|j| j.house_no).collect();
+        let mut pending: std::collections::BTreeMap<usize, Vec<Message>> = Default::default();
+        let mut done: std::collections::BTreeSet<usize> = Default::default();
+        let mut next = 0;
+        for (house_no, m) in rx {
+            let finished = matches!(m, Message::HouseDone { .. });
+            pending.entry(house_no).or_default().push(m);
+            if finished {
+                done.insert(house_no);
+            }
+            while next < order.len() && done.contains(&order[next]) {
+                for m in pending.remove(&order[next]).unwrap_or_default() {
+                    sink(m);
+                }
+                next += 1;
+            }
+        }
+    });
+}

@@ -1,0 +1,340 @@
+//! The run's summary: the paper's Table I (R_r, R_c, R_i, OSR per strategy) and the rest of the
+//! metrics, each a mean over episodes with its 95% bootstrap interval, for all houses and again
+//! for houses with at least [`MANY_ROOMS`] rooms; the paper's published rows beside ours; the
+//! failed episodes with their reasons; the benchmark issue's target checks.
+//!
+//! Means are over the episodes that ran (a target never found counts 100% at every level, the
+//! paper's convention); failed episodes (a house that did not load, a panic, a wall-clock
+//! timeout) are listed and counted, not averaged.
+
+use std::collections::BTreeMap;
+use std::fmt::Write as _;
+
+use godhs_search::Strategy;
+use serde::Serialize;
+
+use crate::search::{Provenance, Record};
+use crate::stats::{bootstrap, Estimate};
+
+/// Houses with at least this many rooms form the second table (the paper's flat had seven).
+pub const MANY_ROOMS: usize = 5;
+
+/// The paper's Table I (percent): method, R_r, R_c, R_i, OSR. One flat, 81 runs, Isaac Sim.
+pub const PAPER_TABLE_I: [(&str, [f64; 4]); 4] = [
+    ("GPT-4o", [21.43, 20.53, 21.17, 21.03]),
+    ("Qwen2.5", [33.85, 19.91, 19.74, 22.61]),
+    ("Coverage", [58.57, 61.71, 60.56, 60.51]),
+    ("Random", [47.14, 52.10, 53.38, 51.75]),
+];
+
+/// One strategy's row.
+#[derive(Debug, Clone, Serialize)]
+pub struct Row {
+    /// The strategy.
+    pub strategy: Strategy,
+    /// Episodes averaged.
+    pub episodes: usize,
+    /// Room search rate, percent.
+    pub r_r: Estimate,
+    /// Carrier search rate, percent.
+    pub r_c: Estimate,
+    /// Item search rate, percent.
+    pub r_i: Estimate,
+    /// Overall search rate, percent.
+    pub osr: Estimate,
+    /// Success rate, percent.
+    pub success: Estimate,
+    /// SPL.
+    pub spl: Estimate,
+    /// Base path of the search, metres.
+    pub path_m: Estimate,
+    /// Simulated search time, seconds.
+    pub time_s: Estimate,
+    /// Reasoner calls per episode.
+    pub calls: Estimate,
+    /// How many episodes searched 1, 2, ... rooms (index = rooms searched).
+    pub rooms_searched: Vec<usize>,
+}
+
+/// A table: one group of houses.
+#[derive(Debug, Clone, Serialize)]
+pub struct Group {
+    /// What the group is.
+    pub name: String,
+    /// Houses in it.
+    pub houses: usize,
+    /// Rows in strategy order.
+    pub rows: Vec<Row>,
+}
+
+/// A failed episode.
+#[derive(Debug, Clone, Serialize)]
+pub struct Failure {
+    /// The house.
+    pub house: String,
+    /// The target (empty when the house failed).
+    pub target: String,
+    /// The strategy.
+    pub strategy: Strategy,
+    /// Why.
+    pub reason: String,
+}
+
+/// The whole summary (`summary.json`).
+#[derive(Debug, Clone, Serialize)]
+pub struct Summary {
+    /// Where the run came from.
+    pub provenance: Provenance,
+    /// Houses in the run.
+    pub houses: usize,
+    /// Episodes (house, target) in the run.
+    pub episodes: usize,
+    /// Records that failed.
+    pub failed: Vec<Failure>,
+    /// Outcomes per strategy: name -> count.
+    pub outcomes: BTreeMap<String, BTreeMap<String, usize>>,
+    /// All houses, then houses with at least [`MANY_ROOMS`] rooms.
+    pub groups: Vec<Group>,
+    /// The paper's Table I, as published.
+    pub paper: Vec<(String, [f64; 4])>,
+    /// Target checks on all houses: what, met.
+    pub checks: Vec<(String, bool)>,
+    /// Wall time of the run, seconds.
+    pub wall_s: f64,
+}
+
+fn row(strategy: Strategy, recs: &[&Record], seed: u64) -> Row {
+    let ms: Vec<_> = recs.iter().filter_map(|r| r.metrics.as_ref()).collect();
+    let pick = |k: u64, f: &dyn Fn(&godhs_search::Metrics) -> f64| {
+        let xs: Vec<f64> = ms.iter().map(|m| f(m)).collect();
+        bootstrap(&xs, seed ^ k)
+    };
+    let mut rooms_searched = Vec::new();
+    for m in &ms {
+        let n = m.rooms[0];
+        if rooms_searched.len() <= n {
+            rooms_searched.resize(n + 1, 0);
+        }
+        rooms_searched[n] += 1;
+    }
+    Row {
+        strategy,
+        episodes: ms.len(),
+        r_r: pick(1, &|m| m.r_r).scaled(100.0),
+        r_c: pick(2, &|m| m.r_c).scaled(100.0),
+        r_i: pick(3, &|m| m.r_i).scaled(100.0),
+        osr: pick(4, &|m| m.osr).scaled(100.0),
+        success: pick(5, &|m| f64::from(u8::from(m.success))).scaled(100.0),
+        spl: pick(6, &|m| m.spl),
+        path_m: pick(7, &|m| m.base_path_m),
+        time_s: pick(8, &|m| m.time.total_s),
+        calls: pick(9, &|m| m.reasoner_calls as f64),
+        rooms_searched,
+    }
+}
+
+fn group(name: &str, recs: &[&Record], strategies: &[Strategy], seed: u64) -> Group {
+    let houses: std::collections::BTreeSet<usize> = recs.iter().map(|r| r.house_no).collect();
+    let rows = strategies
+        .iter()
+        .enumerate()
+        .map(|(k, s)| {
+            let mine: Vec<&Record> =
+                recs.iter().filter(|r| r.strategy == *s && r.ok()).copied().collect();
+            row(*s, &mine, seed ^ ((k as u64 + 1) << 8))
+        })
+        .collect();
+    Group { name: name.to_owned(), houses: houses.len(), rows }
+}
+
+/// The target checks of the benchmark issue on a group (strategies missing are not checked).
+pub fn checks(g: &Group) -> Vec<(String, bool)> {
+    let osr =
+        |s: Strategy| g.rows.iter().find(|r| r.strategy == s && r.episodes > 0).map(|r| r.osr.mean);
+    let mut out = Vec::new();
+    if let (Some(a), Some(c)) = (osr(Strategy::Godhs), osr(Strategy::Coverage)) {
+        out.push((format!("GODHS OSR {a:.2}% at most half of Coverage's {c:.2}%"), a <= 0.5 * c));
+    }
+    if let (Some(a), Some(r)) = (osr(Strategy::Godhs), osr(Strategy::Random)) {
+        out.push((format!("GODHS OSR {a:.2}% below Random's {r:.2}%"), a < r));
+    }
+    if let Some(o) = osr(Strategy::Oracle) {
+        let others: Vec<f64> = g
+            .rows
+            .iter()
+            .filter(|r| r.strategy != Strategy::Oracle && r.episodes > 0)
+            .map(|r| r.osr.mean)
+            .collect();
+        if !others.is_empty() {
+            let low = others.iter().all(|x| o <= *x);
+            out.push((format!("Oracle OSR {o:.2}% the lowest"), low));
+        }
+    }
+    out
+}
+
+/// Summarises a run's records.
+pub fn summarize(
+    records: &[Record],
+    strategies: &[Strategy],
+    provenance: Provenance,
+    wall_s: f64,
+) -> Summary {
+    let all: Vec<&Record> = records.iter().collect();
+    let many: Vec<&Record> = records.iter().filter(|r| r.episode.rooms >= MANY_ROOMS).collect();
+    let seed = provenance.seed;
+    let groups = vec![
+        group("all houses", &all, strategies, seed),
+        group(&format!("houses with at least {MANY_ROOMS} rooms"), &many, strategies, seed),
+    ];
+    let mut outcomes: BTreeMap<String, BTreeMap<String, usize>> = BTreeMap::new();
+    for r in records {
+        let name = match (&r.failure, &r.outcome) {
+            (Some(_), _) => "failed",
+            (None, Some(o)) => o.name(),
+            (None, None) => "failed",
+        };
+        *outcomes
+            .entry(r.strategy.as_str().to_owned())
+            .or_default()
+            .entry(name.into())
+            .or_default() += 1;
+    }
+    let failed = records
+        .iter()
+        .filter_map(|r| {
+            r.failure.as_ref().map(|why| Failure {
+                house: r.episode.house.describe(),
+                target: r.episode.target.clone(),
+                strategy: r.strategy,
+                reason: why.clone(),
+            })
+        })
+        .collect();
+    let houses: std::collections::BTreeSet<usize> = records.iter().map(|r| r.house_no).collect();
+    let episodes: std::collections::BTreeSet<(usize, usize)> = records
+        .iter()
+        .filter(|r| !r.episode.target.is_empty())
+        .map(|r| (r.house_no, r.episode.episode))
+        .collect();
+    let checks = checks(&groups[0]);
+    Summary {
+        provenance,
+        houses: houses.len(),
+        episodes: episodes.len(),
+        failed,
+        outcomes,
+        groups,
+        paper: PAPER_TABLE_I.iter().map(|(n, v)| ((*n).to_owned(), *v)).collect(),
+        checks,
+        wall_s,
+    }
+}
+
+fn ci(e: &Estimate, digits: usize) -> String {
+    format!("{:.d$} [{:.d$}, {:.d$}]", e.mean, e.lo, e.hi, d = digits)
+}
+
+/// `summary.md`.
+pub fn markdown(s: &Summary) -> String {
+    let mut o = String::new();
+    let p = &s.provenance;
+    let _ = writeln!(o, "# Search benchmark (Table I)\n");
+    let _ = writeln!(
+        o,
+        "{} houses, {} episodes ({} targets per house), reasoner `{}` (cache {}), seed {}, git {}, {}; wall time {:.1} s.\n",
+        s.houses, s.episodes, p.targets_per_house, p.reasoner, p.cache, p.seed, p.git, p.cpu, s.wall_s
+    );
+    let _ = writeln!(
+        o,
+        "Rates in percent (lower is better: less of the house searched); every figure is a mean over episodes with its 95% bootstrap interval.\n"
+    );
+    for g in &s.groups {
+        let _ = writeln!(o, "## {} ({} houses)\n", g.name, g.houses);
+        let _ = writeln!(o, "| Method | episodes | R_r (%) | R_c (%) | R_i (%) | OSR (%) |");
+        let _ = writeln!(o, "|---|---:|---:|---:|---:|---:|");
+        for r in &g.rows {
+            let _ = writeln!(
+                o,
+                "| {} | {} | {} | {} | {} | {} |",
+                r.strategy.as_str(),
+                r.episodes,
+                ci(&r.r_r, 2),
+                ci(&r.r_c, 2),
+                ci(&r.r_i, 2),
+                ci(&r.osr, 2)
+            );
+        }
+        for (name, v) in &s.paper {
+            let _ = writeln!(
+                o,
+                "| paper: {name} (one flat, Isaac Sim) | 81 runs | {:.2} | {:.2} | {:.2} | {:.2} |",
+                v[0], v[1], v[2], v[3]
+            );
+        }
+        let _ = writeln!(o);
+        let _ = writeln!(
+            o,
+            "| Method | success (%) | SPL | path (m) | search time (s) | reasoner calls |"
+        );
+        let _ = writeln!(o, "|---|---:|---:|---:|---:|---:|");
+        for r in &g.rows {
+            let _ = writeln!(
+                o,
+                "| {} | {} | {} | {} | {} | {} |",
+                r.strategy.as_str(),
+                ci(&r.success, 1),
+                ci(&r.spl, 3),
+                ci(&r.path_m, 1),
+                ci(&r.time_s, 1),
+                ci(&r.calls, 1)
+            );
+        }
+        let _ = writeln!(o);
+    }
+    let _ = writeln!(o, "## Outcomes\n");
+    for (strategy, counts) in &s.outcomes {
+        let parts: Vec<String> = counts.iter().map(|(k, v)| format!("{k} {v}")).collect();
+        let _ = writeln!(o, "- {strategy}: {}", parts.join(", "));
+    }
+    let _ = writeln!(o, "\n## Failed episodes: {}\n", s.failed.len());
+    for f in s.failed.iter().take(50) {
+        let _ = writeln!(
+            o,
+            "- {} {} ({}): {}",
+            f.house,
+            if f.target.is_empty() { "(no target)" } else { &f.target },
+            f.strategy.as_str(),
+            f.reason
+        );
+    }
+    if s.failed.len() > 50 {
+        let _ = writeln!(o, "- ... and {} more (see summary.json)", s.failed.len() - 50);
+    }
+    if !s.checks.is_empty() {
+        let _ = writeln!(o, "\n## Targets (all houses)\n");
+        for (what, ok) in &s.checks {
+            let _ = writeln!(o, "- [{}] {what}", if *ok { "met" } else { "MISSED" });
+        }
+    }
+    o
+}
+
+/// `summary.csv`: one line per (group, strategy) with every mean and interval.
+pub fn csv(s: &Summary) -> String {
+    let mut o = String::from("group,strategy,episodes");
+    for m in ["r_r", "r_c", "r_i", "osr", "success", "spl", "path_m", "time_s", "calls"] {
+        let _ = write!(o, ",{m},{m}_lo,{m}_hi");
+    }
+    o.push('\n');
+    for g in &s.groups {
+        for r in &g.rows {
+            let _ = write!(o, "{},{},{}", g.name, r.strategy.as_str(), r.episodes);
+            for e in [r.r_r, r.r_c, r.r_i, r.osr, r.success, r.spl, r.path_m, r.time_s, r.calls] {
+                let _ = write!(o, ",{:.6},{:.6},{:.6}", e.mean, e.lo, e.hi);
+            }
+            o.push('\n');
+        }
+    }
+    o
+}

@@ -1,0 +1,318 @@
+//! `godhs bench search`: the paper's Table I over many houses (see `godhs_bench::search`).
+
+use std::io::Write as _;
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+use std::time::Instant;
+
+use anyhow::{Context, Result};
+use clap::Args;
+use godhs_bench::episodes::{house_seed, read_episodes, Episode, HouseRef};
+use godhs_bench::report::{choose, html, Picture};
+use godhs_bench::search::{run, HouseJob, Message, Provenance, Record, RunOptions};
+use godhs_bench::summary::{csv, markdown, summarize};
+use godhs_reason::assemble::build;
+use godhs_reason::spec::ReasonerSpec;
+use godhs_reason::Reasoner;
+use godhs_scene::procthor::AssetDatabase;
+use godhs_search::render::render_svg;
+use godhs_search::{explore, search_explored, SearchConfig, Strategy};
+use godhs_sim::segment::segment_rooms;
+use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
+use rayon::prelude::*;
+
+use crate::{write_output, InputError};
+
+#[derive(Debug, Args)]
+pub struct SearchBenchArgs {
+    /// Houses: ProcTHOR JSONL files (every house, or the first --limit) and/or native scenes.
+    #[arg(long, num_args = 1..)]
+    pub houses: Vec<PathBuf>,
+    /// The ProcTHOR asset database (default: asset-database.json beside the JSONL).
+    #[arg(long)]
+    pub assets: Option<PathBuf>,
+    /// Houses taken from each JSONL (default: all).
+    #[arg(long)]
+    pub limit: Option<usize>,
+    /// Targets picked per house by the protocol.
+    #[arg(long, default_value_t = 5)]
+    pub targets_per_house: usize,
+    /// Strategies, comma-separated, in table order.
+    #[arg(long, default_value = "godhs,coverage,random,oracle,flat")]
+    pub strategies: String,
+    /// The reasoner: embedded (default), order, ollama:MODEL, openai:MODEL, replay:DIR.
+    #[arg(long)]
+    pub reasoner: Option<String>,
+    /// A godhs.toml with reasoner settings.
+    #[arg(long)]
+    pub config: Option<PathBuf>,
+    /// The run seed (exploration noise, target choice, the Random strategy).
+    #[arg(long, default_value_t = 0)]
+    pub seed: u64,
+    /// Rerun exactly the episodes of a targets.jsonl written by an earlier run.
+    #[arg(long)]
+    pub episodes: Option<PathBuf>,
+    /// Where the results go.
+    #[arg(long, default_value = "bench-results/search")]
+    pub out: PathBuf,
+    /// Print summary.json to standard output (instead of summary.md).
+    #[arg(long)]
+    pub json: bool,
+    /// Worker threads (default: one per core).
+    #[arg(long)]
+    pub threads: Option<usize>,
+    /// Wall-clock limit per search, seconds; a search that reaches it is a failed episode.
+    #[arg(long, default_value_t = 120.0)]
+    pub episode_timeout_s: f64,
+    /// Simulated seconds charged per reasoner call.
+    #[arg(long, default_value_t = 0.0)]
+    pub reasoning_s: f64,
+    /// Skip the pictures of chosen episodes in report.html.
+    #[arg(long)]
+    pub no_pictures: bool,
+    /// Exit 1 when a target figure of the benchmark is missed.
+    #[arg(long)]
+    pub check: bool,
+}
+
+fn input(msg: String) -> anyhow::Error {
+    eprintln!("error: {msg}");
+    InputError.into()
+}
+
+/// Houses of a JSONL: its non-blank lines (an unreadable file gives one house that fails).
+fn jsonl_houses(path: &Path) -> usize {
+    std::fs::read_to_string(path).map_or(1, |t| t.lines().filter(|l| !l.trim().is_empty()).count())
+}
+
+fn jobs(a: &SearchBenchArgs) -> Result<Vec<HouseJob>> {
+    if let Some(path) = &a.episodes {
+        let list = read_episodes(path).map_err(|e| input(format!("--episodes: {e}")))?;
+        let mut jobs: Vec<HouseJob> = Vec::new();
+        for ep in list {
+            match jobs.last_mut() {
+                Some(j) if j.house == ep.house => j.given.get_or_insert_with(Vec::new).push(ep),
+                _ => jobs.push(HouseJob {
+                    house: ep.house.clone(),
+                    house_no: jobs.len(),
+                    first_episode: ep.episode,
+                    given: Some(vec![ep]),
+                }),
+            }
+        }
+        return Ok(jobs);
+    }
+    if a.houses.is_empty() {
+        return Err(input(
+            "--houses is missing: pass a ProcTHOR JSONL (e.g. ../shared/data/procthor/houses-val.jsonl) or scene files".into(),
+        ));
+    }
+    let mut refs = Vec::new();
+    for p in &a.houses {
+        if p.extension().is_some_and(|e| e == "jsonl") {
+            let n = jsonl_houses(p).min(a.limit.unwrap_or(usize::MAX));
+            refs.extend((0..n).map(|index| HouseRef { source: p.clone(), index }));
+        } else {
+            refs.push(HouseRef { source: p.clone(), index: 0 });
+        }
+    }
+    let k = a.targets_per_house;
+    Ok(refs
+        .into_iter()
+        .enumerate()
+        .map(|(n, house)| HouseJob { house, house_no: n, given: None, first_episode: n * k })
+        .collect())
+}
+
+fn assets(a: &SearchBenchArgs, jobs: &[HouseJob]) -> Result<Option<AssetDatabase>> {
+    let Some(first) = jobs.iter().find(|j| j.house.is_jsonl()) else { return Ok(None) };
+    let path = match &a.assets {
+        Some(p) => p.clone(),
+        None => {
+            let beside = first.house.source.with_file_name("asset-database.json");
+            if !beside.exists() {
+                return Err(input(format!(
+                    "{} is a ProcTHOR JSONL and no asset-database.json lies beside it; pass the asset database with --assets",
+                    first.house.source.display()
+                )));
+            }
+            beside
+        }
+    };
+    AssetDatabase::load(&path).map(Some).map_err(|e| input(format!("--assets: {e}")))
+}
+
+fn pictures(
+    records: &[Record],
+    strategies: &[Strategy],
+    db: Option<&AssetDatabase>,
+    reasoner: &dyn Reasoner,
+    base: &SearchConfig,
+    seed: u64,
+) -> Vec<Picture> {
+    let chosen: Vec<(Strategy, &'static str, &Record)> = strategies
+        .iter()
+        .flat_map(|s| choose(records, *s).into_iter().map(move |(w, r)| (*s, w, r)))
+        .collect();
+    chosen
+        .par_iter()
+        .filter_map(|(strategy, which, rec)| {
+            let scene = rec.episode.house.load(db).ok()?;
+            let explored = explore(scene, house_seed(seed, rec.house_no)).ok()?;
+            let cfg = SearchConfig { strategy: *strategy, seed: rec.episode.seed, ..base.clone() };
+            let report = search_explored(&explored, reasoner, &rec.episode.target, &cfg).ok()?;
+            let seg = segment_rooms(&explored.sim);
+            let svg = render_svg(&explored.sim, &seg, Some(&report.trace));
+            let m = &report.metrics;
+            let caption = format!(
+                "{} ({} rooms), target {}: OSR {:.1}%, {} rooms, {} carriers searched, {}",
+                rec.episode.house.describe(),
+                rec.episode.rooms,
+                rec.episode.target,
+                m.osr * 100.0,
+                m.rooms[0],
+                m.carriers[0],
+                report.outcome.name()
+            );
+            Some(Picture { strategy: *strategy, which, caption, svg })
+        })
+        .collect()
+}
+
+pub fn run_bench(a: &SearchBenchArgs) -> Result<ExitCode> {
+    let strategies: Vec<Strategy> = a
+        .strategies
+        .split(',')
+        .filter(|s| !s.trim().is_empty())
+        .map(Strategy::parse)
+        .collect::<Result<_, _>>()
+        .map_err(|e| input(format!("--strategies: {e}")))?;
+    if strategies.is_empty() {
+        return Err(input("--strategies is empty; e.g. --strategies godhs,coverage".into()));
+    }
+    if a.targets_per_house == 0 {
+        return Err(input("--targets-per-house must be at least 1".into()));
+    }
+    let timeout_ok = a.episode_timeout_s.is_finite() && a.episode_timeout_s > 0.0;
+    if !timeout_ok || a.reasoning_s.is_nan() || a.reasoning_s < 0.0 || !a.reasoning_s.is_finite() {
+        return Err(input(
+            "--episode-timeout-s must be positive and --reasoning-s zero or more".into(),
+        ));
+    }
+    if let Some(0) = a.threads {
+        return Err(input("--threads must be at least 1".into()));
+    }
+    let cfg_file = match &a.config {
+        Some(p) => godhs_reason::config::load(p).map_err(|e| input(e.to_string()))?,
+        None => Default::default(),
+    };
+    let spec = match &a.reasoner {
+        Some(s) => ReasonerSpec::parse(s).map_err(|e| input(format!("--reasoner: {e}")))?,
+        None => cfg_file.spec().unwrap_or(ReasonerSpec::Embedded),
+    };
+    let cache = if matches!(spec, ReasonerSpec::Replay(_)) { "replay" } else { "off" };
+    let reasoner =
+        build(&spec, &cfg_file.settings(), None).map_err(|e| input(format!("--reasoner: {e}")))?;
+    let jobs = jobs(a)?;
+    let db = assets(a, &jobs)?;
+    std::fs::create_dir_all(&a.out)
+        .with_context(|| format!("cannot create the output folder {}", a.out.display()))?;
+    if let Some(n) = a.threads {
+        // Only the first call in a process sets the global pool; later calls keep it.
+        let _ = rayon::ThreadPoolBuilder::new().num_threads(n).build_global();
+    }
+    let base = SearchConfig {
+        reasoning_s_per_call: a.reasoning_s,
+        max_wall_s: Some(a.episode_timeout_s),
+        ..SearchConfig::default()
+    };
+    let opts = RunOptions {
+        strategies: strategies.clone(),
+        targets_per_house: a.targets_per_house,
+        seed: a.seed,
+        search: base.clone(),
+    };
+    let provenance = Provenance::here(a.seed, reasoner.name(), cache, &base, a.targets_per_house);
+    let total: usize = jobs
+        .iter()
+        .map(|j| j.given.as_ref().map_or(a.targets_per_house, Vec::len) * strategies.len())
+        .sum();
+    let bar = ProgressBar::with_draw_target(Some(total as u64), ProgressDrawTarget::stderr());
+    bar.set_style(
+        ProgressStyle::with_template(
+            "{bar:40} {pos}/{len} episodes ({per_sec}, {elapsed} so far, about {eta} left) {msg}",
+        )
+        .unwrap_or_else(|_| ProgressStyle::default_bar()),
+    );
+    let open = |name: &str| -> Result<std::io::BufWriter<std::fs::File>> {
+        let p = a.out.join(name);
+        Ok(std::io::BufWriter::new(
+            std::fs::File::create(&p).with_context(|| format!("cannot write {}", p.display()))?,
+        ))
+    };
+    let mut results = open("episodes.jsonl")?;
+    let mut targets = open("targets.jsonl")?;
+    let mut records: Vec<Record> = Vec::new();
+    let mut written: Option<(usize, usize)> = None;
+    let mut io_error: Option<anyhow::Error> = None;
+    let t0 = Instant::now();
+    let tick = || bar.inc(1);
+    let k = a.targets_per_house;
+    let n_strategies = strategies.len();
+    run(&jobs, db.as_ref(), reasoner.as_ref(), &opts, &tick, |m| match m {
+        Message::Record(rec) => {
+            let mut line = serde_json::to_value(&*rec).unwrap_or_default();
+            line["provenance"] = serde_json::to_value(&provenance).unwrap_or_default();
+            let mut step = || -> Result<()> {
+                writeln!(results, "{line}")?;
+                let key = (rec.house_no, rec.episode.episode);
+                if !rec.episode.target.is_empty() && written != Some(key) {
+                    writeln!(targets, "{}", serde_json::to_string::<Episode>(&rec.episode)?)?;
+                    written = Some(key);
+                }
+                Ok(())
+            };
+            if let Err(e) = step() {
+                io_error.get_or_insert(e);
+            }
+            records.push(*rec);
+        }
+        Message::HouseDone { episodes, .. } => {
+            // The bar assumed K episodes per house; correct for houses with fewer.
+            let expected = (k * n_strategies) as u64;
+            let got = (episodes.max(1) * n_strategies) as u64;
+            if got < expected {
+                bar.set_length(bar.length().unwrap_or(0).saturating_sub(expected - got));
+            }
+        }
+    });
+    bar.finish_and_clear();
+    if let Some(e) = io_error {
+        return Err(e.context("writing the episode results"));
+    }
+    results.flush()?;
+    targets.flush()?;
+    let wall_s = t0.elapsed().as_secs_f64();
+    let summary = summarize(&records, &strategies, provenance, wall_s);
+    let md = markdown(&summary);
+    let json = format!("{:#}\n", serde_json::to_value(&summary)?);
+    write_output(Some(&a.out.join("summary.md")), &md)?;
+    write_output(Some(&a.out.join("summary.csv")), &csv(&summary))?;
+    write_output(Some(&a.out.join("summary.json")), &json)?;
+    let pics = if a.no_pictures {
+        Vec::new()
+    } else {
+        pictures(&records, &strategies, db.as_ref(), reasoner.as_ref(), &base, a.seed)
+    };
+    write_output(Some(&a.out.join("report.html")), &html(&summary, &pics))?;
+    if a.json {
+        write_output(None, &json)?;
+    } else {
+        write_output(None, &md)?;
+        eprintln!("results in {}", a.out.display());
+    }
+    if a.check && summary.checks.iter().any(|(_, ok)| !ok) {
+        return Ok(ExitCode::from(1));
+    }
+    Ok(ExitCode::SUCCESS)
+}

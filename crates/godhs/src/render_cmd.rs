@@ -1,0 +1,91 @@
+//! `godhs render`: a top-down picture of a scene, explored, with a search trace drawn over it.
+
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+use anyhow::{Context, Result};
+use clap::Args;
+use godhs_search::render::{render_svg, trace_seed};
+use godhs_search::trace::{from_jsonl, Event};
+use godhs_sim::segment::segment_rooms;
+use godhs_sim::{SimConfig, Simulator};
+
+use crate::sim_cmd::load_source;
+use crate::{write_output, InputError, SceneSource};
+
+#[derive(Debug, Args)]
+pub struct RenderArgs {
+    #[command(flatten)]
+    pub source: SceneSource,
+    /// A trace written by `godhs search --trace` (the route, views, order and find are drawn).
+    #[arg(long)]
+    pub trace: Option<PathBuf>,
+    /// Seed of the exploration (default: the trace's, else 0).
+    #[arg(long)]
+    pub seed: Option<u64>,
+    /// The picture: FILE.svg, or FILE.png (rasterised with resvg).
+    #[arg(long)]
+    pub out: PathBuf,
+}
+
+fn input(msg: String) -> anyhow::Error {
+    eprintln!("error: {msg}");
+    InputError.into()
+}
+
+pub fn run(a: &RenderArgs) -> Result<ExitCode> {
+    let ext = a.out.extension().and_then(|e| e.to_str()).map(str::to_ascii_lowercase);
+    let png = match ext.as_deref() {
+        Some("svg") => false,
+        Some("png") => true,
+        _ => return Err(input(format!("--out {}: name a .svg or a .png file", a.out.display()))),
+    };
+    let trace: Option<Vec<Event>> = match &a.trace {
+        Some(p) => {
+            let text = std::fs::read_to_string(p)
+                .map_err(|e| input(format!("--trace {}: cannot read it: {e}", p.display())))?;
+            let events =
+                from_jsonl(&text).map_err(|e| input(format!("--trace {}: {e}", p.display())))?;
+            if events.is_empty() {
+                return Err(input(format!("--trace {}: the trace is empty", p.display())));
+            }
+            Some(events)
+        }
+        None => None,
+    };
+    let seed = a.seed.or_else(|| trace.as_deref().and_then(trace_seed)).unwrap_or(0);
+    let scene = load_source(&a.source)?;
+    let mut sim = match Simulator::new(scene, SimConfig::default(), seed) {
+        Ok(s) => s,
+        Err(e) => {
+            return Err(input(format!(
+                "{}: {e}\n  fix: move the scene's robot_start onto free floor",
+                a.source.scene.display()
+            )))
+        }
+    };
+    sim.explore();
+    let seg = segment_rooms(&sim);
+    if let Some(t) = &trace {
+        let rooms = t.iter().find_map(|e| match e {
+            Event::Explored { rooms, .. } => Some(*rooms),
+            _ => None,
+        });
+        if rooms.is_some_and(|r| r != seg.rooms.len()) {
+            eprintln!(
+                "warning: the trace's map had {} rooms, this exploration has {}: is the trace from this scene and seed?",
+                rooms.unwrap_or(0),
+                seg.rooms.len()
+            );
+        }
+    }
+    let svg = render_svg(&sim, &seg, trace.as_deref());
+    if png {
+        let bytes = godhs_bench::picture::svg_to_png(&svg).map_err(|e| anyhow::anyhow!(e))?;
+        std::fs::write(&a.out, bytes)
+            .with_context(|| format!("cannot write {}", a.out.display()))?;
+    } else {
+        write_output(Some(&a.out), &svg)?;
+    }
+    Ok(ExitCode::SUCCESS)
+}
