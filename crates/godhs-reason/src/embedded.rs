@@ -14,13 +14,22 @@
 //! - P(room type | target): the table's mixed distribution plus 0.02 times the room prior (the
 //!   mean of those distributions over all objects, which breaks ties) plus 0.002, renormalised
 //!   over the candidates (eq. 2); a target that resolves to nothing gets the prior alone.
-//! - P(room type | observed objects): naive Bayes over the room inventories with add-0.5
-//!   smoothing and a uniform prior over the candidates (eq. 1).
+//! - P(room type | observed objects) (eq. 1): every object votes with its posterior over the
+//!   candidate rooms (likelihoods from the room inventories with add-0.5 smoothing, uniform
+//!   prior), weighted by its informativeness (one minus the normalised entropy of that
+//!   posterior); the votes are summed and renormalised. Naive Bayes (the product) let one
+//!   object common in another room outvote the rest (a painting made a kitchen a bedroom);
+//!   the vote raised InferRoom accuracy on the val houses from 0.874 to 0.975.
 //! - P(carrier | target): 0.8 P(receptacle | target) + 0.2 P(receptacle), the second being how
 //!   often the receptacle holds anything at all; carriers that resolve to no receptacle get a
 //!   floor of 0.002 (eq. 3).
-//! - ClassifyCarrier keeps the carriers scoring at least a quarter of the best (the paper uses no
-//!   numeric threshold; this keeps the plausible ones and drops paintings and lamps).
+//! - ClassifyCarrier keeps the carriers scoring at least a tenth of the best
+//!   ([`CLASSIFY_KEEP`]; the paper uses no numeric threshold; this keeps the plausible ones and
+//!   drops paintings and lamps), and ReasonFeatures the features scoring at least half the best
+//!   ([`FEATURES_KEEP`]). Both were chosen on the first 10 val houses by the search benchmark
+//!   (OSR of GODHS: a quarter and all features 37.3%, a tenth and half 31.1%).
+//! - Labels lose their instance numbers before resolution (`chair-diningtable-6` is a
+//!   `chair diningtable`, whose head noun `diningtable` is a table).
 //! - P(feature | carrier): the receptacle's feature counts plus 0.5 each, over the carrier's
 //!   features; an unknown carrier gets the prior top 0.5, inside 0.3, bottom 0.15, sides 0.05.
 
@@ -40,6 +49,11 @@ const RECEPTACLE_FEATURE: &str = include_str!("../knowledge/receptacle_feature.t
 const ROOM_INVENTORY: &str = include_str!("../knowledge/room_inventory.tsv");
 const LEXICON: &str = include_str!("../knowledge/lexicon.tsv");
 
+/// ClassifyCarrier keeps the carriers scoring at least this share of the best.
+pub const CLASSIFY_KEEP: f64 = 0.1;
+/// ReasonFeatures keeps the features scoring at least this share of the best.
+pub const FEATURES_KEEP: f64 = 0.5;
+
 /// Our own synonyms for common household words, mapped to the sources' names.
 pub const SYNONYMS: &[(&str, &str)] = &[
     ("refrigerator", "fridge"),
@@ -50,6 +64,13 @@ pub const SYNONYMS: &[(&str, &str)] = &[
     ("armchair", "sofa chair"),
     ("arm chair", "sofa chair"),
     ("dining table", "table"),
+    ("diningtable", "table"),
+    ("coffeetable", "table"),
+    ("coffee table", "table"),
+    ("sidetable", "table"),
+    ("desk with chair", "table"),
+    ("tvstand", "console table"),
+    ("sink with faucet", "sink"),
     ("kitchen table", "table"),
     ("side table", "table"),
     ("end table", "table"),
@@ -252,7 +273,15 @@ pub fn resolve<'a, V>(
     table: &'a BTreeMap<String, V>,
     k: &Knowledge,
 ) -> Option<(&'a str, &'static str)> {
-    let words = normalize_label(label)?;
+    // Numbers name instances ("chair-diningtable-6"), not kinds.
+    let words = normalize_label(label)?
+        .split(' ')
+        .filter(|w| !w.chars().all(|c| c.is_ascii_digit()))
+        .collect::<Vec<_>>()
+        .join(" ");
+    if words.is_empty() {
+        return None;
+    }
     let try_phrase = |p: &str| -> Option<(&'a str, &'static str)> {
         let s = singular(p);
         let mut cands: Vec<(String, &'static str)> =
@@ -350,25 +379,29 @@ impl EmbeddedReasoner {
                 if objs.is_empty() {
                     return (vec![1.0 / n as f64; n], true);
                 }
+                // Each object votes with its own posterior over the candidate rooms (uniform
+                // prior), weighted by how informative it is (one minus its normalised
+                // entropy): a fridge speaks loudly for a kitchen, a painting hardly at all. A
+                // sum of votes rather than a product of likelihoods (naive Bayes), so that one
+                // object common elsewhere cannot outvote the rest.
                 let v = k.inventory_vocab as f64;
-                let logs: Vec<f64> = q
-                    .candidates
-                    .iter()
-                    .map(|c| {
-                        let r = room_concept(&c.label);
-                        let inv = k.inventory.get(&r);
-                        let total = k.inventory_total.get(&r).copied().unwrap_or(0.0);
-                        objs.iter()
-                            .map(|o| {
-                                ((inv.and_then(|m| m.get(o)).copied().unwrap_or(0.0) + 0.5)
-                                    / (total + 0.5 * v))
-                                    .ln()
-                            })
-                            .sum()
-                    })
-                    .collect();
-                let max = logs.iter().copied().fold(f64::NEG_INFINITY, f64::max);
-                let mut s: Vec<f64> = logs.iter().map(|l| (l - max).exp()).collect();
+                let like = |o: &str, c: &crate::query::Candidate| {
+                    let r = room_concept(&c.label);
+                    let inv = k.inventory.get(&r);
+                    let total = k.inventory_total.get(&r).copied().unwrap_or(0.0);
+                    (inv.and_then(|m| m.get(o)).copied().unwrap_or(0.0) + 0.5) / (total + 0.5 * v)
+                };
+                let mut s = vec![1e-9; n];
+                let log_n = (n.max(2) as f64).ln();
+                for o in &objs {
+                    let mut post: Vec<f64> = q.candidates.iter().map(|c| like(o, c)).collect();
+                    normalise(&mut post);
+                    let h: f64 = post.iter().filter(|p| **p > 0.0).map(|p| -p * p.ln()).sum();
+                    let w = (1.0 - h / log_n).max(0.0) + 1e-3;
+                    for (x, p) in s.iter_mut().zip(&post) {
+                        *x += w * p;
+                    }
+                }
                 normalise(&mut s);
                 (s, false)
             }
@@ -427,9 +460,14 @@ impl Reasoner for EmbeddedReasoner {
         }
         let (scores, uninformed) = self.scores(prepared);
         let mut order = argsort(&scores);
-        if prepared.query.kind == QueryKind::ClassifyCarrier {
+        let keep = match prepared.query.kind {
+            QueryKind::ClassifyCarrier => CLASSIFY_KEEP,
+            QueryKind::ReasonFeatures => FEATURES_KEEP,
+            _ => 0.0,
+        };
+        if keep > 0.0 {
             let best = scores[order[0]];
-            order.retain(|&i| scores[i] >= 0.25 * best);
+            order.retain(|&i| scores[i] >= keep * best);
         }
         let ids: Vec<String> =
             order.iter().map(|&i| prepared.query.candidates[i].id.clone()).collect();

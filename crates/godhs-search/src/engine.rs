@@ -644,16 +644,59 @@ impl Engine<'_> {
         }
         let all_rooms: Vec<String> = (0..self.seg.rooms.len()).map(|r| r.to_string()).collect();
         let mut remaining = self.sort_rooms(&all_rooms, false);
+        let mut visited: Vec<usize> = Vec::new();
         while let Some(room_key) = (!remaining.is_empty()).then(|| remaining.remove(0)) {
             if self.done() {
                 return;
             }
             let Ok(room) = room_key.parse::<usize>() else { continue };
+            visited.push(room);
             if self.search_room(room) {
                 return;
             }
             if self.cfg.dynamic && remaining.len() >= 2 {
                 remaining = self.sort_rooms(&remaining, true);
+            }
+        }
+        if self.cfg.dynamic {
+            self.second_pass(&visited);
+        }
+    }
+
+    /// Dynamic update at the end of the rooms (Sec. III-A): the carriers ClassifyCarrier left
+    /// out and the features ReasonFeatures left out, room by room in the order the rooms were
+    /// searched, ranked again by SortCarriers and ReasonFeatures (counted as re-evaluations),
+    /// before the exhaustive pass.
+    fn second_pass(&mut self, rooms: &[usize]) {
+        for &room in rooms {
+            if self.done() {
+                return;
+            }
+            let left: Vec<String> = self
+                .carriers_in(room)
+                .into_iter()
+                .filter(|t| {
+                    self.features_of(t)
+                        .iter()
+                        .any(|f| !self.searched_units.contains(&(t.clone(), *f)))
+                })
+                .collect();
+            if left.is_empty() {
+                continue;
+            }
+            let room_type = self.room_types.get(room).cloned().unwrap_or_default();
+            self.enter_room(room);
+            let order = self.sort_carriers(&room_type, &left, true);
+            for track in order {
+                let mut feats = self.reasoned_features(&track);
+                for f in self.features_of(&track) {
+                    if !feats.contains(&f) {
+                        feats.push(f);
+                    }
+                }
+                if self.look_all(&track, &feats) {
+                    return;
+                }
             }
         }
     }

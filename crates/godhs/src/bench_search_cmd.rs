@@ -278,6 +278,10 @@ pub fn run_bench(a: &SearchBenchArgs) -> Result<ExitCode> {
             records.push(*rec);
         }
         Message::HouseDone { episodes, .. } => {
+            // Whole houses reach the files: a run cut short leaves complete lines.
+            if let Err(e) = results.flush().and_then(|()| targets.flush()) {
+                io_error.get_or_insert(e.into());
+            }
             // The bar assumed K episodes per house; correct for houses with fewer.
             let expected = (k * n_strategies) as u64;
             let got = (episodes.max(1) * n_strategies) as u64;

@@ -346,3 +346,167 @@ fn search_rejects_bad_input_with_exit_2() {
     let o = godhs(&["search", "--scene", "no-such-file.json", "--target", "orange"]);
     assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
 }
+
+#[test]
+fn bench_search_writes_every_output_on_the_flat() {
+    let out = tmp("bench-search");
+    let o = godhs(&[
+        "bench",
+        "search",
+        "--houses",
+        "examples/flat.json",
+        "--targets-per-house",
+        "1",
+        "--strategies",
+        "oracle,flat",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(stdout(&o).contains("| oracle | 1 |"), "{}", stdout(&o));
+    for f in [
+        "episodes.jsonl",
+        "targets.jsonl",
+        "summary.md",
+        "summary.csv",
+        "summary.json",
+        "report.html",
+    ] {
+        assert!(out.join(f).exists(), "{f} missing");
+    }
+    let lines = std::fs::read_to_string(out.join("episodes.jsonl")).unwrap();
+    assert_eq!(lines.lines().count(), 2);
+    let first: serde_json::Value = serde_json::from_str(lines.lines().next().unwrap()).unwrap();
+    assert_eq!(first["provenance"]["reasoner"], "embedded");
+    assert!(first["metrics"]["osr"].is_number());
+    let page = std::fs::read_to_string(out.join("report.html")).unwrap();
+    assert!(page.contains("Chosen episodes") && page.contains("oracle (best)"), "pictures");
+    // Rerunning the written episode list gives the same table.
+    let again = godhs(&[
+        "bench",
+        "search",
+        "--episodes",
+        out.join("targets.jsonl").to_str().unwrap(),
+        "--strategies",
+        "oracle,flat",
+        "--no-pictures",
+        "--out",
+        tmp("bench-search-again").to_str().unwrap(),
+    ]);
+    assert!(again.status.success(), "{}", stderr(&again));
+    let table = |s: &str| {
+        s.lines()
+            .filter(|l| l.starts_with("| oracle") || l.starts_with("| flat"))
+            .map(str::to_owned)
+            .collect::<Vec<_>>()
+    };
+    assert_eq!(table(&stdout(&o)), table(&stdout(&again)));
+}
+
+#[test]
+fn bench_search_rejects_bad_flags_with_exit_2() {
+    for (args, needle) in [
+        (vec!["--houses", "examples/flat.json", "--strategies", "godhs,bogus"], "--strategies"),
+        (vec!["--houses", "examples/flat.json", "--targets-per-house", "0"], "--targets-per-house"),
+        (vec!["--houses", "examples/flat.json", "--episode-timeout-s", "0"], "--episode-timeout-s"),
+        (vec!["--strategies", "godhs"], "--houses"),
+        (vec!["--houses", "examples/flat.json", "--reasoner", "nope"], "--reasoner"),
+        (vec!["--episodes", "examples/flat.json"], "--episodes"),
+    ] {
+        let mut full = vec!["bench", "search", "--out"];
+        let out = tmp("bench-bad");
+        full.push(out.to_str().unwrap());
+        full.extend(args.iter().copied());
+        let o = godhs(&full);
+        assert_eq!(o.status.code(), Some(2), "{args:?}: {}", stderr(&o));
+        assert!(stderr(&o).contains(needle), "{args:?}: {}", stderr(&o));
+    }
+}
+
+#[test]
+fn bench_search_counts_a_missing_house_as_failed_and_goes_on() {
+    let out = tmp("bench-missing");
+    let o = godhs(&[
+        "bench",
+        "search",
+        "--houses",
+        "no/such/house.json",
+        "examples/flat.json",
+        "--targets-per-house",
+        "1",
+        "--strategies",
+        "oracle",
+        "--no-pictures",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let md = stdout(&o);
+    assert!(md.contains("Failed episodes: 1"), "{md}");
+    assert!(md.contains("no/such/house.json"), "{md}");
+    assert!(md.contains("| oracle | 1 |"), "{md}");
+}
+
+#[test]
+fn render_draws_a_trace_as_svg_and_png() {
+    let trace = tmp("render-trace.jsonl");
+    let o = godhs(&[
+        "search",
+        "--scene",
+        "examples/flat.json",
+        "--target",
+        "orange",
+        "--trace",
+        trace.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let svg = tmp("render.svg");
+    let o = godhs(&[
+        "render",
+        "--scene",
+        "examples/flat.json",
+        "--trace",
+        trace.to_str().unwrap(),
+        "--out",
+        svg.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(!stderr(&o).contains("warning"), "{}", stderr(&o));
+    let text = std::fs::read_to_string(&svg).unwrap();
+    assert!(text.starts_with("<svg") && text.contains("target found"));
+    let png = tmp("render.png");
+    let o = godhs(&["render", "--scene", "examples/flat.json", "--out", png.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let bytes = std::fs::read(&png).unwrap();
+    assert_eq!(&bytes[..8], b"\x89PNG\r\n\x1a\n");
+}
+
+#[test]
+fn render_rejects_bad_input_with_exit_2() {
+    let bad = tmp("bad-trace.jsonl");
+    std::fs::write(&bad, "{\"event\": \"nonsense\"}\n").unwrap();
+    for (args, needle) in [
+        (vec!["--scene", "examples/flat.json", "--out", "x.txt"], ".svg or a .png"),
+        (
+            vec!["--scene", "examples/flat.json", "--trace", "no/such.jsonl", "--out", "x.svg"],
+            "cannot read",
+        ),
+        (
+            vec![
+                "--scene",
+                "examples/flat.json",
+                "--trace",
+                bad.to_str().unwrap(),
+                "--out",
+                "x.svg",
+            ],
+            "line 1",
+        ),
+    ] {
+        let mut full = vec!["render"];
+        full.extend(args.iter().copied());
+        let o = godhs(&full);
+        assert_eq!(o.status.code(), Some(2), "{args:?}: {}", stderr(&o));
+        assert!(stderr(&o).contains(needle), "{args:?}: {}", stderr(&o));
+    }
+}

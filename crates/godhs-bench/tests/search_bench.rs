@@ -1,0 +1,244 @@
+//! The search benchmark on the example flat: records come in order and repeat exactly, a rerun
+//! from the written episode list gives the same results, a house that cannot be loaded and an
+//! episode that times out are failed records while the run goes on, the summary's tables and
+//! checks are computed from the records, and the pictures render (SVG snapshot, PNG pixels).
+
+use std::path::PathBuf;
+use std::sync::OnceLock;
+
+use godhs_bench::episodes::{eligible_targets, is_fixture, HouseRef};
+use godhs_bench::report::{choose, html};
+use godhs_bench::search::{run, HouseJob, Message, Provenance, Record, RunOptions};
+use godhs_bench::summary::{csv, markdown, summarize};
+use godhs_reason::EmbeddedReasoner;
+use godhs_search::render::render_svg;
+use godhs_search::{explore, search_explored, Explored, SearchConfig, Strategy};
+use godhs_sim::segment::segment_rooms;
+use godhs_sim::{SimConfig, Simulator};
+
+fn flat_path() -> PathBuf {
+    PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/../../examples/flat.json"))
+}
+
+fn opts(strategies: &[Strategy], k: usize) -> RunOptions {
+    RunOptions {
+        strategies: strategies.to_vec(),
+        targets_per_house: k,
+        seed: 0,
+        search: SearchConfig::default(),
+    }
+}
+
+fn collect(jobs: &[HouseJob], o: &RunOptions) -> Vec<Record> {
+    let mut out = Vec::new();
+    run(jobs, None, &EmbeddedReasoner, o, &|| {}, |m| {
+        if let Message::Record(r) = m {
+            out.push(*r);
+        }
+    });
+    out
+}
+
+fn flat_job(house_no: usize) -> HouseJob {
+    HouseJob {
+        house: HouseRef { source: flat_path(), index: 0 },
+        house_no,
+        given: None,
+        first_episode: house_no * 2,
+    }
+}
+
+/// Two flats and a missing house between them, two targets, two strategies: run once.
+fn records() -> &'static Vec<Record> {
+    static R: OnceLock<Vec<Record>> = OnceLock::new();
+    R.get_or_init(|| {
+        let missing = HouseJob {
+            house: HouseRef { source: PathBuf::from("/nonexistent/house.json"), index: 0 },
+            house_no: 1,
+            given: None,
+            first_episode: 2,
+        };
+        collect(
+            &[flat_job(0), missing, flat_job(2)],
+            &opts(&[Strategy::Godhs, Strategy::Oracle], 2),
+        )
+    })
+}
+
+fn stable(r: &Record) -> String {
+    let mut v = serde_json::to_value(&r.metrics).unwrap();
+    if let Some(m) = v.as_object_mut() {
+        m.remove("wall_reasoning_ms");
+        m.remove("wall_planning_ms");
+    }
+    format!("{} {} {} {v}", r.episode.episode, r.episode.target, r.strategy.as_str())
+}
+
+#[test]
+fn records_come_in_house_episode_strategy_order() {
+    let recs = records();
+    // 2 targets x 2 strategies for each flat, 2 failed records (one per strategy) between.
+    assert_eq!(recs.len(), 10, "{:#?}", recs.iter().map(stable).collect::<Vec<_>>());
+    let houses: Vec<usize> = recs.iter().map(|r| r.house_no).collect();
+    assert_eq!(houses, [0, 0, 0, 0, 1, 1, 2, 2, 2, 2]);
+    let strategies: Vec<&str> = recs[..4].iter().map(|r| r.strategy.as_str()).collect();
+    assert_eq!(strategies, ["godhs", "oracle", "godhs", "oracle"]);
+    assert_eq!(recs[0].episode.episode, 0);
+    assert_eq!(recs[2].episode.episode, 1);
+    assert_eq!(recs[6].episode.episode, 4);
+}
+
+#[test]
+fn a_house_that_does_not_load_is_a_failed_record_and_the_run_goes_on() {
+    let recs = records();
+    let failed: Vec<&Record> = recs.iter().filter(|r| !r.ok()).collect();
+    assert_eq!(failed.len(), 2);
+    for r in &failed {
+        assert_eq!(r.status, "failed");
+        let why = r.failure.as_deref().unwrap();
+        assert!(why.contains("did not load") && why.contains("nonexistent"), "{why}");
+    }
+    assert!(recs.iter().filter(|r| r.house_no == 2).all(|r| r.ok() && r.metrics.is_some()));
+}
+
+#[test]
+fn the_same_run_gives_the_same_records_and_every_target_is_found() {
+    let again = collect(&[flat_job(0)], &opts(&[Strategy::Godhs, Strategy::Oracle], 2));
+    let first: Vec<String> = records().iter().filter(|r| r.house_no == 0).map(stable).collect();
+    let second: Vec<String> = again.iter().map(stable).collect();
+    assert_eq!(first, second);
+    for r in records().iter().filter(|r| r.ok()) {
+        assert!(r.metrics.as_ref().unwrap().success, "{}", stable(r));
+        assert!(!is_fixture(&r.episode.target));
+    }
+}
+
+#[test]
+fn a_rerun_from_the_episode_list_repeats_the_results() {
+    let eps: Vec<_> = records()
+        .iter()
+        .filter(|r| r.house_no == 0 && r.strategy == Strategy::Godhs)
+        .map(|r| r.episode.clone())
+        .collect();
+    let text: String = eps.iter().map(|e| serde_json::to_string(e).unwrap() + "\n").collect();
+    let dir = std::env::temp_dir().join(format!("godhs-bench-rerun-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join("targets.jsonl");
+    std::fs::write(&path, text).unwrap();
+    let list = godhs_bench::episodes::read_episodes(&path).unwrap();
+    assert_eq!(list, eps);
+    let job =
+        HouseJob { house: list[0].house.clone(), house_no: 0, first_episode: 0, given: Some(list) };
+    let again = collect(&[job], &opts(&[Strategy::Godhs, Strategy::Oracle], 2));
+    let first: Vec<String> = records().iter().filter(|r| r.house_no == 0).map(stable).collect();
+    assert_eq!(first, again.iter().map(stable).collect::<Vec<_>>());
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+#[test]
+fn an_episode_past_its_wall_clock_limit_is_a_failed_timeout() {
+    let mut o = opts(&[Strategy::Coverage], 1);
+    o.search.max_wall_s = Some(0.0);
+    let recs = collect(&[flat_job(0)], &o);
+    assert_eq!(recs.len(), 1);
+    assert!(recs[0].failure.as_deref().unwrap().starts_with("timed out"), "{:?}", recs[0].failure);
+}
+
+#[test]
+fn the_summary_tables_follow_the_records() {
+    let recs = records();
+    let s = summarize(recs, &[Strategy::Godhs, Strategy::Oracle], Provenance::default(), 1.0);
+    assert_eq!(s.houses, 3);
+    assert_eq!(s.episodes, 4);
+    assert_eq!(s.failed.len(), 2);
+    let all = &s.groups[0];
+    assert_eq!(all.rows[0].episodes, 4);
+    let mean = |st: Strategy| {
+        let v: Vec<f64> = recs
+            .iter()
+            .filter(|r| r.strategy == st && r.ok())
+            .map(|r| r.metrics.as_ref().unwrap().osr * 100.0)
+            .collect();
+        v.iter().sum::<f64>() / v.len() as f64
+    };
+    assert!((all.rows[0].osr.mean - mean(Strategy::Godhs)).abs() < 1e-9);
+    assert!((all.rows[1].osr.mean - mean(Strategy::Oracle)).abs() < 1e-9);
+    assert!(
+        all.rows[1].osr.lo <= all.rows[1].osr.mean && all.rows[1].osr.mean <= all.rows[1].osr.hi
+    );
+    // The flat has 7 rooms: both groups hold it.
+    assert_eq!(s.groups[1].rows[0].episodes, 4);
+    let md = markdown(&s);
+    assert!(md.contains("paper: GPT-4o") && md.contains("21.03"), "{md}");
+    assert!(md.contains("Failed episodes: 2"));
+    assert_eq!(csv(&s).lines().count(), 1 + 2 * 2);
+    assert!(s.checks.iter().any(|(what, _)| what.starts_with("Oracle OSR")));
+    let page = html(&s, &[]);
+    assert!(
+        page.starts_with("<!DOCTYPE html>") && page.contains("<svg") && !page.contains("<script")
+    );
+    let chosen = choose(recs, Strategy::Godhs);
+    assert!(!chosen.is_empty() && chosen[0].0 == "best");
+}
+
+#[test]
+fn eligible_targets_exclude_fixtures_and_need_a_reachable_instance() {
+    let text = std::fs::read_to_string(flat_path()).unwrap();
+    let scene = godhs_scene::scene_from_str(&text, "flat.json").unwrap();
+    let sim = Simulator::new(scene, SimConfig::default(), 0).unwrap();
+    let t = eligible_targets(&sim);
+    assert!(t.iter().any(|l| l == "orange"), "{t:?}");
+    assert!(t.iter().all(|l| !is_fixture(l)));
+}
+
+fn flat_explored() -> &'static Explored {
+    static E: OnceLock<Explored> = OnceLock::new();
+    E.get_or_init(|| {
+        let text = std::fs::read_to_string(flat_path()).unwrap();
+        explore(godhs_scene::scene_from_str(&text, "flat.json").unwrap(), 0).unwrap()
+    })
+}
+
+fn orange_svg() -> String {
+    let e = flat_explored();
+    let cfg = SearchConfig { strategy: Strategy::Godhs, ..SearchConfig::default() };
+    let r = search_explored(e, &EmbeddedReasoner, "orange", &cfg).unwrap();
+    render_svg(&e.sim, &segment_rooms(&e.sim), Some(&r.trace))
+}
+
+#[test]
+fn the_search_picture_is_stable() {
+    let svg = orange_svg();
+    assert!(svg.contains("#d62728"), "the search route is drawn");
+    assert!(svg.contains("target found"));
+    assert!(svg.contains("(true: kitchen)") || svg.contains("(true: Kitchen)"), "true room types");
+    // The map cells (thousands of rects, the simulator's own drawing) are left out of the
+    // snapshot; every other element (rooms, walls, doors, routes, poses, order, find) is in.
+    let overlay: String =
+        svg.lines().filter(|l| !l.starts_with("<rect x=")).map(|l| format!("{l}\n")).collect();
+    assert!(svg.lines().filter(|l| l.starts_with("<rect x=")).count() > 100, "the map is drawn");
+    insta::assert_snapshot!("flat_orange_godhs_svg", overlay);
+}
+
+#[test]
+fn the_png_has_the_svg_size_and_known_pixels() {
+    let svg = orange_svg();
+    let png = godhs_bench::picture::svg_to_png(&svg).unwrap();
+    let img = resvg::tiny_skia::Pixmap::decode_png(&png).unwrap();
+    let head = svg.lines().next().unwrap();
+    let attr = |name: &str| -> u32 {
+        let at = head.find(&format!("{name}=\"")).unwrap() + name.len() + 2;
+        head[at..].split('"').next().unwrap().parse().unwrap()
+    };
+    assert_eq!((img.width(), img.height()), (attr("width"), attr("height")));
+    // The top-left corner is the background (#f4f4f4): outside the house, never mapped.
+    let c = img.pixel(0, 0).unwrap();
+    assert_eq!((c.red(), c.green(), c.blue()), (0xf4, 0xf4, 0xf4));
+    // The middle of a wall is drawn black.
+    let e = flat_explored();
+    let px = godhs_sim::svg::to_px(&e.sim);
+    let wall = godhs_sim::world::wall_pieces(e.sim.scene()).into_iter().next().unwrap();
+    let (x, y) = px((wall.a.x + wall.b.x) / 2.0, (wall.a.y + wall.b.y) / 2.0);
+    let w = img.pixel(x.round() as u32, y.round() as u32).unwrap();
+    assert!(w.red() < 0x40 && w.green() < 0x40 && w.blue() < 0x40, "{w:?} at {x},{y}");
+}
