@@ -158,6 +158,28 @@ pub fn checks(g: &Group) -> Vec<(String, bool)> {
     if let (Some(a), Some(r)) = (osr(Strategy::Godhs), osr(Strategy::Random)) {
         out.push((format!("GODHS OSR {a:.2}% below Random's {r:.2}%"), a < r));
     }
+    let row = |s: Strategy| g.rows.iter().find(|r| r.strategy == s && r.episodes > 0);
+    if let (Some(p), Some(b)) = (row(Strategy::GodhsPlus), row(Strategy::Godhs)) {
+        out.push((
+            format!(
+                "godhs-plus search time {:.1} s below GODHS's {:.1} s",
+                p.time_s.mean, b.time_s.mean
+            ),
+            p.time_s.mean < b.time_s.mean,
+        ));
+        out.push((
+            format!("godhs-plus path {:.1} m below GODHS's {:.1} m", p.path_m.mean, b.path_m.mean),
+            p.path_m.mean < b.path_m.mean,
+        ));
+        out.push((
+            format!("godhs-plus SPL {:.3} above GODHS's {:.3}", p.spl.mean, b.spl.mean),
+            p.spl.mean > b.spl.mean,
+        ));
+        out.push((
+            format!("godhs-plus OSR {:.2}% no worse than GODHS's {:.2}%", p.osr.mean, b.osr.mean),
+            p.osr.mean <= b.osr.mean,
+        ));
+    }
     if let Some(o) = osr(Strategy::Oracle) {
         let others: Vec<f64> = g
             .rows

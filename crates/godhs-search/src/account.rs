@@ -122,6 +122,12 @@ pub fn account(report: &SearchReport) -> String {
             Event::ExhaustivePass { t_s, units } => {
                 let _ = writeln!(out, "{t_s:7.1} s  the strategy's order is exhausted: searching the {units} carrier features left, nearest first");
             }
+            Event::Belief { t_s, carrier, feature, p, cost_s, units, .. } => {
+                let _ = writeln!(
+                    out,
+                    "{t_s:7.1} s    next: {carrier} {feature} (p {p:.3}, about {cost_s:.0} s, {units} units in play)"
+                );
+            }
             Event::Route { .. } | Event::End { .. } => {}
         }
     }

@@ -18,12 +18,22 @@ pub enum Strategy {
     Oracle,
     /// One reasoner call ranks every carrier of the house at once (no room level).
     Flat,
+    /// Beyond the paper: the next look maximises detection probability per second under a
+    /// posterior updated after every failed look ([`crate::plus`]).
+    #[serde(rename = "godhs-plus")]
+    GodhsPlus,
 }
 
 impl Strategy {
     /// Every strategy, in the order tables list them.
-    pub const ALL: [Strategy; 5] =
-        [Strategy::Godhs, Strategy::Coverage, Strategy::Random, Strategy::Oracle, Strategy::Flat];
+    pub const ALL: [Strategy; 6] = [
+        Strategy::Godhs,
+        Strategy::Coverage,
+        Strategy::Random,
+        Strategy::Oracle,
+        Strategy::Flat,
+        Strategy::GodhsPlus,
+    ];
 
     /// The name used on the command line and in traces.
     pub fn as_str(self) -> &'static str {
@@ -33,13 +43,14 @@ impl Strategy {
             Strategy::Random => "random",
             Strategy::Oracle => "oracle",
             Strategy::Flat => "flat",
+            Strategy::GodhsPlus => "godhs-plus",
         }
     }
 
     /// Parses a name; the error lists the choices.
     pub fn parse(s: &str) -> Result<Self, String> {
         Self::ALL.into_iter().find(|k| k.as_str() == s.trim()).ok_or_else(|| {
-            format!("unknown strategy {s:?}; choose one of godhs, coverage, random, oracle, flat")
+            format!("unknown strategy {s:?}; choose one of godhs, coverage, random, oracle, flat, godhs-plus")
         })
     }
 }
@@ -81,6 +92,8 @@ pub struct SearchConfig {
     /// clock: a run that reaches it is not reproducible, so benchmarks report it as a timed-out
     /// episode rather than a result.
     pub max_wall_s: Option<f64>,
+    /// Probability that a look at the unit holding the target misses it (godhs-plus's model).
+    pub miss_probability: f64,
     /// Simulated time charged per reasoner call, seconds (0 for the embedded reasoner's
     /// microseconds; set it to a model's latency to compare search times fairly).
     pub reasoning_s_per_call: f64,
@@ -104,6 +117,7 @@ impl Default for SearchConfig {
             max_reasoner_calls: 500,
             max_wall_s: None,
             reasoning_s_per_call: 0.0,
+            miss_probability: 0.2,
             room_types: DEFAULT_ROOM_TYPES.iter().map(|s| (*s).to_owned()).collect(),
             plan: PlanConfig::default(),
             render_svg: false,

@@ -22,6 +22,15 @@
 //!   nearest instance of the target (then the next instances).
 //! - **flat**: one SortCarriers call over every carrier of the house, then ReasonFeatures per
 //!   carrier, in that order.
+//! - **godhs-plus** (beyond the paper, [`crate::plus`]): InferRoom, SortRooms and one
+//!   house-wide SortCarriers give a prior over every (carrier, feature) unit; each step looks
+//!   where detection probability per second of estimated cost is highest (ordered exactly among
+//!   the best few), asking ReasonFeatures when a carrier first comes up, and updates the belief
+//!   by Bayes' rule after each failed look. Every choice is a `belief` event in the trace.
+//!
+//! GODHS, after its rooms, goes back over them in the order searched and asks SortCarriers and
+//! ReasonFeatures again about the carriers and features the filters left out (counted as
+//! re-evaluations).
 //!
 //! After its own order, a strategy falls through to an *exhaustive pass* over every unit not yet
 //! searched, nearest carrier first ([`SearchConfig::exhaustive_fallback`]), so that a target that
@@ -116,6 +125,10 @@ pub(crate) struct Engine<'a> {
     pub(crate) explore_coverage: f64,
     deadline: Option<Instant>,
     trail0: usize,
+    /// Probabilities of the last decision's answer, by key (empty when it gave none).
+    last_probs: BTreeMap<String, f64>,
+    /// Approach poses of carriers, once computed (the map they depend on does not change).
+    approaches: BTreeMap<String, Option<Pose2>>,
 }
 
 /// Runs one search on an explored simulator (see [`crate::search`]).
@@ -170,6 +183,8 @@ pub(crate) fn run(
         explore_coverage: exploration.2,
         deadline: cfg.max_wall_s.map(|s| Instant::now() + Duration::from_secs_f64(s.max(0.0))),
         trail0: 0,
+        last_probs: BTreeMap::new(),
+        approaches: BTreeMap::new(),
     };
     e.trail0 = e.sim.trail().len();
     e.push(Event::Start {
@@ -194,6 +209,7 @@ pub(crate) fn run(
         Strategy::Random => e.random(),
         Strategy::Oracle => e.oracle(),
         Strategy::Flat => e.flat(),
+        Strategy::GodhsPlus => e.godhs_plus(),
     }
     if !e.done() && cfg.exhaustive_fallback {
         e.exhaustive();
@@ -285,6 +301,7 @@ impl Engine<'_> {
             reasks: 0,
             reevaluation,
         };
+        self.last_probs.clear();
         let mut answer: Vec<String> = if !self.budget_ok() {
             record.fallback = Some(self.stopped.clone().unwrap_or_default());
             candidates.to_vec()
@@ -314,6 +331,10 @@ impl Engine<'_> {
                     }
                     record.probabilities =
                         d.probabilities().map(|v| v.iter().map(|x| r6(*x)).collect());
+                    self.last_probs = d
+                        .probabilities()
+                        .map(|v| d.order().iter().cloned().zip(v.iter().copied()).collect())
+                        .unwrap_or_default();
                     d.order().iter().filter(|k| candidates.contains(k)).cloned().collect()
                 }
                 Err(e) => {
@@ -370,13 +391,22 @@ impl Engine<'_> {
     }
 
     /// Distance to a carrier: to its approach pose, else (none) infinite.
-    fn carrier_distance(&self, field: &[f64], track: &str) -> f64 {
-        let Some(m) = carrier_model(&self.sim, track) else { return f64::INFINITY };
-        approach_pose(&self.sim, &m).map_or(f64::INFINITY, |p| self.field_at(field, [p.x, p.y]))
+    fn carrier_distance(&mut self, field: &[f64], track: &str) -> f64 {
+        self.approach(track).map_or(f64::INFINITY, |p| self.field_at(field, [p.x, p.y]))
+    }
+
+    /// The approach pose of a carrier (cached).
+    fn approach(&mut self, track: &str) -> Option<Pose2> {
+        if let Some(p) = self.approaches.get(track) {
+            return *p;
+        }
+        let p = carrier_model(&self.sim, track).and_then(|m| approach_pose(&self.sim, &m));
+        self.approaches.insert(track.to_owned(), p);
+        p
     }
 
     /// Sorts tracks nearest first (ties by track).
-    fn nearest_first(&self, tracks: &[String]) -> Vec<String> {
+    fn nearest_first(&mut self, tracks: &[String]) -> Vec<String> {
         let field = self.field_here();
         let mut v: Vec<(f64, String)> =
             tracks.iter().map(|t| (self.carrier_distance(&field, t), t.clone())).collect();
@@ -625,7 +655,12 @@ impl Engine<'_> {
     }
 
     fn godhs(&mut self) {
-        // InferRoom for every room with objects.
+        self.infer_rooms();
+        self.godhs_rooms();
+    }
+
+    /// InferRoom for every room with objects.
+    fn infer_rooms(&mut self) {
         let types: Vec<String> = self.cfg.room_types.clone();
         for r in 0..self.seg.rooms.len() {
             let labels: Vec<String> =
@@ -642,6 +677,9 @@ impl Engine<'_> {
             });
             self.room_types[r] = answer.first().cloned().unwrap_or_else(|| "unknown".into());
         }
+    }
+
+    fn godhs_rooms(&mut self) {
         let all_rooms: Vec<String> = (0..self.seg.rooms.len()).map(|r| r.to_string()).collect();
         let mut remaining = self.sort_rooms(&all_rooms, false);
         let mut visited: Vec<usize> = Vec::new();
@@ -859,6 +897,206 @@ impl Engine<'_> {
         }
     }
 
+    /// Probabilities for an answer: the decision's own where it gave them for every entry,
+    /// else weights from the ranks ([`crate::plus::rank_weights`]).
+    fn answer_probs(&self, answer: &[String]) -> Vec<f64> {
+        let given: Option<Vec<f64>> =
+            answer.iter().map(|k| self.last_probs.get(k).copied()).collect();
+        match given {
+            Some(v) if v.iter().sum::<f64>() > 0.0 => {
+                let s: f64 = v.iter().sum();
+                v.into_iter().map(|x| x / s).collect()
+            }
+            _ => crate::plus::rank_weights(answer.len()),
+        }
+    }
+
+    /// Estimated seconds of looking at a feature of a carrier once there.
+    fn look_cost_s(&self, track: &str, feature: Feature) -> f64 {
+        let t = &self.sim.config().time;
+        let views = crate::plus::VIEWS.iter().find(|(f, _)| *f == feature).map_or(2.0, |v| v.1);
+        let scan = if self.scans.contains_key(track) { 0.0 } else { t.focused_scan_s };
+        let open = if feature == Feature::Inside { 2.0 * t.open_close_s } else { 0.0 };
+        scan + views * (crate::plus::ARM_PER_VIEW_S + t.look_s) + open
+    }
+
+    /// godhs-plus ([`crate::plus`]): the next look maximises detection probability per second
+    /// under the posterior, ordered exactly among the best few.
+    fn godhs_plus(&mut self) {
+        use crate::plus::{best_order, index, update_after_miss, EXACT_CANDIDATES};
+        self.infer_rooms();
+        let n_rooms = self.seg.rooms.len();
+        let all_rooms: Vec<String> = (0..n_rooms).map(|r| r.to_string()).collect();
+        let room_order = self.sort_rooms(&all_rooms, false);
+        let room_w = self.answer_probs(&room_order);
+        let mut p_room = vec![0.0; n_rooms];
+        for (k, w) in room_order.iter().zip(&room_w) {
+            if let Ok(r) = k.parse::<usize>() {
+                if r < n_rooms {
+                    p_room[r] = *w;
+                }
+            }
+        }
+        let tracks: Vec<String> = self.known.iter().map(|k| k.track.clone()).collect();
+        if tracks.is_empty() {
+            return;
+        }
+        let house_order = if tracks.len() == 1 {
+            self.last_probs.clear();
+            tracks.clone()
+        } else {
+            self.sort_carriers("house", &tracks, false)
+        };
+        let house_w = self.answer_probs(&house_order);
+        let p_house: BTreeMap<String, f64> =
+            house_order.iter().cloned().zip(house_w.iter().copied()).collect();
+        let room_of_track: BTreeMap<String, usize> =
+            self.known.iter().map(|k| (k.track.clone(), k.room)).collect();
+        let mut room_sum = vec![0.0; n_rooms.max(1)];
+        for (t, w) in &p_house {
+            if let Some(&r) = room_of_track.get(t) {
+                if r < room_sum.len() {
+                    room_sum[r] += w;
+                }
+            }
+        }
+        // Units and their prior: p(c) times the feature split.
+        let mut units: Vec<(String, Feature)> = Vec::new();
+        let mut p: Vec<f64> = Vec::new();
+        for t in &house_order {
+            let ph = p_house.get(t).copied().unwrap_or(0.0);
+            let r = room_of_track.get(t).copied().unwrap_or(0);
+            let pr = p_room.get(r).copied().unwrap_or(0.0);
+            let within =
+                if room_sum.get(r).copied().unwrap_or(0.0) > 0.0 { ph / room_sum[r] } else { 0.0 };
+            let pc = 0.5 * ph + 0.5 * pr * within;
+            let feats = self.features_of(t);
+            let split = feature_split(&feats, None);
+            for (f, share) in feats.iter().zip(split) {
+                units.push((t.clone(), *f));
+                p.push(pc * share);
+            }
+        }
+        let miss_p = self.cfg.miss_probability.clamp(0.0, 1.0);
+        let mut reasoned: BTreeSet<String> = BTreeSet::new();
+        loop {
+            if !self.budget_ok() {
+                return;
+            }
+            // Units already searched leave play (their mass stays outside: "elsewhere").
+            let mut k = 0;
+            while k < units.len() {
+                if self.searched_units.contains(&units[k]) {
+                    units.remove(k);
+                    p.remove(k);
+                } else {
+                    k += 1;
+                }
+            }
+            if units.is_empty() {
+                return;
+            }
+            let field = self.field_here();
+            let drive = |sim: &Simulator, m: f64| sim.config().drive_time_s(m, 0.0);
+            let mut approach: Vec<Option<Pose2>> = Vec::with_capacity(units.len());
+            let mut cost: Vec<f64> = Vec::with_capacity(units.len());
+            for (t, f) in &units {
+                let a = self.approach(t);
+                let d = a.map_or(f64::INFINITY, |q| self.field_at(&field, [q.x, q.y]));
+                approach.push(a);
+                cost.push(drive(&self.sim, d) + self.look_cost_s(t, *f));
+            }
+            // Units that cannot be reached are dropped (no information, no update).
+            let unreachable: Vec<usize> =
+                (0..units.len()).filter(|&i| !cost[i].is_finite()).collect();
+            if !unreachable.is_empty() {
+                for &i in unreachable.iter().rev() {
+                    units.remove(i);
+                    p.remove(i);
+                }
+                continue;
+            }
+            let miss = vec![miss_p; units.len()];
+            let mut by_index: Vec<usize> = (0..units.len()).collect();
+            by_index.sort_by(|&x, &y| {
+                index(p[y], miss[y], cost[y])
+                    .total_cmp(&index(p[x], miss[x], cost[x]))
+                    .then(x.cmp(&y))
+            });
+            let cands: Vec<usize> = by_index.iter().copied().take(EXACT_CANDIDATES).collect();
+            let look_only: Vec<f64> = units.iter().map(|(t, f)| self.look_cost_s(t, *f)).collect();
+            let step = |prev: Option<usize>, k: usize| -> f64 {
+                match prev {
+                    None => cost[k],
+                    Some(j) if units[j].0 == units[k].0 => look_only[k],
+                    Some(j) => {
+                        let (a, b) = (approach[j], approach[k]);
+                        let d = match (a, b) {
+                            (Some(a), Some(b)) => (a.x - b.x).hypot(a.y - b.y),
+                            _ => f64::INFINITY,
+                        };
+                        self.sim.config().drive_time_s(crate::plus::DETOUR * d, 0.0) + look_only[k]
+                    }
+                }
+            };
+            let order = best_order(&cands, &p, &miss, &step);
+            let Some(&j) = order.first() else { return };
+            let (track, feature) = units[j].clone();
+            if !reasoned.contains(&track) {
+                // ReasonFeatures splits the carrier's (posterior) mass over its features.
+                reasoned.insert(track.clone());
+                let feats = self.features_of(&track);
+                if feats.len() > 1 {
+                    let label = self.label_of(&track);
+                    let names = Self::feature_names(&feats);
+                    let target = self.target.clone();
+                    let answer = self.ask("reason_features", &track, &names, false, false, |r| {
+                        r.reason_features(&target, &label, &feats)
+                    });
+                    let w = self.answer_probs(&answer);
+                    let chosen: Vec<(Feature, f64)> = answer
+                        .iter()
+                        .zip(w)
+                        .filter_map(|(n, w)| Feature::parse(n).map(|f| (f, w)))
+                        .collect();
+                    let split = feature_split(&feats, Some(&chosen));
+                    let mass: f64 =
+                        units.iter().zip(&p).filter(|(u, _)| u.0 == track).map(|(_, x)| *x).sum();
+                    for (i, u) in units.iter().enumerate() {
+                        if u.0 == track {
+                            if let Some(k) = feats.iter().position(|f| *f == u.1) {
+                                p[i] = mass * split[k];
+                            }
+                        }
+                    }
+                }
+                continue;
+            }
+            let t_s = self.now();
+            self.push(Event::Belief {
+                t_s,
+                carrier: track.clone(),
+                feature: feature.to_string(),
+                p: r6(p[j]),
+                miss: r6(miss[j]),
+                cost_s: r6(cost[j]),
+                index: r6(index(p[j], miss[j], cost[j])),
+                units: units.len(),
+                mass: r6(p.iter().sum()),
+                exact: by_index.first() != Some(&j),
+            });
+            let views_before = self.views;
+            if self.look(&track, feature) {
+                return;
+            }
+            if self.views > views_before {
+                update_after_miss(&mut p, &miss, j);
+            }
+            units.remove(j);
+            p.remove(j);
+        }
+    }
+
     /// Every unit not yet searched, nearest carrier first.
     fn exhaustive(&mut self) {
         let units: usize = self
@@ -900,6 +1138,36 @@ impl Engine<'_> {
             }
         }
     }
+}
+
+/// A carrier's feature split: with no answer, [`crate::plus::FEATURE_PRIOR`] over its features;
+/// with ReasonFeatures' chosen features and weights, those share all but
+/// [`crate::plus::LEFT_OUT_SHARE`] of the mass by weight and the others the rest equally.
+fn feature_split(feats: &[Feature], chosen: Option<&[(Feature, f64)]>) -> Vec<f64> {
+    use crate::plus::{FEATURE_PRIOR, LEFT_OUT_SHARE};
+    let mut w: Vec<f64> = match chosen {
+        None => feats
+            .iter()
+            .map(|f| FEATURE_PRIOR.iter().find(|(g, _)| g == f).map_or(0.05, |x| x.1))
+            .collect(),
+        Some(ch) => {
+            let total: f64 = ch.iter().map(|c| c.1).sum::<f64>().max(f64::MIN_POSITIVE);
+            let left = feats.iter().filter(|f| !ch.iter().any(|c| c.0 == **f)).count();
+            let keep = if left == 0 { 1.0 } else { 1.0 - LEFT_OUT_SHARE };
+            feats
+                .iter()
+                .map(|f| match ch.iter().find(|c| c.0 == *f) {
+                    Some(c) => keep * c.1 / total,
+                    None => LEFT_OUT_SHARE / left as f64,
+                })
+                .collect()
+        }
+    };
+    let s: f64 = w.iter().sum();
+    if s > 0.0 {
+        w.iter_mut().for_each(|x| *x /= s);
+    }
+    w
 }
 
 /// The route driven, thinned to points at least 0.2 m apart (the last point always kept).

@@ -19,6 +19,7 @@ pub mod config;
 pub mod engine;
 pub mod labels;
 pub mod metrics;
+pub mod plus;
 pub mod render;
 pub mod trace;
 

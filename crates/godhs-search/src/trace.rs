@@ -154,6 +154,29 @@ pub enum Event {
         /// The feature being searched.
         feature: String,
     },
+    /// godhs-plus chose its next look: the numbers it used.
+    Belief {
+        /// Simulated time, seconds.
+        t_s: f64,
+        /// The carrier chosen.
+        carrier: String,
+        /// The feature chosen.
+        feature: String,
+        /// Its probability of holding the target (posterior).
+        p: f64,
+        /// Its miss probability.
+        miss: f64,
+        /// Its estimated cost from here, seconds.
+        cost_s: f64,
+        /// Its index, p (1 - miss) / cost.
+        index: f64,
+        /// Units still in play.
+        units: usize,
+        /// Sum of their probabilities (the rest: none of them).
+        mass: f64,
+        /// Whether the exact order (not the index alone) made the choice.
+        exact: bool,
+    },
     /// The strategy's own order is exhausted; the exhaustive pass begins.
     ExhaustivePass {
         /// Simulated time, seconds.
@@ -193,6 +216,7 @@ impl Event {
             | Event::Found { t_s, .. }
             | Event::ExhaustivePass { t_s, .. }
             | Event::Route { t_s, .. }
+            | Event::Belief { t_s, .. }
             | Event::End { t_s, .. } => *t_s,
         }
     }

@@ -70,7 +70,7 @@ fn godhs_finds_the_orange_inside_the_fridge() {
 
 #[test]
 fn the_same_inputs_give_byte_identical_traces() {
-    for s in [Strategy::Godhs, Strategy::Random] {
+    for s in [Strategy::Godhs, Strategy::Random, Strategy::GodhsPlus] {
         let a = to_jsonl(&run(s, "orange").trace);
         let b = to_jsonl(&run(s, "orange").trace);
         assert_eq!(a, b, "{s:?}");
@@ -176,4 +176,48 @@ fn every_strategy_finds_present_targets_and_oracle_is_never_worse() {
             );
         }
     }
+}
+
+#[test]
+fn godhs_plus_records_every_choice_with_its_numbers_and_beats_godhs_on_time_here() {
+    use godhs_search::trace::Event;
+    let plus = run(Strategy::GodhsPlus, "orange");
+    assert!(plus.metrics.success);
+    let beliefs: Vec<&Event> =
+        plus.trace.iter().filter(|e| matches!(e, Event::Belief { .. })).collect();
+    assert!(!beliefs.is_empty());
+    let mut last_units = usize::MAX;
+    for b in &beliefs {
+        let Event::Belief { p, miss, cost_s, index, units, mass, .. } = b else { unreachable!() };
+        assert!((0.0..=1.0).contains(p) && (0.0..=1.0).contains(mass) && *p <= *mass + 1e-9);
+        assert!(*cost_s > 0.0 && cost_s.is_finite());
+        assert!((index - p * (1.0 - miss) / cost_s).abs() < 1e-5, "{b:?}");
+        assert!(*units < last_units, "each look takes a unit out of play");
+        last_units = *units;
+    }
+    // Every look is preceded by its choice.
+    let views: Vec<(&String, &String)> = plus
+        .trace
+        .iter()
+        .filter_map(|e| match e {
+            Event::Plan { carrier, feature, .. } => Some((carrier, feature)),
+            _ => None,
+        })
+        .collect();
+    for (c, f) in views {
+        assert!(beliefs.iter().any(
+            |b| matches!(b, Event::Belief { carrier, feature, .. } if carrier == c && feature == f)
+        ));
+    }
+    let godhs = run(Strategy::Godhs, "orange");
+    assert!(plus.metrics.time.total_s < godhs.metrics.time.total_s);
+    assert!(plus.metrics.spl > godhs.metrics.spl);
+}
+
+#[test]
+fn godhs_plus_with_a_reasoner_without_probabilities_ranks_by_weights() {
+    // The order reasoner gives ranks, no probabilities: rank weights stand in.
+    let cfg = SearchConfig { strategy: Strategy::GodhsPlus, ..SearchConfig::default() };
+    let r = search_explored(flat(), &OrderReasoner, "orange", &cfg).unwrap();
+    assert!(r.metrics.success, "{:?}", r.outcome);
 }

@@ -37,7 +37,7 @@ pub struct SearchBenchArgs {
     /// Targets picked per house by the protocol.
     #[arg(long, default_value_t = 5)]
     pub targets_per_house: usize,
-    /// Strategies, comma-separated, in table order.
+    /// Strategies, comma-separated, in table order (godhs-plus may be added).
     #[arg(long, default_value = "godhs,coverage,random,oracle,flat")]
     pub strategies: String,
     /// The reasoner: embedded (default), order, ollama:MODEL, openai:MODEL, replay:DIR.

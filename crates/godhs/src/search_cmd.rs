@@ -22,7 +22,8 @@ pub struct SearchArgs {
     /// What to find (a label, for example `orange` or `cell phone`).
     #[arg(long)]
     pub target: String,
-    /// godhs (Algorithm 1), coverage, random, oracle or flat.
+    /// godhs (Algorithm 1), coverage, random, oracle, flat, or godhs-plus (cost-aware, beyond the
+    /// paper).
     #[arg(long, default_value = "godhs")]
     pub strategy: String,
     /// The reasoner: embedded (default), order, ollama:MODEL, openai:MODEL, replay:DIR.

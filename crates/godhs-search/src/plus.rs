@@ -1,0 +1,322 @@
+//! GODHS+ (`--strategy godhs-plus`): cost-aware search with a belief over where the target is.
+//!
+//! # The model
+//!
+//! The search units are the (carrier, feature) regions of the carriers the robot has seen. The
+//! target lies in unit `i` with prior probability `p_i` (the units' probabilities need not sum
+//! to one: the rest is "in none of them"). A look at `i` costs `c_i` seconds and, when the target
+//! is there, misses it with probability `a_i`. Looking at the units in the order `o` costs, in
+//! expectation,
+//!
+//! ```text
+//! E[C](o) = sum_k  c(o_{k-1}, o_k) * (1 - sum_{j<k} q_{o_j}),    q_i = p_i (1 - a_i),
+//! ```
+//!
+//! where the factor is the probability that the search is still going when `o_k` begins (each
+//! unit is looked at once). With costs that do not depend on the order, sorting by the index
+//! `q_i / c_i`, largest first, minimises `E[C]` (Smith's rule; Blackwell's rule for search with
+//! misses, applied to the current posterior after each look). After a look at `j` that did not
+//! see the target, Bayes' rule gives `p_j <- p_j a_j / (1 - q_j)` and `p_i <- p_i / (1 - q_j)`
+//! for the others ([`update_after_miss`]).
+//!
+//! # Where the numbers come from
+//!
+//! - *Probabilities* from the reasoner. InferRoom types the rooms; SortRooms ranks them and one
+//!   house-wide SortCarriers ranks every carrier. A carrier's prior mixes the two views:
+//!   `p(c) = 0.5 P_house(c) + 0.5 P_room(r(c)) P_house(c) / sum_{c' in r(c)} P_house(c')`.
+//!   ReasonFeatures splits a carrier's mass over its features, asked when the carrier first
+//!   comes up (until then the split is [`FEATURE_PRIOR`]); features it leaves out keep
+//!   [`LEFT_OUT_SHARE`] of the mass between them. Reasoners that give probabilities (the embedded
+//!   one) are used as they are; for answers without them (chat backends), rank `k` of `n` gets
+//!   weight `1 / (k + 1)`, normalised ([`rank_weights`]).
+//! - *Costs* from the map and the time model: driving from where the robot is to the carrier's
+//!   approach pose (navigation distance, [`godhs_sim::SimConfig::drive_time_s`]), a focused scan
+//!   if the carrier was not scanned yet, the expected views of the feature ([`VIEWS`]) times the
+//!   arm move and capture, and opening and closing for an inside.
+//! - *Misses*: one probability for every look ([`crate::SearchConfig::miss_probability`],
+//!   default 0.2: the planner's views cover about 90% of a feature's points, and small things
+//!   hide behind others).
+//!
+//! # The choice
+//!
+//! Each step takes the [`EXACT_CANDIDATES`] units of largest index and orders them exactly
+//! ([`best_order`], dynamic programming over subsets) with order-dependent costs: the first leg
+//! from the robot by navigation distance, the legs between carriers by straight-line distance
+//! times [`DETOUR`]; the first unit of the best order is looked at. Then the posterior is
+//! updated and the choice made again, so the search leaves a room as soon as another unit is
+//! worth more per second.
+//!
+//! # Departures from the theory
+//!
+//! - A unit is looked at once: the simulator's detection is deterministic per view, so a second
+//!   look from the same planned views would see the same; the posterior still records the miss.
+//! - A unit that cannot be planned or reached is dropped without an update (it says nothing
+//!   about the target).
+//! - Carriers first seen during inspection views are left to the exhaustive pass that follows.
+//! - Costs are estimates made before planning; the real plan may take more or fewer views.
+
+/// Feature split of a carrier before ReasonFeatures is asked: top, inside, bottom, sides.
+pub const FEATURE_PRIOR: [(godhs_scene::Feature, f64); 4] = [
+    (godhs_scene::Feature::Top, 0.5),
+    (godhs_scene::Feature::Inside, 0.3),
+    (godhs_scene::Feature::Bottom, 0.15),
+    (godhs_scene::Feature::Sides, 0.05),
+];
+
+/// Share of a carrier's mass left to the features ReasonFeatures did not choose.
+pub const LEFT_OUT_SHARE: f64 = 0.1;
+
+/// Expected views per feature: top, inside, bottom, sides.
+pub const VIEWS: [(godhs_scene::Feature, f64); 4] = [
+    (godhs_scene::Feature::Top, 2.0),
+    (godhs_scene::Feature::Inside, 3.0),
+    (godhs_scene::Feature::Bottom, 2.0),
+    (godhs_scene::Feature::Sides, 4.0),
+];
+
+/// Arm time per view, seconds, for the cost estimate (the flat's searches average about 3 s of
+/// arm motion per view).
+pub const ARM_PER_VIEW_S: f64 = 3.0;
+
+/// Units ordered exactly at each step.
+pub const EXACT_CANDIDATES: usize = 7;
+
+/// Straight-line distance between carriers times this is the travel estimate between them.
+pub const DETOUR: f64 = 1.3;
+
+/// Costs below this are treated as this (seconds), so that the index stays finite.
+pub const MIN_COST_S: f64 = 1e-6;
+
+/// The index of a unit: detection probability per second.
+pub fn index(p: f64, miss: f64, cost_s: f64) -> f64 {
+    p * (1.0 - miss) / cost_s.max(MIN_COST_S)
+}
+
+/// Bayes' rule after a look at `j` that did not see the target.
+pub fn update_after_miss(p: &mut [f64], miss: &[f64], j: usize) {
+    let q = p[j] * (1.0 - miss[j]);
+    let z = 1.0 - q;
+    if z <= 0.0 {
+        // The target was certainly there and certainly seen: a miss is impossible. Keep the
+        // belief as it is rather than divide by zero.
+        return;
+    }
+    for (i, x) in p.iter_mut().enumerate() {
+        if i == j {
+            *x = *x * miss[j] / z;
+        } else {
+            *x /= z;
+        }
+    }
+}
+
+/// Weights from a rank order: rank `k` (0-based) of `n` gets `1 / (k + 1)`, normalised.
+pub fn rank_weights(n: usize) -> Vec<f64> {
+    let raw: Vec<f64> = (0..n).map(|k| 1.0 / (k as f64 + 1.0)).collect();
+    let s: f64 = raw.iter().sum();
+    raw.into_iter().map(|w| w / s.max(f64::MIN_POSITIVE)).collect()
+}
+
+/// Expected cost of looking at `order` (indices into `p`, `miss`), with `cost(prev, next)`
+/// the cost of the look at `next` after `prev` (`None`: the first look, from the robot).
+pub fn expected_cost(
+    order: &[usize],
+    p: &[f64],
+    miss: &[f64],
+    cost: &dyn Fn(Option<usize>, usize) -> f64,
+) -> f64 {
+    let mut going = 1.0;
+    let mut total = 0.0;
+    let mut prev = None;
+    for &k in order {
+        total += cost(prev, k) * going;
+        going -= p[k] * (1.0 - miss[k]);
+        prev = Some(k);
+    }
+    total
+}
+
+/// The order of `cands` (indices into `p`, `miss`) with the least [`expected_cost`], by dynamic
+/// programming over subsets (exact; `cands.len()` at most 16). Ties go to the earlier candidate.
+pub fn best_order(
+    cands: &[usize],
+    p: &[f64],
+    miss: &[f64],
+    cost: &dyn Fn(Option<usize>, usize) -> f64,
+) -> Vec<usize> {
+    let n = cands.len().min(16);
+    if n == 0 {
+        return Vec::new();
+    }
+    let full = (1usize << n) - 1;
+    let q: Vec<f64> = cands[..n].iter().map(|&k| p[k] * (1.0 - miss[k])).collect();
+    // best[s][l]: least cost of looking at set s, ending at l (l in s); from[s][l]: previous.
+    let mut best = vec![vec![f64::INFINITY; n]; full + 1];
+    let mut from = vec![vec![usize::MAX; n]; full + 1];
+    for l in 0..n {
+        best[1 << l][l] = cost(None, cands[l]);
+    }
+    for s in 1..=full {
+        let found: f64 = (0..n).filter(|i| s & (1 << i) != 0).map(|i| q[i]).sum();
+        let going = 1.0 - found;
+        for l in 0..n {
+            if s & (1 << l) == 0 || !best[s][l].is_finite() {
+                continue;
+            }
+            for m in 0..n {
+                if s & (1 << m) != 0 {
+                    continue;
+                }
+                let t = s | (1 << m);
+                let v = best[s][l] + cost(Some(cands[l]), cands[m]) * going;
+                if v < best[t][m] - 1e-12 {
+                    best[t][m] = v;
+                    from[t][m] = l;
+                }
+            }
+        }
+    }
+    let mut l = (0..n).fold(0, |b, k| if best[full][k] < best[full][b] - 1e-12 { k } else { b });
+    let mut s = full;
+    let mut rev = Vec::with_capacity(n);
+    loop {
+        rev.push(cands[l]);
+        let prev = from[s][l];
+        s &= !(1 << l);
+        if prev == usize::MAX {
+            break;
+        }
+        l = prev;
+    }
+    rev.reverse();
+    rev
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rand::{Rng, SeedableRng};
+    use rand_chacha::ChaCha8Rng;
+
+    fn permutations(n: usize) -> Vec<Vec<usize>> {
+        if n == 0 {
+            return vec![Vec::new()];
+        }
+        let mut out = Vec::new();
+        for p in permutations(n - 1) {
+            for k in 0..=p.len() {
+                let mut q = p.clone();
+                q.insert(k, n - 1);
+                out.push(q);
+            }
+        }
+        out
+    }
+
+    fn brute_min(p: &[f64], a: &[f64], cost: &dyn Fn(Option<usize>, usize) -> f64) -> f64 {
+        permutations(p.len())
+            .iter()
+            .map(|o| expected_cost(o, p, a, cost))
+            .fold(f64::INFINITY, f64::min)
+    }
+
+    fn instance(rng: &mut ChaCha8Rng, n: usize) -> (Vec<f64>, Vec<f64>) {
+        let mut p: Vec<f64> = (0..n).map(|_| rng.random_range(0.01..1.0)).collect();
+        let total: f64 = p.iter().sum::<f64>() / rng.random_range(0.7..1.0);
+        p.iter_mut().for_each(|x| *x /= total);
+        let a: Vec<f64> = (0..n).map(|_| rng.random_range(0.0..0.5)).collect();
+        (p, a)
+    }
+
+    #[test]
+    fn with_fixed_costs_the_index_order_is_optimal() {
+        let mut rng = ChaCha8Rng::seed_from_u64(1);
+        for _ in 0..200 {
+            let n = rng.random_range(1..=6);
+            let (p, a) = instance(&mut rng, n);
+            let c: Vec<f64> = (0..n).map(|_| rng.random_range(0.5..20.0)).collect();
+            let cost = |_: Option<usize>, k: usize| c[k];
+            let mut order: Vec<usize> = (0..n).collect();
+            order.sort_by(|&x, &y| index(p[y], a[y], c[y]).total_cmp(&index(p[x], a[x], c[x])));
+            let by_index = expected_cost(&order, &p, &a, &cost);
+            let optimum = brute_min(&p, &a, &cost);
+            assert!((by_index - optimum).abs() < 1e-9, "{by_index} vs {optimum}");
+        }
+    }
+
+    #[test]
+    fn the_exact_order_equals_exhaustive_search_with_travel_between_looks() {
+        let mut rng = ChaCha8Rng::seed_from_u64(2);
+        for _ in 0..100 {
+            let n = rng.random_range(1..=7);
+            let (p, a) = instance(&mut rng, n);
+            let pos: Vec<(f64, f64)> = (0..n)
+                .map(|_| (rng.random_range(0.0..10.0), rng.random_range(0.0..10.0)))
+                .collect();
+            let look: Vec<f64> = (0..n).map(|_| rng.random_range(1.0..8.0)).collect();
+            let cost = |prev: Option<usize>, k: usize| {
+                let from = prev.map_or((0.0, 0.0), |j| pos[j]);
+                ((from.0 - pos[k].0).powi(2) + (from.1 - pos[k].1).powi(2)).sqrt() + look[k]
+            };
+            let cands: Vec<usize> = (0..n).collect();
+            let order = best_order(&cands, &p, &a, &cost);
+            let mut sorted = order.clone();
+            sorted.sort_unstable();
+            assert_eq!(sorted, cands, "a permutation");
+            let got = expected_cost(&order, &p, &a, &cost);
+            let optimum = brute_min(&p, &a, &cost);
+            assert!((got - optimum).abs() < 1e-9, "{got} vs {optimum}");
+        }
+    }
+
+    #[test]
+    fn with_equal_costs_it_orders_by_probability_like_godhs() {
+        let p = [0.1, 0.4, 0.05, 0.3, 0.15];
+        let a = [0.2; 5];
+        for c in [0.0, 1.0] {
+            let cost = |_: Option<usize>, _: usize| c;
+            let order = best_order(&[0, 1, 2, 3, 4], &p, &a, &cost);
+            if c > 0.0 {
+                assert_eq!(order, [1, 3, 4, 0, 2]);
+            }
+            let mut by_index: Vec<usize> = (0..5).collect();
+            by_index.sort_by(|&x, &y| index(p[y], a[y], c).total_cmp(&index(p[x], a[x], c)));
+            assert_eq!(by_index, [1, 3, 4, 0, 2]);
+        }
+    }
+
+    #[test]
+    fn the_posterior_update_is_bayes_rule() {
+        // Brute force: the joint over "where the target is" (n units or nowhere) and "the look at
+        // j saw it", conditioned on not seeing it.
+        let p = [0.3, 0.25, 0.2, 0.1];
+        let a = [0.1, 0.3, 0.5, 0.0];
+        for j in 0..4 {
+            let nowhere = 1.0 - p.iter().sum::<f64>();
+            let mut joint: Vec<f64> =
+                p.iter().enumerate().map(|(i, &x)| if i == j { x * a[j] } else { x }).collect();
+            let z = joint.iter().sum::<f64>() + nowhere;
+            joint.iter_mut().for_each(|x| *x /= z);
+            let mut got = p.to_vec();
+            update_after_miss(&mut got, &a, j);
+            for (g, w) in got.iter().zip(&joint) {
+                assert!((g - w).abs() < 1e-12, "{got:?} vs {joint:?}");
+            }
+        }
+    }
+
+    #[test]
+    fn a_certain_find_that_missed_leaves_the_belief_finite() {
+        let mut p = vec![1.0, 0.0];
+        update_after_miss(&mut p, &[0.0, 0.0], 0);
+        assert!(p.iter().all(|x| x.is_finite()));
+    }
+
+    #[test]
+    fn rank_weights_fall_with_rank_and_sum_to_one() {
+        let w = rank_weights(4);
+        assert!((w.iter().sum::<f64>() - 1.0).abs() < 1e-12);
+        assert!(w.windows(2).all(|x| x[0] > x[1]));
+        assert!(rank_weights(0).is_empty());
+    }
+}
