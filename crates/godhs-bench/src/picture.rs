@@ -9,7 +9,22 @@ fn options() -> &'static usvg::Options<'static> {
     static OPTIONS: OnceLock<usvg::Options<'static>> = OnceLock::new();
     OPTIONS.get_or_init(|| {
         let mut o = usvg::Options::default();
-        o.fontdb_mut().load_system_fonts();
+        let db = o.fontdb_mut();
+        db.load_system_fonts();
+        // `sans-serif` names Arial by default; use a sans family the machine has.
+        let family = {
+            let names: Vec<String> =
+                db.faces().flat_map(|f| f.families.iter().map(|(n, _)| n.clone())).collect();
+            names
+                .iter()
+                .find(|n| n.as_str() == "DejaVu Sans")
+                .or_else(|| names.iter().find(|n| n.contains("Sans")))
+                .or_else(|| names.first())
+                .cloned()
+        };
+        if let Some(f) = family {
+            db.set_sans_serif_family(f);
+        }
         o
     })
 }

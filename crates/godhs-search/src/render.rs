@@ -2,7 +2,7 @@
 //! went.
 //!
 //! Layers, bottom to top: the explored occupancy map with the segmented rooms (one colour
-//! each); the true room outlines (dashed) with their true types; walls and doors; the carriers
+//! each); the true room outlines (dashed) with their true types; walls and doors (green, along their walls); the carriers
 //! recognised (dots); the exploration route (thin, grey); and, from a trace: the search route
 //! (red), the chassis pose of every view (blue triangles pointing along the heading), the
 //! camera (EE) position of every view (orange dots, joined to their chassis pose), the carriers
@@ -127,11 +127,20 @@ pub fn render_svg(sim: &Simulator, seg: &Segmentation, trace: Option<&[Event]>) 
         );
     }
     for d in &layout.doors {
-        let (x, y) = px(d.center.x, d.center.y);
-        let r = d.width_m / 2.0 * godhs_sim::svg::SCALE;
+        // The opening, drawn along its wall.
+        let dir = layout
+            .walls
+            .iter()
+            .find(|w| w.id == d.wall)
+            .map(|w| (w.end.x - w.start.x, w.end.y - w.start.y))
+            .filter(|v| v.0.hypot(v.1) > 1e-9)
+            .map_or((1.0, 0.0), |v| (v.0 / v.0.hypot(v.1), v.1 / v.0.hypot(v.1)));
+        let h = d.width_m / 2.0;
+        let (x1, y1) = px(d.center.x - dir.0 * h, d.center.y - dir.1 * h);
+        let (x2, y2) = px(d.center.x + dir.0 * h, d.center.y + dir.1 * h);
         let _ = writeln!(
             s,
-            r##"<circle cx="{x:.1}" cy="{y:.1}" r="{r:.1}" fill="none" stroke="#2ca02c" stroke-width="2"><title>door {}</title></circle>"##,
+            r##"<line x1="{x1:.1}" y1="{y1:.1}" x2="{x2:.1}" y2="{y2:.1}" stroke="#2ca02c" stroke-width="5" stroke-opacity="0.8"><title>door {}</title></line>"##,
             xml(d.id.as_str())
         );
     }
