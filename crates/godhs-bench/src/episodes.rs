@@ -102,6 +102,10 @@ impl HouseRef {
 pub struct Episode {
     /// Its number in the run (0-based, file order).
     pub episode: usize,
+    /// The house's number in the run.
+    pub house_no: usize,
+    /// Seed of the simulator that explores the house (shared by the house's episodes).
+    pub explore_seed: u64,
     /// The house.
     #[serde(flatten)]
     pub house: HouseRef,

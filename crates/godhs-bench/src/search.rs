@@ -83,8 +83,6 @@ pub struct Record {
     /// The episode (for a house that failed to load: its house, no target).
     #[serde(flatten)]
     pub episode: Episode,
-    /// House number in the run.
-    pub house_no: usize,
     /// The strategy.
     pub strategy: Strategy,
     /// `ok` or `failed`.
@@ -162,6 +160,8 @@ fn failed_house(job: &HouseJob, opts: &RunOptions, why: &str, send: &mut dyn FnM
     for &strategy in &opts.strategies {
         let episode = Episode {
             episode: job.first_episode,
+            house_no: job.house_no,
+            explore_seed: 0,
             house: job.house.clone(),
             name: String::new(),
             rooms: 0,
@@ -171,7 +171,6 @@ fn failed_house(job: &HouseJob, opts: &RunOptions, why: &str, send: &mut dyn FnM
         };
         send(Message::Record(Box::new(Record {
             episode,
-            house_no: job.house_no,
             strategy,
             status: "failed",
             failure: Some(why.to_owned()),
@@ -198,7 +197,12 @@ pub fn run_house(
     };
     let name = scene.name().to_owned();
     let rooms = scene.layout().rooms.len();
-    let seed = house_seed(opts.seed, job.house_no);
+    // A rerun explores with the seed its episodes were run with.
+    let seed = job
+        .given
+        .as_ref()
+        .and_then(|g| g.first())
+        .map_or_else(|| house_seed(opts.seed, job.house_no), |e| e.explore_seed);
     let sim = match Simulator::new(scene, SimConfig::default(), seed) {
         Ok(s) => s,
         Err(e) => return failed_house(job, opts, &format!("the robot cannot start: {e}"), send),
@@ -211,6 +215,8 @@ pub fn run_house(
             .enumerate()
             .map(|(k, target)| Episode {
                 episode: job.first_episode + k,
+                house_no: job.house_no,
+                explore_seed: seed,
                 house: job.house.clone(),
                 name: name.clone(),
                 rooms,
@@ -245,7 +251,6 @@ pub fn run_house(
             let wall_ms = t.elapsed().as_secs_f64() * 1e3;
             let mut rec = Record {
                 episode: ep.clone(),
-                house_no: job.house_no,
                 strategy,
                 status: "ok",
                 failure: None,

@@ -134,7 +134,8 @@ fn row(strategy: Strategy, recs: &[&Record], seed: u64) -> Row {
 }
 
 fn group(name: &str, recs: &[&Record], strategies: &[Strategy], seed: u64) -> Group {
-    let houses: std::collections::BTreeSet<usize> = recs.iter().map(|r| r.house_no).collect();
+    let houses: std::collections::BTreeSet<usize> =
+        recs.iter().map(|r| r.episode.house_no).collect();
     let rows = strategies
         .iter()
         .enumerate()
@@ -233,11 +234,12 @@ pub fn summarize(
             })
         })
         .collect();
-    let houses: std::collections::BTreeSet<usize> = records.iter().map(|r| r.house_no).collect();
+    let houses: std::collections::BTreeSet<usize> =
+        records.iter().map(|r| r.episode.house_no).collect();
     let episodes: std::collections::BTreeSet<(usize, usize)> = records
         .iter()
         .filter(|r| !r.episode.target.is_empty())
-        .map(|r| (r.house_no, r.episode.episode))
+        .map(|r| (r.episode.house_no, r.episode.episode))
         .collect();
     let checks = checks(&groups[0]);
     Summary {

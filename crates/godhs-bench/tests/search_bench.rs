@@ -79,7 +79,7 @@ fn records_come_in_house_episode_strategy_order() {
     let recs = records();
     // 2 targets x 2 strategies for each flat, 2 failed records (one per strategy) between.
     assert_eq!(recs.len(), 10, "{:#?}", recs.iter().map(stable).collect::<Vec<_>>());
-    let houses: Vec<usize> = recs.iter().map(|r| r.house_no).collect();
+    let houses: Vec<usize> = recs.iter().map(|r| r.episode.house_no).collect();
     assert_eq!(houses, [0, 0, 0, 0, 1, 1, 2, 2, 2, 2]);
     let strategies: Vec<&str> = recs[..4].iter().map(|r| r.strategy.as_str()).collect();
     assert_eq!(strategies, ["godhs", "oracle", "godhs", "oracle"]);
@@ -98,13 +98,14 @@ fn a_house_that_does_not_load_is_a_failed_record_and_the_run_goes_on() {
         let why = r.failure.as_deref().unwrap();
         assert!(why.contains("did not load") && why.contains("nonexistent"), "{why}");
     }
-    assert!(recs.iter().filter(|r| r.house_no == 2).all(|r| r.ok() && r.metrics.is_some()));
+    assert!(recs.iter().filter(|r| r.episode.house_no == 2).all(|r| r.ok() && r.metrics.is_some()));
 }
 
 #[test]
 fn the_same_run_gives_the_same_records_and_every_target_is_found() {
     let again = collect(&[flat_job(0)], &opts(&[Strategy::Godhs, Strategy::Oracle], 2));
-    let first: Vec<String> = records().iter().filter(|r| r.house_no == 0).map(stable).collect();
+    let first: Vec<String> =
+        records().iter().filter(|r| r.episode.house_no == 0).map(stable).collect();
     let second: Vec<String> = again.iter().map(stable).collect();
     assert_eq!(first, second);
     for r in records().iter().filter(|r| r.ok()) {
@@ -117,7 +118,7 @@ fn the_same_run_gives_the_same_records_and_every_target_is_found() {
 fn a_rerun_from_the_episode_list_repeats_the_results() {
     let eps: Vec<_> = records()
         .iter()
-        .filter(|r| r.house_no == 0 && r.strategy == Strategy::Godhs)
+        .filter(|r| r.episode.house_no == 0 && r.strategy == Strategy::Godhs)
         .map(|r| r.episode.clone())
         .collect();
     let text: String = eps.iter().map(|e| serde_json::to_string(e).unwrap() + "\n").collect();
@@ -130,7 +131,8 @@ fn a_rerun_from_the_episode_list_repeats_the_results() {
     let job =
         HouseJob { house: list[0].house.clone(), house_no: 0, first_episode: 0, given: Some(list) };
     let again = collect(&[job], &opts(&[Strategy::Godhs, Strategy::Oracle], 2));
-    let first: Vec<String> = records().iter().filter(|r| r.house_no == 0).map(stable).collect();
+    let first: Vec<String> =
+        records().iter().filter(|r| r.episode.house_no == 0).map(stable).collect();
     assert_eq!(first, again.iter().map(stable).collect::<Vec<_>>());
     std::fs::remove_dir_all(&dir).ok();
 }

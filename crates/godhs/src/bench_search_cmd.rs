@@ -7,7 +7,7 @@ use std::time::Instant;
 
 use anyhow::{Context, Result};
 use clap::Args;
-use godhs_bench::episodes::{house_seed, read_episodes, Episode, HouseRef};
+use godhs_bench::episodes::{read_episodes, Episode, HouseRef};
 use godhs_bench::report::{choose, html, Picture};
 use godhs_bench::search::{run, HouseJob, Message, Provenance, Record, RunOptions};
 use godhs_bench::summary::{csv, markdown, summarize};
@@ -94,7 +94,7 @@ fn jobs(a: &SearchBenchArgs) -> Result<Vec<HouseJob>> {
                 Some(j) if j.house == ep.house => j.given.get_or_insert_with(Vec::new).push(ep),
                 _ => jobs.push(HouseJob {
                     house: ep.house.clone(),
-                    house_no: jobs.len(),
+                    house_no: ep.house_no,
                     first_episode: ep.episode,
                     given: Some(vec![ep]),
                 }),
@@ -148,7 +148,6 @@ fn pictures(
     db: Option<&AssetDatabase>,
     reasoner: &dyn Reasoner,
     base: &SearchConfig,
-    seed: u64,
 ) -> Vec<Picture> {
     let chosen: Vec<(Strategy, &'static str, &Record)> = strategies
         .iter()
@@ -158,7 +157,7 @@ fn pictures(
         .par_iter()
         .filter_map(|(strategy, which, rec)| {
             let scene = rec.episode.house.load(db).ok()?;
-            let explored = explore(scene, house_seed(seed, rec.house_no)).ok()?;
+            let explored = explore(scene, rec.episode.explore_seed).ok()?;
             let cfg = SearchConfig { strategy: *strategy, seed: rec.episode.seed, ..base.clone() };
             let report = search_explored(&explored, reasoner, &rec.episode.target, &cfg).ok()?;
             let seg = segment_rooms(&explored.sim);
@@ -265,7 +264,7 @@ pub fn run_bench(a: &SearchBenchArgs) -> Result<ExitCode> {
             line["provenance"] = serde_json::to_value(&provenance).unwrap_or_default();
             let mut step = || -> Result<()> {
                 writeln!(results, "{line}")?;
-                let key = (rec.house_no, rec.episode.episode);
+                let key = (rec.episode.house_no, rec.episode.episode);
                 if !rec.episode.target.is_empty() && written != Some(key) {
                     writeln!(targets, "{}", serde_json::to_string::<Episode>(&rec.episode)?)?;
                     written = Some(key);
@@ -306,7 +305,7 @@ pub fn run_bench(a: &SearchBenchArgs) -> Result<ExitCode> {
     let pics = if a.no_pictures {
         Vec::new()
     } else {
-        pictures(&records, &strategies, db.as_ref(), reasoner.as_ref(), &base, a.seed)
+        pictures(&records, &strategies, db.as_ref(), reasoner.as_ref(), &base)
     };
     write_output(Some(&a.out.join("report.html")), &html(&summary, &pics))?;
     if a.json {

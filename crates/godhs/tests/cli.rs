@@ -510,3 +510,50 @@ fn render_rejects_bad_input_with_exit_2() {
         assert!(stderr(&o).contains(needle), "{args:?}: {}", stderr(&o));
     }
 }
+
+#[test]
+fn bench_search_reruns_a_subset_of_the_episode_list_exactly() {
+    let out = tmp("bench-subset");
+    let o = godhs(&[
+        "bench",
+        "search",
+        "--houses",
+        "examples/flat.json",
+        "--targets-per-house",
+        "2",
+        "--strategies",
+        "random",
+        "--seed",
+        "3",
+        "--no-pictures",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let list = std::fs::read_to_string(out.join("targets.jsonl")).unwrap();
+    assert_eq!(list.lines().count(), 2);
+    let second = tmp("bench-subset-second.jsonl");
+    std::fs::write(&second, format!("{}\n", list.lines().nth(1).unwrap())).unwrap();
+    let again = tmp("bench-subset-again");
+    let o = godhs(&[
+        "bench",
+        "search",
+        "--episodes",
+        second.to_str().unwrap(),
+        "--strategies",
+        "random",
+        "--no-pictures",
+        "--out",
+        again.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let metrics = |dir: &Path, n: usize| -> serde_json::Value {
+        let text = std::fs::read_to_string(dir.join("episodes.jsonl")).unwrap();
+        let mut v: serde_json::Value = serde_json::from_str(text.lines().nth(n).unwrap()).unwrap();
+        for k in ["wall_reasoning_ms", "wall_planning_ms"] {
+            v["metrics"].as_object_mut().unwrap().remove(k);
+        }
+        v["metrics"].clone()
+    };
+    assert_eq!(metrics(&out, 1), metrics(&again, 0));
+}
