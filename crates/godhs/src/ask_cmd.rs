@@ -12,7 +12,7 @@ use godhs_reason::{clean, Decision, ReasonError, Reasoner};
 use godhs_scene::Feature;
 use serde_json::json;
 
-use crate::{write_output, InputError};
+use crate::write_output;
 
 /// The five queries.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
@@ -70,11 +70,6 @@ pub struct AskArgs {
     json: bool,
 }
 
-fn input_error(msg: String) -> anyhow::Error {
-    eprintln!("error: {msg}");
-    InputError.into()
-}
-
 fn pairs(items: &[String]) -> Vec<(String, String)> {
     items
         .iter()
@@ -92,17 +87,17 @@ fn pairs(items: &[String]) -> Vec<(String, String)> {
 
 pub fn ask(a: &AskArgs) -> Result<ExitCode> {
     let cfg = match &a.config {
-        Some(p) => godhs_reason::config::load(p).map_err(input_error)?,
+        Some(p) => godhs_reason::config::load(p).map_err(crate::input)?,
         None => Default::default(),
     };
     let spec = match &a.reasoner {
-        Some(s) => ReasonerSpec::parse(s).map_err(|e| input_error(format!("--reasoner: {e}")))?,
+        Some(s) => ReasonerSpec::parse(s).map_err(|e| crate::input(format!("--reasoner: {e}")))?,
         None => cfg.spec().unwrap_or(ReasonerSpec::Embedded),
     };
     let transcript = Arc::new(Transcript::default());
     let reasoner = build(&spec, &cfg.settings(), Some(transcript.clone()))
-        .map_err(|e| input_error(format!("--reasoner: {e}")))?;
-    let need = |ok: bool, what: &str| if ok { Ok(()) } else { Err(input_error(what.to_owned())) };
+        .map_err(|e| crate::input(format!("--reasoner: {e}")))?;
+    let need = |ok: bool, what: &str| if ok { Ok(()) } else { Err(crate::input(what.to_owned())) };
     let prepared = match a.query {
         AskQuery::InferRoom => {
             need(
@@ -139,7 +134,7 @@ pub fn ask(a: &AskArgs) -> Result<ExitCode> {
             let mut fs = Vec::new();
             for f in &a.features {
                 let f = Feature::parse(f.trim()).ok_or_else(|| {
-                    input_error(format!(
+                    crate::input(format!(
                         "--features: `{f}` is not a feature; use top, bottom, sides, inside"
                     ))
                 })?;

@@ -11,7 +11,6 @@ use godhs_bench::episodes::{read_episodes, Episode, HouseRef};
 use godhs_bench::report::{choose, html, Picture};
 use godhs_bench::search::{run, HouseJob, Message, Provenance, Record, RunOptions};
 use godhs_bench::summary::{csv, markdown, summarize};
-use godhs_reason::assemble::build;
 use godhs_reason::spec::ReasonerSpec;
 use godhs_reason::Reasoner;
 use godhs_scene::procthor::AssetDatabase;
@@ -21,7 +20,7 @@ use godhs_sim::segment::segment_rooms;
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use rayon::prelude::*;
 
-use crate::{write_output, InputError};
+use crate::{input, write_output, ReasonerArgs};
 
 #[derive(Debug, Args)]
 pub struct SearchBenchArgs {
@@ -40,12 +39,8 @@ pub struct SearchBenchArgs {
     /// Strategies, comma-separated, in table order (godhs-plus may be added).
     #[arg(long, default_value = "godhs,coverage,random,oracle,flat")]
     pub strategies: String,
-    /// The reasoner: embedded (default), order, ollama:MODEL, openai:MODEL, replay:DIR.
-    #[arg(long)]
-    pub reasoner: Option<String>,
-    /// A godhs.toml with reasoner settings.
-    #[arg(long)]
-    pub config: Option<PathBuf>,
+    #[command(flatten)]
+    pub reasoner: ReasonerArgs,
     /// The run seed (exploration noise, target choice, the Random strategy).
     #[arg(long, default_value_t = 0)]
     pub seed: u64,
@@ -73,11 +68,6 @@ pub struct SearchBenchArgs {
     /// Exit 1 when a target figure of the benchmark is missed.
     #[arg(long)]
     pub check: bool,
-}
-
-fn input(msg: String) -> anyhow::Error {
-    eprintln!("error: {msg}");
-    InputError.into()
 }
 
 /// Houses of a JSONL: its non-blank lines (an unreadable file gives one house that fails).
@@ -201,17 +191,8 @@ pub fn run_bench(a: &SearchBenchArgs) -> Result<ExitCode> {
     if let Some(0) = a.threads {
         return Err(input("--threads must be at least 1".into()));
     }
-    let cfg_file = match &a.config {
-        Some(p) => godhs_reason::config::load(p).map_err(|e| input(e.to_string()))?,
-        None => Default::default(),
-    };
-    let spec = match &a.reasoner {
-        Some(s) => ReasonerSpec::parse(s).map_err(|e| input(format!("--reasoner: {e}")))?,
-        None => cfg_file.spec().unwrap_or(ReasonerSpec::Embedded),
-    };
+    let (reasoner, spec) = a.reasoner.build(None)?;
     let cache = if matches!(spec, ReasonerSpec::Replay(_)) { "replay" } else { "off" };
-    let reasoner =
-        build(&spec, &cfg_file.settings(), None).map_err(|e| input(format!("--reasoner: {e}")))?;
     let jobs = jobs(a)?;
     let db = assets(a, &jobs)?;
     std::fs::create_dir_all(&a.out)

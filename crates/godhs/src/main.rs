@@ -180,6 +180,44 @@ struct SchemaArgs {
     out: Option<PathBuf>,
 }
 
+/// Prints `error: msg` and gives the error that exits with status 2.
+pub fn input(msg: String) -> anyhow::Error {
+    eprintln!("error: {msg}");
+    InputError.into()
+}
+
+/// The reasoner flags shared by `search` and `bench search`.
+#[derive(Debug, Args)]
+pub struct ReasonerArgs {
+    /// The reasoner: embedded (default), order, ollama:MODEL, openai:MODEL, replay:DIR.
+    #[arg(long)]
+    pub reasoner: Option<String>,
+    /// A godhs.toml with reasoner settings.
+    #[arg(long)]
+    pub config: Option<PathBuf>,
+}
+
+impl ReasonerArgs {
+    /// The reasoner these flags (or the config file, else the embedded default) name.
+    pub fn build(
+        &self,
+        transcript: Option<std::sync::Arc<godhs_reason::assemble::Transcript>>,
+    ) -> Result<(Box<dyn godhs_reason::Reasoner>, godhs_reason::spec::ReasonerSpec)> {
+        use godhs_reason::spec::ReasonerSpec;
+        let file = match &self.config {
+            Some(p) => godhs_reason::config::load(p).map_err(|e| input(e.to_string()))?,
+            None => Default::default(),
+        };
+        let spec = match &self.reasoner {
+            Some(s) => ReasonerSpec::parse(s).map_err(|e| input(format!("--reasoner: {e}")))?,
+            None => file.spec().unwrap_or(ReasonerSpec::Embedded),
+        };
+        let reasoner = godhs_reason::assemble::build(&spec, &file.settings(), transcript)
+            .map_err(|e| input(format!("--reasoner: {e}")))?;
+        Ok((reasoner, spec))
+    }
+}
+
 /// An error caused by the user's input: exit status 2.
 #[derive(Debug)]
 pub struct InputError;

@@ -11,7 +11,7 @@ use godhs_sim::segment::segment_rooms;
 use godhs_sim::{SimConfig, Simulator};
 
 use crate::sim_cmd::load_source;
-use crate::{write_output, InputError, SceneSource};
+use crate::{input, write_output, SceneSource};
 
 #[derive(Debug, Args)]
 pub struct RenderArgs {
@@ -26,11 +26,6 @@ pub struct RenderArgs {
     /// The picture: FILE.svg, or FILE.png (rasterised with resvg).
     #[arg(long)]
     pub out: PathBuf,
-}
-
-fn input(msg: String) -> anyhow::Error {
-    eprintln!("error: {msg}");
-    InputError.into()
 }
 
 pub fn run(a: &RenderArgs) -> Result<ExitCode> {

@@ -6,14 +6,13 @@ use std::sync::Arc;
 
 use anyhow::Result;
 use clap::Args;
-use godhs_reason::assemble::{build, Transcript};
-use godhs_reason::spec::ReasonerSpec;
+use godhs_reason::assemble::Transcript;
 use godhs_search::{
     account::account, search, trace::to_jsonl, SearchConfig, SearchError, Strategy,
 };
 
 use crate::sim_cmd::load_source;
-use crate::{write_output, InputError, SceneSource};
+use crate::{input, write_output, ReasonerArgs, SceneSource};
 
 #[derive(Debug, Args)]
 pub struct SearchArgs {
@@ -26,12 +25,8 @@ pub struct SearchArgs {
     /// paper).
     #[arg(long, default_value = "godhs")]
     pub strategy: String,
-    /// The reasoner: embedded (default), order, ollama:MODEL, openai:MODEL, replay:DIR.
-    #[arg(long)]
-    pub reasoner: Option<String>,
-    /// A godhs.toml with reasoner settings.
-    #[arg(long)]
-    pub config: Option<PathBuf>,
+    #[command(flatten)]
+    pub reasoner: ReasonerArgs,
     /// Seed of the simulator and of the random strategy.
     #[arg(long, default_value_t = 0)]
     pub seed: u64,
@@ -58,11 +53,6 @@ pub struct SearchArgs {
     pub json: bool,
 }
 
-fn input(msg: String) -> anyhow::Error {
-    eprintln!("error: {msg}");
-    InputError.into()
-}
-
 pub fn run(a: &SearchArgs) -> Result<ExitCode> {
     let strategy = Strategy::parse(&a.strategy).map_err(|e| input(format!("--strategy: {e}")))?;
     if a.target.trim().is_empty() {
@@ -78,17 +68,8 @@ pub fn run(a: &SearchArgs) -> Result<ExitCode> {
     {
         return Err(input("--max-time-s must be positive and --reasoning-s zero or more".into()));
     }
-    let cfg_file = match &a.config {
-        Some(p) => godhs_reason::config::load(p).map_err(|e| input(e.to_string()))?,
-        None => Default::default(),
-    };
-    let spec = match &a.reasoner {
-        Some(s) => ReasonerSpec::parse(s).map_err(|e| input(format!("--reasoner: {e}")))?,
-        None => cfg_file.spec().unwrap_or(ReasonerSpec::Embedded),
-    };
     let transcript = Arc::new(Transcript::default());
-    let reasoner = build(&spec, &cfg_file.settings(), Some(transcript))
-        .map_err(|e| input(format!("--reasoner: {e}")))?;
+    let (reasoner, _) = a.reasoner.build(Some(transcript))?;
     let scene = load_source(&a.source)?;
     let cfg = SearchConfig {
         strategy,
