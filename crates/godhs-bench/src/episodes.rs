@@ -8,7 +8,8 @@
 //!    form, [`godhs_search::labels::canonical`]) that are not fixtures ([`FIXTURES`]: sinks,
 //!    pillows, televisions, lamps, house plants and the like, which sit where they are built in
 //!    rather than where someone left them) and of which at least one instance can be approached
-//!    within 1 m from the start on the true floor plan ([`shortest_to_target`]); a target no
+//!    within 1 m from the start on the true floor plan
+//!    ([`godhs_search::metrics::shortest_to_target`]); a target no
 //!    robot could ever see would only add 100% rows for every strategy alike.
 //! 3. The eligible types are sorted, shuffled with ChaCha8 seeded from the run seed and the
 //!    house's number, and the first `K` (default 5) are the house's targets (all of them when
@@ -25,7 +26,7 @@ use std::path::{Path, PathBuf};
 use godhs_scene::procthor::{import_house, AssetDatabase};
 use godhs_scene::{load_scene, Scene};
 use godhs_search::labels::canonical;
-use godhs_search::metrics::shortest_to_target;
+use godhs_search::metrics::{field_from, shortest_in_field};
 use godhs_sim::Simulator;
 use rand::seq::SliceRandom;
 use rand::SeedableRng;
@@ -152,7 +153,8 @@ pub fn eligible_targets(sim: &Simulator) -> Vec<String> {
             *e = item.label.clone();
         }
     }
-    types.into_values().filter(|label| shortest_to_target(sim, start, label).is_some()).collect()
+    let Some(field) = field_from(sim, start) else { return Vec::new() };
+    types.into_values().filter(|label| shortest_in_field(sim, &field, label).is_some()).collect()
 }
 
 /// The protocol's targets for house number `house_no`: `k` eligible types, seeded.

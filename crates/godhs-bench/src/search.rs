@@ -13,7 +13,7 @@ use std::time::Instant;
 
 use godhs_reason::Reasoner;
 use godhs_scene::procthor::AssetDatabase;
-use godhs_search::{explore, search_explored, Metrics, Outcome, SearchConfig, Strategy};
+use godhs_search::{explore_sim, search_explored, Metrics, Outcome, SearchConfig, Strategy};
 use godhs_sim::{SimConfig, Simulator};
 use rayon::prelude::*;
 use serde::Serialize;
@@ -227,19 +227,13 @@ pub fn run_house(
             .collect(),
     };
     let t = Instant::now();
-    let explored = match catch_unwind(AssertUnwindSafe(|| explore(sim.scene().clone(), seed))) {
-        Ok(Ok(e)) => e,
-        Ok(Err(e)) => return failed_house(job, opts, &format!("exploration failed: {e}"), send),
+    let explored = match catch_unwind(AssertUnwindSafe(|| explore_sim(sim, seed))) {
+        Ok(e) => e,
         Err(p) => {
-            return failed_house(
-                job,
-                opts,
-                &format!("exploration panicked: {}", panic_text(p)),
-                send,
-            )
+            let why = format!("exploration panicked: {}", panic_text(p));
+            return failed_house(job, opts, &why, send);
         }
     };
-    drop(sim);
     let explore_wall_ms = t.elapsed().as_secs_f64() * 1e3;
     for ep in &episodes {
         for &strategy in &opts.strategies {

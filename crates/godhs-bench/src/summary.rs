@@ -150,8 +150,8 @@ fn group(name: &str, recs: &[&Record], strategies: &[Strategy], seed: u64) -> Gr
 
 /// The target checks of the benchmark issue on a group (strategies missing are not checked).
 pub fn checks(g: &Group) -> Vec<(String, bool)> {
-    let osr =
-        |s: Strategy| g.rows.iter().find(|r| r.strategy == s && r.episodes > 0).map(|r| r.osr.mean);
+    let row = |s: Strategy| g.rows.iter().find(|r| r.strategy == s && r.episodes > 0);
+    let osr = |s: Strategy| row(s).map(|r| r.osr.mean);
     let mut out = Vec::new();
     if let (Some(a), Some(c)) = (osr(Strategy::Godhs), osr(Strategy::Coverage)) {
         out.push((format!("GODHS OSR {a:.2}% at most half of Coverage's {c:.2}%"), a <= 0.5 * c));
@@ -159,7 +159,6 @@ pub fn checks(g: &Group) -> Vec<(String, bool)> {
     if let (Some(a), Some(r)) = (osr(Strategy::Godhs), osr(Strategy::Random)) {
         out.push((format!("GODHS OSR {a:.2}% below Random's {r:.2}%"), a < r));
     }
-    let row = |s: Strategy| g.rows.iter().find(|r| r.strategy == s && r.episodes > 0);
     if let (Some(p), Some(b)) = (row(Strategy::GodhsPlus), row(Strategy::Godhs)) {
         out.push((
             format!(

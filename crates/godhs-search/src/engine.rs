@@ -640,18 +640,23 @@ impl Engine<'_> {
         if feats.len() <= 1 {
             return feats;
         }
-        let label = self.label_of(track);
-        let names = Self::feature_names(&feats);
-        let target = self.target.clone();
-        let answer = self.ask("reason_features", track, &names, false, false, |r| {
-            r.reason_features(&target, &label, &feats)
-        });
+        let answer = self.ask_features(track, &feats);
         let chosen: Vec<Feature> = answer.iter().filter_map(|n| Feature::parse(n)).collect();
         if chosen.is_empty() {
             feats
         } else {
             chosen
         }
+    }
+
+    /// Asks ReasonFeatures about a carrier's features; the answer's feature names.
+    fn ask_features(&mut self, track: &str, feats: &[Feature]) -> Vec<String> {
+        let label = self.label_of(track);
+        let names = Self::feature_names(feats);
+        let target = self.target.clone();
+        self.ask("reason_features", track, &names, false, false, |r| {
+            r.reason_features(&target, &label, feats)
+        })
     }
 
     fn godhs(&mut self) {
@@ -984,36 +989,28 @@ impl Engine<'_> {
                 return;
             }
             // Units already searched leave play (their mass stays outside: "elsewhere").
-            let mut k = 0;
-            while k < units.len() {
-                if self.searched_units.contains(&units[k]) {
-                    units.remove(k);
-                    p.remove(k);
-                } else {
-                    k += 1;
-                }
-            }
+            let searched: Vec<bool> =
+                units.iter().map(|u| self.searched_units.contains(u)).collect();
+            drop_where(&mut units, &mut p, |i| searched[i]);
             if units.is_empty() {
                 return;
             }
             let field = self.field_here();
-            let drive = |sim: &Simulator, m: f64| sim.config().drive_time_s(m, 0.0);
             let mut approach: Vec<Option<Pose2>> = Vec::with_capacity(units.len());
+            let mut look_only: Vec<f64> = Vec::with_capacity(units.len());
             let mut cost: Vec<f64> = Vec::with_capacity(units.len());
             for (t, f) in &units {
                 let a = self.approach(t);
                 let d = a.map_or(f64::INFINITY, |q| self.field_at(&field, [q.x, q.y]));
+                let look = self.look_cost_s(t, *f);
                 approach.push(a);
-                cost.push(drive(&self.sim, d) + self.look_cost_s(t, *f));
+                look_only.push(look);
+                cost.push(self.sim.config().drive_time_s(d, 0.0) + look);
             }
             // Units that cannot be reached are dropped (no information, no update).
-            let unreachable: Vec<usize> =
-                (0..units.len()).filter(|&i| !cost[i].is_finite()).collect();
-            if !unreachable.is_empty() {
-                for &i in unreachable.iter().rev() {
-                    units.remove(i);
-                    p.remove(i);
-                }
+            if cost.iter().any(|c| !c.is_finite()) {
+                let keep: Vec<bool> = cost.iter().map(|c| c.is_finite()).collect();
+                drop_where(&mut units, &mut p, |i| !keep[i]);
                 continue;
             }
             let miss = vec![miss_p; units.len()];
@@ -1024,7 +1021,6 @@ impl Engine<'_> {
                     .then(x.cmp(&y))
             });
             let cands: Vec<usize> = by_index.iter().copied().take(EXACT_CANDIDATES).collect();
-            let look_only: Vec<f64> = units.iter().map(|(t, f)| self.look_cost_s(t, *f)).collect();
             let step = |prev: Option<usize>, k: usize| -> f64 {
                 match prev {
                     None => cost[k],
@@ -1047,12 +1043,7 @@ impl Engine<'_> {
                 reasoned.insert(track.clone());
                 let feats = self.features_of(&track);
                 if feats.len() > 1 {
-                    let label = self.label_of(&track);
-                    let names = Self::feature_names(&feats);
-                    let target = self.target.clone();
-                    let answer = self.ask("reason_features", &track, &names, false, false, |r| {
-                        r.reason_features(&target, &label, &feats)
-                    });
+                    let answer = self.ask_features(&track, &feats);
                     let w = self.answer_probs(&answer);
                     let chosen: Vec<(Feature, f64)> = answer
                         .iter()
@@ -1138,6 +1129,20 @@ impl Engine<'_> {
             }
         }
     }
+}
+
+/// Removes the units (and their probabilities) at the indices `gone` names.
+fn drop_where(units: &mut Vec<(String, Feature)>, p: &mut Vec<f64>, gone: impl Fn(usize) -> bool) {
+    let mut k = 0;
+    units.retain(|_| {
+        k += 1;
+        !gone(k - 1)
+    });
+    let mut k = 0;
+    p.retain(|_| {
+        k += 1;
+        !gone(k - 1)
+    });
 }
 
 /// A carrier's feature split: with no answer, [`crate::plus::FEATURE_PRIOR`] over its features;

@@ -63,15 +63,19 @@ pub struct Explored {
 
 /// Enters the scene and explores it.
 pub fn explore(scene: Scene, seed: u64) -> Result<Explored, SearchError> {
-    let mut sim = Simulator::new(scene, SimConfig::default(), seed)?;
+    Ok(explore_sim(Simulator::new(scene, SimConfig::default(), seed)?, seed))
+}
+
+/// Explores with a simulator already made (`seed`: the one it was made with, for the trace).
+pub fn explore_sim(mut sim: Simulator, seed: u64) -> Explored {
     let report = sim.explore();
-    Ok(Explored {
+    Explored {
         time_s: sim.time_s(),
         path_m: sim.base_path_m(),
         coverage: report.coverage,
         seed,
         sim,
-    })
+    }
 }
 
 /// Searches an explored scene (the simulator is cloned, so `explored` serves again).

@@ -239,12 +239,23 @@ pub(crate) fn compute(e: &Engine<'_>) -> (Outcome, Metrics) {
 /// Shortest path from `start` to the nearest navigable cell within 1 m of an instance of
 /// `target` (ground truth; `None` when no instance can be approached that close).
 pub fn shortest_to_target(sim: &Simulator, start: Pose2, target: &str) -> Option<f64> {
+    shortest_in_field(sim, &field_from(sim, start)?, target)
+}
+
+/// Navigation distances on the true floor plan from `start` to every cell (`None` when the
+/// start is off the grid). One field serves [`shortest_in_field`] for any number of targets.
+pub fn field_from(sim: &Simulator, start: Pose2) -> Option<Vec<f64>> {
     let map = sim.true_map();
     let g = &map.geometry;
     let s = g.index(g.cell_of(start.position()))?;
     let mut passable = map.navigable.clone();
     passable[s] = true;
-    let field = distance_field(g, &passable, &[s]);
+    Some(distance_field(g, &passable, &[s]))
+}
+
+/// [`shortest_to_target`] on a field made by [`field_from`].
+pub fn shortest_in_field(sim: &Simulator, field: &[f64], target: &str) -> Option<f64> {
+    let g = &sim.true_map().geometry;
     let mut best: Option<f64> = None;
     for item in sim.scene().ground_truth().items.iter().filter(|i| matches(target, &i.label)) {
         let c = g.cell_of(godhs_scene::Point2::new(item.position.x, item.position.y));

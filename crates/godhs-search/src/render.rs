@@ -17,6 +17,7 @@
 use std::collections::BTreeMap;
 use std::fmt::Write as _;
 
+use godhs_scene::geom::point_in_polygon;
 use godhs_scene::Point2;
 use godhs_sim::segment::{segment_rooms, Segmentation};
 use godhs_sim::svg::{map_layers, to_px, xml};
@@ -78,20 +79,9 @@ fn story(trace: &[Event]) -> Story {
 /// The true type of the room holding a point (ground truth).
 fn true_type(sim: &Simulator, p: [f64; 2]) -> Option<String> {
     let layout = sim.scene().layout();
-    let room = layout.rooms.iter().find(|r| inside(&r.polygon, Point2::new(p[0], p[1])))?;
+    let room =
+        layout.rooms.iter().find(|r| point_in_polygon(Point2::new(p[0], p[1]), &r.polygon))?;
     sim.scene().ground_truth().room_types.get(&room.id).cloned()
-}
-
-fn inside(poly: &[Point2], p: Point2) -> bool {
-    let mut c = false;
-    let n = poly.len();
-    for i in 0..n {
-        let (a, b) = (poly[i], poly[(i + n - 1) % n]);
-        if (a.y > p.y) != (b.y > p.y) && p.x < (b.x - a.x) * (p.y - a.y) / (b.y - a.y) + a.x {
-            c = !c;
-        }
-    }
-    c
 }
 
 /// Draws an explored simulator, its segmentation and (optionally) a search trace over it.

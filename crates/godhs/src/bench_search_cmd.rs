@@ -239,10 +239,11 @@ pub fn run_bench(a: &SearchBenchArgs) -> Result<ExitCode> {
     let tick = || bar.inc(1);
     let k = a.targets_per_house;
     let n_strategies = strategies.len();
+    let provenance_json = serde_json::to_value(&provenance)?;
     run(&jobs, db.as_ref(), reasoner.as_ref(), &opts, &tick, |m| match m {
         Message::Record(rec) => {
             let mut line = serde_json::to_value(&*rec).unwrap_or_default();
-            line["provenance"] = serde_json::to_value(&provenance).unwrap_or_default();
+            line["provenance"] = provenance_json.clone();
             let mut step = || -> Result<()> {
                 writeln!(results, "{line}")?;
                 let key = (rec.episode.house_no, rec.episode.episode);
