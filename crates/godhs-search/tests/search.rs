@@ -221,3 +221,14 @@ fn godhs_plus_with_a_reasoner_without_probabilities_ranks_by_weights() {
     let r = search_explored(flat(), &OrderReasoner, "orange", &cfg).unwrap();
     assert!(r.metrics.success, "{:?}", r.outcome);
 }
+
+#[test]
+fn godhs_plus_with_a_reasoner_that_is_down_completes_through_the_fallback() {
+    let down = Scripted::with(|_| Reply::Error(BackendError::Other("connection refused".into())));
+    let bare = LlmReasoner::new(down, "m");
+    let cfg = SearchConfig { strategy: Strategy::GodhsPlus, ..SearchConfig::default() };
+    let r = search_explored(flat(), &bare, "orange", &cfg).unwrap();
+    assert!(r.metrics.success, "{:?}", r.outcome);
+    assert!(r.metrics.reasoner_calls > 0);
+    assert_eq!(r.metrics.fallbacks, r.metrics.reasoner_calls);
+}
