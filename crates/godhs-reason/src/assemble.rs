@@ -42,6 +42,12 @@ pub struct ReasonerSettings {
     pub cache_dir: PathBuf,
     /// A file holding the API key (instead of `OPENAI_API_KEY`).
     pub api_key_file: Option<PathBuf>,
+    /// How a language model's scores become probabilities (`lm:`, `embedded+lm:`).
+    pub lm: crate::lm::LmSettings,
+    /// The model's exponent in `embedded+lm:` ([`crate::lm::Combined::lm_weight`]).
+    pub lm_weight: f64,
+    /// A JSON Lines file keeping the model's scores between runs.
+    pub lm_store: Option<PathBuf>,
 }
 
 impl Default for ReasonerSettings {
@@ -58,6 +64,9 @@ impl Default for ReasonerSettings {
             cache: CacheMode::Off,
             cache_dir: PathBuf::from("recordings"),
             api_key_file: None,
+            lm: crate::lm::LmSettings::default(),
+            lm_weight: crate::lm::DEFAULT_LM_WEIGHT,
+            lm_store: None,
         }
     }
 }
@@ -192,6 +201,26 @@ pub fn build(
             {
                 let _ = (model, transcript);
                 Err("this godhs was built without the `openai` feature; rebuild with `cargo build --release -p godhs --features openai`".into())
+            }
+        }
+        ReasonerSpec::Lm(path) | ReasonerSpec::EmbeddedLm(path) => {
+            #[cfg(feature = "llm")]
+            {
+                let scorer = crate::llama::LlamaScorer::load(path)?;
+                let mut lm = crate::lm::LmReasoner::new(scorer, s.lm);
+                if let Some(store) = &s.lm_store {
+                    lm = lm.with_store(store)?;
+                }
+                Ok(if matches!(spec, ReasonerSpec::Lm(_)) {
+                    Box::new(crate::reasoner::Fallback::new(lm, OrderReasoner))
+                } else {
+                    Box::new(crate::lm::Combined::new(lm, s.lm_weight))
+                })
+            }
+            #[cfg(not(feature = "llm"))]
+            {
+                let _ = path;
+                Err("this godhs was built without the `llm` feature; install cmake and clang (`apt-get install cmake clang libclang-dev`) and rebuild with `cargo build --release -p godhs --features llm`".into())
             }
         }
         ReasonerSpec::Replay(dir) => {

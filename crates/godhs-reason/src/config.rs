@@ -4,7 +4,7 @@
 //!
 //! ```toml
 //! [reasoner]
-//! backend = "ollama:qwen2.5:7b"   # embedded | order | ollama:MODEL | openai:MODEL | replay:DIR
+//! backend = "ollama:qwen2.5:7b"   # embedded | order | ollama:MODEL | openai:MODEL | replay:DIR | lm:F.gguf | embedded+lm:F.gguf
 //! cache = "replay-or-record"      # off | record | replay | replay-or-record
 //! cache_dir = "recordings/qwen"
 //! seed = 0
@@ -14,6 +14,11 @@
 //! max_attempts = 3                # requests per question, retries included
 //! max_calls_per_episode = 500
 //! api_key_file = "~/.config/godhs/openai.key"   # instead of OPENAI_API_KEY
+//! lm_calibrate = false            # lm: subtract the neutral sentence's score
+//! lm_per_token = true            # lm: mean log-probability per token (false: the sum)
+//! lm_sharpness = 1.0              # lm: softmax of this times the mean token log-probability
+//! lm_weight = 1.0                 # embedded+lm: the model's exponent in the product
+//! lm_store = "recordings/lm-scores.jsonl"   # keep the model's scores between runs
 //! ```
 
 use std::path::{Path, PathBuf};
@@ -39,7 +44,8 @@ pub struct ConfigFile {
 #[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct ReasonerSection {
-    /// `embedded`, `order`, `ollama:MODEL`, `openai:MODEL` or `replay:DIR`.
+    /// `embedded`, `order`, `ollama:MODEL`, `openai:MODEL`, `replay:DIR`, `lm:MODEL.gguf` or
+    /// `embedded+lm:MODEL.gguf`.
     pub backend: Option<String>,
     /// `off`, `record`, `replay` or `replay-or-record`.
     pub cache: Option<String>,
@@ -59,6 +65,16 @@ pub struct ReasonerSection {
     pub max_calls_per_episode: Option<u32>,
     /// File holding the API key.
     pub api_key_file: Option<PathBuf>,
+    /// Language-model scorer: subtract the score under the neutral prefix.
+    pub lm_calibrate: Option<bool>,
+    /// Language-model scorer: score by the mean log-probability per token (true) or the sum.
+    pub lm_per_token: Option<bool>,
+    /// Language-model scorer: probabilities are a softmax of this times the scores (0 to 100).
+    pub lm_sharpness: Option<f64>,
+    /// `embedded+lm:`: the model's exponent in the product with the tables (0 to 10).
+    pub lm_weight: Option<f64>,
+    /// A JSON Lines file that keeps the language model's scores between runs.
+    pub lm_store: Option<PathBuf>,
 }
 
 /// The JSON Schema of `godhs.toml`, pretty-printed.
@@ -98,6 +114,16 @@ pub fn parse(text: &str, file: &str) -> Result<ConfigFile, String> {
             if !(v.is_finite() && v > 0.0 && v <= 3600.0) {
                 return Err(format!("{file}: reasoner.{key}: {v} is not a timeout\n  fix: give seconds between 0 and 3600"));
             }
+        }
+    }
+    if let Some(v) = r.lm_sharpness {
+        if !(v.is_finite() && v > 0.0 && v <= 100.0) {
+            return Err(format!("{file}: reasoner.lm_sharpness: {v} is out of range\n  fix: give a number above 0 and at most 100"));
+        }
+    }
+    if let Some(v) = r.lm_weight {
+        if !(v.is_finite() && (0.0..=10.0).contains(&v)) {
+            return Err(format!("{file}: reasoner.lm_weight: {v} is out of range\n  fix: give a number from 0 to 10"));
         }
     }
     if r.max_reasks.is_some_and(|v| v > 5) {
@@ -144,6 +170,19 @@ impl ConfigFile {
             s.cache_dir = d.clone();
         }
         s.api_key_file = r.api_key_file.clone();
+        if let Some(v) = r.lm_calibrate {
+            s.lm.calibrate = v;
+        }
+        if let Some(v) = r.lm_sharpness {
+            s.lm.sharpness = v;
+        }
+        if let Some(v) = r.lm_per_token {
+            s.lm.per_token = v;
+        }
+        if let Some(v) = r.lm_weight {
+            s.lm_weight = v;
+        }
+        s.lm_store = r.lm_store.clone();
         s
     }
 }
@@ -171,6 +210,8 @@ mod tests {
             ("[reasoner]\nbakend = \"order\"\n", "unknown field"),
             ("[reasoner\n", "godhs.toml"),
             ("[reasoner]\nmax_attempts = 0\n", "max_attempts"),
+            ("[reasoner]\nlm_weight = -1\n", "lm_weight"),
+            ("[reasoner]\nlm_sharpness = 0\n", "lm_sharpness"),
         ] {
             let e = parse(text, "godhs.toml").unwrap_err();
             assert!(e.contains(want), "{text:?}: {e}");

@@ -472,6 +472,37 @@ impl EmbeddedReasoner {
     }
 }
 
+/// A decision from probabilities of the query's candidates (in candidate order): their argsort,
+/// ties in input order; ClassifyCarrier keeps the candidates scoring at least [`CLASSIFY_KEEP`]
+/// of the best and ReasonFeatures at least [`FEATURES_KEEP`]. Shared by every reasoner that
+/// scores (the tables, the language-model scorer, their combination).
+pub(crate) fn decide_from_scores(
+    prepared: &Prepared,
+    scores: &[f64],
+    mut prov: Provenance,
+) -> Decision {
+    let mut order = argsort(scores);
+    let keep = match prepared.query.kind {
+        QueryKind::ClassifyCarrier => CLASSIFY_KEEP,
+        QueryKind::ReasonFeatures => FEATURES_KEEP,
+        _ => 0.0,
+    };
+    if keep > 0.0 {
+        if let Some(&first) = order.first() {
+            let best = scores[first];
+            order.retain(|&i| scores[i] >= keep * best);
+        }
+    }
+    let ids: Vec<String> = order.iter().map(|&i| prepared.query.candidates[i].id.clone()).collect();
+    let probs: Vec<f64> = order.iter().map(|&i| scores[i]).collect();
+    if !prepared.cleaning.dropped.is_empty() {
+        prov.corrections.push(crate::decision::Correction::Cleaned {
+            dropped: prepared.cleaning.dropped.clone(),
+        });
+    }
+    Decision::from_ids(prepared, &ids, Some(probs), prov)
+}
+
 impl Reasoner for EmbeddedReasoner {
     fn name(&self) -> &str {
         "embedded"
@@ -482,27 +513,9 @@ impl Reasoner for EmbeddedReasoner {
             return Err(ReasonError::NoCandidates { kind: prepared.query.kind });
         }
         let (scores, uninformed) = self.scores(prepared);
-        let mut order = argsort(&scores);
-        let keep = match prepared.query.kind {
-            QueryKind::ClassifyCarrier => CLASSIFY_KEEP,
-            QueryKind::ReasonFeatures => FEATURES_KEEP,
-            _ => 0.0,
-        };
-        if keep > 0.0 {
-            let best = scores[order[0]];
-            order.retain(|&i| scores[i] >= keep * best);
-        }
-        let ids: Vec<String> =
-            order.iter().map(|&i| prepared.query.candidates[i].id.clone()).collect();
-        let probs: Vec<f64> = order.iter().map(|&i| scores[i]).collect();
         let mut prov = Provenance::local("embedded");
         prov.model = "commonsense-tables/v1".into();
         prov.uninformed = uninformed;
-        if !prepared.cleaning.dropped.is_empty() {
-            prov.corrections.push(crate::decision::Correction::Cleaned {
-                dropped: prepared.cleaning.dropped.clone(),
-            });
-        }
-        Ok(Decision::from_ids(prepared, &ids, Some(probs), prov))
+        Ok(decide_from_scores(prepared, &scores, prov))
     }
 }

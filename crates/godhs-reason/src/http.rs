@@ -10,7 +10,9 @@
 //!   json_schema: {name, schema, strict: true}}`, the schema rewritten to the strict subset
 //!   ([`strict_schema`]). Base URL from `OPENAI_BASE_URL` (default `https://api.openai.com/v1`),
 //!   key from `OPENAI_API_KEY` or a key file. `finish_reason: "length"` is truncated; `refusal`
-//!   is a refusal. Works with OpenAI, vLLM and llama.cpp's server.
+//!   is a refusal. Works with OpenAI, vLLM and llama.cpp's server. A server that rejects
+//!   `json_schema` but names `json_object` (llama-cpp-python's) is asked again, and from then on,
+//!   with `{"type": "json_object", "schema": ...}`, which it enforces with a grammar.
 //!
 //! Timeouts (connect, whole request) are settings. Keys are held in [`Secret`], which never
 //! prints, and are never part of a request record, a cache key or an error message.
@@ -274,12 +276,29 @@ pub struct OpenAi {
     key: Option<Secret>,
     agent: ureq::Agent,
     settings: HttpSettings,
+    /// Set once the server has rejected `response_format.type = "json_schema"`: from then on
+    /// the schema goes as `{"type": "json_object", "schema": ...}`.
+    json_object: std::sync::Arc<std::sync::atomic::AtomicBool>,
+}
+
+/// Whether an error reply says the server does not know `response_format` `json_schema`
+/// (llama-cpp-python's server answers HTTP 500 "Input should be 'text' or 'json_object'").
+fn rejects_json_schema(status: u16, body: &str) -> bool {
+    matches!(status, 400 | 422 | 500)
+        && body.contains("response_format")
+        && body.contains("json_object")
 }
 
 impl OpenAi {
     /// A backend for the server at `base` (for example `http://127.0.0.1:8080/v1`).
     pub fn new(base: &str, key: Option<Secret>, settings: HttpSettings) -> Self {
-        Self { base: base.trim_end_matches('/').to_owned(), key, agent: agent(settings), settings }
+        Self {
+            base: base.trim_end_matches('/').to_owned(),
+            key,
+            agent: agent(settings),
+            settings,
+            json_object: Default::default(),
+        }
     }
 
     /// A backend from `OPENAI_BASE_URL` and `OPENAI_API_KEY` (or `key_file`).
@@ -303,16 +322,30 @@ impl ChatBackend for OpenAi {
 
     fn complete(&self, request: &ChatRequest) -> Result<ChatResponse, BackendError> {
         let url = format!("{}/chat/completions", self.base);
-        let body = serde_json::json!({
-            "model": request.model,
-            "messages": request.messages,
-            "temperature": request.temperature,
-            "seed": request.seed,
-            "max_tokens": request.max_tokens,
-            "response_format": {"type": "json_schema", "json_schema": {"name": "answer", "schema": strict_schema(&request.schema), "strict": true}},
-        });
-        let reply =
-            post(&self.agent, &url, self.key.as_ref(), &body, self.settings.request_timeout)?;
+        use std::sync::atomic::Ordering;
+        let schema = strict_schema(&request.schema);
+        let body = |json_object: bool| {
+            let format = if json_object {
+                serde_json::json!({"type": "json_object", "schema": schema})
+            } else {
+                serde_json::json!({"type": "json_schema", "json_schema": {"name": "answer", "schema": schema, "strict": true}})
+            };
+            serde_json::json!({
+                "model": request.model,
+                "messages": request.messages,
+                "temperature": request.temperature,
+                "seed": request.seed,
+                "max_tokens": request.max_tokens,
+                "response_format": format,
+            })
+        };
+        let timeout = self.settings.request_timeout;
+        let json_object = self.json_object.load(Ordering::Relaxed);
+        let mut reply = post(&self.agent, &url, self.key.as_ref(), &body(json_object), timeout)?;
+        if !json_object && rejects_json_schema(reply.0, &reply.2) {
+            self.json_object.store(true, Ordering::Relaxed);
+            reply = post(&self.agent, &url, self.key.as_ref(), &body(true), timeout)?;
+        }
         let v = check_reply(&url, reply)?;
         let choice = v.pointer("/choices/0").ok_or_else(|| BackendError::Protocol {
             url: url.clone(),

@@ -34,6 +34,9 @@ pub mod embedded;
 pub mod faults;
 #[cfg(any(feature = "ollama", feature = "openai"))]
 pub mod http;
+#[cfg(feature = "llm")]
+pub mod llama;
+pub mod lm;
 pub mod prompt;
 pub mod query;
 pub mod reasoner;

@@ -1,4 +1,5 @@
-//! Choosing a reasoner: `embedded | order | ollama:MODEL | openai:MODEL | replay:DIR`.
+//! Choosing a reasoner: `embedded | order | ollama:MODEL | openai:MODEL | replay:DIR |
+//! lm:MODEL.gguf | embedded+lm:MODEL.gguf`.
 
 use std::path::PathBuf;
 
@@ -15,6 +16,10 @@ pub enum ReasonerSpec {
     OpenAi(String),
     /// Answers recorded in a directory, replayed offline.
     Replay(PathBuf),
+    /// A GGUF model in-process, scoring candidates (feature `llm`).
+    Lm(PathBuf),
+    /// The commonsense tables times a GGUF model's scores (feature `llm`).
+    EmbeddedLm(PathBuf),
 }
 
 impl ReasonerSpec {
@@ -26,7 +31,11 @@ impl ReasonerSpec {
             if arg.is_empty() {
                 Err(format!(
                     "`{kind}:` needs {what}, e.g. `{kind}:{}`",
-                    if kind == "replay" { "recordings/run1" } else { "qwen2.5:7b" }
+                    match kind {
+                        "replay" => "recordings/run1",
+                        "lm" | "embedded+lm" => "models/SmolLM2-135M-Instruct.Q4_1.gguf",
+                        _ => "qwen2.5:7b",
+                    }
                 ))
             } else {
                 Ok(())
@@ -38,7 +47,9 @@ impl ReasonerSpec {
             "ollama" => need("a model name").map(|_| Self::Ollama(arg.to_owned())),
             "openai" => need("a model name").map(|_| Self::OpenAi(arg.to_owned())),
             "replay" => need("a directory").map(|_| Self::Replay(PathBuf::from(arg))),
-            _ => Err(format!("unknown reasoner `{s}`: use embedded, order, ollama:MODEL, openai:MODEL or replay:DIR")),
+            "lm" => need("a GGUF file").map(|_| Self::Lm(PathBuf::from(arg))),
+            "embedded+lm" => need("a GGUF file").map(|_| Self::EmbeddedLm(PathBuf::from(arg))),
+            _ => Err(format!("unknown reasoner `{s}`: use embedded, order, ollama:MODEL, openai:MODEL, replay:DIR, lm:MODEL.gguf or embedded+lm:MODEL.gguf")),
         }
     }
 }
@@ -58,5 +69,11 @@ mod tests {
         assert_eq!(ReasonerSpec::parse("replay:rec"), Ok(ReasonerSpec::Replay("rec".into())));
         assert!(ReasonerSpec::parse("ollama:").unwrap_err().contains("model"));
         assert!(ReasonerSpec::parse("gpt").unwrap_err().contains("unknown reasoner"));
+        assert_eq!(ReasonerSpec::parse("lm:m.gguf"), Ok(ReasonerSpec::Lm("m.gguf".into())));
+        assert_eq!(
+            ReasonerSpec::parse("embedded+lm:m.gguf"),
+            Ok(ReasonerSpec::EmbeddedLm("m.gguf".into()))
+        );
+        assert!(ReasonerSpec::parse("lm:").unwrap_err().contains("GGUF"));
     }
 }

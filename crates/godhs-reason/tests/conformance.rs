@@ -216,3 +216,28 @@ fn real_server_passes_the_conformance_suite() {
     let _ = &model;
     panic!("set OLLAMA_HOST or OPENAI_BASE_URL, and build with --features ollama,openai");
 }
+
+#[test]
+fn lm_scorer_reasoner_passes_the_real_suite() {
+    use godhs_reason::lm::{Combined, LengthScorer, LmReasoner, LmSettings};
+    real_suite(&LmReasoner::new(LengthScorer, LmSettings::default()));
+    real_suite(&Combined::new(LmReasoner::new(LengthScorer, LmSettings::default()), 1.0));
+}
+
+#[cfg(feature = "llm")]
+#[test]
+#[ignore = "needs a GGUF model: set GODHS_TEST_GGUF (godhs model fetch smollm2 prints a path)"]
+fn llama_model_passes_the_real_suite() {
+    use godhs_reason::lm::{Combined, LmReasoner, LmSettings};
+    let path = std::env::var("GODHS_TEST_GGUF").expect("set GODHS_TEST_GGUF to a .gguf file");
+    let scorer = godhs_reason::llama::LlamaScorer::load(std::path::Path::new(&path)).unwrap();
+    let lm = LmReasoner::new(scorer, LmSettings::default());
+    real_suite(&lm);
+    // The same question twice gives the same answer (scores are deterministic and memoised).
+    let a = lm.sort_rooms("orange", &rooms()).unwrap();
+    let b = lm.sort_rooms("orange", &rooms()).unwrap();
+    assert_eq!(a.order(), b.order());
+    assert_eq!(a.probabilities(), b.probabilities());
+    let scorer = godhs_reason::llama::LlamaScorer::load(std::path::Path::new(&path)).unwrap();
+    real_suite(&Combined::new(LmReasoner::new(scorer, LmSettings::default()), 1.0));
+}

@@ -264,6 +264,38 @@ mod openai {
     }
 
     #[test]
+    fn a_server_without_json_schema_gets_json_object_with_the_schema() {
+        // What llama-cpp-python's server (0.3.36) answers to `json_schema`, seen against the
+        // real server in scripts/real-server-tests.
+        let rejection = r#"{"error": {"message": "1 validation error: {'type': 'literal_error', 'loc': ('body', 'response_format', 'type'), 'msg': \"Input should be 'text' or 'json_object'\"}"}}"#;
+        let server = TestServer::start(
+            Proto::OpenAi,
+            vec![Action::Raw { status: 500, body: rejection.into(), retry_after: None }],
+        );
+        let r = LlmReasoner::new(OpenAi::new(&server.base, None, HttpSettings::default()), "m");
+        let d = r.sort_rooms("orange", &rooms()).unwrap();
+        assert_eq!(d.provenance().reasks, 0);
+        let d2 = r.sort_rooms("towel", &rooms()).unwrap();
+        assert!(!d2.order().is_empty());
+        let reqs = server.requests();
+        assert_eq!(reqs.len(), 3, "one rejected request, then json_object from the start");
+        assert_eq!(reqs[0].body["response_format"]["type"], "json_schema");
+        for req in &reqs[1..] {
+            let rf = &req.body["response_format"];
+            assert_eq!(rf["type"], "json_object");
+            assert_eq!(rf["schema"]["required"], serde_json::json!(["order"]));
+        }
+        // Any other error is not taken for that.
+        let server = TestServer::start(
+            Proto::OpenAi,
+            vec![Action::Raw { status: 500, body: "{}".into(), retry_after: None }],
+        );
+        let r = LlmReasoner::new(OpenAi::new(&server.base, None, HttpSettings::default()), "m");
+        assert!(r.sort_rooms("orange", &rooms()).is_err());
+        assert_eq!(server.requests().len(), 1);
+    }
+
+    #[test]
     fn retry_after_on_429_is_read_from_the_header() {
         let server = TestServer::start(
             Proto::OpenAi,

@@ -145,11 +145,29 @@ pub fn ask(a: &AskArgs) -> Result<ExitCode> {
     };
     let outcome = reasoner.decide(&prepared);
     let exchanges = transcript.exchanges();
+    // Scoring reasoners read completion sentences, not the chat prompt.
+    let scoring = matches!(spec, ReasonerSpec::Lm(_) | ReasonerSpec::EmbeddedLm(_));
+    let (version, prompt) = if scoring {
+        let r = godhs_reason::lm::render(&prepared.query);
+        let lines: Vec<String> = r
+            .continuations
+            .iter()
+            .zip(&prepared.query.candidates)
+            .map(|(c, cand)| format!("{}: {}{c}", cand.id, r.prefix))
+            .collect();
+        (r.version, lines.join("\n"))
+    } else {
+        (
+            godhs_reason::prompt::template_version(prepared.query.kind).to_owned(),
+            godhs_reason::prompt::render(&prepared.query),
+        )
+    };
     if a.json {
         let v = json!({
             "reasoner": reasoner.name(),
             "query": prepared.query,
-            "prompt": godhs_reason::prompt::render(&prepared.query),
+            "template": version,
+            "prompt": prompt,
             "exchanges": exchanges,
             "decision": outcome.as_ref().ok(),
             "error": outcome.as_ref().err().map(ToString::to_string),
@@ -157,10 +175,9 @@ pub fn ask(a: &AskArgs) -> Result<ExitCode> {
         write_output(None, &format!("{v:#}\n"))?;
     } else {
         let mut out = format!(
-            "reasoner: {}\n\nprompt ({}):\n{}\n",
+            "reasoner: {}\n\n{} ({version}):\n{prompt}\n",
             reasoner.name(),
-            godhs_reason::prompt::template_version(prepared.query.kind),
-            godhs_reason::prompt::render(&prepared.query)
+            if scoring { "scored sentences" } else { "prompt" },
         );
         for (k, e) in exchanges.iter().enumerate() {
             let said = match &e.response {

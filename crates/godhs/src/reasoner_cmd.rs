@@ -53,9 +53,8 @@ pub struct EvalArgs {
     /// Only the first N houses.
     #[arg(long)]
     limit: Option<usize>,
-    /// The reasoner (default: embedded).
-    #[arg(long, default_value = "embedded")]
-    reasoner: String,
+    #[command(flatten)]
+    reasoner: crate::ReasonerArgs,
     /// Print JSON.
     #[arg(long)]
     json: bool,
@@ -102,9 +101,7 @@ fn freq_rank(cands: &[String], counts: &BTreeMap<String, usize>, truth: &str) ->
 }
 
 pub fn eval(a: &EvalArgs) -> Result<ExitCode> {
-    let spec = godhs_reason::spec::ReasonerSpec::parse(&a.reasoner).map_err(anyhow::Error::msg)?;
-    let reasoner = godhs_reason::assemble::build(&spec, &Default::default(), None)
-        .map_err(anyhow::Error::msg)?;
+    let (reasoner, _) = a.reasoner.build(None)?;
     let db = AssetDatabase::load(&a.assets)?;
     let mut scenes = Vec::new();
     let mut index = 0;

@@ -557,3 +557,35 @@ fn bench_search_reruns_a_subset_of_the_episode_list_exactly() {
     };
     assert_eq!(metrics(&out, 1), metrics(&again, 0));
 }
+
+#[test]
+fn lm_reasoners_explain_what_they_need() {
+    let o = godhs(&[
+        "search",
+        "--scene",
+        "examples/flat.json",
+        "--target",
+        "orange",
+        "--reasoner",
+        "lm:no/such/model.gguf",
+    ]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    let err = stderr(&o);
+    if cfg!(feature = "llm") {
+        assert!(err.contains("no/such/model.gguf") && err.contains("model fetch"), "{err}");
+    } else {
+        assert!(err.contains("`llm` feature") && err.contains("cmake"), "{err}");
+    }
+    let o = godhs(&[
+        "ask",
+        "sort-rooms",
+        "--target",
+        "orange",
+        "--rooms",
+        "kitchen",
+        "--reasoner",
+        "lm:",
+    ]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stderr(&o).contains("GGUF"), "{}", stderr(&o));
+}

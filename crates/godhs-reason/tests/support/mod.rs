@@ -51,6 +51,9 @@ pub struct TestServer {
 fn allowed_ids(proto: Proto, body: &serde_json::Value) -> Vec<String> {
     let schema = match proto {
         Proto::Ollama => &body["format"],
+        Proto::OpenAi if body["response_format"]["type"] == "json_object" => {
+            &body["response_format"]["schema"]
+        }
         Proto::OpenAi => &body["response_format"]["json_schema"]["schema"],
     };
     schema["properties"]["order"]["items"]["enum"]
