@@ -44,8 +44,9 @@ pub struct ReasonerSettings {
     pub api_key_file: Option<PathBuf>,
     /// How a language model's scores become probabilities (`lm:`, `embedded+lm:`).
     pub lm: crate::lm::LmSettings,
-    /// The model's exponent in `embedded+lm:` ([`crate::lm::Combined::lm_weight`]).
-    pub lm_weight: f64,
+    /// The model's exponent in `embedded+lm:`, for every query (`None`: the defaults per query
+    /// kind, [`crate::lm::DEFAULT_LM_WEIGHTS`]).
+    pub lm_weight: Option<f64>,
     /// A JSON Lines file keeping the model's scores between runs.
     pub lm_store: Option<PathBuf>,
 }
@@ -65,7 +66,7 @@ impl Default for ReasonerSettings {
             cache_dir: PathBuf::from("recordings"),
             api_key_file: None,
             lm: crate::lm::LmSettings::default(),
-            lm_weight: crate::lm::DEFAULT_LM_WEIGHT,
+            lm_weight: None,
             lm_store: None,
         }
     }
@@ -214,7 +215,12 @@ pub fn build(
                 Ok(if matches!(spec, ReasonerSpec::Lm(_)) {
                     Box::new(crate::reasoner::Fallback::new(lm, OrderReasoner))
                 } else {
-                    Box::new(crate::lm::Combined::new(lm, s.lm_weight))
+                    Box::new(match s.lm_weight {
+                        Some(w) => crate::lm::Combined::new(lm, w),
+                        None => {
+                            crate::lm::Combined::with_weights(lm, crate::lm::DEFAULT_LM_WEIGHTS)
+                        }
+                    })
                 })
             }
             #[cfg(not(feature = "llm"))]

@@ -17,7 +17,7 @@
 //! lm_calibrate = false            # lm: subtract the neutral sentence's score
 //! lm_per_token = true            # lm: mean log-probability per token (false: the sum)
 //! lm_sharpness = 1.0              # lm: softmax of this times the mean token log-probability
-//! lm_weight = 1.0                 # embedded+lm: the model's exponent in the product
+//! lm_weight = 1.0                 # embedded+lm: the model's exponent in the product (default per query)
 //! lm_store = "recordings/lm-scores.jsonl"   # keep the model's scores between runs
 //! ```
 
@@ -71,7 +71,8 @@ pub struct ReasonerSection {
     pub lm_per_token: Option<bool>,
     /// Language-model scorer: probabilities are a softmax of this times the scores (0 to 100).
     pub lm_sharpness: Option<f64>,
-    /// `embedded+lm:`: the model's exponent in the product with the tables (0 to 10).
+    /// `embedded+lm:`: the model's exponent in the product with the tables, for every query (0
+    /// to 10; default: 1 for rooms, 0.5 for carriers, 0.25 for features).
     pub lm_weight: Option<f64>,
     /// A JSON Lines file that keeps the language model's scores between runs.
     pub lm_store: Option<PathBuf>,
@@ -180,7 +181,7 @@ impl ConfigFile {
             s.lm.per_token = v;
         }
         if let Some(v) = r.lm_weight {
-            s.lm_weight = v;
+            s.lm_weight = Some(v);
         }
         s.lm_store = r.lm_store.clone();
         s

@@ -28,8 +28,8 @@
 //!   runs: a benchmark or a sweep over combination weights rescored nothing it scored before.
 //!
 //! [`Combined`] joins the model with the commonsense tables (`--reasoner embedded+lm:MODEL`):
-//! a product of the two distributions, the model's raised to [`Combined::lm_weight`], renormalised
-//! over the candidates: the tables decide where they are sure, the model breaks their ties and
+//! a product of the two distributions, the model's raised to a weight per query kind
+//! ([`DEFAULT_LM_WEIGHTS`]), renormalised over the candidates: the tables decide where they are sure, the model breaks their ties and
 //! speaks where they know nothing. If the model fails, the tables answer alone (recorded as a
 //! fallback).
 
@@ -48,9 +48,11 @@ const SORT_ROOMS: &str = include_str!("../templates/lm/sort-rooms.txt");
 const CARRIERS: &str = include_str!("../templates/lm/carriers.txt");
 const REASON_FEATURES: &str = include_str!("../templates/lm/reason-features.txt");
 
-/// The model's exponent in the product of `embedded+lm:` (chosen on train houses, see the
-/// README's "A language model offline").
-pub const DEFAULT_LM_WEIGHT: f64 = 1.0;
+/// The model's exponent in the product of `embedded+lm:`, by query kind (InferRoom, SortRooms,
+/// ClassifyCarrier, SortCarriers, ReasonFeatures): chosen on the first 10 ProcTHOR *train*
+/// houses with SmolLM2-135M among 2, 1, 0.5 and 0.25 as the best per level that is no worse than
+/// the tables (rooms gain most from the model, features least); the val houses only report.
+pub const DEFAULT_LM_WEIGHTS: [f64; 5] = [1.0, 1.0, 0.5, 0.5, 0.25];
 
 /// Most objects named in an InferRoom prefix (the most frequent first; keeps prompts short).
 pub const MAX_OBJECTS: usize = 12;
@@ -447,14 +449,20 @@ impl<S: Scorer> Reasoner for LmReasoner<S> {
 /// The commonsense tables and a language model together: see the module docs.
 pub struct Combined<S> {
     lm: LmReasoner<S>,
-    /// Exponent of the model's distribution in the product (1: equal say; 0: tables only).
-    pub lm_weight: f64,
+    /// Exponent of the model's distribution in the product, by query kind in the order of
+    /// [`QueryKind::ALL`] (1: equal say; 0: tables only).
+    pub lm_weights: [f64; 5],
 }
 
 impl<S: Scorer> Combined<S> {
-    /// Tables times `lm`.
+    /// Tables times `lm`, with the model's exponent `lm_weight` for every query.
     pub fn new(lm: LmReasoner<S>, lm_weight: f64) -> Self {
-        Self { lm, lm_weight }
+        Self { lm, lm_weights: [lm_weight; 5] }
+    }
+
+    /// Tables times `lm` with an exponent per query kind.
+    pub fn with_weights(lm: LmReasoner<S>, lm_weights: [f64; 5]) -> Self {
+        Self { lm, lm_weights }
     }
 }
 
@@ -468,13 +476,12 @@ impl<S: Scorer> Reasoner for Combined<S> {
             return Err(ReasonError::NoCandidates { kind: prepared.query.kind });
         }
         let (tables, uninformed) = EmbeddedReasoner.scores(prepared);
+        let kind = prepared.query.kind;
+        let w = QueryKind::ALL.iter().position(|k| *k == kind).map_or(1.0, |i| self.lm_weights[i]);
         match self.lm.scores(prepared) {
             Ok((lm, lm_prov)) => {
-                let mut s: Vec<f64> = tables
-                    .iter()
-                    .zip(&lm)
-                    .map(|(t, l)| t * l.max(1e-300).powf(self.lm_weight))
-                    .collect();
+                let mut s: Vec<f64> =
+                    tables.iter().zip(&lm).map(|(t, l)| t * l.max(1e-300).powf(w)).collect();
                 let sum: f64 = s.iter().sum();
                 if sum > 0.0 && sum.is_finite() {
                     s.iter_mut().for_each(|x| *x /= sum);

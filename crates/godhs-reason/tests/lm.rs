@@ -232,3 +232,16 @@ fn the_llama_scorer_refuses_files_that_are_not_models() {
     assert!(e.contains("could not load"), "{e}");
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+#[test]
+fn per_query_weights_apply_to_their_query_only() {
+    // Weight 0 for SortRooms: the tables' order; weight 1 elsewhere.
+    let lm = || LmReasoner::new(Likes { likes: "bath", fail: false }, LmSettings::default());
+    let c = Combined::with_weights(lm(), [1.0, 0.0, 1.0, 1.0, 1.0]);
+    let rooms = pairs(&[("k", "Kitchen"), ("b", "Bathroom"), ("l", "LivingRoom")]);
+    let tables = EmbeddedReasoner.sort_rooms("orange", &rooms).unwrap();
+    assert_eq!(c.sort_rooms("orange", &rooms).unwrap().order(), tables.order());
+    let t = EmbeddedReasoner.infer_room(&["Fridge"], &["kitchen", "bathroom"]).unwrap();
+    let d = c.infer_room(&["Fridge"], &["kitchen", "bathroom"]).unwrap();
+    assert!(d.probabilities().unwrap()[0] != t.probabilities().unwrap()[0], "the model counts");
+}

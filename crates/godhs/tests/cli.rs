@@ -589,3 +589,34 @@ fn lm_reasoners_explain_what_they_need() {
     assert_eq!(o.status.code(), Some(2));
     assert!(stderr(&o).contains("GGUF"), "{}", stderr(&o));
 }
+
+/// A full search with each language-model reasoner on the example flat (scripts/lm-tests).
+#[cfg(feature = "llm")]
+#[test]
+#[ignore = "needs a GGUF model: set GODHS_TEST_GGUF (godhs model fetch smollm2 prints a path)"]
+fn searches_with_a_real_language_model() {
+    let model = std::env::var("GODHS_TEST_GGUF").expect("set GODHS_TEST_GGUF to a .gguf file");
+    let model = std::fs::canonicalize(&model).expect("the model file exists");
+    for kind in ["lm", "embedded+lm"] {
+        let spec = format!("{kind}:{}", model.display());
+        let o = godhs(&[
+            "search",
+            "--scene",
+            "examples/flat.json",
+            "--target",
+            "orange",
+            "--reasoner",
+            &spec,
+        ]);
+        assert!(o.status.success(), "{kind}: {}", stderr(&o));
+        let out = stdout(&o);
+        assert!(out.contains("outcome: found"), "{kind}: {out}");
+        println!(
+            "{kind}: {}",
+            out.lines()
+                .filter(|l| l.contains("OSR") || l.contains("outcome"))
+                .collect::<Vec<_>>()
+                .join(" | ")
+        );
+    }
+}
