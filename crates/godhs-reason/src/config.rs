@@ -72,7 +72,7 @@ pub struct ReasonerSection {
     /// Language-model scorer: probabilities are a softmax of this times the scores (0 to 100).
     pub lm_sharpness: Option<f64>,
     /// `embedded+lm:`: the model's exponent in the product with the tables, for every query (0
-    /// to 10; default: 1 for rooms, 0.5 for carriers, 0.25 for features).
+    /// to 10; default: 0.5 for InferRoom, 1 for SortRooms, 0.5 for carriers, 0.25 for features).
     pub lm_weight: Option<f64>,
     /// A JSON Lines file that keeps the language model's scores between runs.
     pub lm_store: Option<PathBuf>,

@@ -49,10 +49,10 @@ const CARRIERS: &str = include_str!("../templates/lm/carriers.txt");
 const REASON_FEATURES: &str = include_str!("../templates/lm/reason-features.txt");
 
 /// The model's exponent in the product of `embedded+lm:`, by query kind (InferRoom, SortRooms,
-/// ClassifyCarrier, SortCarriers, ReasonFeatures): chosen on the first 10 ProcTHOR *train*
-/// houses with SmolLM2-135M among 2, 1, 0.5 and 0.25 as the best per level that is no worse than
-/// the tables (rooms gain most from the model, features least); the val houses only report.
-pub const DEFAULT_LM_WEIGHTS: [f64; 5] = [1.0, 1.0, 0.5, 0.5, 0.25];
+/// ClassifyCarrier, SortCarriers, ReasonFeatures): chosen on the 100 ProcTHOR *train* houses
+/// with SmolLM2-135M among 1, 0.5 and 0.25 as the best per level (rooms gain most from the
+/// model, features least); the val houses only report.
+pub const DEFAULT_LM_WEIGHTS: [f64; 5] = [0.5, 1.0, 0.5, 0.5, 0.25];
 
 /// Most objects named in an InferRoom prefix (the most frequent first; keeps prompts short).
 pub const MAX_OBJECTS: usize = 12;
