@@ -478,6 +478,15 @@ impl<S: Scorer> Reasoner for Combined<S> {
         let (tables, uninformed) = EmbeddedReasoner.scores(prepared);
         let kind = prepared.query.kind;
         let w = QueryKind::ALL.iter().position(|k| *k == kind).map_or(1.0, |i| self.lm_weights[i]);
+        let tables_alone = || {
+            let mut prov = Provenance::local("embedded");
+            prov.model = "commonsense-tables/v1".into();
+            prov.uninformed = uninformed;
+            decide_from_scores(prepared, &tables, prov)
+        };
+        if w == 0.0 {
+            return Ok(tables_alone()); // the model has no say: do not ask it
+        }
         match self.lm.scores(prepared) {
             Ok((lm, lm_prov)) => {
                 let mut s: Vec<f64> =
@@ -494,13 +503,7 @@ impl<S: Scorer> Reasoner for Combined<S> {
                 prov.uninformed = false;
                 Ok(decide_from_scores(prepared, &s, prov))
             }
-            Err(e) => {
-                let mut prov = Provenance::local("embedded");
-                prov.model = "commonsense-tables/v1".into();
-                prov.uninformed = uninformed;
-                let d = decide_from_scores(prepared, &tables, prov);
-                Ok(d.with_fallback(format!("{}: {e}", self.lm.name())))
-            }
+            Err(e) => Ok(tables_alone().with_fallback(format!("{}: {e}", self.lm.name()))),
         }
     }
 }
