@@ -307,6 +307,23 @@ pub fn dilate(g: &GridGeometry, mask: &[bool], radius_m: f64) -> Vec<bool> {
     squared_distance_transform(g, mask).iter().map(|d| *d <= limit).collect()
 }
 
+/// Shrinks `mask` by `radius_m`: keeps the set cells with no unset cell, and no place outside
+/// the grid, within that distance (the dual of [`dilate`]; what lies beyond the grid counts as
+/// unset, so that a closing does not stick to the grid's edges).
+pub fn erode(g: &GridGeometry, mask: &[bool], radius_m: f64) -> Vec<bool> {
+    let r = radius_m / g.resolution_m;
+    let limit = r * r + 1e-9;
+    let unset: Vec<bool> = mask.iter().map(|m| !m).collect();
+    let d = squared_distance_transform(g, &unset);
+    (0..g.len())
+        .map(|idx| {
+            let (i, j) = g.cell(idx);
+            let to_edge = (i + 1).min(j + 1).min(g.width as i32 - i).min(g.height as i32 - j);
+            mask[idx] && d[idx] > limit && (to_edge as f64).powi(2) > limit
+        })
+        .collect()
+}
+
 /// Fills the holes of `mask`: cells not in it that cannot reach the grid's border through
 /// other such cells (4-connected) are added.
 pub fn fill_holes(g: &GridGeometry, mask: &[bool]) -> Vec<bool> {
@@ -422,6 +439,31 @@ mod tests {
                 assert_eq!(*got, brute, "cell {i},{j}");
             }
         }
+    }
+
+    #[test]
+    fn erosion_is_the_dual_of_dilation_and_the_grid_edge_counts_as_unset() {
+        // A 3 x 3 block in the middle of a 9 x 9 grid: closing gives it back unchanged.
+        let geo = g(9, 9);
+        let block: Vec<bool> = (0..geo.len())
+            .map(|idx| {
+                let (i, j) = geo.cell(idx);
+                (3..6).contains(&i) && (3..6).contains(&j)
+            })
+            .collect();
+        assert_eq!(erode(&geo, &dilate(&geo, &block, 2.0), 2.0), block);
+        // Eroding the full grid by 1 cell keeps only the cells more than one cell from the edge.
+        let full = vec![true; geo.len()];
+        let kept = erode(&geo, &full, 1.0);
+        for (idx, k) in kept.iter().enumerate() {
+            let (i, j) = geo.cell(idx);
+            assert_eq!(*k, (1..8).contains(&i) && (1..8).contains(&j), "cell {i},{j}");
+        }
+        // A block touching the edge: its closing does not spread along the edge.
+        let edge: Vec<bool> =
+            (0..geo.len()).map(|idx| geo.cell(idx).0 == 0 && geo.cell(idx).1 < 3).collect();
+        let closed = erode(&geo, &dilate(&geo, &edge, 3.0), 3.0);
+        assert!(closed.iter().zip(&edge).all(|(c, e)| !c || *e));
     }
 
     #[test]

@@ -8,7 +8,9 @@
 //! 3. A room is more than its free floor: the house's interior (the known cells and the
 //!    footprints of the floor-standing carriers recognised, closed by [`CLOSING_RADIUS_M`] and with holes
 //!    filled, so that furniture and the wall halves are inside) is shared out among the cores, each
-//!    cell to the core it reaches first (breadth first).
+//!    cell to the core it reaches first (breadth first). The closing's erosion counts what lies
+//!    beyond the grid as outside the house, so the interior ends at the outer walls seen rather
+//!    than at the grid's edge.
 //! 4. Each carrier recognised during exploration belongs to the room of the floor just in front
 //!    of it (its centre's room when that floor is outside every room); these objects are the
 //!    input of InferRoom (eq. 1).
@@ -22,7 +24,7 @@ use godhs_scene::geom::point_in_polygon;
 use godhs_scene::Point2;
 use serde::Serialize;
 
-use crate::grid::{components, dilate, fill_holes, neighbours4, GridGeometry};
+use crate::grid::{components, dilate, erode, fill_holes, neighbours4, GridGeometry};
 use crate::maps::CellState;
 use crate::sim::{CarrierSighting, Simulator};
 
@@ -125,9 +127,7 @@ pub fn segment_rooms(sim: &Simulator) -> Segmentation {
         }
     }
 
-    let grown = dilate(&g, &known, CLOSING_RADIUS_M);
-    let not_grown: Vec<bool> = grown.iter().map(|v| !v).collect();
-    let closed: Vec<bool> = dilate(&g, &not_grown, CLOSING_RADIUS_M).iter().map(|v| !v).collect();
+    let closed = erode(&g, &dilate(&g, &known, CLOSING_RADIUS_M), CLOSING_RADIUS_M);
     let closed_or_known: Vec<bool> = closed.iter().zip(&known).map(|(a, b)| *a || *b).collect();
     let interior = fill_holes(&g, &closed_or_known);
 
