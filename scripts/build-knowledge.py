@@ -313,6 +313,93 @@ if os.path.exists(data_noun):
                 lexicon[w] = (hit[0], "wordnet3:" + hit[1])
                 added += 1
     print(f"WordNet: {added} lemmas mapped")
+
+    # Pooled concepts: a lemma with no annotated ancestor (binoculars, fossil, eclair) is treated
+    # like its annotated relatives. Walking up at most POOL_STEPS hypernyms, the first synset that
+    # is not one of the most general (POOL_STOP) and has at least POOL_MIN annotated objects among
+    # its descendants (within POOL_STEPS below it) and lies below an artifact, a food or a plant part
+    # becomes a concept of its own, named by its first
+    # lemma; its rows are the mean of its members' distributions, marked 'wordnet-pool' in the
+    # sources column (the room prior leaves them out). No lemma resolved above changes.
+    POOL_STEPS, POOL_MIN = 6, 3
+    POOL_STOP = {"entity", "physical entity", "abstraction", "abstract entity", "object",
+                 "physical object", "whole", "unit", "artifact", "artefact", "instrumentality",
+                 "instrumentation", "matter", "substance", "thing", "living thing", "animate thing",
+                 "organism", "being", "causal agent", "cause", "part", "portion", "piece",
+                 "relation", "group", "grouping", "attribute", "measure", "psychological feature",
+                 "communication", "creation", "commodity", "goods", "material", "stuff",
+                 "natural object", "solid", "structure", "construction", "device", "container",
+                 "covering", "implement", "equipment", "article"}
+    room_of, recep_of = defaultdict(dict), defaultdict(dict)
+    for (o, r), w in object_room.items():
+        room_of[o][r] = w
+    for (o, c), w in object_recep.items():
+        recep_of[o][c] = w
+    members = defaultdict(set)
+    for off, lemmas in syn_words.items():
+        objs = [w for w in lemmas if w in room_of and w in recep_of]
+        if not objs:
+            continue
+        frontier, seen = [off], {off}
+        for _ in range(POOL_STEPS + 1):
+            for o in frontier:
+                members[o].update(objs)
+            frontier = [h for o in frontier for h in syn_hyper.get(o, []) if h not in seen]
+            seen.update(frontier)
+    # Only household things pool: synsets below an artifact, a food or a plant part.
+    POOL_ROOTS = {"artifact", "food", "plant part"}
+    under_root = {}
+    def household(off, depth=0):
+        if off not in under_root:
+            under_root[off] = False
+            if any(w in POOL_ROOTS for w in syn_words[off]):
+                under_root[off] = True
+            elif depth < 20:
+                under_root[off] = any(household(h, depth + 1) for h in syn_hyper.get(off, []))
+        return under_root[off]
+    pooled = {}
+    def pool_for(off):
+        frontier, seen = [off], {off}
+        for _ in range(POOL_STEPS):
+            nxt = []
+            for o in frontier:
+                for h in syn_hyper.get(o, []):
+                    if h in seen:
+                        continue
+                    seen.add(h)
+                    name = syn_words[h][0]
+                    if (not any(w in POOL_STOP for w in syn_words[h])
+                            and len(members[h]) >= POOL_MIN and household(h)):
+                        return h, name
+                    nxt.append(h)
+            frontier = nxt
+        return None
+    pooled_lemmas = 0
+    for off, lemmas in sorted(syn_words.items()):
+        todo = [w for w in lemmas if w not in known and w not in lexicon]
+        if not todo:
+            continue
+        hit = pool_for(off)
+        if not hit:
+            continue
+        h, name = hit
+        if name not in pooled:
+            pooled[name] = h
+            for table, per in ((object_room, room_of), (object_recep, recep_of)):
+                mean = defaultdict(float)
+                for m in sorted(members[h]):
+                    tot = sum(per[m].values())
+                    for k, w in per[m].items():
+                        mean[k] += w / tot / len(members[h])
+                kind = "room" if table is object_room else "recep"
+                for k, w in mean.items():
+                    table[(name, k)] += w
+                    sources[(kind, name, k)].add("wordnet-pool")
+        for w in todo:
+            if w != name:
+                lexicon[w] = (name, "wordnet3-pool:" + h)
+                pooled_lemmas += 1
+    print(f"WordNet: {len(pooled)} pooled concepts for {pooled_lemmas} more lemmas")
 else:
     print(f"WordNet not found at {data_noun}: install Debian's wordnet-base for the full lexicon")
 

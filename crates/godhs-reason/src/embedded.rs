@@ -49,6 +49,9 @@ const RECEPTACLE_FEATURE: &str = include_str!("../knowledge/receptacle_feature.t
 const ROOM_INVENTORY: &str = include_str!("../knowledge/room_inventory.tsv");
 const LEXICON: &str = include_str!("../knowledge/lexicon.tsv");
 
+/// The sources mark of a pooled concept's rows (see `knowledge/README.md`).
+const POOLED: &str = "wordnet-pool";
+
 /// ClassifyCarrier keeps the carriers scoring at least this share of the best.
 pub const CLASSIFY_KEEP: f64 = 0.1;
 /// ReasonFeatures keeps the features scoring at least this share of the best.
@@ -214,14 +217,24 @@ impl Knowledge {
     fn load() -> Self {
         let object_room = table3(OBJECT_ROOM);
         let object_recep = table3(OBJECT_RECEPTACLE);
+        // The priors average the annotated objects; pooled concepts (means of annotated
+        // relatives, marked `wordnet-pool`) would count their members twice.
+        let annotated = |text: &'static str| {
+            let mut m: BTreeMap<String, BTreeMap<String, f64>> = table3(text);
+            let pooled: std::collections::BTreeSet<&str> =
+                rows(text).filter(|r| r.get(3) == Some(&POOLED)).map(|r| r[0]).collect();
+            m.retain(|o, _| !pooled.contains(o.as_str()));
+            m
+        };
+        let annotated_room = annotated(OBJECT_ROOM);
         let mut room_prior: BTreeMap<String, f64> = BTreeMap::new();
-        for dist in object_room.values() {
+        for dist in annotated_room.values() {
             for (r, p) in dist {
-                *room_prior.entry(r.clone()).or_default() += p / object_room.len() as f64;
+                *room_prior.entry(r.clone()).or_default() += p / annotated_room.len() as f64;
             }
         }
         let mut recep_prior: BTreeMap<String, f64> = BTreeMap::new();
-        for dist in object_recep.values() {
+        for dist in annotated(OBJECT_RECEPTACLE).values() {
             for (r, p) in dist {
                 *recep_prior.entry(r.clone()).or_default() += p;
             }
@@ -323,6 +336,12 @@ pub fn resolve<'a, V>(
     };
     if let Some(r) = try_phrase(&words) {
         return Some(r);
+    }
+    // "pan for cooking", "rack for shoes": the thing is what comes before "for".
+    if let Some((thing, _)) = words.split_once(" for ").filter(|(t, _)| !t.is_empty()) {
+        if let Some((c, _)) = resolve(thing, table, k) {
+            return Some((c, "head noun"));
+        }
     }
     let ws: Vec<&str> = words.split(' ').collect();
     for n in (1..ws.len()).rev() {

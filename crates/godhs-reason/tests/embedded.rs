@@ -72,6 +72,18 @@ fn open_vocabulary_labels_resolve_and_unknown_ones_are_flagged() {
     let rooms = objs(&[("k", "Kitchen"), ("b", "Bathroom")]);
     let d = r.sort_rooms("ObjaAvocado", &rooms).unwrap();
     assert!(!d.provenance().uninformed, "an avocado is known through its hypernyms");
+    // No annotated ancestor: treated like the annotated things of its kind (a pooled concept).
+    let four = objs(&[("k", "Kitchen"), ("b", "Bathroom"), ("l", "LivingRoom"), ("r", "Bedroom")]);
+    let d = r.sort_rooms("ObjaPancake", &four).unwrap();
+    assert!(!d.provenance().uninformed);
+    assert_eq!(d.first(), Some("k"), "a pancake is food: {:?}", d.order());
+    let d = r.sort_rooms("ObjaBinoculars", &four).unwrap();
+    assert!(!d.provenance().uninformed, "binoculars pool with the annotated instruments");
+    assert_ne!(d.first(), Some("b"), "{:?}", d.order());
+    // "X for Y" names an X.
+    let pan = r.sort_rooms("Pan", &four).unwrap();
+    let d = r.sort_rooms("ObjaPanForCooking", &four).unwrap();
+    assert_eq!((d.order(), d.probabilities()), (pan.order(), pan.probabilities()));
     let d = r.sort_rooms("Xqzzyvf", &rooms).unwrap();
     assert!(d.provenance().uninformed);
     check(&d, &["k", "b"]);

@@ -208,6 +208,7 @@ pub fn eval(a: &EvalArgs) -> Result<ExitCode> {
     let per_query_us = t0.elapsed().as_secs_f64() * 1e6 / queries.max(1) as f64;
     let k = Knowledge::get();
     let known_items = item_types.iter().filter(|t| k.knows_object(t)).count();
+    let unresolved: Vec<&String> = item_types.iter().filter(|t| !k.knows_object(t)).collect();
     let known_carriers = carrier_types.iter().filter(|t| k.knows_receptacle(t)).count();
     let vocab_items = known_items as f64 / item_types.len().max(1) as f64;
     let vocab_carriers = known_carriers as f64 / carrier_types.len().max(1) as f64;
@@ -218,7 +219,7 @@ pub fn eval(a: &EvalArgs) -> Result<ExitCode> {
         "carrier": {"n": carrier.n, "top1": carrier.mean(carrier.top1), "mrr": carrier.mean(carrier.rr), "uniform_mrr": carrier.mean(carrier.uni_rr), "frequency_mrr": carrier.mean(carrier.freq_rr)},
         "feature": {"n": feature.n, "top1": feature.mean(feature.top1), "uniform_top1": feature.mean(feature.uni_top1), "frequency_top1": feature.mean(feature.freq_top1)},
         "infer_room": {"n": infer.n, "accuracy": infer.mean(infer.top1), "uniform": infer.mean(infer.uni_top1), "frequency": infer.mean(infer.freq_top1)},
-        "vocabulary": {"item_types": item_types.len(), "item_share": vocab_items, "carrier_types": carrier_types.len(), "carrier_share": vocab_carriers},
+        "vocabulary": {"item_types": item_types.len(), "item_share": vocab_items, "carrier_types": carrier_types.len(), "carrier_share": vocab_carriers, "unresolved_item_types": unresolved},
         "microseconds_per_query": per_query_us,
     });
     if a.json {
@@ -265,6 +266,13 @@ pub fn eval(a: &EvalArgs) -> Result<ExitCode> {
         let mut out = format!("reasoner {} on {} houses\n\n", reasoner.name(), scenes.len());
         out.push_str(&table(&["LEVEL", "REASONER", "UNIFORM", "FREQUENCY", "N"], &rows));
         out.push_str(&format!("\nvocabulary: {known_items}/{} item types ({:.1}%), {known_carriers}/{} carrier types ({:.1}%) resolve\n", item_types.len(), 100.0 * vocab_items, carrier_types.len(), 100.0 * vocab_carriers));
+        if !unresolved.is_empty() {
+            let names: Vec<&str> = unresolved.iter().map(|s| s.as_str()).collect();
+            out.push_str(&format!(
+                "unresolved item types (uninformed answers): {}\n",
+                names.join(", ")
+            ));
+        }
         out.push_str(&format!("time: {per_query_us:.1} us per query (this build, all levels)\n"));
         write_output(None, &out)?;
     }
