@@ -76,28 +76,31 @@ sources = defaultdict(set)
 
 # Housekeep: votes of 10 annotators per object, room and receptacle.
 votes = json.load(open(check(os.path.join(DATA, "housekeep/annotations/housekeep_object_room_receptacle_votes.json"))))
-# A room's weight for an object is its best receptacle's share of "correct" votes, discounted by
-# the mean rank annotators gave it (rooms differ in how many receptacles they list, so votes are not
-# summed over receptacles); a receptacle's weight sums over rooms.
+# Annotators judged each room on its own (correct / misplaced / implausible for every receptacle
+# listed there), so a room's weight for an object is how at home the object is across the room:
+# the mean share of "correct" votes over the receptacles the room lists, squared to sharpen the
+# contrast between rooms (the best single receptacle, used before, said that apples belong in the
+# living room as much as in the kitchen). A receptacle's weight sums over rooms.
 for obj, entries in votes.items():
     o = words(obj)
-    best = defaultdict(float)
+    correct, listed = defaultdict(float), defaultdict(int)
     for e in entries:
         room, recep = e["room_receptacle"].split("|")
+        r, c = room_name(room), words(recep)
+        listed[r] += 1
         n = e["n_correct"] / 10.0
         if n <= 0:
             continue
-        r, c = room_name(room), words(recep)
         rank = max(e.get("mean_rank_correct") or 1.0, 1.0)
-        best[r] = max(best[r], n / rank)
+        correct[r] += n
         recep_src["housekeep"][(o, c)] += n / rank
         f = "inside" if c in INSIDE_RECEPTACLES else "top"
         recep_feature[(c, f)] += n
         sources[("room", o, r)].add("housekeep")
         sources[("recep", o, c)].add("housekeep")
         sources[("feat", c, f)].add("housekeep")
-    for r, w in best.items():
-        room_src["housekeep"][(o, r)] += w
+    for r, w in correct.items():
+        room_src["housekeep"][(o, r)] += (w / listed[r]) ** 2
 for line in open(check(os.path.join(DATA, "housekeep/annotations/room_recep.txt"))):
     if "|" in line:
         room, recep = line.strip().split("|")
@@ -110,6 +113,8 @@ with open(check(os.path.join(DATA, "bddl/bddl_init_relations.csv"))) as f:
     for row in csv.DictReader(f):
         p = row["predicate"]
         o = words(row["obj_synset"])
+        if o in IGNORE_TARGETS:  # the robot itself ("agent"), the floor: not things to find
+            continue
         room = room_name(row["target_room"]) if row["target_room"] else ""
         if p == "inroom" and room:
             room_src["bddl"][(o, room)] += 1
@@ -213,8 +218,10 @@ def mix_fast(per_source, weights=None):
 
 # For rooms, the objects as they lie in the 51 BDDL scenes (human-designed layouts) count most;
 # BDDL's chores (cleaning a toothbrush in the kitchen) say little about where things are kept: a
-# fifth; TidyBot's rooms are mostly living rooms: half.
-ROOM_WEIGHT = {"housekeep": 1.0, "tidybot": 0.5, "bddl": 0.2, "scenes": 3.0}
+# fifth; TidyBot names the room a tidy-up scenario is set in (mostly living rooms), not where each
+# thing is kept in a house: a tenth. These weights, the squared Housekeep share and SHRINK were
+# chosen on the 100 ProcTHOR train houses (`godhs reasoner eval`), never on the val houses.
+ROOM_WEIGHT = {"housekeep": 1.0, "tidybot": 0.1, "bddl": 0.2, "scenes": 3.0}
 object_room = mix_fast(room_src, ROOM_WEIGHT)
 object_recep = mix_fast({k: canon_recep(v) for k, v in recep_src.items()})
 recep_feature = canon_recep(recep_feature)
@@ -374,31 +381,94 @@ if os.path.exists(data_noun):
                     nxt.append(h)
             frontier = nxt
         return None
-    pooled_lemmas = 0
-    for off, lemmas in sorted(syn_words.items()):
-        todo = [w for w in lemmas if w not in known and w not in lexicon]
-        if not todo:
+    # Shrinkage: an object known from a few relations (toothpaste: one chore, set in a bedroom)
+    # is pulled towards its kind. P(room | o) = (n P_o + SHRINK P_kind) / (n + SHRINK), with n the
+    # evidence behind P_o (10 for Housekeep's ten annotators, one per BDDL relation, TidyBot
+    # placement and scene room, the scenes capped at 10) and P_kind the mean of the annotated
+    # objects below o's nearest pooling ancestor (its most frequent noun sense, from index.noun).
+    SHRINK = 3.0
+    first_sense = {}
+    index_noun = os.path.join(WORDNET, "index.noun")
+    for line in open(index_noun, encoding="latin-1"):
+        if line.startswith(" "):
             continue
-        hit = pool_for(off)
+        parts = line.split()
+        # lemma pos synset_cnt p_cnt [ptr_symbol...] sense_cnt tagsense_cnt offset (most frequent first)...
+        first_sense[parts[0].replace("_", " ")] = parts[4 + int(parts[3]) + 2]
+    evidence = defaultdict(float)
+    for src in ("bddl", "tidybot", "scenes"):
+        for (o, _), w in room_src[src].items():
+            evidence[(src, o)] += w
+    hk_objects = {o for (o, _) in room_src["housekeep"]}
+    def n_evidence(o):
+        return ((10.0 if o in hk_objects else 0.0) + evidence[("bddl", o)]
+                + evidence[("tidybot", o)] + min(evidence[("scenes", o)], 10.0))
+    shrunk = 0
+    for o in sorted(room_of):
+        off = first_sense.get(o)
+        if off is None:
+            continue
+        hit = None
+        frontier, seen = [off], {off}
+        for _ in range(POOL_STEPS):
+            nxt = []
+            for x in frontier:
+                for h in syn_hyper.get(x, []):
+                    if h in seen:
+                        continue
+                    seen.add(h)
+                    others = members[h] - {o}
+                    if (hit is None and not any(w in POOL_STOP for w in syn_words[h])
+                            and len(others) >= POOL_MIN and household(h)):
+                        hit = others
+                    nxt.append(h)
+            frontier = nxt
         if not hit:
             continue
-        h, name = hit
-        if name not in pooled:
-            pooled[name] = h
-            for table, per in ((object_room, room_of), (object_recep, recep_of)):
-                mean = defaultdict(float)
-                for m in sorted(members[h]):
-                    tot = sum(per[m].values())
-                    for k, w in per[m].items():
-                        mean[k] += w / tot / len(members[h])
-                kind = "room" if table is object_room else "recep"
-                for k, w in mean.items():
-                    table[(name, k)] += w
-                    sources[(kind, name, k)].add("wordnet-pool")
-        for w in todo:
-            if w != name:
-                lexicon[w] = (name, "wordnet3-pool:" + h)
-                pooled_lemmas += 1
+        kind = defaultdict(float)
+        for m in hit:
+            tot = sum(room_of[m].values())
+            for r, w in room_of[m].items():
+                kind[r] += w / tot / len(hit)
+        n = n_evidence(o)
+        tot = sum(room_of[o].values())
+        new = {r: (n * room_of[o].get(r, 0.0) / tot + SHRINK * kind.get(r, 0.0)) / (n + SHRINK)
+               for r in set(room_of[o]) | set(kind)}
+        for r, w in new.items():
+            object_room[(o, r)] = w
+            if kind.get(r, 0.0) > 0:
+                sources[("room", o, r)].add("wordnet-kind")
+        shrunk += 1
+    print(f"WordNet: {shrunk} objects shrunk towards their kind (SHRINK {SHRINK})")
+    pooled_lemmas = 0
+    for first_only in (True, False):
+        for off, lemmas in sorted(syn_words.items()):
+            todo = [w for w in lemmas if w not in known and w not in lexicon]
+            # A lemma pools through its most frequent sense (index.noun) where that one pools:
+            # "brush" the implement, not the contact of an electric motor; else through any.
+            todo = [w for w in todo if not first_only or first_sense.get(w, off) == off]
+            if not todo:
+                continue
+            hit = pool_for(off)
+            if not hit:
+                continue
+            h, name = hit
+            if name not in pooled:
+                pooled[name] = h
+                for table, per in ((object_room, room_of), (object_recep, recep_of)):
+                    mean = defaultdict(float)
+                    for m in sorted(members[h]):
+                        tot = sum(per[m].values())
+                        for k, w in per[m].items():
+                            mean[k] += w / tot / len(members[h])
+                    kind = "room" if table is object_room else "recep"
+                    for k, w in mean.items():
+                        table[(name, k)] += w
+                        sources[(kind, name, k)].add("wordnet-pool")
+            for w in todo:
+                if w != name:
+                    lexicon[w] = (name, "wordnet3-pool:" + h)
+                    pooled_lemmas += 1
     print(f"WordNet: {len(pooled)} pooled concepts for {pooled_lemmas} more lemmas")
 else:
     print(f"WordNet not found at {data_noun}: install Debian's wordnet-base for the full lexicon")

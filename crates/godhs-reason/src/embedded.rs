@@ -275,6 +275,17 @@ impl Knowledge {
             || resolve(label, &self.object_recep, self).is_some()
     }
 
+    /// How an object label resolves: the concept its room knowledge comes from and how it was
+    /// reached (`exact`, `singular`, `synonym`, `hypernym`, `head noun`), then the same for its
+    /// receptacle knowledge; `None` where it resolves to nothing (an uninformed answer).
+    #[allow(clippy::type_complexity)]
+    pub fn explain_object(
+        &self,
+        label: &str,
+    ) -> (Option<(&str, &'static str)>, Option<(&str, &'static str)>) {
+        (resolve(label, &self.object_room, self), resolve(label, &self.object_recep, self))
+    }
+
     /// Whether a carrier label resolves to a known receptacle.
     pub fn knows_receptacle(&self, label: &str) -> bool {
         resolve(label, &self.recep_prior, self).is_some()
@@ -322,6 +333,10 @@ pub fn resolve<'a, V>(
         let s = singular(p);
         let mut cands: Vec<(String, &'static str)> =
             vec![(p.to_owned(), "exact"), (s.clone(), "singular")];
+        // "basket ball", "tooth brush": split from CamelCase, written as one word.
+        if p.contains(' ') {
+            cands.push((singular(&p.replace(' ', "")), "compound"));
+        }
         for (from, to) in SYNONYMS {
             if *from == p || *from == s {
                 cands.push(((*to).to_owned(), "synonym"));

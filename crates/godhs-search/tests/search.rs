@@ -181,7 +181,10 @@ fn every_strategy_finds_present_targets_and_oracle_is_never_worse() {
 #[test]
 fn godhs_plus_records_every_choice_with_its_numbers_and_beats_godhs_on_time_here() {
     use godhs_search::trace::Event;
-    let plus = run(Strategy::GodhsPlus, "orange");
+    // The kiwi lies on the living room's sofa table: GODHS passes that room's ClassifyCarrier
+    // by, searches every room and comes back on the second pass; the belief keeps every unit in
+    // play. (The orange, which GODHS finds in its first room, would show nothing.)
+    let plus = run(Strategy::GodhsPlus, "kiwi");
     assert!(plus.metrics.success);
     let beliefs: Vec<&Event> =
         plus.trace.iter().filter(|e| matches!(e, Event::Belief { .. })).collect();
@@ -209,7 +212,7 @@ fn godhs_plus_records_every_choice_with_its_numbers_and_beats_godhs_on_time_here
             |b| matches!(b, Event::Belief { carrier, feature, .. } if carrier == c && feature == f)
         ));
     }
-    let godhs = run(Strategy::Godhs, "orange");
+    let godhs = run(Strategy::Godhs, "kiwi");
     assert!(plus.metrics.time.total_s < godhs.metrics.time.total_s);
     assert!(plus.metrics.spl > godhs.metrics.spl);
 }

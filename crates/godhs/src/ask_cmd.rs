@@ -191,6 +191,20 @@ pub fn ask(a: &AskArgs) -> Result<ExitCode> {
             };
             out.push_str(&format!("\nraw answer {}: {said}\n", k + 1));
         }
+        if reasoner.name().starts_with("embedded") && !prepared.query.target.is_empty() {
+            let (room, recep) =
+                godhs_reason::embedded::Knowledge::get().explain_object(&prepared.query.target);
+            let show = |r: Option<(&str, &str)>| {
+                r.map_or("nothing (uninformed)".to_owned(), |(c, via)| format!("'{c}' ({via})"))
+            };
+            out.push_str(&format!(
+                "
+target '{}' resolves to {} for rooms, {} for receptacles\n",
+                prepared.query.target,
+                show(room),
+                show(recep)
+            ));
+        }
         match &outcome {
             Ok(d) => out.push_str(&describe(d)),
             Err(e) => out.push_str(&format!("\nno valid decision: {e}\n")),
