@@ -1,4 +1,5 @@
-//! One conformance suite every backend passes: the scripted backend always, and the Ollama and
+//! One conformance suite every backend passes: the scripted backend always, the embedded tables
+//! and the language-model scorer (the part that follows no script), and the Ollama and
 //! OpenAI backends against the loopback test server when their features are on
 //! (`cargo test -p godhs-reason --all-features`).
 
@@ -215,6 +216,11 @@ fn real_server_passes_the_conformance_suite() {
     }
     let _ = &model;
     panic!("set OLLAMA_HOST or OPENAI_BASE_URL, and build with --features ollama,openai");
+}
+
+#[test]
+fn embedded_reasoner_passes_the_real_suite() {
+    real_suite(&godhs_reason::EmbeddedReasoner);
 }
 
 #[test]
