@@ -6,9 +6,13 @@
 //! ProcTHOR or iTHOR, which are what it is scored on).
 //!
 //! Vocabulary: a label is normalised to plain words ([`crate::clean::normalize_label`]); then, in
-//! order, the phrase, its singular, our synonym table, the WordNet-hypernym lexicon, and the same
-//! for its head noun (last word) are tried until one names a concept the table at hand knows.
-//! Labels that resolve to nothing get an uninformed answer, flagged in the provenance.
+//! order, the phrase, its singular, the words written as one (`basket ball`), our synonym table,
+//! the WordNet-hypernym lexicon, then what comes before "for" (`pan for cooking`), then the same
+//! for its head noun (last words) are tried until one names a concept the table at hand knows.
+//! The lexicon also maps labels with no annotated ancestor to pooled concepts (the mean of the
+//! annotated objects of their kind: binoculars with the instruments; see
+//! `knowledge/README.md`). Labels that resolve to nothing get an uninformed answer, flagged in
+//! the provenance. `godhs ask` prints how the target resolved.
 //!
 //! Probabilities (each argsorted for the ranking, ties in input order):
 //! - P(room type | target): the table's mixed distribution plus 0.02 times the room prior (the
@@ -23,11 +27,12 @@
 //! - P(carrier | target): 0.8 P(receptacle | target) + 0.2 P(receptacle), the second being how
 //!   often the receptacle holds anything at all; carriers that resolve to no receptacle get a
 //!   floor of 0.002 (eq. 3).
-//! - ClassifyCarrier keeps the carriers scoring at least a tenth of the best
+//! - ClassifyCarrier keeps the carriers scoring at least a twentieth of the best
 //!   ([`CLASSIFY_KEEP`]; the paper uses no numeric threshold; this keeps the plausible ones and
 //!   drops paintings and lamps), and ReasonFeatures the features scoring at least half the best
-//!   ([`FEATURES_KEEP`]). Both were chosen on the first 10 val houses by the search benchmark
-//!   (OSR of GODHS: a quarter and all features 37.3%, a tenth and half 31.1%).
+//!   ([`FEATURES_KEEP`]). Chosen by the search benchmark on the first 40 ProcTHOR train houses
+//!   with the knowledge of December 2026 (OSR of GODHS: keep 0.1 33.5%, 0.05 30.7%, 0.02 30.9%,
+//!   0.01 30.4%, all within their intervals below 0.1; features at 0.25 31.7%, all 35.0%).
 //! - Labels lose their instance numbers before resolution (`chair-diningtable-6` is a
 //!   `chair diningtable`, whose head noun `diningtable` is a table).
 //! - P(feature | carrier): the receptacle's feature counts plus 0.5 each, over the carrier's
@@ -53,7 +58,7 @@ const LEXICON: &str = include_str!("../knowledge/lexicon.tsv");
 const POOLED: &str = "wordnet-pool";
 
 /// ClassifyCarrier keeps the carriers scoring at least this share of the best.
-pub const CLASSIFY_KEEP: f64 = 0.1;
+pub const CLASSIFY_KEEP: f64 = 0.05;
 /// ReasonFeatures keeps the features scoring at least this share of the best.
 pub const FEATURES_KEEP: f64 = 0.5;
 
