@@ -974,7 +974,7 @@ impl Engine<'_> {
             let pr = p_room.get(r).copied().unwrap_or(0.0);
             let within =
                 if room_sum.get(r).copied().unwrap_or(0.0) > 0.0 { ph / room_sum[r] } else { 0.0 };
-            let pc = 0.5 * ph + 0.5 * pr * within;
+            let pc = (1.0 - crate::plus::ROOM_SHARE) * ph + crate::plus::ROOM_SHARE * pr * within;
             let feats = self.features_of(t);
             let split = feature_split(&feats, None);
             for (f, share) in feats.iter().zip(split) {

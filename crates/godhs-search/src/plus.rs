@@ -23,7 +23,9 @@
 //!
 //! - *Probabilities* from the reasoner. InferRoom types the rooms; SortRooms ranks them and one
 //!   house-wide SortCarriers ranks every carrier. A carrier's prior mixes the two views:
-//!   `p(c) = 0.5 P_house(c) + 0.5 P_room(r(c)) P_house(c) / sum_{c' in r(c)} P_house(c')`.
+//!   `p(c) = (1 - w) P_house(c) + w P_room(r(c)) P_house(c) / sum_{c' in r(c)} P_house(c')`,
+//!   `w` = [`ROOM_SHARE`] (0.8, chosen on 40 train houses: OSR 31.7% at 0.5, 31.1% at 0.8,
+//!   31.2% at 1; search time 295, 279, 285 s).
 //!   ReasonFeatures splits a carrier's mass over its features, asked when the carrier first
 //!   comes up (until then the split is [`FEATURE_PRIOR`]); features it leaves out keep
 //!   [`LEFT_OUT_SHARE`] of the mass between them. Reasoners that give probabilities (the embedded
@@ -62,6 +64,9 @@ pub const FEATURE_PRIOR: [(godhs_scene::Feature, f64); 4] = [
     (godhs_scene::Feature::Bottom, 0.15),
     (godhs_scene::Feature::Sides, 0.05),
 ];
+
+/// Weight of the room view in a carrier's prior (the rest is the house-wide SortCarriers).
+pub const ROOM_SHARE: f64 = 0.8;
 
 /// Share of a carrier's mass left to the features ReasonFeatures did not choose.
 pub const LEFT_OUT_SHARE: f64 = 0.1;
