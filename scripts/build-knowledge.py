@@ -365,7 +365,8 @@ if os.path.exists(data_noun):
                 under_root[off] = any(household(h, depth + 1) for h in syn_hyper.get(off, []))
         return under_root[off]
     pooled = {}
-    def pool_for(off):
+    def pool_for(off, exclude=frozenset()):
+        """The nearest ancestor that pools, and its annotated members (less `exclude`)."""
         frontier, seen = [off], {off}
         for _ in range(POOL_STEPS):
             nxt = []
@@ -374,10 +375,10 @@ if os.path.exists(data_noun):
                     if h in seen:
                         continue
                     seen.add(h)
-                    name = syn_words[h][0]
+                    others = members[h] - exclude
                     if (not any(w in POOL_STOP for w in syn_words[h])
-                            and len(members[h]) >= POOL_MIN and household(h)):
-                        return h, name
+                            and len(others) >= POOL_MIN and household(h)):
+                        return h, others
                     nxt.append(h)
             frontier = nxt
         return None
@@ -408,28 +409,14 @@ if os.path.exists(data_noun):
         off = first_sense.get(o)
         if off is None:
             continue
-        hit = None
-        frontier, seen = [off], {off}
-        for _ in range(POOL_STEPS):
-            nxt = []
-            for x in frontier:
-                for h in syn_hyper.get(x, []):
-                    if h in seen:
-                        continue
-                    seen.add(h)
-                    others = members[h] - {o}
-                    if (hit is None and not any(w in POOL_STOP for w in syn_words[h])
-                            and len(others) >= POOL_MIN and household(h)):
-                        hit = others
-                    nxt.append(h)
-            frontier = nxt
+        hit = pool_for(off, {o})
         if not hit:
             continue
         kind = defaultdict(float)
-        for m in hit:
+        for m in hit[1]:
             tot = sum(room_of[m].values())
             for r, w in room_of[m].items():
-                kind[r] += w / tot / len(hit)
+                kind[r] += w / tot / len(hit[1])
         n = n_evidence(o)
         tot = sum(room_of[o].values())
         new = {r: (n * room_of[o].get(r, 0.0) / tot + SHRINK * kind.get(r, 0.0)) / (n + SHRINK)
@@ -452,15 +439,16 @@ if os.path.exists(data_noun):
             hit = pool_for(off)
             if not hit:
                 continue
-            h, name = hit
+            h, mem = hit
+            name = syn_words[h][0]
             if name not in pooled:
                 pooled[name] = h
                 for table, per in ((object_room, room_of), (object_recep, recep_of)):
                     mean = defaultdict(float)
-                    for m in sorted(members[h]):
+                    for m in sorted(mem):
                         tot = sum(per[m].values())
                         for k, w in per[m].items():
-                            mean[k] += w / tot / len(members[h])
+                            mean[k] += w / tot / len(mem)
                     kind = "room" if table is object_room else "recep"
                     for k, w in mean.items():
                         table[(name, k)] += w
