@@ -281,8 +281,8 @@ impl Knowledge {
     }
 
     /// How an object label resolves: the concept its room knowledge comes from and how it was
-    /// reached (`exact`, `singular`, `synonym`, `hypernym`, `head noun`), then the same for its
-    /// receptacle knowledge; `None` where it resolves to nothing (an uninformed answer).
+    /// reached (`exact`, `singular`, `compound`, `synonym`, `hypernym`, `head noun`), then the
+    /// same for its receptacle knowledge; `None` where it resolves to nothing (uninformed).
     #[allow(clippy::type_complexity)]
     pub fn explain_object(
         &self,
