@@ -294,21 +294,21 @@ if os.path.exists(data_noun):
             if sym in ("@", "@i") and pos == "n":
                 hypers.append(target)
         syn_words[off], syn_hyper[off] = lemmas, hypers
-    def wn_concept(off):
+    def ancestors(off, steps):
+        """The hypernyms of `off` up to `steps` levels, breadth first, each once."""
         frontier, seen = [off], {off}
-        for _ in range(10):
+        for _ in range(steps):
             nxt = []
             for o in frontier:
                 for h in syn_hyper.get(o, []):
-                    if h in seen:
-                        continue
-                    seen.add(h)
-                    for w in syn_words.get(h, []):
-                        if w in known:
-                            return w, h
-                    nxt.append(h)
+                    if h not in seen:
+                        seen.add(h)
+                        nxt.append(h)
+                        yield h
             frontier = nxt
-        return None
+    def wn_concept(off):
+        return next(((w, h) for h in ancestors(off, 10) for w in syn_words.get(h, []) if w in known),
+                    None)
     added = 0
     for off, lemmas in syn_words.items():
         todo = [w for w in lemmas if w not in known and w not in lexicon]
@@ -367,20 +367,11 @@ if os.path.exists(data_noun):
     pooled = {}
     def pool_for(off, exclude=frozenset()):
         """The nearest ancestor that pools, and its annotated members (less `exclude`)."""
-        frontier, seen = [off], {off}
-        for _ in range(POOL_STEPS):
-            nxt = []
-            for o in frontier:
-                for h in syn_hyper.get(o, []):
-                    if h in seen:
-                        continue
-                    seen.add(h)
-                    others = members[h] - exclude
-                    if (not any(w in POOL_STOP for w in syn_words[h])
-                            and len(others) >= POOL_MIN and household(h)):
-                        return h, others
-                    nxt.append(h)
-            frontier = nxt
+        for h in ancestors(off, POOL_STEPS):
+            others = members[h] - exclude
+            if (not any(w in POOL_STOP for w in syn_words[h])
+                    and len(others) >= POOL_MIN and household(h)):
+                return h, others
         return None
     # Shrinkage: an object known from a few relations (toothpaste: one chore, set in a bedroom)
     # is pulled towards its kind. P(room | o) = (n P_o + SHRINK P_kind) / (n + SHRINK), with n the

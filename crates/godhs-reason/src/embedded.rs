@@ -224,22 +224,23 @@ impl Knowledge {
         let object_recep = table3(OBJECT_RECEPTACLE);
         // The priors average the annotated objects; pooled concepts (means of annotated
         // relatives, marked `wordnet-pool`) would count their members twice.
-        let annotated = |text: &'static str| {
-            let mut m: BTreeMap<String, BTreeMap<String, f64>> = table3(text);
-            let pooled: std::collections::BTreeSet<&str> =
-                rows(text).filter(|r| r.get(3) == Some(&POOLED)).map(|r| r[0]).collect();
-            m.retain(|o, _| !pooled.contains(o.as_str()));
-            m
+        let pooled = |text: &'static str| -> std::collections::BTreeSet<&'static str> {
+            rows(text).filter(|r| r.get(3) == Some(&POOLED)).map(|r| r[0]).collect()
         };
-        let annotated_room = annotated(OBJECT_ROOM);
+        let (pooled_room, pooled_recep) = (pooled(OBJECT_ROOM), pooled(OBJECT_RECEPTACLE));
+        let annotated_room: Vec<&BTreeMap<String, f64>> = object_room
+            .iter()
+            .filter(|(o, _)| !pooled_room.contains(o.as_str()))
+            .map(|(_, d)| d)
+            .collect();
         let mut room_prior: BTreeMap<String, f64> = BTreeMap::new();
-        for dist in annotated_room.values() {
-            for (r, p) in dist {
+        for dist in &annotated_room {
+            for (r, p) in *dist {
                 *room_prior.entry(r.clone()).or_default() += p / annotated_room.len() as f64;
             }
         }
         let mut recep_prior: BTreeMap<String, f64> = BTreeMap::new();
-        for dist in annotated(OBJECT_RECEPTACLE).values() {
+        for (_, dist) in object_recep.iter().filter(|(o, _)| !pooled_recep.contains(o.as_str())) {
             for (r, p) in dist {
                 *recep_prior.entry(r.clone()).or_default() += p;
             }

@@ -207,8 +207,8 @@ pub fn eval(a: &EvalArgs) -> Result<ExitCode> {
     }
     let per_query_us = t0.elapsed().as_secs_f64() * 1e6 / queries.max(1) as f64;
     let k = Knowledge::get();
-    let known_items = item_types.iter().filter(|t| k.knows_object(t)).count();
     let unresolved: Vec<&String> = item_types.iter().filter(|t| !k.knows_object(t)).collect();
+    let known_items = item_types.len() - unresolved.len();
     let known_carriers = carrier_types.iter().filter(|t| k.knows_receptacle(t)).count();
     let vocab_items = known_items as f64 / item_types.len().max(1) as f64;
     let vocab_carriers = known_carriers as f64 / carrier_types.len().max(1) as f64;
