@@ -17,7 +17,12 @@
 //!
 //! "Unoptimized" is generation order (set cover for views, greedy cover for stops). The paper's
 //! sorts are lexicographic (EE) and clockwise polar (CH); ours are the shortest open paths
-//! (exact up to 12 poses), and start-aware polar for CH.
+//! (exact up to 12 poses), and start-aware polar for CH. The paper does not say which way its
+//! lexicographic sort runs: we read it ascending (lowest view first) and measure descending
+//! beside it. Two more measures show where the view order matters: EE ratios by the most views
+//! at one stop (with one view every order is the same), and the time ratios to four places
+//! (the arm goes home after a stop's views, so a stop's time is that of a closed tour and a
+//! reversed order of two views takes the same time).
 
 use std::collections::BTreeMap;
 use std::time::Instant;
@@ -29,7 +34,7 @@ use godhs_sim::{SimConfig, Simulator};
 use serde::Serialize;
 
 /// The orderings measured: name, which sorts, EE order, CH order.
-pub const VARIANTS: [(&str, &str, EeOrder, ChOrder); 8] = [
+pub const VARIANTS: [(&str, &str, EeOrder, ChOrder); 10] = [
     ("Unoptimized", "-", EeOrder::Generation, ChOrder::Generation),
     ("EE Sorting", "paper", EeOrder::Lexicographic, ChOrder::Generation),
     ("CH Sorting", "paper", EeOrder::Generation, ChOrder::Polar),
@@ -38,6 +43,8 @@ pub const VARIANTS: [(&str, &str, EeOrder, ChOrder); 8] = [
     ("CH Sorting", "ours", EeOrder::Generation, ChOrder::Shortest),
     ("Both Optimized", "ours", EeOrder::Shortest, ChOrder::Shortest),
     ("Both (start-aware polar CH)", "ours", EeOrder::Shortest, ChOrder::StartAwarePolar),
+    ("EE Sorting, z descending", "paper's keys", EeOrder::LexicographicDown, ChOrder::Generation),
+    ("Both, z descending", "paper's keys", EeOrder::LexicographicDown, ChOrder::Polar),
 ];
 
 /// The outcome for one carrier feature.
@@ -194,6 +201,24 @@ pub struct Row {
     pub time_ratio: f64,
 }
 
+/// The EE ratios of features whose busiest stop holds a given number of views: where the view
+/// order can matter at all.
+#[derive(Debug, Clone, Serialize)]
+pub struct ViewsRow {
+    /// Most views at one stop: `2`, `3` or `>= 4`.
+    pub views_per_stop: String,
+    /// Features.
+    pub features: usize,
+    /// Mean normalized EE path length, Unoptimized.
+    pub unoptimized: f64,
+    /// The same with the paper's lexicographic sort.
+    pub paper: f64,
+    /// The same with its keys descending.
+    pub paper_down: f64,
+    /// The same with our shortest-path order.
+    pub ours: f64,
+}
+
 /// Table II and the planner's figures over a set of results.
 #[derive(Debug, Clone, Serialize)]
 pub struct Summary {
@@ -213,6 +238,8 @@ pub struct Summary {
     pub n_time: usize,
     /// The table.
     pub rows: Vec<Row>,
+    /// EE ratios by the most views at one stop.
+    pub by_views: Vec<ViewsRow>,
     /// Mean coverage of planned features.
     pub coverage_mean: f64,
     /// Share of planned features meeting the coverage target.
@@ -285,6 +312,30 @@ pub fn summarize(results: &[FeatureResult], scenes: usize) -> Summary {
             ),
         })
         .collect();
+    let ee_variant = |m: &str, k: &str| VARIANTS.iter().position(|v| v.0 == m && v.1 == k);
+    let by_views = [(2, 2, "2"), (3, 3, "3"), (4, usize::MAX, ">= 4")]
+        .into_iter()
+        .map(|(lo, hi, name)| {
+            let set: Vec<&&&FeatureResult> =
+                ee_set.iter().filter(|r| (lo..=hi).contains(&r.max_views_per_stop)).collect();
+            let ratio = |k: Option<usize>| match k {
+                Some(k) => mean(
+                    &set.iter()
+                        .map(|r| r.variants[k].ee_path_m / r.shortest_ee_m)
+                        .collect::<Vec<_>>(),
+                ),
+                None => f64::NAN,
+            };
+            ViewsRow {
+                views_per_stop: name.to_owned(),
+                features: set.len(),
+                unoptimized: ratio(Some(0)),
+                paper: ratio(ee_variant("EE Sorting", "paper")),
+                paper_down: ratio(ee_variant("EE Sorting, z descending", "paper's keys")),
+                ours: ratio(ee_variant("EE Sorting", "ours")),
+            }
+        })
+        .collect();
     let ik_calls: usize = results.iter().map(|r| r.ik_calls).sum();
     let ik_ok: usize = results.iter().map(|r| r.ik_converged).sum();
     let times: Vec<f64> = results.iter().map(|r| r.plan_ms).collect();
@@ -297,6 +348,7 @@ pub fn summarize(results: &[FeatureResult], scenes: usize) -> Summary {
         n_ch: ch_set.len(),
         n_time: t_set.len(),
         rows,
+        by_views,
         coverage_mean: mean(&planned.iter().map(|r| r.coverage).collect::<Vec<_>>()),
         coverage_met_share: planned.iter().filter(|r| r.coverage_met).count() as f64
             / planned.len().max(1) as f64,
@@ -329,6 +381,16 @@ pub fn render(s: &Summary) -> String {
         "\nEE ratios over {} features with >= 2 views at a stop, CH over {} with >= 2 stops, time over {} with >= 2 views.\n",
         s.n_ee, s.n_ch, s.n_time
     ));
+    out.push_str(
+        "\nEE ratio by the most views at one stop:\n\n| views at a stop | features | Unoptimized | paper's EE sort | z descending | our EE order |\n| --- | --- | --- | --- | --- | --- |\n",
+    );
+    for v in &s.by_views {
+        out.push_str(&format!(
+            "| {} | {} | {:.2} | {:.2} | {:.2} | {:.2} |\n",
+            v.views_per_stop, v.features, v.unoptimized, v.paper, v.paper_down, v.ours
+        ));
+    }
+    out.push('\n');
     out.push_str(&format!(
         "{} scenes, {} carrier features: {} planned; not planned: {}\n",
         s.scenes,
@@ -369,14 +431,14 @@ pub fn check(s: &Summary) -> Vec<(String, bool)> {
     vec![
         (
             format!(
-                "paper's Both better than Unoptimized: EE {:.2} < {:.2}, CH {:.2} < {:.2}, time {:.2} < {:.2}",
+                "paper's Both better than Unoptimized: EE {:.3} < {:.3}, CH {:.3} < {:.3}, time {:.3} < {:.3}",
                 pb.ee_ratio, un.ee_ratio, pb.ch_ratio, un.ch_ratio, pb.time_ratio, un.time_ratio
             ),
             pb.ee_ratio < un.ee_ratio && pb.ch_ratio < un.ch_ratio && pb.time_ratio < un.time_ratio,
         ),
         (
             format!(
-                "paper's Both faster than either sort alone: time {:.2} < {:.2} and < {:.2}",
+                "paper's Both faster than either sort alone: time {:.4} < {:.4} and < {:.4}",
                 pb.time_ratio, pe.time_ratio, pc.time_ratio
             ),
             pb.time_ratio < pe.time_ratio && pb.time_ratio < pc.time_ratio,
@@ -392,4 +454,72 @@ pub fn check(s: &Summary) -> Vec<(String, bool)> {
             s.plan_ms_median <= 20.0,
         ),
     ]
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A planned feature whose variants all have EE path `ee[k]` (shortest 1 m), CH path 2 m
+    /// (shortest 1 m) and time `10 + k`, with `views` views at its busiest stop.
+    fn planned(views: usize, ee: [f64; 10]) -> FeatureResult {
+        FeatureResult {
+            scene: "s".into(),
+            carrier: "c".into(),
+            label: "c".into(),
+            feature: "top".into(),
+            outcome: "planned".into(),
+            error: None,
+            points: 10,
+            coverage: 1.0,
+            coverage_met: true,
+            stops: 2,
+            views: views + 1,
+            max_views_per_stop: views,
+            ik_calls: 4,
+            ik_converged: 2,
+            plan_ms: 1.0,
+            shortest_ee_m: 1.0,
+            shortest_ch_m: 1.0,
+            variants: ee
+                .iter()
+                .enumerate()
+                .map(|(k, e)| PathMetrics {
+                    ee_path_m: *e,
+                    ch_path_m: 2.0,
+                    time_s: 10.0 + k as f64,
+                })
+                .collect(),
+        }
+    }
+
+    #[test]
+    fn table_ii_means_ratios_and_splits_them_by_views_per_stop() {
+        let mut two = [1.5; 10];
+        two[1] = 2.0; // the paper's EE sort
+        two[8] = 1.2; // z descending
+        let mut five = [3.0; 10];
+        five[1] = 1.0;
+        five[4] = 1.0; // ours
+        let mut unplanned = planned(1, [1.0; 10]);
+        unplanned.outcome = "no_chassis_pose".into();
+        unplanned.variants.clear();
+        let results = vec![planned(2, two), planned(5, five), planned(1, [1.0; 10]), unplanned];
+        let s = summarize(&results, 1);
+        assert_eq!((s.features, s.planned, s.n_ee), (4, 3, 2));
+        assert_eq!(s.failures.get("no_chassis_pose"), Some(&1));
+        let row = |m: &str, k: &str| s.rows.iter().find(|r| r.method == m && r.sorts == k).unwrap();
+        assert!((row("Unoptimized", "-").ee_ratio - 2.25).abs() < 1e-12);
+        assert!((row("EE Sorting", "paper").ee_ratio - 1.5).abs() < 1e-12);
+        assert!((row("CH Sorting", "paper").ch_ratio - 2.0).abs() < 1e-12);
+        // Time over Unoptimized, over the three features with two views or more.
+        assert!((row("EE Sorting", "paper").time_ratio - 1.1).abs() < 1e-12);
+        let by = |v: &str| s.by_views.iter().find(|r| r.views_per_stop == v).unwrap();
+        assert_eq!((by("2").features, by("3").features, by(">= 4").features), (1, 0, 1));
+        assert_eq!((by("2").unoptimized, by("2").paper, by("2").paper_down), (1.5, 2.0, 1.2));
+        assert_eq!((by(">= 4").paper, by(">= 4").ours), (1.0, 1.0));
+        assert!(by("3").unoptimized.is_nan());
+        let text = render(&s);
+        assert!(text.contains("| 2 | 1 | 1.50 | 2.00 | 1.20 | 1.50 |"), "{text}");
+    }
 }

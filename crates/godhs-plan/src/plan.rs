@@ -199,8 +199,11 @@ pub struct PoseMap {
 pub enum EeOrder {
     /// As generated (set-cover order).
     Generation,
-    /// The paper's lexicographic sort by z, y, x, psi, theta, phi.
+    /// The paper's lexicographic sort by z, y, x, psi, theta, phi (ascending: lowest view first).
     Lexicographic,
+    /// The same keys, descending: highest view first. The paper does not say which way its sort
+    /// runs; the arm's home view is above most views, so this one starts nearer it.
+    LexicographicDown,
     /// Shortest open path from the arm's home view (exact up to 12 views).
     Shortest,
 }
@@ -780,13 +783,18 @@ impl PoseMap {
                 let s = &self.stops[si];
                 let views = match ee {
                     EeOrder::Generation => s.views.clone(),
-                    EeOrder::Lexicographic => {
+                    EeOrder::Lexicographic | EeOrder::LexicographicDown => {
                         let keys: Vec<[f64; 6]> = s
                             .views
                             .iter()
                             .map(|v| [v.ee.z, v.ee.y, v.ee.x, v.ee.yaw, v.ee.pitch, v.ee.roll])
                             .collect();
-                        order::lexicographic(&keys).into_iter().map(|k| s.views[k]).collect()
+                        let mut up: Vec<View> =
+                            order::lexicographic(&keys).into_iter().map(|k| s.views[k]).collect();
+                        if ee == EeOrder::LexicographicDown {
+                            up.reverse();
+                        }
+                        up
                     }
                     EeOrder::Shortest => {
                         let d = ee_matrix(self.home_cameras[si], &s.views);

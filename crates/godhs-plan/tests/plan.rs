@@ -135,7 +135,9 @@ fn orderings_are_permutations_and_the_exact_one_is_shortest() {
     let best = s.planner.metrics(&map, &map.ordered(EeOrder::Shortest, ChOrder::Shortest));
     assert!((best.ee_path_m - map.shortest_ee_path_m()).abs() < 1e-9);
     assert!((best.ch_path_m - map.shortest_ch_path_m()).abs() < 1e-9);
-    for ee in [EeOrder::Generation, EeOrder::Lexicographic, EeOrder::Shortest] {
+    for ee in
+        [EeOrder::Generation, EeOrder::Lexicographic, EeOrder::LexicographicDown, EeOrder::Shortest]
+    {
         for ch in [ChOrder::Generation, ChOrder::Polar, ChOrder::StartAwarePolar, ChOrder::Shortest]
         {
             let stops = map.ordered(ee, ch);
