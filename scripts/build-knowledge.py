@@ -33,10 +33,14 @@ OUT = os.path.join(ROOT, "crates", "godhs-reason", "knowledge")
 # Receptacles whose contents are inside them (doors, drawers, basins, bins); the rest hold things on top.
 INSIDE_RECEPTACLES = {
     "bottom cabinet", "top cabinet", "cabinet", "fridge", "refrigerator", "dishwasher", "washer",
-    "dryer", "oven", "microwave", "chest", "basket", "shelf", "bookshelf", "drawer", "wardrobe",
+    "dryer", "oven", "microwave", "basket", "shelf", "bookshelf", "drawer", "wardrobe",
     "closet", "sink", "bathtub", "box", "bin", "trash can", "hamper", "bag", "pot", "bowl",
     "container", "storage box", "jar", "bucket",
 }
+
+# Receptacles with both a top people put things on and an interior (a chest of drawers):
+# Housekeep's votes name the receptacle, not which of the two, so they set no feature of it.
+DUAL_RECEPTACLES = {"chest"}
 
 
 def check(path):
@@ -94,11 +98,12 @@ for obj, entries in votes.items():
         rank = max(e.get("mean_rank_correct") or 1.0, 1.0)
         correct[r] += n
         recep_src["housekeep"][(o, c)] += n / rank
-        f = "inside" if c in INSIDE_RECEPTACLES else "top"
-        recep_feature[(c, f)] += n
         sources[("room", o, r)].add("housekeep")
         sources[("recep", o, c)].add("housekeep")
-        sources[("feat", c, f)].add("housekeep")
+        if c not in DUAL_RECEPTACLES:
+            f = "inside" if c in INSIDE_RECEPTACLES else "top"
+            recep_feature[(c, f)] += n
+            sources[("feat", c, f)].add("housekeep")
     for r, w in correct.items():
         room_src["housekeep"][(o, r)] += (w / listed[r]) ** 2
 for line in open(check(os.path.join(DATA, "housekeep/annotations/room_recep.txt"))):

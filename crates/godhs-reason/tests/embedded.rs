@@ -64,6 +64,11 @@ fn the_five_queries_give_commonsense_answers() {
     assert_eq!(d.first(), Some("inside"));
     let d = r.reason_features("Book", "DiningTable", &Feature::ALL).unwrap();
     assert_eq!(d.first(), Some("top"));
+    // A chest of drawers holds things on its top and in its drawers, and Housekeep's votes do
+    // not say which: the uninformed rule (top, then inside), both kept, flagged as such.
+    let d = r.reason_features("Watch", "Dresser", &Feature::ALL).unwrap();
+    assert_eq!(d.order()[..2], ["top".to_owned(), "inside".to_owned()], "{:?}", d.order());
+    assert!(d.provenance().uninformed);
 }
 
 #[test]
