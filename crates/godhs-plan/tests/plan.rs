@@ -8,6 +8,7 @@ use godhs_plan::exec::{
 };
 use godhs_plan::features::FeatureError;
 use godhs_plan::plan::{ChOrder, EeOrder, PlanConfig, PlanError, Planner, PoseMap};
+use godhs_plan::view::EePose;
 use godhs_scene::{scene_from_str, Feature, Scene};
 use godhs_sim::camera::DetectionKind;
 use godhs_sim::robot::{arm_base_in_world, camera_from_hand};
@@ -146,6 +147,23 @@ fn orderings_are_permutations_and_the_exact_one_is_shortest() {
             assert!(m.ee_path_m + 1e-9 >= best.ee_path_m && m.ch_path_m + 1e-9 >= best.ch_path_m);
         }
     }
+}
+
+#[test]
+fn the_lexicographic_sorts_run_up_and_down_in_z() {
+    let mut s = setup(room((1.0, 1.0), TABLE, ""));
+    let mut map = plan(&mut s, "table", Feature::Sides).unwrap();
+    // Three views at one stop, out of order: the sorts only reorder them.
+    let v = map.stops[0].views[0];
+    let at = |z: f64, y: f64| godhs_plan::plan::View { ee: EePose { z, y, ..v.ee }, ..v };
+    map.stops[0].views = vec![at(1.2, 0.0), at(0.4, 0.5), at(0.4, 0.1)];
+    let zy = |stops: &[godhs_plan::plan::Stop]| -> Vec<(f64, f64)> {
+        stops[0].views.iter().map(|w| (w.ee.z, w.ee.y)).collect()
+    };
+    let up = map.ordered(EeOrder::Lexicographic, ChOrder::Generation);
+    assert_eq!(zy(&up), [(0.4, 0.1), (0.4, 0.5), (1.2, 0.0)]);
+    let down = map.ordered(EeOrder::LexicographicDown, ChOrder::Generation);
+    assert_eq!(zy(&down), [(1.2, 0.0), (0.4, 0.5), (0.4, 0.1)]);
 }
 
 #[test]
