@@ -4,7 +4,7 @@
 mod support;
 
 use std::sync::Arc;
-use std::time::{Duration, Instant};
+use std::time::Duration;
 
 use godhs_reason::faults::{
     Budget, Budgeted, CircuitBreaker, Clock, MockClock, RetryPolicy, Retrying,
@@ -126,6 +126,7 @@ fn a_chaos_backend_failing_half_its_calls_still_gives_decisions() {
 mod http {
     use super::*;
     use godhs_reason::http::{HttpSettings, Ollama};
+    use std::time::Instant;
     use support::{Action, Proto, TestServer};
 
     fn raw(status: u16) -> Action {
