@@ -202,7 +202,7 @@ pub enum EeOrder {
     /// The paper's lexicographic sort by z, y, x, psi, theta, phi (ascending: lowest view first).
     Lexicographic,
     /// The same keys, descending: highest view first. The paper does not say which way its sort
-    /// runs; the arm's home view is above most views, so this one starts nearer it.
+    /// runs; the arm's home view (1.14 m up) is above most views, so this one starts nearer it.
     LexicographicDown,
     /// Shortest open path from the arm's home view (exact up to 12 views).
     Shortest,
