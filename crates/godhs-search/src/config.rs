@@ -117,7 +117,7 @@ impl Default for SearchConfig {
             max_reasoner_calls: 500,
             max_wall_s: None,
             reasoning_s_per_call: 0.0,
-            miss_probability: 0.2,
+            miss_probability: 0.05,
             room_types: DEFAULT_ROOM_TYPES.iter().map(|s| (*s).to_owned()).collect(),
             plan: PlanConfig::default(),
             render_svg: false,

@@ -36,8 +36,12 @@
 //!   if the carrier was not scanned yet, the expected views of the feature ([`VIEWS`]) times the
 //!   arm move and capture, and opening and closing for an inside.
 //! - *Misses*: one probability for every look ([`crate::SearchConfig::miss_probability`],
-//!   default 0.2: the planner's views cover about 90% of a feature's points, and small things
-//!   hide behind others).
+//!   default 0.05: the simulator's detector sees whatever is in view, so a look misses only an
+//!   item the planned views leave out, and an item is seen from any of its points while the
+//!   views cover about 90% of a feature's points. Chosen on the 100 ProcTHOR train houses with
+//!   godhs-plus alone: OSR 29.6 / 29.3 / 29.4 / 29.9 / 30.3% and search time 277 / 273 / 272 /
+//!   278 / 278 s at 0 / 0.02 / 0.05 / 0.1 / 0.2 (the default before); the intervals are about
+//!   +-2 points).
 //!
 //! # The choice
 //!
