@@ -408,11 +408,12 @@ if os.path.exists(data_noun):
         hit = pool_for(off, {o})
         if not hit:
             continue
+        _, kin = hit
         kind = defaultdict(float)
-        for m in hit[1]:
+        for m in kin:
             tot = sum(room_of[m].values())
             for r, w in room_of[m].items():
-                kind[r] += w / tot / len(hit[1])
+                kind[r] += w / tot / len(kin)
         n = n_evidence(o)
         tot = sum(room_of[o].values())
         new = {r: (n * room_of[o].get(r, 0.0) / tot + SHRINK * kind.get(r, 0.0)) / (n + SHRINK)

@@ -274,6 +274,11 @@ fn quantile(v: &[f64], q: f64) -> f64 {
     s[k]
 }
 
+/// Mean EE path over the shortest EE path, variant `k`, over `set`.
+fn ee_ratio(set: &[&&FeatureResult], k: usize) -> f64 {
+    mean(&set.iter().map(|r| r.variants[k].ee_path_m / r.shortest_ee_m).collect::<Vec<_>>())
+}
+
 /// Aggregates results into Table II.
 pub fn summarize(results: &[FeatureResult], scenes: usize) -> Summary {
     let planned: Vec<&FeatureResult> = results.iter().filter(|r| r.outcome == "planned").collect();
@@ -292,12 +297,7 @@ pub fn summarize(results: &[FeatureResult], scenes: usize) -> Summary {
         .map(|(k, (name, sorts, _, _))| Row {
             method: (*name).to_owned(),
             sorts: (*sorts).to_owned(),
-            ee_ratio: mean(
-                &ee_set
-                    .iter()
-                    .map(|r| r.variants[k].ee_path_m / r.shortest_ee_m)
-                    .collect::<Vec<_>>(),
-            ),
+            ee_ratio: ee_ratio(&ee_set, k),
             ch_ratio: mean(
                 &ch_set
                     .iter()
@@ -312,27 +312,25 @@ pub fn summarize(results: &[FeatureResult], scenes: usize) -> Summary {
             ),
         })
         .collect();
-    let ee_variant = |m: &str, k: &str| VARIANTS.iter().position(|v| v.0 == m && v.1 == k);
+    // The variant that orders only the views, by `ee` (stops in generation order).
+    let ee_only = |ee: EeOrder| {
+        VARIANTS.iter().position(|v| v.2 == ee && v.3 == ChOrder::Generation).unwrap_or(0)
+    };
     let by_views = [(2, 2, "2"), (3, 3, "3"), (4, usize::MAX, ">= 4")]
         .into_iter()
         .map(|(lo, hi, name)| {
-            let set: Vec<&&&FeatureResult> =
-                ee_set.iter().filter(|r| (lo..=hi).contains(&r.max_views_per_stop)).collect();
-            let ratio = |k: Option<usize>| match k {
-                Some(k) => mean(
-                    &set.iter()
-                        .map(|r| r.variants[k].ee_path_m / r.shortest_ee_m)
-                        .collect::<Vec<_>>(),
-                ),
-                None => f64::NAN,
-            };
+            let set: Vec<&&FeatureResult> = ee_set
+                .iter()
+                .copied()
+                .filter(|r| (lo..=hi).contains(&r.max_views_per_stop))
+                .collect();
             ViewsRow {
                 views_per_stop: name.to_owned(),
                 features: set.len(),
-                unoptimized: ratio(Some(0)),
-                paper: ratio(ee_variant("EE Sorting", "paper")),
-                paper_down: ratio(ee_variant("EE Sorting, z descending", "paper's keys")),
-                ours: ratio(ee_variant("EE Sorting", "ours")),
+                unoptimized: ee_ratio(&set, ee_only(EeOrder::Generation)),
+                paper: ee_ratio(&set, ee_only(EeOrder::Lexicographic)),
+                paper_down: ee_ratio(&set, ee_only(EeOrder::LexicographicDown)),
+                ours: ee_ratio(&set, ee_only(EeOrder::Shortest)),
             }
         })
         .collect();
@@ -365,6 +363,15 @@ pub fn summarize(results: &[FeatureResult], scenes: usize) -> Summary {
     }
 }
 
+/// `x` to two places, or `-` where there was nothing to average.
+fn two_places(x: f64) -> String {
+    if x.is_nan() {
+        "-".to_owned()
+    } else {
+        format!("{x:.2}")
+    }
+}
+
 /// Table II as Markdown, with the figures below it.
 pub fn render(s: &Summary) -> String {
     let mut out = String::from("| Sorting method | sorts | EE ratio | CH ratio | Time ratio |\n| --- | --- | --- | --- | --- |\n");
@@ -386,8 +393,13 @@ pub fn render(s: &Summary) -> String {
     );
     for v in &s.by_views {
         out.push_str(&format!(
-            "| {} | {} | {:.2} | {:.2} | {:.2} | {:.2} |\n",
-            v.views_per_stop, v.features, v.unoptimized, v.paper, v.paper_down, v.ours
+            "| {} | {} | {} | {} | {} | {} |\n",
+            v.views_per_stop,
+            v.features,
+            two_places(v.unoptimized),
+            two_places(v.paper),
+            two_places(v.paper_down),
+            two_places(v.ours)
         ));
     }
     out.push('\n');
@@ -521,5 +533,6 @@ mod tests {
         assert!(by("3").unoptimized.is_nan());
         let text = render(&s);
         assert!(text.contains("| 2 | 1 | 1.50 | 2.00 | 1.20 | 1.50 |"), "{text}");
+        assert!(text.contains("| 3 | 0 | - | - | - | - |"), "{text}");
     }
 }
