@@ -1,7 +1,10 @@
 #!/usr/bin/env python3
 """Derives the embedded reasoner's commonsense tables from human-annotated sources.
 
-Usage: scripts/build-knowledge.py [SHARED_DIR]   (default: ../shared beside the checkout)
+Usage: scripts/build-knowledge.py [SHARED_DIR] [--no-wordnet]   (default: ../shared beside the checkout)
+
+WordNet 3.0 (Debian's wordnet-base) is required: without it the lexicon shrinks from ~33,000 to
+~500 rows and the committed tables change. `--no-wordnet` builds the small tables on purpose.
 Writes crates/godhs-reason/knowledge/*.tsv (text, diffable). Sources, all MIT:
   - Housekeep annotations: where 10 people put each of 269 objects, by room and receptacle
     (housekeep_object_room_receptacle_votes.json: n_correct votes per room|receptacle);
@@ -26,7 +29,9 @@ import sys
 from collections import defaultdict
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
-SHARED = sys.argv[1] if len(sys.argv) > 1 else os.path.join(ROOT, "..", "shared")
+ARGS = [a for a in sys.argv[1:] if a != "--no-wordnet"]
+NO_WORDNET = "--no-wordnet" in sys.argv[1:]
+SHARED = ARGS[0] if ARGS else os.path.join(ROOT, "..", "shared")
 DATA = os.path.join(SHARED, "data")
 OUT = os.path.join(ROOT, "crates", "godhs-reason", "knowledge")
 
@@ -282,7 +287,7 @@ for cat, s in categories.items():
 # of, maps to that concept. Missing WordNet only shrinks the lexicon (a message says so).
 WORDNET = os.environ.get("WORDNET_DIR", "/usr/share/wordnet")
 data_noun = os.path.join(WORDNET, "data.noun")
-if os.path.exists(data_noun):
+if os.path.exists(data_noun) and not NO_WORDNET:
     syn_words, syn_hyper = {}, {}
     for line in open(data_noun, encoding="latin-1"):
         if line.startswith("  "):
@@ -311,15 +316,30 @@ if os.path.exists(data_noun):
                         nxt.append(h)
                         yield h
             frontier = nxt
+    first_sense, senses = {}, {}
+    index_noun = os.path.join(WORDNET, "index.noun")
+    for line in open(index_noun, encoding="latin-1"):
+        if line.startswith(" "):
+            continue
+        parts = line.split()
+        # lemma pos synset_cnt p_cnt [ptr_symbol...] sense_cnt tagsense_cnt offset (most frequent first)...
+        first_sense[parts[0].replace("_", " ")] = parts[4 + int(parts[3]) + 2]
+        senses[parts[0].replace("_", " ")] = parts[4 + int(parts[3]) + 2:]
+    SENSE_RANK = 4
+    def names(w, off):
+        """Whether the known lemma `w` can stand for synset `off`: one of its SENSE_RANK most
+        frequent senses. A dining table is also a "board" (its sixth sense), but the known board
+        is a plank; a chest of drawers is a "chest" (its fourth)."""
+        return w in known and off in senses.get(w, [off])[:SENSE_RANK]
     def wn_concept(off):
-        return next(((w, h) for h in ancestors(off, 10) for w in syn_words.get(h, []) if w in known),
+        return next(((w, h) for h in ancestors(off, 10) for w in syn_words.get(h, []) if names(w, h)),
                     None)
     added = 0
     for off, lemmas in syn_words.items():
         todo = [w for w in lemmas if w not in known and w not in lexicon]
         if not todo:
             continue
-        hit = next(((w, off) for w in lemmas if w in known), None) or wn_concept(off)
+        hit = next(((w, off) for w in lemmas if names(w, off)), None) or wn_concept(off)
         if hit:
             for w in todo:
                 lexicon[w] = (hit[0], "wordnet3:" + hit[1])
@@ -384,14 +404,6 @@ if os.path.exists(data_noun):
     # placement and scene room, the scenes capped at 10) and P_kind the mean of the annotated
     # objects below o's nearest pooling ancestor (its most frequent noun sense, from index.noun).
     SHRINK = 3.0
-    first_sense = {}
-    index_noun = os.path.join(WORDNET, "index.noun")
-    for line in open(index_noun, encoding="latin-1"):
-        if line.startswith(" "):
-            continue
-        parts = line.split()
-        # lemma pos synset_cnt p_cnt [ptr_symbol...] sense_cnt tagsense_cnt offset (most frequent first)...
-        first_sense[parts[0].replace("_", " ")] = parts[4 + int(parts[3]) + 2]
     evidence = defaultdict(float)
     for src in ("bddl", "tidybot", "scenes"):
         for (o, _), w in room_src[src].items():
@@ -455,8 +467,12 @@ if os.path.exists(data_noun):
                     lexicon[w] = (name, "wordnet3-pool:" + h)
                     pooled_lemmas += 1
     print(f"WordNet: {len(pooled)} pooled concepts for {pooled_lemmas} more lemmas")
+elif NO_WORDNET:
+    print(f"WordNet not used (--no-wordnet): the lexicon holds synonyms and BDDL synsets only")
 else:
-    print(f"WordNet not found at {data_noun}: install Debian's wordnet-base for the full lexicon")
+    sys.exit(f"build-knowledge: WordNet not found at {data_noun}; install Debian's wordnet-base "
+             "(apt-get install wordnet-base) or set WORDNET_DIR; --no-wordnet builds the small "
+             "lexicon on purpose (it changes the committed tables)")
 
 os.makedirs(OUT, exist_ok=True)
 

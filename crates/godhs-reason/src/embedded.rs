@@ -15,9 +15,13 @@
 //! the provenance. `godhs ask` prints how the target resolved.
 //!
 //! Probabilities (each argsorted for the ranking, ties in input order):
-//! - P(room type | target): the table's mixed distribution plus 0.02 times the room prior (the
-//!   mean of those distributions over all objects, which breaks ties) plus 0.002, renormalised
-//!   over the candidates (eq. 2); a target that resolves to nothing gets the prior alone.
+//! - P(room type | target): the table's mixed distribution, with the shares of room types the
+//!   house lacks passed on to the types that take over their role ([`ROOM_AFFINITY`]: a study's
+//!   to the bedroom and the living room), plus 0.02 times the room prior (the mean of those
+//!   distributions over all objects, which breaks ties) plus 0.002, renormalised over the
+//!   candidates (eq. 2); a target that resolves to nothing gets the prior alone. Passing shares
+//!   on raised room top-1 on the val houses from 0.469 to 0.487 (renormalising alone threw them
+//!   away: a pencil known from studies and children's rooms was ranked by the tie-breaker).
 //! - P(room type | observed objects) (eq. 1): every object votes with its posterior over the
 //!   candidate rooms (likelihoods from the room inventories with add-0.5 smoothing, uniform
 //!   prior), weighted by its informativeness (one minus the normalised entropy of that
@@ -117,7 +121,9 @@ pub const SYNONYMS: &[(&str, &str)] = &[
     ("headset", "headphones"),
     ("earphone", "headphones"),
     ("earbuds", "headphones"),
-    ("toothpaste", "tube of toothpaste"),
+    // "tube of toothpaste" is known from one BDDL chore (packing in a bedroom): its kind speaks
+    // for toothpaste better than that single observation.
+    ("toothpaste", "toiletry"),
     ("perfume", "bottle of perfume"),
     ("computer mouse", "mouse"),
     ("mouse computer equipment", "mouse"),
@@ -142,6 +148,9 @@ pub const SYNONYMS: &[(&str, &str)] = &[
     ("toilet paper", "toilet tissue"),
     ("paper towel roll", "paper towel"),
     ("soap bottle", "soap dispenser"),
+    ("soap", "bar soap"),
+    ("soap bar", "bar soap"),
+    ("rubber duck", "toy animal"),
     ("spray bottle", "spray bottle"),
     ("key chain", "key"),
     ("keychain", "key"),
@@ -184,6 +193,32 @@ pub const ROOM_SYNONYMS: &[(&str, &str)] = &[
     ("hall", "corridor"),
     ("dining", "dining room"),
     ("diningroom", "dining room"),
+];
+
+/// Where a room type's share goes when the house has no room of that type: the rooms that
+/// usually take over its role in a home (our own commonsense, never read from a benchmark). A
+/// pencil that people keep in a study is, in a house without one, in a bedroom or the living
+/// room. Shares are split equally over the listed types the house has; types not listed here
+/// (garages, storage rooms, shops, laboratories) pass nothing on. Written down before measuring,
+/// with one entry removed after the search benchmark on the ProcTHOR train houses (never val):
+/// `closet -> bedroom` raised room top-1 of `godhs reasoner eval` (train 0.490 -> 0.528) but made
+/// GODHS search worse (train OSR 28.8% -> 29.5%): Housekeep's closets are storage rooms, and
+/// their share (sponges, medicine, cleaning things) sent the robot to bedrooms. Dropping the
+/// study and child's-room entries made both worse (train top-1 0.436, OSR 29.4%).
+pub const ROOM_AFFINITY: &[(&str, &[&str])] = &[
+    ("childs room", &["bedroom"]),
+    ("study", &["bedroom", "living room"]),
+    ("playroom", &["living room", "bedroom"]),
+    ("dining room", &["kitchen", "living room"]),
+    ("pantry room", &["kitchen"]),
+    ("utility room", &["kitchen", "bathroom"]),
+    ("corridor", &["living room"]),
+    ("bar", &["kitchen", "living room"]),
+    ("break room", &["kitchen", "living room"]),
+    ("spa", &["bathroom"]),
+    ("sauna", &["bathroom"]),
+    ("hammam", &["bathroom"]),
+    ("locker room", &["bathroom"]),
 ];
 
 /// The compiled tables.
@@ -379,6 +414,24 @@ fn room_concept(label: &str) -> String {
     ROOM_SYNONYMS.iter().find(|(f, _)| *f == w).map_or(w, |(_, t)| (*t).to_owned())
 }
 
+/// A target's room distribution with the shares of room types the house lacks passed on to the
+/// present types that take over their role ([`ROOM_AFFINITY`]).
+fn passed_on(dist: &BTreeMap<String, f64>, present: &[String]) -> BTreeMap<String, f64> {
+    let mut out: BTreeMap<String, f64> = BTreeMap::new();
+    for (r, p) in dist {
+        if present.contains(r) {
+            *out.entry(r.clone()).or_default() += p;
+            continue;
+        }
+        let Some((_, to)) = ROOM_AFFINITY.iter().find(|(f, _)| f == r) else { continue };
+        let heirs: Vec<&&str> = to.iter().filter(|t| present.iter().any(|c| c == **t)).collect();
+        for h in &heirs {
+            *out.entry((**h).to_owned()).or_default() += p / heirs.len() as f64;
+        }
+    }
+    out
+}
+
 /// The embedded reasoner.
 #[derive(Debug, Clone, Copy, Default)]
 pub struct EmbeddedReasoner;
@@ -414,20 +467,19 @@ impl EmbeddedReasoner {
                 let prior = |c: &crate::query::Candidate| {
                     k.room_prior.get(&room_concept(&c.label)).copied().unwrap_or(0.0)
                 };
+                let concepts: Vec<String> =
+                    q.candidates.iter().map(|c| room_concept(&c.label)).collect();
                 let Some((t, _)) = resolve(&q.target, &k.object_room, k) else {
                     let mut s: Vec<f64> = q.candidates.iter().map(|c| prior(c) + 0.002).collect();
                     normalise(&mut s);
                     return (s, true);
                 };
-                let dist = &k.object_room[t];
+                let dist = passed_on(&k.object_room[t], &concepts);
                 let mut s: Vec<f64> = q
                     .candidates
                     .iter()
-                    .map(|c| {
-                        dist.get(&room_concept(&c.label)).copied().unwrap_or(0.0)
-                            + 0.02 * prior(c)
-                            + 0.002
-                    })
+                    .zip(&concepts)
+                    .map(|(c, r)| dist.get(r).copied().unwrap_or(0.0) + 0.02 * prior(c) + 0.002)
                     .collect();
                 normalise(&mut s);
                 (s, false)

@@ -127,3 +127,29 @@ fn answers_are_deterministic() {
     let b = r.sort_carriers("CellPhone", "LivingRoom", &carriers).unwrap();
     assert_eq!(a, b);
 }
+
+#[test]
+fn a_room_type_the_house_lacks_passes_its_share_to_the_rooms_that_take_its_role() {
+    let r = EmbeddedReasoner;
+    // People keep a pencil in a study or a child's room; a house with neither has it in a
+    // bedroom or the living room, not in the kitchen or the bathroom.
+    let rooms = objs(&[("k", "Kitchen"), ("l", "LivingRoom"), ("b", "Bedroom"), ("w", "Bathroom")]);
+    let d = r.sort_rooms("Pencil", &rooms).unwrap();
+    check(&d, &["k", "l", "b", "w"]);
+    let top2: Vec<&str> = d.order()[..2].iter().map(String::as_str).collect();
+    assert!(top2.contains(&"b") && top2.contains(&"l"), "{:?}", d.order());
+    // With a study among the candidates, the study keeps its own share.
+    let rooms = objs(&[("k", "Kitchen"), ("w", "Bathroom"), ("s", "Study")]);
+    assert_eq!(r.sort_rooms("Pencil", &rooms).unwrap().first(), Some("s"));
+}
+
+#[test]
+fn toiletries_are_looked_for_in_the_bathroom() {
+    let r = EmbeddedReasoner;
+    let rooms = objs(&[("k", "Kitchen"), ("l", "LivingRoom"), ("b", "Bedroom"), ("w", "Bathroom")]);
+    for t in ["ObjaSoap", "SoapBar", "ObjaToothpaste", "Toothpaste", "SoapBottle"] {
+        let d = r.sort_rooms(t, &rooms).unwrap();
+        assert_eq!(d.first(), Some("w"), "{t}: {:?}", d.order());
+        assert!(!d.provenance().uninformed, "{t} resolves");
+    }
+}

@@ -6,8 +6,13 @@
 //!   with one room type are skipped): top-1 and mean reciprocal rank;
 //! - carrier: rank of its true carrier's type among the distinct carrier types of its room: MRR;
 //! - feature: whether the first feature is the true one (among its carrier's features): top-1;
-//! - InferRoom: accuracy of the room type from the carrier labels of each room;
+//! - InferRoom: accuracy of the room type from the carrier labels of each room, among the four
+//!   ProcTHOR types and again among the search's ten default types
+//!   (`godhs_search::config::DEFAULT_ROOM_TYPES`, what the search asks);
 //! - vocabulary: share of item and carrier types that resolve to a known concept.
+//!
+//! `--breakdown` adds, for the room and carrier levels, the true types (and for rooms, the
+//! target in its true room type) where the reasoner loses most to the frequency baseline.
 //!
 //! Each beside uniform random order (expected values) and a frequency baseline that knows only how
 //! often items are found in each room type and carrier type across the evaluated houses.
@@ -55,9 +60,41 @@ pub struct EvalArgs {
     limit: Option<usize>,
     #[command(flatten)]
     reasoner: crate::ReasonerArgs,
+    /// Also print, per level, the true types where the reasoner loses most to the frequency
+    /// baseline (count, reasoner MRR, frequency MRR).
+    #[arg(long)]
+    breakdown: bool,
     /// Print JSON.
     #[arg(long)]
     json: bool,
+}
+
+/// Per true type: episodes, reasoner reciprocal-rank sum, frequency reciprocal-rank sum.
+type Breakdown = BTreeMap<String, (usize, f64, f64)>;
+
+fn tally(b: &mut Breakdown, truth: &str, rank: usize, freq_rank: usize) {
+    let e = b.entry(truth.to_owned()).or_default();
+    e.0 += 1;
+    e.1 += 1.0 / (rank + 1) as f64;
+    e.2 += 1.0 / (freq_rank + 1) as f64;
+}
+
+/// The `n` types with the largest loss to the frequency baseline, as table rows.
+fn worst(b: &Breakdown, n: usize) -> Vec<Vec<String>> {
+    let mut v: Vec<(&String, &(usize, f64, f64))> = b.iter().collect();
+    v.sort_by(|x, y| (y.1 .2 - y.1 .1).total_cmp(&(x.1 .2 - x.1 .1)).then(x.0.cmp(y.0)));
+    v.into_iter()
+        .take(n)
+        .map(|(k, (c, r, f))| {
+            let c = *c as f64;
+            vec![
+                k.clone(),
+                format!("{}", c as usize),
+                format!("{:.3}", r / c),
+                format!("{:.3}", f / c),
+            ]
+        })
+        .collect()
 }
 
 #[derive(Default)]
@@ -134,6 +171,9 @@ pub fn eval(a: &EvalArgs) -> Result<ExitCode> {
     }
     let (mut room, mut carrier, mut feature, mut infer) =
         (Level::default(), Level::default(), Level::default(), Level::default());
+    let mut infer_wide = Level::default();
+    let (mut room_by, mut carrier_by, mut target_by) =
+        (Breakdown::new(), Breakdown::new(), Breakdown::new());
     let mut queries = 0usize;
     let t0 = Instant::now();
     let (mut item_types, mut carrier_types) = (BTreeSet::new(), BTreeSet::new());
@@ -162,6 +202,15 @@ pub fn eval(a: &EvalArgs) -> Result<ExitCode> {
                 truth,
             );
             infer.add(rank_of(&order, truth), all_types.len(), fr);
+            // The same over the search's default choice of room types.
+            let wide: Vec<&str> = godhs_search::config::DEFAULT_ROOM_TYPES.to_vec();
+            let d = reasoner.infer_room(&labels, &wide)?;
+            queries += 1;
+            let hit = d.order().first().is_some_and(|t| {
+                godhs_reason::clean::normalize_label(t)
+                    == godhs_reason::clean::normalize_label(truth)
+            });
+            infer_wide.add(usize::from(!hit), wide.len(), usize::MAX - 1);
         }
         for item in t.items.iter().filter(|i| !FIXTURES.contains(&i.label.as_str())) {
             item_types.insert(item.label.clone());
@@ -172,11 +221,11 @@ pub fn eval(a: &EvalArgs) -> Result<ExitCode> {
                     types.iter().map(|ty| (ty.clone(), ty.clone())).collect();
                 let d = reasoner.sort_rooms(&item.label, &rooms)?;
                 queries += 1;
-                room.add(
-                    rank_of(d.order(), true_type),
-                    types.len(),
-                    freq_rank(&types, &room_freq, true_type),
-                );
+                let (r, fr) =
+                    (rank_of(d.order(), true_type), freq_rank(&types, &room_freq, true_type));
+                room.add(r, types.len(), fr);
+                tally(&mut room_by, true_type, r, fr);
+                tally(&mut target_by, &format!("{} in {true_type}", item.label), r, fr);
             }
             let mut labels: Vec<String> = l.carriers_in(&c.room).map(|x| x.label.clone()).collect();
             labels.sort();
@@ -186,11 +235,10 @@ pub fn eval(a: &EvalArgs) -> Result<ExitCode> {
                     labels.iter().map(|x| (x.clone(), x.clone())).collect();
                 let d = reasoner.sort_carriers(&item.label, true_type, &cands)?;
                 queries += 1;
-                carrier.add(
-                    rank_of(d.order(), &c.label),
-                    labels.len(),
-                    freq_rank(&labels, &carrier_freq, &c.label),
-                );
+                let (r, fr) =
+                    (rank_of(d.order(), &c.label), freq_rank(&labels, &carrier_freq, &c.label));
+                carrier.add(r, labels.len(), fr);
+                tally(&mut carrier_by, &c.label, r, fr);
             }
             let feats: Vec<godhs_scene::Feature> = c.features.iter().collect();
             if feats.len() > 1 {
@@ -218,7 +266,7 @@ pub fn eval(a: &EvalArgs) -> Result<ExitCode> {
         "room": {"n": room.n, "top1": room.mean(room.top1), "mrr": room.mean(room.rr), "uniform_top1": room.mean(room.uni_top1), "uniform_mrr": room.mean(room.uni_rr), "frequency_top1": room.mean(room.freq_top1), "frequency_mrr": room.mean(room.freq_rr)},
         "carrier": {"n": carrier.n, "top1": carrier.mean(carrier.top1), "mrr": carrier.mean(carrier.rr), "uniform_mrr": carrier.mean(carrier.uni_rr), "frequency_mrr": carrier.mean(carrier.freq_rr)},
         "feature": {"n": feature.n, "top1": feature.mean(feature.top1), "uniform_top1": feature.mean(feature.uni_top1), "frequency_top1": feature.mean(feature.freq_top1)},
-        "infer_room": {"n": infer.n, "accuracy": infer.mean(infer.top1), "uniform": infer.mean(infer.uni_top1), "frequency": infer.mean(infer.freq_top1)},
+        "infer_room": {"n": infer.n, "accuracy": infer.mean(infer.top1), "uniform": infer.mean(infer.uni_top1), "frequency": infer.mean(infer.freq_top1), "accuracy_search_types": infer_wide.mean(infer_wide.top1), "search_types": godhs_search::config::DEFAULT_ROOM_TYPES.len()},
         "vocabulary": {"item_types": item_types.len(), "item_share": vocab_items, "carrier_types": carrier_types.len(), "carrier_share": vocab_carriers, "unresolved_item_types": unresolved},
         "microseconds_per_query": per_query_us,
     });
@@ -262,6 +310,13 @@ pub fn eval(a: &EvalArgs) -> Result<ExitCode> {
                 f(infer.mean(infer.freq_top1)),
                 infer.n.to_string(),
             ],
+            vec![
+                "InferRoom, 10 types".into(),
+                f(infer_wide.mean(infer_wide.top1)),
+                f(infer_wide.mean(infer_wide.uni_top1)),
+                "-".into(),
+                infer_wide.n.to_string(),
+            ],
         ];
         let mut out = format!("reasoner {} on {} houses\n\n", reasoner.name(), scenes.len());
         out.push_str(&table(&["LEVEL", "REASONER", "UNIFORM", "FREQUENCY", "N"], &rows));
@@ -274,6 +329,16 @@ pub fn eval(a: &EvalArgs) -> Result<ExitCode> {
             ));
         }
         out.push_str(&format!("time: {per_query_us:.1} us per query (this build, all levels)\n"));
+        if a.breakdown {
+            for (title, key, b) in [
+                ("room level", "TRUE ROOM TYPE", &room_by),
+                ("room level by target", "TARGET IN ITS TRUE ROOM TYPE", &target_by),
+                ("carrier level", "TRUE CARRIER TYPE", &carrier_by),
+            ] {
+                out.push_str(&format!("\n{title}, largest losses to the frequency baseline:\n"));
+                out.push_str(&table(&[key, "N", "REASONER MRR", "FREQUENCY MRR"], &worst(b, 25)));
+            }
+        }
         write_output(None, &out)?;
     }
     Ok(ExitCode::SUCCESS)

@@ -620,3 +620,35 @@ fn searches_with_a_real_language_model() {
         );
     }
 }
+
+#[test]
+fn reasoner_eval_scores_levels_and_breaks_down_the_losses() {
+    let args = [
+        "reasoner",
+        "eval",
+        "--houses",
+        "crates/godhs-scene/tests/fixtures/procthor-mini.jsonl",
+        "--assets",
+        "crates/godhs-scene/tests/fixtures/assets-mini.json",
+    ];
+    let o = godhs(&[&args[..], &["--breakdown"]].concat());
+    assert!(o.status.success(), "{}", stderr(&o));
+    let text = stdout(&o);
+    for want in [
+        "room top-1",
+        "InferRoom, 10 types",
+        "room level, largest losses",
+        "TARGET IN ITS TRUE ROOM TYPE",
+        "carrier level, largest losses",
+    ] {
+        assert!(text.contains(want), "{want} missing:\n{text}");
+    }
+    let o = godhs(&[&args[..], &["--json"]].concat());
+    assert!(o.status.success(), "{}", stderr(&o));
+    let v: serde_json::Value = serde_json::from_str(&stdout(&o)).unwrap();
+    assert_eq!(v["houses"], 2);
+    assert_eq!(v["infer_room"]["search_types"], 10);
+    let acc = v["infer_room"]["accuracy_search_types"].as_f64().unwrap();
+    assert!((0.0..=1.0).contains(&acc));
+    assert!(v["room"]["top1"].as_f64().unwrap() > v["room"]["uniform_top1"].as_f64().unwrap());
+}
