@@ -9,7 +9,7 @@
 //!    the box (the arm is mounted forward).
 //! 3. **EE candidates**: camera positions on rings around the box (above it for the top, beside
 //!    it at several heights for the sides, low for the bottom, before the opening for the
-//!    inside), each looking at the centroids of 0.5 m tiles of the feature and at its centroid;
+//!    inside at five heights from its floor to above its top), each looking at the centroids of 0.5 m tiles of the feature and at its centroid;
 //!    kept when the camera is in free space and some chassis candidate passes the geometric
 //!    reachability test ([`reaches`]). Each covers the feature points of [`crate::view::covers`].
 //! 4. **Greedy set cover** of the feature points by EE candidates until
@@ -718,7 +718,10 @@ fn camera_positions(c: &CarrierModel, feature: Feature, step: f64) -> Vec<[f64; 
                     } else {
                         -hy + 0.1 + (2.0 * hy - 0.2) * b as f64 / ny as f64
                     };
-                    for z in [z0 + 0.15, (z0 + z1) / 2.0, z1 + 0.15] {
+                    // Five heights, so that the shelves of a tall fridge or cupboard are
+                    // seen level from heights the arm reaches, not only from its middle.
+                    let q = |f: f64| z0 + (z1 - z0) * f;
+                    for z in [z0 + 0.15, q(0.25), q(0.5), q(0.75), z1 + 0.15] {
                         out.push(c.to_world([hx + d, y, z.clamp(0.15, 1.8)]));
                     }
                 }

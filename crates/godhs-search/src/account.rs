@@ -142,8 +142,12 @@ pub fn account(report: &SearchReport) -> String {
     );
     let _ = writeln!(
         out,
-        "SPL {:.3}  base path {:.1} m  camera path {:.1} m  {} views",
-        m.spl, m.base_path_m, m.ee_path_m, m.views
+        "SPL {:.3}  base path {:.1} m  camera path {:.1} m  {} view{}",
+        m.spl,
+        m.base_path_m,
+        m.ee_path_m,
+        m.views,
+        if m.views == 1 { "" } else { "s" }
     );
     let t = &m.time;
     let _ = writeln!(
