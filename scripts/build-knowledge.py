@@ -316,15 +316,15 @@ if os.path.exists(data_noun) and not NO_WORDNET:
                         nxt.append(h)
                         yield h
             frontier = nxt
-    first_sense, senses = {}, {}
+    senses = {}  # lemma -> its synsets, most frequent first
     index_noun = os.path.join(WORDNET, "index.noun")
     for line in open(index_noun, encoding="latin-1"):
         if line.startswith(" "):
             continue
         parts = line.split()
         # lemma pos synset_cnt p_cnt [ptr_symbol...] sense_cnt tagsense_cnt offset (most frequent first)...
-        first_sense[parts[0].replace("_", " ")] = parts[4 + int(parts[3]) + 2]
         senses[parts[0].replace("_", " ")] = parts[4 + int(parts[3]) + 2:]
+    first_sense = {w: ss[0] for w, ss in senses.items() if ss}
     SENSE_RANK = 4
     def names(w, off):
         """Whether the known lemma `w` can stand for synset `off`: one of its SENSE_RANK most

@@ -9,7 +9,8 @@
 //!    the box (the arm is mounted forward).
 //! 3. **EE candidates**: camera positions on rings around the box (above it for the top, beside
 //!    it at several heights for the sides, low for the bottom, before the opening for the
-//!    inside at five heights from its floor to above its top), each looking at the centroids of 0.5 m tiles of the feature and at its centroid;
+//!    inside at five heights from its floor to above its top), each looking at the centroids
+//!    of 0.5 m tiles of the feature and at its centroid;
 //!    kept when the camera is in free space and some chassis candidate passes the geometric
 //!    reachability test ([`reaches`]). Each covers the feature points of [`crate::view::covers`].
 //! 4. **Greedy set cover** of the feature points by EE candidates until

@@ -19,9 +19,10 @@
 //!   house lacks passed on to the types that take over their role ([`ROOM_AFFINITY`]: a study's
 //!   to the bedroom and the living room), plus 0.02 times the room prior (the mean of those
 //!   distributions over all objects, which breaks ties) plus 0.002, renormalised over the
-//!   candidates (eq. 2); a target that resolves to nothing gets the prior alone. Passing shares
-//!   on raised room top-1 on the val houses from 0.469 to 0.487 (renormalising alone threw them
-//!   away: a pencil known from studies and children's rooms was ranked by the tie-breaker).
+//!   candidates (eq. 2); a target that resolves to nothing gets the prior alone. Renormalising
+//!   alone threw those shares away: a pencil known from studies and children's rooms was
+//!   ranked by the tie-breaker. With the vocabulary fixes of the same day (soap, toothpaste,
+//!   WordNet senses), val room top-1 rose from 0.469 to 0.487.
 //! - P(room type | observed objects) (eq. 1): every object votes with its posterior over the
 //!   candidate rooms (likelihoods from the room inventories with add-0.5 smoothing, uniform
 //!   prior), weighted by its informativeness (one minus the normalised entropy of that

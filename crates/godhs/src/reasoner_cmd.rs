@@ -171,7 +171,8 @@ pub fn eval(a: &EvalArgs) -> Result<ExitCode> {
     }
     let (mut room, mut carrier, mut feature, mut infer) =
         (Level::default(), Level::default(), Level::default(), Level::default());
-    let mut infer_wide = Level::default();
+    // InferRoom over the search's room types: (rooms, right).
+    let mut infer_wide = (0usize, 0usize);
     let (mut room_by, mut carrier_by, mut target_by) =
         (Breakdown::new(), Breakdown::new(), Breakdown::new());
     let mut queries = 0usize;
@@ -210,7 +211,8 @@ pub fn eval(a: &EvalArgs) -> Result<ExitCode> {
                 godhs_reason::clean::normalize_label(t)
                     == godhs_reason::clean::normalize_label(truth)
             });
-            infer_wide.add(usize::from(!hit), wide.len(), usize::MAX - 1);
+            infer_wide.0 += 1;
+            infer_wide.1 += usize::from(hit);
         }
         for item in t.items.iter().filter(|i| !FIXTURES.contains(&i.label.as_str())) {
             item_types.insert(item.label.clone());
@@ -260,13 +262,14 @@ pub fn eval(a: &EvalArgs) -> Result<ExitCode> {
     let known_carriers = carrier_types.iter().filter(|t| k.knows_receptacle(t)).count();
     let vocab_items = known_items as f64 / item_types.len().max(1) as f64;
     let vocab_carriers = known_carriers as f64 / carrier_types.len().max(1) as f64;
+    let wide_accuracy = infer_wide.1 as f64 / infer_wide.0.max(1) as f64;
     let v = json!({
         "houses": scenes.len(),
         "reasoner": reasoner.name(),
         "room": {"n": room.n, "top1": room.mean(room.top1), "mrr": room.mean(room.rr), "uniform_top1": room.mean(room.uni_top1), "uniform_mrr": room.mean(room.uni_rr), "frequency_top1": room.mean(room.freq_top1), "frequency_mrr": room.mean(room.freq_rr)},
         "carrier": {"n": carrier.n, "top1": carrier.mean(carrier.top1), "mrr": carrier.mean(carrier.rr), "uniform_mrr": carrier.mean(carrier.uni_rr), "frequency_mrr": carrier.mean(carrier.freq_rr)},
         "feature": {"n": feature.n, "top1": feature.mean(feature.top1), "uniform_top1": feature.mean(feature.uni_top1), "frequency_top1": feature.mean(feature.freq_top1)},
-        "infer_room": {"n": infer.n, "accuracy": infer.mean(infer.top1), "uniform": infer.mean(infer.uni_top1), "frequency": infer.mean(infer.freq_top1), "accuracy_search_types": infer_wide.mean(infer_wide.top1), "search_types": godhs_search::config::DEFAULT_ROOM_TYPES.len()},
+        "infer_room": {"n": infer.n, "accuracy": infer.mean(infer.top1), "uniform": infer.mean(infer.uni_top1), "frequency": infer.mean(infer.freq_top1), "accuracy_search_types": wide_accuracy, "search_types": godhs_search::config::DEFAULT_ROOM_TYPES.len()},
         "vocabulary": {"item_types": item_types.len(), "item_share": vocab_items, "carrier_types": carrier_types.len(), "carrier_share": vocab_carriers, "unresolved_item_types": unresolved},
         "microseconds_per_query": per_query_us,
     });
@@ -312,10 +315,10 @@ pub fn eval(a: &EvalArgs) -> Result<ExitCode> {
             ],
             vec![
                 "InferRoom, 10 types".into(),
-                f(infer_wide.mean(infer_wide.top1)),
-                f(infer_wide.mean(infer_wide.uni_top1)),
+                f(wide_accuracy),
+                f(1.0 / godhs_search::config::DEFAULT_ROOM_TYPES.len() as f64),
                 "-".into(),
-                infer_wide.n.to_string(),
+                infer_wide.0.to_string(),
             ],
         ];
         let mut out = format!("reasoner {} on {} houses\n\n", reasoner.name(), scenes.len());
