@@ -465,22 +465,18 @@ impl EmbeddedReasoner {
         let n = q.candidates.len();
         match q.kind {
             QueryKind::SortRooms => {
-                let prior = |c: &crate::query::Candidate| {
-                    k.room_prior.get(&room_concept(&c.label)).copied().unwrap_or(0.0)
-                };
                 let concepts: Vec<String> =
                     q.candidates.iter().map(|c| room_concept(&c.label)).collect();
+                let prior = |r: &String| k.room_prior.get(r).copied().unwrap_or(0.0);
                 let Some((t, _)) = resolve(&q.target, &k.object_room, k) else {
-                    let mut s: Vec<f64> = q.candidates.iter().map(|c| prior(c) + 0.002).collect();
+                    let mut s: Vec<f64> = concepts.iter().map(|r| prior(r) + 0.002).collect();
                     normalise(&mut s);
                     return (s, true);
                 };
                 let dist = passed_on(&k.object_room[t], &concepts);
-                let mut s: Vec<f64> = q
-                    .candidates
+                let mut s: Vec<f64> = concepts
                     .iter()
-                    .zip(&concepts)
-                    .map(|(c, r)| dist.get(r).copied().unwrap_or(0.0) + 0.02 * prior(c) + 0.002)
+                    .map(|r| dist.get(r).copied().unwrap_or(0.0) + 0.02 * prior(r) + 0.002)
                     .collect();
                 normalise(&mut s);
                 (s, false)

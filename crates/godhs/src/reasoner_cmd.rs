@@ -172,6 +172,7 @@ pub fn eval(a: &EvalArgs) -> Result<ExitCode> {
     let (mut room, mut carrier, mut feature, mut infer) =
         (Level::default(), Level::default(), Level::default(), Level::default());
     // InferRoom over the search's room types: (rooms, right).
+    let wide: Vec<&str> = godhs_search::config::DEFAULT_ROOM_TYPES.to_vec();
     let mut infer_wide = (0usize, 0usize);
     let (mut room_by, mut carrier_by, mut target_by) =
         (Breakdown::new(), Breakdown::new(), Breakdown::new());
@@ -204,7 +205,6 @@ pub fn eval(a: &EvalArgs) -> Result<ExitCode> {
             );
             infer.add(rank_of(&order, truth), all_types.len(), fr);
             // The same over the search's default choice of room types.
-            let wide: Vec<&str> = godhs_search::config::DEFAULT_ROOM_TYPES.to_vec();
             let d = reasoner.infer_room(&labels, &wide)?;
             queries += 1;
             let hit = d.order().first().is_some_and(|t| {
@@ -269,7 +269,7 @@ pub fn eval(a: &EvalArgs) -> Result<ExitCode> {
         "room": {"n": room.n, "top1": room.mean(room.top1), "mrr": room.mean(room.rr), "uniform_top1": room.mean(room.uni_top1), "uniform_mrr": room.mean(room.uni_rr), "frequency_top1": room.mean(room.freq_top1), "frequency_mrr": room.mean(room.freq_rr)},
         "carrier": {"n": carrier.n, "top1": carrier.mean(carrier.top1), "mrr": carrier.mean(carrier.rr), "uniform_mrr": carrier.mean(carrier.uni_rr), "frequency_mrr": carrier.mean(carrier.freq_rr)},
         "feature": {"n": feature.n, "top1": feature.mean(feature.top1), "uniform_top1": feature.mean(feature.uni_top1), "frequency_top1": feature.mean(feature.freq_top1)},
-        "infer_room": {"n": infer.n, "accuracy": infer.mean(infer.top1), "uniform": infer.mean(infer.uni_top1), "frequency": infer.mean(infer.freq_top1), "accuracy_search_types": wide_accuracy, "search_types": godhs_search::config::DEFAULT_ROOM_TYPES.len()},
+        "infer_room": {"n": infer.n, "accuracy": infer.mean(infer.top1), "uniform": infer.mean(infer.uni_top1), "frequency": infer.mean(infer.freq_top1), "accuracy_search_types": wide_accuracy, "search_types": wide.len()},
         "vocabulary": {"item_types": item_types.len(), "item_share": vocab_items, "carrier_types": carrier_types.len(), "carrier_share": vocab_carriers, "unresolved_item_types": unresolved},
         "microseconds_per_query": per_query_us,
     });
@@ -316,7 +316,7 @@ pub fn eval(a: &EvalArgs) -> Result<ExitCode> {
             vec![
                 "InferRoom, 10 types".into(),
                 f(wide_accuracy),
-                f(1.0 / godhs_search::config::DEFAULT_ROOM_TYPES.len() as f64),
+                f(1.0 / wide.len() as f64),
                 "-".into(),
                 infer_wide.0.to_string(),
             ],
