@@ -22,7 +22,9 @@
 //!   candidates (eq. 2); a target that resolves to nothing gets the prior alone. Renormalising
 //!   alone threw those shares away: a pencil known from studies and children's rooms was
 //!   ranked by the tie-breaker. With the vocabulary fixes of the same day (soap, toothpaste,
-//!   WordNet senses), val room top-1 rose from 0.469 to 0.487.
+//!   WordNet senses), val room top-1 (types asked once) rose from 0.469 to 0.487. A room's
+//!   contents do not enter: weighing a room by the places it offers the target made the search
+//!   worse (README, "The embedded reasoner").
 //! - P(room type | observed objects) (eq. 1): every object votes with its posterior over the
 //!   candidate rooms (likelihoods from the room inventories with add-0.5 smoothing, uniform
 //!   prior), weighted by its informativeness (one minus the normalised entropy of that

@@ -3,7 +3,14 @@
 //! Eligible targets: every item except fixtures ([`FIXTURES`]: things fixed to the building that
 //! nobody searches for). Levels:
 //! - room: rank of the item's true room type among the distinct room types of its house (houses
-//!   with one room type are skipped): top-1 and mean reciprocal rank;
+//!   with one room type are skipped): top-1 and mean reciprocal rank. SortRooms is asked as the
+//!   search asks it, over the house's rooms (each with its type), and a type scores the sum of
+//!   its rooms' probabilities: the chance that the item is in some room of that type, so that a
+//!   house's three bedrooms together outweigh its one kitchen. A reasoner that gives no
+//!   probabilities ranks types by their first room in its order. The row "types asked once"
+//!   asks SortRooms once over the distinct types instead (the figure before December 16, 2026);
+//!   the "per room" frequency baseline knows how many items a room of each type holds on average
+//!   and how many rooms of each type the house has;
 //! - carrier: rank of its true carrier's type among the distinct carrier types of its room: MRR;
 //! - feature: whether the first feature is the true one (among its carrier's features): top-1;
 //! - InferRoom: accuracy of the room type from the carrier labels of each room, among the four
@@ -127,6 +134,24 @@ impl Level {
     }
 }
 
+/// Room types in the order of the probability mass of their rooms in a SortRooms answer over
+/// room ids (`type_of` maps each id to its type); ties, and every type where the answer has no
+/// probabilities, in the order of their first room.
+fn types_by_mass(d: &godhs_reason::Decision, type_of: &BTreeMap<&str, &str>) -> Vec<String> {
+    let mut types: Vec<(String, f64)> = Vec::new();
+    for (k, id) in d.order().iter().enumerate() {
+        let Some(ty) = type_of.get(id.as_str()) else { continue };
+        let p = d.probabilities().and_then(|p| p.get(k)).copied().unwrap_or(0.0);
+        match types.iter_mut().find(|(t, _)| t == ty) {
+            Some(e) => e.1 += p,
+            None => types.push(((*ty).to_owned(), p)),
+        }
+    }
+    // A stable sort keeps first appearance among equal masses.
+    types.sort_by(|a, b| b.1.total_cmp(&a.1));
+    types.into_iter().map(|(t, _)| t).collect()
+}
+
 fn rank_of(order: &[String], truth: &str) -> usize {
     order.iter().position(|k| k == truth).unwrap_or(order.len())
 }
@@ -160,8 +185,13 @@ pub fn eval(a: &EvalArgs) -> Result<ExitCode> {
     // Frequency baseline counts over the evaluated houses.
     let (mut room_freq, mut carrier_freq): (BTreeMap<String, usize>, BTreeMap<String, usize>) =
         Default::default();
+    // Rooms of each type over the evaluated houses (the per-room frequency baseline).
+    let mut room_count: BTreeMap<String, usize> = BTreeMap::new();
     for s in &scenes {
         let t = s.ground_truth();
+        for ty in t.room_types.values() {
+            *room_count.entry(ty.clone()).or_default() += 1;
+        }
         for i in t.items.iter().filter(|i| !FIXTURES.contains(&i.label.as_str())) {
             if let Some(c) = s.layout().carrier(&i.carrier) {
                 *room_freq.entry(t.room_types[&c.room].clone()).or_default() += 1;
@@ -171,6 +201,10 @@ pub fn eval(a: &EvalArgs) -> Result<ExitCode> {
     }
     let (mut room, mut carrier, mut feature, mut infer) =
         (Level::default(), Level::default(), Level::default(), Level::default());
+    // The same items: types asked once each (`by_type`), and the per-room frequency baseline's
+    // top-1 and reciprocal rank sums.
+    let mut by_type = Level::default();
+    let mut per_room = (0.0f64, 0.0f64);
     // InferRoom over the search's room types: (rooms, right).
     let wide: Vec<&str> = godhs_search::config::DEFAULT_ROOM_TYPES.to_vec();
     let mut infer_wide = (0usize, 0usize);
@@ -184,6 +218,27 @@ pub fn eval(a: &EvalArgs) -> Result<ExitCode> {
         let t = s.ground_truth();
         let types: BTreeSet<String> = t.room_types.values().cloned().collect();
         let types: Vec<String> = types.into_iter().collect();
+        // The house's rooms as the search passes them: (room id, its type).
+        let rooms_here: Vec<(String, String)> = l
+            .rooms
+            .iter()
+            .filter_map(|r| t.room_types.get(&r.id).map(|ty| (r.id.to_string(), ty.clone())))
+            .collect();
+        let type_of: BTreeMap<&str, &str> =
+            rooms_here.iter().map(|(id, ty)| (id.as_str(), ty.as_str())).collect();
+        let mut rooms_of_type: BTreeMap<&str, usize> = BTreeMap::new();
+        for (_, ty) in &rooms_here {
+            *rooms_of_type.entry(ty.as_str()).or_default() += 1;
+        }
+        // The per-room frequency baseline's order of this house's types.
+        let per_room_score = |ty: &String| {
+            let items = room_freq.get(ty).copied().unwrap_or(0) as f64;
+            let rooms = room_count.get(ty).copied().unwrap_or(1).max(1) as f64;
+            items / rooms * rooms_of_type.get(ty.as_str()).copied().unwrap_or(0) as f64
+        };
+        let mut per_room_order: Vec<String> = types.clone();
+        per_room_order
+            .sort_by(|a, b| per_room_score(b).total_cmp(&per_room_score(a)).then(a.cmp(b)));
         for c in &l.carriers {
             carrier_types.insert(c.label.clone());
         }
@@ -219,13 +274,20 @@ pub fn eval(a: &EvalArgs) -> Result<ExitCode> {
             let Some(c) = l.carrier(&item.carrier) else { continue };
             let true_type = &t.room_types[&c.room];
             if types.len() > 1 {
-                let rooms: Vec<(String, String)> =
-                    types.iter().map(|ty| (ty.clone(), ty.clone())).collect();
-                let d = reasoner.sort_rooms(&item.label, &rooms)?;
+                let d = reasoner.sort_rooms(&item.label, &rooms_here)?;
                 queries += 1;
+                let order = types_by_mass(&d, &type_of);
                 let (r, fr) =
-                    (rank_of(d.order(), true_type), freq_rank(&types, &room_freq, true_type));
+                    (rank_of(&order, true_type), freq_rank(&types, &room_freq, true_type));
                 room.add(r, types.len(), fr);
+                let pr = rank_of(&per_room_order, true_type);
+                per_room.0 += f64::from(pr == 0);
+                per_room.1 += 1.0 / (pr + 1) as f64;
+                let once: Vec<(String, String)> =
+                    types.iter().map(|ty| (ty.clone(), ty.clone())).collect();
+                let d = reasoner.sort_rooms(&item.label, &once)?;
+                queries += 1;
+                by_type.add(rank_of(d.order(), true_type), types.len(), fr);
                 tally(&mut room_by, true_type, r, fr);
                 tally(&mut target_by, &format!("{} in {true_type}", item.label), r, fr);
             }
@@ -266,7 +328,7 @@ pub fn eval(a: &EvalArgs) -> Result<ExitCode> {
     let v = json!({
         "houses": scenes.len(),
         "reasoner": reasoner.name(),
-        "room": {"n": room.n, "top1": room.mean(room.top1), "mrr": room.mean(room.rr), "uniform_top1": room.mean(room.uni_top1), "uniform_mrr": room.mean(room.uni_rr), "frequency_top1": room.mean(room.freq_top1), "frequency_mrr": room.mean(room.freq_rr)},
+        "room": {"n": room.n, "top1": room.mean(room.top1), "mrr": room.mean(room.rr), "uniform_top1": room.mean(room.uni_top1), "uniform_mrr": room.mean(room.uni_rr), "frequency_top1": room.mean(room.freq_top1), "frequency_mrr": room.mean(room.freq_rr), "frequency_per_room_top1": room.mean(per_room.0), "frequency_per_room_mrr": room.mean(per_room.1), "types_asked_once_top1": by_type.mean(by_type.top1), "types_asked_once_mrr": by_type.mean(by_type.rr)},
         "carrier": {"n": carrier.n, "top1": carrier.mean(carrier.top1), "mrr": carrier.mean(carrier.rr), "uniform_mrr": carrier.mean(carrier.uni_rr), "frequency_mrr": carrier.mean(carrier.freq_rr)},
         "feature": {"n": feature.n, "top1": feature.mean(feature.top1), "uniform_top1": feature.mean(feature.uni_top1), "frequency_top1": feature.mean(feature.freq_top1)},
         "infer_room": {"n": infer.n, "accuracy": infer.mean(infer.top1), "uniform": infer.mean(infer.uni_top1), "frequency": infer.mean(infer.freq_top1), "accuracy_search_types": wide_accuracy, "search_types": wide.len()},
@@ -277,12 +339,13 @@ pub fn eval(a: &EvalArgs) -> Result<ExitCode> {
         write_output(None, &format!("{v:#}\n"))?;
     } else {
         let f = |x: f64| format!("{x:.3}");
-        let rows = vec![
+        let mut rows = vec![
             vec![
                 "room top-1".into(),
                 f(room.mean(room.top1)),
                 f(room.mean(room.uni_top1)),
                 f(room.mean(room.freq_top1)),
+                f(room.mean(per_room.0)),
                 room.n.to_string(),
             ],
             vec![
@@ -290,7 +353,24 @@ pub fn eval(a: &EvalArgs) -> Result<ExitCode> {
                 f(room.mean(room.rr)),
                 f(room.mean(room.uni_rr)),
                 f(room.mean(room.freq_rr)),
+                f(room.mean(per_room.1)),
                 room.n.to_string(),
+            ],
+            vec![
+                "room top-1, types asked once".into(),
+                f(by_type.mean(by_type.top1)),
+                f(by_type.mean(by_type.uni_top1)),
+                f(by_type.mean(by_type.freq_top1)),
+                "-".into(),
+                by_type.n.to_string(),
+            ],
+            vec![
+                "room MRR, types asked once".into(),
+                f(by_type.mean(by_type.rr)),
+                f(by_type.mean(by_type.uni_rr)),
+                f(by_type.mean(by_type.freq_rr)),
+                "-".into(),
+                by_type.n.to_string(),
             ],
             vec![
                 "carrier MRR".into(),
@@ -321,8 +401,15 @@ pub fn eval(a: &EvalArgs) -> Result<ExitCode> {
                 infer_wide.0.to_string(),
             ],
         ];
+        // Only the room level has a per-room frequency baseline.
+        for r in rows.iter_mut().skip(4) {
+            r.insert(4, "-".into());
+        }
         let mut out = format!("reasoner {} on {} houses\n\n", reasoner.name(), scenes.len());
-        out.push_str(&table(&["LEVEL", "REASONER", "UNIFORM", "FREQUENCY", "N"], &rows));
+        out.push_str(&table(
+            &["LEVEL", "REASONER", "UNIFORM", "FREQUENCY", "FREQ. PER ROOM", "N"],
+            &rows,
+        ));
         out.push_str(&format!("\nvocabulary: {known_items}/{} item types ({:.1}%), {known_carriers}/{} carrier types ({:.1}%) resolve\n", item_types.len(), 100.0 * vocab_items, carrier_types.len(), 100.0 * vocab_carriers));
         if !unresolved.is_empty() {
             let names: Vec<&str> = unresolved.iter().map(|s| s.as_str()).collect();
@@ -345,4 +432,40 @@ pub fn eval(a: &EvalArgs) -> Result<ExitCode> {
         write_output(None, &out)?;
     }
     Ok(ExitCode::SUCCESS)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use godhs_reason::embedded::EmbeddedReasoner;
+
+    fn rooms(list: &[(&str, &str)]) -> Vec<(String, String)> {
+        list.iter().map(|(a, b)| ((*a).to_owned(), (*b).to_owned())).collect()
+    }
+
+    #[test]
+    fn three_bedrooms_together_outweigh_one_living_room() {
+        // A book: each bedroom less likely than the living room, the three together more.
+        let here =
+            rooms(&[("a", "bedroom"), ("b", "bedroom"), ("c", "bedroom"), ("k", "living room")]);
+        let d = EmbeddedReasoner.sort_rooms("book", &here).unwrap();
+        assert_eq!(d.first(), Some("k"));
+        let type_of: BTreeMap<&str, &str> =
+            here.iter().map(|(id, ty)| (id.as_str(), ty.as_str())).collect();
+        assert_eq!(types_by_mass(&d, &type_of), vec!["bedroom", "living room"]);
+        let once = EmbeddedReasoner
+            .sort_rooms("book", &rooms(&[("bedroom", "bedroom"), ("living room", "living room")]))
+            .unwrap();
+        assert_eq!(once.first(), Some("living room"));
+    }
+
+    #[test]
+    fn without_probabilities_types_follow_their_first_room() {
+        let here = rooms(&[("a", "bedroom"), ("k", "kitchen"), ("b", "bedroom")]);
+        let d = godhs_reason::OrderReasoner.sort_rooms("book", &here).unwrap();
+        assert!(d.probabilities().is_none());
+        let type_of: BTreeMap<&str, &str> =
+            here.iter().map(|(id, ty)| (id.as_str(), ty.as_str())).collect();
+        assert_eq!(types_by_mass(&d, &type_of), vec!["bedroom", "kitchen"]);
+    }
 }

@@ -636,6 +636,8 @@ fn reasoner_eval_scores_levels_and_breaks_down_the_losses() {
     let text = stdout(&o);
     for want in [
         "room top-1",
+        "room top-1, types asked once",
+        "FREQ. PER ROOM",
         "InferRoom, 10 types",
         "room level, largest losses",
         "TARGET IN ITS TRUE ROOM TYPE",
@@ -651,4 +653,8 @@ fn reasoner_eval_scores_levels_and_breaks_down_the_losses() {
     let acc = v["infer_room"]["accuracy_search_types"].as_f64().unwrap();
     assert!((0.0..=1.0).contains(&acc));
     assert!(v["room"]["top1"].as_f64().unwrap() > v["room"]["uniform_top1"].as_f64().unwrap());
+    for key in ["frequency_per_room_top1", "types_asked_once_top1", "types_asked_once_mrr"] {
+        let x = v["room"][key].as_f64().unwrap_or(-1.0);
+        assert!((0.0..=1.0).contains(&x), "{key}: {x}");
+    }
 }
