@@ -32,8 +32,14 @@
 //!   object common in another room outvote the rest (a painting made a kitchen a bedroom);
 //!   the vote raised InferRoom accuracy on the val houses from 0.874 to 0.975.
 //! - P(carrier | target): 0.8 P(receptacle | target) + 0.2 P(receptacle), the second being how
-//!   often the receptacle holds anything at all; carriers that resolve to no receptacle get a
-//!   floor of 0.002 (eq. 3).
+//!   often the receptacle holds anything at all, shared equally by the candidates that resolve
+//!   to the same receptacle (six chairs share the chair's score, as the tables give it per kind
+//!   of receptacle; each taking it whole made a dining room's chairs outrank its table: GODHS
+//!   OSR per episode -1.02 [-1.61, -0.48] on the val houses, -0.38 [-0.84, +0.09] on train).
+//!   Only within a room: a house-wide ranking ([`HOUSE`], the flat strategy and godhs-plus's
+//!   prior) has no room to share within, and sharing across the house made both worse (val
+//!   OSR flat +1.9, godhs-plus +0.9). Carriers that resolve to no receptacle get a floor of 0.002 (eq. 3). Rooms do not share:
+//!   a house's second bedroom holds as much as its first (README, "The embedded reasoner").
 //! - ClassifyCarrier keeps the carriers scoring at least a twentieth of the best
 //!   ([`CLASSIFY_KEEP`]; the paper uses no numeric threshold; this keeps the plausible ones and
 //!   drops paintings and lamps), and ReasonFeatures the features scoring at least half the best
@@ -66,6 +72,8 @@ const POOLED: &str = "wordnet-pool";
 
 /// ClassifyCarrier keeps the carriers scoring at least this share of the best.
 pub const CLASSIFY_KEEP: f64 = 0.05;
+/// The room type of a house-wide carrier query (the flat strategy, godhs-plus's prior).
+pub const HOUSE: &str = "house";
 /// ReasonFeatures keeps the features scoring at least this share of the best.
 pub const FEATURES_KEEP: f64 = 0.5;
 
@@ -522,15 +530,28 @@ impl EmbeddedReasoner {
             QueryKind::ClassifyCarrier | QueryKind::SortCarriers => {
                 let target =
                     resolve(&q.target, &k.object_recep, k).map(|(t, _)| &k.object_recep[t]);
-                let mut s: Vec<f64> = q
+                let concepts: Vec<Option<&str>> = q
                     .candidates
                     .iter()
-                    .map(|c| match resolve(&c.label, &k.recep_prior, k) {
-                        Some((r, _)) => {
-                            let prior = k.recep_prior[r];
-                            match target {
-                                Some(d) => 0.8 * d.get(r).copied().unwrap_or(0.0) + 0.2 * prior,
+                    .map(|c| resolve(&c.label, &k.recep_prior, k).map(|(r, _)| r))
+                    .collect();
+                // The tables give P(receptacle | target) per kind of receptacle: the candidates
+                // of one kind in a room (six chairs) share their kind's score instead of each
+                // taking it. A house-wide ranking (room `house`) has no room to share within.
+                let house_wide = q.context.first().is_some_and(|r| r == HOUSE);
+                let mut s: Vec<f64> = concepts
+                    .iter()
+                    .map(|concept| match concept {
+                        Some(r) => {
+                            let prior = k.recep_prior[*r];
+                            let p = match target {
+                                Some(d) => 0.8 * d.get(*r).copied().unwrap_or(0.0) + 0.2 * prior,
                                 None => prior,
+                            };
+                            if house_wide {
+                                p
+                            } else {
+                                p / concepts.iter().filter(|c| *c == concept).count() as f64
                             }
                         }
                         None => 0.002,

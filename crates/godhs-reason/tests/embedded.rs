@@ -153,3 +153,30 @@ fn toiletries_are_looked_for_in_the_bathroom() {
         assert!(!d.provenance().uninformed, "{t} resolves");
     }
 }
+
+#[test]
+fn carriers_of_one_kind_share_its_probability() {
+    let r = EmbeddedReasoner;
+    let prob = |d: &godhs_reason::Decision, key: &str| {
+        let i = d.order().iter().position(|k| k == key).unwrap();
+        d.probabilities().unwrap()[i]
+    };
+    let one = r
+        .sort_carriers("book", "dining room", &objs(&[("c1", "Chair"), ("t", "DiningTable")]))
+        .unwrap();
+    let ratio_one = prob(&one, "c1") / prob(&one, "t");
+    let mut six: Vec<(&str, &str)> =
+        ["c1", "c2", "c3", "c4", "c5", "c6"].iter().map(|c| (*c, "Chair")).collect();
+    six.push(("t", "DiningTable"));
+    let d = r.sort_carriers("book", "dining room", &objs(&six)).unwrap();
+    check(&d, &["c1", "c2", "c3", "c4", "c5", "c6", "t"]);
+    for c in ["c1", "c6"] {
+        assert!((prob(&d, c) / prob(&d, "t") - ratio_one / 6.0).abs() < 1e-9, "{c}");
+    }
+    // Six chairs together weigh what one chair weighs alone, so the table comes first.
+    assert_eq!(d.first(), Some("t"));
+    // A house-wide ranking has no room to share within: each chair keeps its kind's score.
+    let house = r.sort_carriers("book", godhs_reason::embedded::HOUSE, &objs(&six)).unwrap();
+    check(&house, &["c1", "c2", "c3", "c4", "c5", "c6", "t"]);
+    assert!((prob(&house, "c3") / prob(&house, "t") - ratio_one).abs() < 1e-9);
+}

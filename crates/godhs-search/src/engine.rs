@@ -893,7 +893,7 @@ impl Engine<'_> {
 
     fn flat(&mut self) {
         let tracks: Vec<String> = self.known.iter().map(|k| k.track.clone()).collect();
-        let order = self.sort_carriers("house", &tracks, false);
+        let order = self.sort_carriers(godhs_reason::embedded::HOUSE, &tracks, false);
         for t in order {
             let feats = self.reasoned_features(&t);
             if self.look_all(&t, &feats) {
@@ -950,7 +950,7 @@ impl Engine<'_> {
             self.last_probs.clear();
             tracks.clone()
         } else {
-            self.sort_carriers("house", &tracks, false)
+            self.sort_carriers(godhs_reason::embedded::HOUSE, &tracks, false)
         };
         let house_w = self.answer_probs(&house_order);
         let p_house: BTreeMap<String, f64> =

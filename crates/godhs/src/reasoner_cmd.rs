@@ -9,9 +9,12 @@
 //!   house's three bedrooms together outweigh its one kitchen. A reasoner that gives no
 //!   probabilities ranks types by their first room in its order. The row "types asked once"
 //!   asks SortRooms once over the distinct types instead (the figure before December 16, 2026);
-//!   the "per room" frequency baseline knows how many items a room of each type holds on average
-//!   and how many rooms of each type the house has;
-//! - carrier: rank of its true carrier's type among the distinct carrier types of its room: MRR;
+//!   the "per room" frequency baseline (column `FREQ. x COUNT`) knows how many items a room of
+//!   each type holds on average and how many rooms of each type the house has;
+//! - carrier: rank of its true carrier's type among the distinct carrier types of its room: MRR,
+//!   asked the same way (SortCarriers over the room's carriers, a type scoring the sum of its
+//!   carriers' probabilities), again beside the types asked once and a per-carrier frequency
+//!   baseline (items per carrier of the type, times the carriers of the type in the room);
 //! - feature: whether the first feature is the true one (among its carrier's features): top-1;
 //! - InferRoom: accuracy of the room type from the carrier labels of each room, among the four
 //!   ProcTHOR types and again among the search's ten default types
@@ -187,10 +190,15 @@ pub fn eval(a: &EvalArgs) -> Result<ExitCode> {
         Default::default();
     // Rooms of each type over the evaluated houses (the per-room frequency baseline).
     let mut room_count: BTreeMap<String, usize> = BTreeMap::new();
+    // Carriers of each type over the evaluated houses (the per-carrier frequency baseline).
+    let mut carrier_count: BTreeMap<String, usize> = BTreeMap::new();
     for s in &scenes {
         let t = s.ground_truth();
         for ty in t.room_types.values() {
             *room_count.entry(ty.clone()).or_default() += 1;
+        }
+        for c in &s.layout().carriers {
+            *carrier_count.entry(c.label.clone()).or_default() += 1;
         }
         for i in t.items.iter().filter(|i| !FIXTURES.contains(&i.label.as_str())) {
             if let Some(c) = s.layout().carrier(&i.carrier) {
@@ -205,6 +213,8 @@ pub fn eval(a: &EvalArgs) -> Result<ExitCode> {
     // top-1 and reciprocal rank sums.
     let mut by_type = Level::default();
     let mut per_room = (0.0f64, 0.0f64);
+    let mut carrier_once = Level::default();
+    let mut per_carrier = (0.0f64, 0.0f64);
     // InferRoom over the search's room types: (rooms, right).
     let wide: Vec<&str> = godhs_search::config::DEFAULT_ROOM_TYPES.to_vec();
     let mut infer_wide = (0usize, 0usize);
@@ -291,17 +301,39 @@ pub fn eval(a: &EvalArgs) -> Result<ExitCode> {
                 tally(&mut room_by, true_type, r, fr);
                 tally(&mut target_by, &format!("{} in {true_type}", item.label), r, fr);
             }
-            let mut labels: Vec<String> = l.carriers_in(&c.room).map(|x| x.label.clone()).collect();
+            // The room's carriers as the search passes them: (carrier id, label).
+            let here: Vec<(String, String)> =
+                l.carriers_in(&c.room).map(|x| (x.id.to_string(), x.label.clone())).collect();
+            let type_of_c: BTreeMap<&str, &str> =
+                here.iter().map(|(id, ty)| (id.as_str(), ty.as_str())).collect();
+            let per_carrier_order = |labels: &[String]| {
+                let score = |ty: &String| {
+                    let items = carrier_freq.get(ty).copied().unwrap_or(0) as f64;
+                    let all = carrier_count.get(ty).copied().unwrap_or(1).max(1) as f64;
+                    items / all * here.iter().filter(|(_, t)| t == ty).count() as f64
+                };
+                let mut o = labels.to_vec();
+                o.sort_by(|a, b| score(b).total_cmp(&score(a)).then(a.cmp(b)));
+                o
+            };
+            let mut labels: Vec<String> = here.iter().map(|(_, x)| x.clone()).collect();
             labels.sort();
             labels.dedup();
             if labels.len() > 1 {
                 let cands: Vec<(String, String)> =
                     labels.iter().map(|x| (x.clone(), x.clone())).collect();
+                let d = reasoner.sort_carriers(&item.label, true_type, &here)?;
+                queries += 1;
+                let order = types_by_mass(&d, &type_of_c);
+                let (r, fr) =
+                    (rank_of(&order, &c.label), freq_rank(&labels, &carrier_freq, &c.label));
+                carrier.add(r, labels.len(), fr);
+                let pr = rank_of(&per_carrier_order(&labels), &c.label);
+                per_carrier.0 += f64::from(pr == 0);
+                per_carrier.1 += 1.0 / (pr + 1) as f64;
                 let d = reasoner.sort_carriers(&item.label, true_type, &cands)?;
                 queries += 1;
-                let (r, fr) =
-                    (rank_of(d.order(), &c.label), freq_rank(&labels, &carrier_freq, &c.label));
-                carrier.add(r, labels.len(), fr);
+                carrier_once.add(rank_of(d.order(), &c.label), labels.len(), fr);
                 tally(&mut carrier_by, &c.label, r, fr);
             }
             let feats: Vec<godhs_scene::Feature> = c.features.iter().collect();
@@ -329,7 +361,7 @@ pub fn eval(a: &EvalArgs) -> Result<ExitCode> {
         "houses": scenes.len(),
         "reasoner": reasoner.name(),
         "room": {"n": room.n, "top1": room.mean(room.top1), "mrr": room.mean(room.rr), "uniform_top1": room.mean(room.uni_top1), "uniform_mrr": room.mean(room.uni_rr), "frequency_top1": room.mean(room.freq_top1), "frequency_mrr": room.mean(room.freq_rr), "frequency_per_room_top1": room.mean(per_room.0), "frequency_per_room_mrr": room.mean(per_room.1), "types_asked_once_top1": by_type.mean(by_type.top1), "types_asked_once_mrr": by_type.mean(by_type.rr)},
-        "carrier": {"n": carrier.n, "top1": carrier.mean(carrier.top1), "mrr": carrier.mean(carrier.rr), "uniform_mrr": carrier.mean(carrier.uni_rr), "frequency_mrr": carrier.mean(carrier.freq_rr)},
+        "carrier": {"n": carrier.n, "top1": carrier.mean(carrier.top1), "mrr": carrier.mean(carrier.rr), "uniform_mrr": carrier.mean(carrier.uni_rr), "frequency_mrr": carrier.mean(carrier.freq_rr), "frequency_per_carrier_mrr": carrier.mean(per_carrier.1), "types_asked_once_mrr": carrier_once.mean(carrier_once.rr)},
         "feature": {"n": feature.n, "top1": feature.mean(feature.top1), "uniform_top1": feature.mean(feature.uni_top1), "frequency_top1": feature.mean(feature.freq_top1)},
         "infer_room": {"n": infer.n, "accuracy": infer.mean(infer.top1), "uniform": infer.mean(infer.uni_top1), "frequency": infer.mean(infer.freq_top1), "accuracy_search_types": wide_accuracy, "search_types": wide.len()},
         "vocabulary": {"item_types": item_types.len(), "item_share": vocab_items, "carrier_types": carrier_types.len(), "carrier_share": vocab_carriers, "unresolved_item_types": unresolved},
@@ -377,7 +409,16 @@ pub fn eval(a: &EvalArgs) -> Result<ExitCode> {
                 f(carrier.mean(carrier.rr)),
                 f(carrier.mean(carrier.uni_rr)),
                 f(carrier.mean(carrier.freq_rr)),
+                f(carrier.mean(per_carrier.1)),
                 carrier.n.to_string(),
+            ],
+            vec![
+                "carrier MRR, types asked once".into(),
+                f(carrier_once.mean(carrier_once.rr)),
+                f(carrier_once.mean(carrier_once.uni_rr)),
+                f(carrier_once.mean(carrier_once.freq_rr)),
+                "-".into(),
+                carrier_once.n.to_string(),
             ],
             vec![
                 "feature top-1".into(),
@@ -401,13 +442,13 @@ pub fn eval(a: &EvalArgs) -> Result<ExitCode> {
                 infer_wide.0.to_string(),
             ],
         ];
-        // Only the room level has a per-room frequency baseline.
-        for r in rows.iter_mut().skip(4) {
+        // Only the room and carrier levels have a per-room or per-carrier frequency baseline.
+        for r in rows.iter_mut().skip(6) {
             r.insert(4, "-".into());
         }
         let mut out = format!("reasoner {} on {} houses\n\n", reasoner.name(), scenes.len());
         out.push_str(&table(
-            &["LEVEL", "REASONER", "UNIFORM", "FREQUENCY", "FREQ. PER ROOM", "N"],
+            &["LEVEL", "REASONER", "UNIFORM", "FREQUENCY", "FREQ. x COUNT", "N"],
             &rows,
         ));
         out.push_str(&format!("\nvocabulary: {known_items}/{} item types ({:.1}%), {known_carriers}/{} carrier types ({:.1}%) resolve\n", item_types.len(), 100.0 * vocab_items, carrier_types.len(), 100.0 * vocab_carriers));

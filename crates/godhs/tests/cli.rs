@@ -637,7 +637,8 @@ fn reasoner_eval_scores_levels_and_breaks_down_the_losses() {
     for want in [
         "room top-1",
         "room top-1, types asked once",
-        "FREQ. PER ROOM",
+        "FREQ. x COUNT",
+        "carrier MRR, types asked once",
         "InferRoom, 10 types",
         "room level, largest losses",
         "TARGET IN ITS TRUE ROOM TYPE",
