@@ -79,6 +79,10 @@ pub struct SearchConfig {
     pub seed: u64,
     /// Re-evaluate the remaining order after each searched carrier and room (Sec. III-A).
     pub dynamic: bool,
+    /// With `dynamic`, GODHS searches the carriers ClassifyCarrier left out of a room before
+    /// leaving it while one is likelier than the next room's likeliest carrier (ours, beyond the
+    /// paper; see `Engine::search_leftovers`).
+    pub leftovers: bool,
     /// Search every remaining carrier feature, nearest first, once the strategy's own order is
     /// exhausted (so that a present, reachable target is always found in the end).
     pub exhaustive_fallback: bool,
@@ -111,6 +115,7 @@ impl Default for SearchConfig {
             strategy: Strategy::Godhs,
             seed: 0,
             dynamic: true,
+            leftovers: true,
             exhaustive_fallback: true,
             weights: [0.2, 0.3, 0.5],
             max_time_s: 7200.0,

@@ -28,7 +28,11 @@
 //!   the best few), asking ReasonFeatures when a carrier first comes up, and updates the belief
 //!   by Bayes' rule after each failed look. Every choice is a `belief` event in the trace.
 //!
-//! GODHS, after its rooms, goes back over them in the order searched and asks SortCarriers and
+//! GODHS, before leaving a room, searches the carriers ClassifyCarrier left out there while one
+//! is likelier than the next room's likeliest carrier, P(room) P(c | room) against P(next)
+//! P(c' | next) (ours, beyond the paper: [`SearchConfig::leftovers`]; a likely room whose filter
+//! dropped the target's carrier was otherwise left for every other room first). After its
+//! rooms, it goes back over them in the order searched and asks SortCarriers and
 //! ReasonFeatures again about the carriers and features the filters left out (counted as
 //! re-evaluations).
 //!
@@ -687,6 +691,12 @@ impl Engine<'_> {
     fn godhs_rooms(&mut self) {
         let all_rooms: Vec<String> = (0..self.seg.rooms.len()).map(|r| r.to_string()).collect();
         let mut remaining = self.sort_rooms(&all_rooms, false);
+        // The prior of each room (SortRooms over all of them), for the leftover rule.
+        let p_room: BTreeMap<usize, f64> = remaining
+            .iter()
+            .zip(self.answer_probs(&remaining))
+            .filter_map(|(k, p)| k.parse::<usize>().ok().map(|r| (r, p)))
+            .collect();
         let mut visited: Vec<usize> = Vec::new();
         while let Some(room_key) = (!remaining.is_empty()).then(|| remaining.remove(0)) {
             if self.done() {
@@ -696,6 +706,12 @@ impl Engine<'_> {
             visited.push(room);
             if self.search_room(room) {
                 return;
+            }
+            if self.cfg.dynamic && self.cfg.leftovers {
+                let next = remaining.first().and_then(|k| k.parse::<usize>().ok());
+                if self.search_leftovers(room, next, &p_room) {
+                    return;
+                }
             }
             if self.cfg.dynamic && remaining.len() >= 2 {
                 remaining = self.sort_rooms(&remaining, true);
@@ -781,6 +797,62 @@ impl Engine<'_> {
                 if queue.len() >= 2 {
                     queue = self.sort_carriers(&room_type, &queue, true);
                 }
+            }
+        }
+        false
+    }
+
+    /// Dynamic update before leaving `room` (ours, beyond the paper): the carriers
+    /// ClassifyCarrier left out are searched here, likeliest first, while one is likelier than
+    /// the next room's likeliest carrier: P(room) P(c | room) >= P(next) max P(c' | next), with
+    /// P(room) from the first SortRooms and P(c | room) from SortCarriers over all of the room's
+    /// carriers (asked again, counted as re-evaluations), each searched at the features
+    /// ReasonFeatures chooses. Under one target and perfect looks every hypothesis not yet ruled
+    /// out keeps its prior up to one common factor, so comparing priors compares posteriors.
+    /// Without probabilities (a reasoner that only orders) nothing is searched here. Whether
+    /// the target was found.
+    fn search_leftovers(
+        &mut self,
+        room: usize,
+        next: Option<usize>,
+        p_room: &BTreeMap<usize, f64>,
+    ) -> bool {
+        let Some(next) = next else { return false };
+        let searched = |e: &Self, t: &String| e.searched_units.iter().any(|(c, _)| c == t);
+        let all = self.carriers_in(room);
+        if all.len() < 2 || !all.iter().any(|t| !searched(self, t)) || self.done() {
+            return false;
+        }
+        let room_type = self.room_types.get(room).cloned().unwrap_or_default();
+        let order = self.sort_carriers(&room_type, &all, true);
+        let here: Vec<(String, f64)> = order
+            .iter()
+            .filter_map(|t| self.last_probs.get(t).map(|p| (t.clone(), *p)))
+            .filter(|(t, _)| !searched(self, t))
+            .collect();
+        if here.is_empty() {
+            return false;
+        }
+        let next_type = self.room_types.get(next).cloned().unwrap_or_default();
+        let there = self.carriers_in(next);
+        let best_there = match there.len() {
+            0 => 0.0,
+            1 => 1.0,
+            _ => {
+                let o = self.sort_carriers(&next_type, &there, true);
+                o.first().and_then(|t| self.last_probs.get(t).copied()).unwrap_or(1.0)
+            }
+        };
+        let bar = p_room.get(&next).copied().unwrap_or(0.0) * best_there;
+        let p_here = p_room.get(&room).copied().unwrap_or(0.0);
+        for (track, p) in here {
+            if self.done() || p_here * p < bar {
+                break;
+            }
+            self.scan(&track);
+            let feats = self.reasoned_features(&track);
+            if self.look_all(&track, &feats) {
+                return true;
             }
         }
         false

@@ -235,3 +235,46 @@ fn godhs_plus_with_a_reasoner_that_is_down_completes_through_the_fallback() {
     assert!(r.metrics.reasoner_calls > 0);
     assert_eq!(r.metrics.fallbacks, r.metrics.reasoner_calls);
 }
+
+/// The embedded reasoner, except that ClassifyCarrier keeps only its likeliest object.
+struct KeepOne;
+
+impl godhs_reason::Reasoner for KeepOne {
+    fn name(&self) -> &str {
+        "keep-one"
+    }
+
+    fn decide(
+        &self,
+        prepared: &godhs_reason::clean::Prepared,
+    ) -> Result<godhs_reason::Decision, godhs_reason::ReasonError> {
+        let d = EmbeddedReasoner.decide(prepared)?;
+        if prepared.query.kind != godhs_reason::QueryKind::ClassifyCarrier {
+            return Ok(d);
+        }
+        let Some(i) = d.first().and_then(|k| prepared.keys.iter().position(|x| x == k)) else {
+            return Ok(d);
+        };
+        let mut one = prepared.clone();
+        one.query.candidates = vec![prepared.query.candidates[i].clone()];
+        one.keys = vec![prepared.keys[i].clone()];
+        EmbeddedReasoner.decide(&one)
+    }
+}
+
+#[test]
+fn godhs_searches_what_classify_carrier_left_out_before_leaving_a_likely_room() {
+    // ClassifyCarrier keeps only the kitchen's likeliest carrier, not the table the bowl is on.
+    let on = SearchConfig::default();
+    let r = search_explored(flat(), &KeepOne, "bowl", &on).unwrap();
+    assert_eq!(r.outcome.name(), "found");
+    assert_eq!(r.metrics.rooms, [1, 7], "found without leaving the kitchen");
+    let off = SearchConfig { leftovers: false, ..SearchConfig::default() };
+    let r = search_explored(flat(), &KeepOne, "bowl", &off).unwrap();
+    assert_eq!(r.outcome.name(), "found");
+    assert!(
+        r.metrics.rooms[0] > 1,
+        "without the rule other rooms come first: {:?}",
+        r.metrics.rooms
+    );
+}

@@ -33,6 +33,11 @@ pub struct SearchArgs {
     /// Keep the paper's static order (no re-evaluation after failed looks).
     #[arg(long)]
     pub no_dynamic: bool,
+    /// GODHS leaves a room without searching the carriers ClassifyCarrier left out, however
+    /// likely (the paper's loop; by default it searches them while one is likelier than the
+    /// next room's likeliest carrier).
+    #[arg(long)]
+    pub no_leftovers: bool,
     /// Simulated seconds charged per reasoner call.
     #[arg(long, default_value_t = 0.0)]
     pub reasoning_s: f64,
@@ -75,6 +80,7 @@ pub fn run(a: &SearchArgs) -> Result<ExitCode> {
         strategy,
         seed: a.seed,
         dynamic: !a.no_dynamic,
+        leftovers: !a.no_leftovers,
         reasoning_s_per_call: a.reasoning_s,
         max_time_s: a.max_time_s,
         max_reasoner_calls: a.max_calls,
