@@ -38,8 +38,9 @@
 //!   OSR per episode -1.02 [-1.61, -0.48] on the val houses, -0.38 [-0.84, +0.09] on train).
 //!   Only within a room: a house-wide ranking ([`HOUSE`], the flat strategy and godhs-plus's
 //!   prior) has no room to share within, and sharing across the house made both worse (val
-//!   OSR flat +1.9, godhs-plus +0.9). Carriers that resolve to no receptacle get a floor of 0.002 (eq. 3). Rooms do not share:
-//!   a house's second bedroom holds as much as its first (README, "The embedded reasoner").
+//!   OSR flat +1.9, godhs-plus +0.9). Carriers that resolve to no receptacle get a floor of
+//!   0.002 (eq. 3). Rooms do not share: a house's second bedroom holds as much as its first
+//!   (README, "The embedded reasoner").
 //! - ClassifyCarrier keeps the carriers scoring at least a twentieth of the best
 //!   ([`CLASSIFY_KEEP`]; the paper uses no numeric threshold; this keeps the plausible ones and
 //!   drops paintings and lamps), and ReasonFeatures the features scoring at least half the best
@@ -539,6 +540,10 @@ impl EmbeddedReasoner {
                 // of one kind in a room (six chairs) share their kind's score instead of each
                 // taking it. A house-wide ranking (room `house`) has no room to share within.
                 let house_wide = q.context.first().is_some_and(|r| r == HOUSE);
+                let mut of_kind: BTreeMap<&str, usize> = BTreeMap::new();
+                for r in concepts.iter().flatten() {
+                    *of_kind.entry(r).or_default() += 1;
+                }
                 let mut s: Vec<f64> = concepts
                     .iter()
                     .map(|concept| match concept {
@@ -551,7 +556,7 @@ impl EmbeddedReasoner {
                             if house_wide {
                                 p
                             } else {
-                                p / concepts.iter().filter(|c| *c == concept).count() as f64
+                                p / of_kind.get(r).copied().unwrap_or(1) as f64
                             }
                         }
                         None => 0.002,

@@ -165,6 +165,35 @@ fn freq_rank(cands: &[String], counts: &BTreeMap<String, usize>, truth: &str) ->
     c.iter().position(|k| *k == truth).unwrap_or(c.len())
 }
 
+/// The rank of `truth` among `cands` for the frequency-times-count baseline: a type scores the
+/// items found on (in) one of its kind over the evaluated houses (`items / all`) times how many
+/// of its kind are here (`here`).
+fn freq_count_rank(
+    cands: &[String],
+    items: &BTreeMap<String, usize>,
+    all: &BTreeMap<String, usize>,
+    here: &BTreeMap<&str, usize>,
+    truth: &str,
+) -> usize {
+    let score = |ty: &String| {
+        let n = items.get(ty).copied().unwrap_or(0) as f64;
+        let kinds = all.get(ty).copied().unwrap_or(1).max(1) as f64;
+        n / kinds * here.get(ty.as_str()).copied().unwrap_or(0) as f64
+    };
+    let mut c: Vec<&String> = cands.iter().collect();
+    c.sort_by(|a, b| score(b).total_cmp(&score(a)).then(a.cmp(b)));
+    c.iter().position(|k| *k == truth).unwrap_or(c.len())
+}
+
+/// How many times each value of `pairs` (the second of each) occurs.
+fn counts(pairs: &[(String, String)]) -> BTreeMap<&str, usize> {
+    let mut m = BTreeMap::new();
+    for (_, ty) in pairs {
+        *m.entry(ty.as_str()).or_default() += 1;
+    }
+    m
+}
+
 pub fn eval(a: &EvalArgs) -> Result<ExitCode> {
     let (reasoner, _) = a.reasoner.build(None)?;
     let db = AssetDatabase::load(&a.assets)?;
@@ -209,12 +238,10 @@ pub fn eval(a: &EvalArgs) -> Result<ExitCode> {
     }
     let (mut room, mut carrier, mut feature, mut infer) =
         (Level::default(), Level::default(), Level::default(), Level::default());
-    // The same items: types asked once each (`by_type`), and the per-room frequency baseline's
-    // top-1 and reciprocal rank sums.
-    let mut by_type = Level::default();
-    let mut per_room = (0.0f64, 0.0f64);
-    let mut carrier_once = Level::default();
-    let mut per_carrier = (0.0f64, 0.0f64);
+    // The same items: types asked once each, and the frequency-times-count baselines' top-1
+    // and reciprocal rank sums.
+    let (mut by_type, mut carrier_once) = (Level::default(), Level::default());
+    let (mut per_room, mut per_carrier) = ((0.0f64, 0.0f64), 0.0f64);
     // InferRoom over the search's room types: (rooms, right).
     let wide: Vec<&str> = godhs_search::config::DEFAULT_ROOM_TYPES.to_vec();
     let mut infer_wide = (0usize, 0usize);
@@ -236,19 +263,7 @@ pub fn eval(a: &EvalArgs) -> Result<ExitCode> {
             .collect();
         let type_of: BTreeMap<&str, &str> =
             rooms_here.iter().map(|(id, ty)| (id.as_str(), ty.as_str())).collect();
-        let mut rooms_of_type: BTreeMap<&str, usize> = BTreeMap::new();
-        for (_, ty) in &rooms_here {
-            *rooms_of_type.entry(ty.as_str()).or_default() += 1;
-        }
-        // The per-room frequency baseline's order of this house's types.
-        let per_room_score = |ty: &String| {
-            let items = room_freq.get(ty).copied().unwrap_or(0) as f64;
-            let rooms = room_count.get(ty).copied().unwrap_or(1).max(1) as f64;
-            items / rooms * rooms_of_type.get(ty.as_str()).copied().unwrap_or(0) as f64
-        };
-        let mut per_room_order: Vec<String> = types.clone();
-        per_room_order
-            .sort_by(|a, b| per_room_score(b).total_cmp(&per_room_score(a)).then(a.cmp(b)));
+        let rooms_of_type = counts(&rooms_here);
         for c in &l.carriers {
             carrier_types.insert(c.label.clone());
         }
@@ -290,7 +305,8 @@ pub fn eval(a: &EvalArgs) -> Result<ExitCode> {
                 let (r, fr) =
                     (rank_of(&order, true_type), freq_rank(&types, &room_freq, true_type));
                 room.add(r, types.len(), fr);
-                let pr = rank_of(&per_room_order, true_type);
+                let pr =
+                    freq_count_rank(&types, &room_freq, &room_count, &rooms_of_type, true_type);
                 per_room.0 += f64::from(pr == 0);
                 per_room.1 += 1.0 / (pr + 1) as f64;
                 let once: Vec<(String, String)> =
@@ -306,16 +322,6 @@ pub fn eval(a: &EvalArgs) -> Result<ExitCode> {
                 l.carriers_in(&c.room).map(|x| (x.id.to_string(), x.label.clone())).collect();
             let type_of_c: BTreeMap<&str, &str> =
                 here.iter().map(|(id, ty)| (id.as_str(), ty.as_str())).collect();
-            let per_carrier_order = |labels: &[String]| {
-                let score = |ty: &String| {
-                    let items = carrier_freq.get(ty).copied().unwrap_or(0) as f64;
-                    let all = carrier_count.get(ty).copied().unwrap_or(1).max(1) as f64;
-                    items / all * here.iter().filter(|(_, t)| t == ty).count() as f64
-                };
-                let mut o = labels.to_vec();
-                o.sort_by(|a, b| score(b).total_cmp(&score(a)).then(a.cmp(b)));
-                o
-            };
             let mut labels: Vec<String> = here.iter().map(|(_, x)| x.clone()).collect();
             labels.sort();
             labels.dedup();
@@ -328,9 +334,14 @@ pub fn eval(a: &EvalArgs) -> Result<ExitCode> {
                 let (r, fr) =
                     (rank_of(&order, &c.label), freq_rank(&labels, &carrier_freq, &c.label));
                 carrier.add(r, labels.len(), fr);
-                let pr = rank_of(&per_carrier_order(&labels), &c.label);
-                per_carrier.0 += f64::from(pr == 0);
-                per_carrier.1 += 1.0 / (pr + 1) as f64;
+                let pr = freq_count_rank(
+                    &labels,
+                    &carrier_freq,
+                    &carrier_count,
+                    &counts(&here),
+                    &c.label,
+                );
+                per_carrier += 1.0 / (pr + 1) as f64;
                 let d = reasoner.sort_carriers(&item.label, true_type, &cands)?;
                 queries += 1;
                 carrier_once.add(rank_of(d.order(), &c.label), labels.len(), fr);
@@ -361,7 +372,7 @@ pub fn eval(a: &EvalArgs) -> Result<ExitCode> {
         "houses": scenes.len(),
         "reasoner": reasoner.name(),
         "room": {"n": room.n, "top1": room.mean(room.top1), "mrr": room.mean(room.rr), "uniform_top1": room.mean(room.uni_top1), "uniform_mrr": room.mean(room.uni_rr), "frequency_top1": room.mean(room.freq_top1), "frequency_mrr": room.mean(room.freq_rr), "frequency_per_room_top1": room.mean(per_room.0), "frequency_per_room_mrr": room.mean(per_room.1), "types_asked_once_top1": by_type.mean(by_type.top1), "types_asked_once_mrr": by_type.mean(by_type.rr)},
-        "carrier": {"n": carrier.n, "top1": carrier.mean(carrier.top1), "mrr": carrier.mean(carrier.rr), "uniform_mrr": carrier.mean(carrier.uni_rr), "frequency_mrr": carrier.mean(carrier.freq_rr), "frequency_per_carrier_mrr": carrier.mean(per_carrier.1), "types_asked_once_mrr": carrier_once.mean(carrier_once.rr)},
+        "carrier": {"n": carrier.n, "top1": carrier.mean(carrier.top1), "mrr": carrier.mean(carrier.rr), "uniform_mrr": carrier.mean(carrier.uni_rr), "frequency_mrr": carrier.mean(carrier.freq_rr), "frequency_per_carrier_mrr": carrier.mean(per_carrier), "types_asked_once_mrr": carrier_once.mean(carrier_once.rr)},
         "feature": {"n": feature.n, "top1": feature.mean(feature.top1), "uniform_top1": feature.mean(feature.uni_top1), "frequency_top1": feature.mean(feature.freq_top1)},
         "infer_room": {"n": infer.n, "accuracy": infer.mean(infer.top1), "uniform": infer.mean(infer.uni_top1), "frequency": infer.mean(infer.freq_top1), "accuracy_search_types": wide_accuracy, "search_types": wide.len()},
         "vocabulary": {"item_types": item_types.len(), "item_share": vocab_items, "carrier_types": carrier_types.len(), "carrier_share": vocab_carriers, "unresolved_item_types": unresolved},
@@ -371,7 +382,7 @@ pub fn eval(a: &EvalArgs) -> Result<ExitCode> {
         write_output(None, &format!("{v:#}\n"))?;
     } else {
         let f = |x: f64| format!("{x:.3}");
-        let mut rows = vec![
+        let rows = vec![
             vec![
                 "room top-1".into(),
                 f(room.mean(room.top1)),
@@ -409,7 +420,7 @@ pub fn eval(a: &EvalArgs) -> Result<ExitCode> {
                 f(carrier.mean(carrier.rr)),
                 f(carrier.mean(carrier.uni_rr)),
                 f(carrier.mean(carrier.freq_rr)),
-                f(carrier.mean(per_carrier.1)),
+                f(carrier.mean(per_carrier)),
                 carrier.n.to_string(),
             ],
             vec![
@@ -425,6 +436,7 @@ pub fn eval(a: &EvalArgs) -> Result<ExitCode> {
                 f(feature.mean(feature.top1)),
                 f(feature.mean(feature.uni_top1)),
                 f(feature.mean(feature.freq_top1)),
+                "-".into(),
                 feature.n.to_string(),
             ],
             vec![
@@ -432,6 +444,7 @@ pub fn eval(a: &EvalArgs) -> Result<ExitCode> {
                 f(infer.mean(infer.top1)),
                 f(infer.mean(infer.uni_top1)),
                 f(infer.mean(infer.freq_top1)),
+                "-".into(),
                 infer.n.to_string(),
             ],
             vec![
@@ -439,13 +452,10 @@ pub fn eval(a: &EvalArgs) -> Result<ExitCode> {
                 f(wide_accuracy),
                 f(1.0 / wide.len() as f64),
                 "-".into(),
+                "-".into(),
                 infer_wide.0.to_string(),
             ],
         ];
-        // Only the room and carrier levels have a per-room or per-carrier frequency baseline.
-        for r in rows.iter_mut().skip(6) {
-            r.insert(4, "-".into());
-        }
         let mut out = format!("reasoner {} on {} houses\n\n", reasoner.name(), scenes.len());
         out.push_str(&table(
             &["LEVEL", "REASONER", "UNIFORM", "FREQUENCY", "FREQ. x COUNT", "N"],

@@ -658,4 +658,8 @@ fn reasoner_eval_scores_levels_and_breaks_down_the_losses() {
         let x = v["room"][key].as_f64().unwrap_or(-1.0);
         assert!((0.0..=1.0).contains(&x), "{key}: {x}");
     }
+    for key in ["frequency_per_carrier_mrr", "types_asked_once_mrr"] {
+        let x = v["carrier"][key].as_f64().unwrap_or(-1.0);
+        assert!((0.0..=1.0).contains(&x), "carrier {key}: {x}");
+    }
 }
