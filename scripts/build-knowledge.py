@@ -18,6 +18,7 @@ Tables (object_room and object_receptacle hold mixed probabilities; the others, 
   object_room.tsv       object  room        weight  sources
   object_receptacle.tsv object  receptacle  weight  sources
   receptacle_feature.tsv receptacle feature weight  sources
+  room_receptacle.tsv   room    receptacle  p       sources (P(receptacle | room), any object)
   room_inventory.tsv    room    object      count
   lexicon.tsv           term    concept     via     (synonyms and WordNet hypernyms, BDDL synsets)
 """
@@ -76,6 +77,8 @@ def room_name(r):
 # Per source, so that each source's counts become a distribution per object before they are mixed.
 room_src = {"housekeep": defaultdict(float), "bddl": defaultdict(float), "tidybot": defaultdict(float), "scenes": defaultdict(float)}
 recep_src = {"housekeep": defaultdict(float), "bddl": defaultdict(float), "tidybot": defaultdict(float)}
+# How much each receptacle of a room holds, whatever the object: (room, receptacle) -> weight.
+room_recep_src = {"housekeep": defaultdict(float), "bddl": defaultdict(float), "tidybot": defaultdict(float)}
 # How much each source counts when mixed: Housekeep and TidyBot say where things belong; BDDL
 # relations come from chores (many set in kitchens) and count half.
 SOURCE_WEIGHT = {"housekeep": 1.0, "tidybot": 1.0, "bddl": 0.5, "scenes": 1.0}
@@ -103,6 +106,8 @@ for obj, entries in votes.items():
         rank = max(e.get("mean_rank_correct") or 1.0, 1.0)
         correct[r] += n
         recep_src["housekeep"][(o, c)] += n / rank
+        room_recep_src["housekeep"][(r, c)] += n
+        sources[("room_recep", r, c)].add("housekeep")
         sources[("room", o, r)].add("housekeep")
         sources[("recep", o, c)].add("housekeep")
         if c not in DUAL_RECEPTACLES:
@@ -138,6 +143,9 @@ with open(check(os.path.join(DATA, "bddl/bddl_init_relations.csv"))) as f:
             if t in IGNORE_TARGETS:
                 continue
             recep_src["bddl"][(o, t)] += 1
+            if room:
+                room_recep_src["bddl"][(room, t)] += 1
+                sources[("room_recep", room, t)].add("bddl")
             recep_feature[(t, PRED_FEATURE[p])] += 1
             sources[("recep", o, t)].add("bddl")
             sources[("feat", t, PRED_FEATURE[p])].add("bddl")
@@ -191,6 +199,8 @@ for sc in tidybot(check(os.path.join(DATA, "tidybot/scenarios.yml"))):
             room_src["tidybot"][(o, r)] += 1
             sources[("room", o, r)].add("tidybot")
             inventory[(r, c)] += 1
+            room_recep_src["tidybot"][(r, c)] += 1
+            sources[("room_recep", r, c)].add("tidybot")
 
 # Receptacle names of BDDL and TidyBot mapped onto Housekeep's, so that one receptacle is one row.
 RECEP_CANON = {
@@ -235,6 +245,11 @@ ROOM_WEIGHT = {"housekeep": 1.0, "tidybot": 0.1, "bddl": 0.2, "scenes": 3.0}
 object_room = mix_fast(room_src, ROOM_WEIGHT)
 object_recep = mix_fast({k: canon_recep(v) for k, v in recep_src.items()})
 recep_feature = canon_recep(recep_feature)
+# P(receptacle | room): the share of a room's placements each receptacle takes, whatever the
+# object (Housekeep's "correct" votes, BDDL relations with their room, TidyBot placements with
+# theirs), each source a distribution per room, mixed with SOURCE_WEIGHT. A toilet holds 6% of
+# what people put in a bathroom; a bucket, nothing.
+room_recep = mix_fast({k: canon_recep(v) for k, v in room_recep_src.items()})
 
 # Lexicon: BDDL synsets and their hypernyms, and BDDL category names, so that any term can back off
 # to a concept with knowledge. Hand-written synonyms (our own list) cover common household words.
@@ -491,9 +506,11 @@ write("object_receptacle.tsv", ["object", "receptacle", "p", "sources"],
       sorted((o, c, fmt(w), "+".join(sorted(sources[("recep", o, c)]))) for (o, c), w in object_recep.items() if w > 0))
 write("receptacle_feature.tsv", ["receptacle", "feature", "weight", "sources"],
       sorted((c, f, fmt(w), "+".join(sorted(sources[("feat", c, f)]))) for (c, f), w in recep_feature.items() if w > 0))
+write("room_receptacle.tsv", ["room", "receptacle", "p", "sources"],
+      sorted((r, c, fmt(w), "+".join(sorted(sources[("room_recep", r, c)]))) for (r, c), w in room_recep.items() if w > 0 and r and c))
 write("room_inventory.tsv", ["room", "object", "count"],
       sorted((r, o, fmt(w)) for (r, o), w in inventory.items() if w > 0 and r and o))
 write("lexicon.tsv", ["term", "concept", "via"], sorted((t, c, v) for t, (c, v) in lexicon.items()))
-for name in ["object_room.tsv", "object_receptacle.tsv", "receptacle_feature.tsv", "room_inventory.tsv", "lexicon.tsv"]:
+for name in ["object_room.tsv", "object_receptacle.tsv", "receptacle_feature.tsv", "room_receptacle.tsv", "room_inventory.tsv", "lexicon.tsv"]:
     n = sum(1 for _ in open(os.path.join(OUT, name))) - 1
     print(f"{name}: {n} rows")

@@ -31,9 +31,25 @@
 //!   posterior); the votes are summed and renormalised. Naive Bayes (the product) let one
 //!   object common in another room outvote the rest (a painting made a kitchen a bedroom);
 //!   the vote raised InferRoom accuracy on the val houses from 0.874 to 0.975.
-//! - P(carrier | target): 0.8 P(receptacle | target) + 0.2 P(receptacle), the second being how
-//!   often the receptacle holds anything at all, shared equally by the candidates that resolve
-//!   to the same receptacle (six chairs share the chair's score, as the tables give it per kind
+//! - P(carrier | target, room): 0.35 P(receptacle | target) + 0.65 of the receptacle prior
+//!   ([`PRIOR_SHARE`]): in a room of a type the tables know, 0.8 P(receptacle | room) + 0.2
+//!   P(receptacle) ([`ROOM_SHARE`]), elsewhere (a house-wide ranking, an unknown room type)
+//!   P(receptacle). P(receptacle | room) is the share of what people put in that kind of room
+//!   that goes on or in that receptacle, whatever the object (`room_receptacle.tsv`: a toilet
+//!   takes 6% of a bathroom's, a bed 22% of a bedroom's); P(receptacle) how often the receptacle
+//!   holds anything at all. Before the room term (0.8 P(receptacle | target) + 0.2
+//!   P(receptacle)), a soap bar's bathroom ranked its toilet below a bucket the tables do not
+//!   know, as no source puts soap on a toilet. Chosen on the ProcTHOR train houses (GODHS OSR
+//!   27.2% -> 22.4%; prior share 0.5: 22.8%, 0.8: 22.3%; room share 0.5 at a prior share of
+//!   0.2: 24.8%; without the target's term at all, 22.3%: on these houses where a thing lies
+//!   follows the room's receptacles more than the thing; the term still lifts the eval's
+//!   carrier MRR, 0.645 to 0.647). Bayes' rule with the target and the room independent given
+//!   the receptacle, P(r | t) P(r | room) / P(r) with P(r | t) smoothed by P(r), scored the
+//!   eval better (carrier MRR 0.667 at smoothing 0.35) but searched worse (23.1%, per episode
+//!   +0.75 [+0.17, +1.34] against the mixture; 0.5: 23.0%): where the room's big receptacles
+//!   hold things the tables never tie to the target, the product all but rules them out. The
+//!   scores are shared equally by the candidates that resolve to the same
+//!   receptacle (six chairs share the chair's score, as the tables give it per kind
 //!   of receptacle; each taking it whole made a dining room's chairs outrank its table: GODHS
 //!   OSR per episode -1.02 [-1.61, -0.48] on the val houses, -0.38 [-0.84, +0.09] on train).
 //!   Only within a room: a house-wide ranking ([`HOUSE`], the flat strategy and godhs-plus's
@@ -66,6 +82,7 @@ const OBJECT_ROOM: &str = include_str!("../knowledge/object_room.tsv");
 const OBJECT_RECEPTACLE: &str = include_str!("../knowledge/object_receptacle.tsv");
 const RECEPTACLE_FEATURE: &str = include_str!("../knowledge/receptacle_feature.tsv");
 const ROOM_INVENTORY: &str = include_str!("../knowledge/room_inventory.tsv");
+const ROOM_RECEPTACLE: &str = include_str!("../knowledge/room_receptacle.tsv");
 const LEXICON: &str = include_str!("../knowledge/lexicon.tsv");
 
 /// The sources mark of a pooled concept's rows (see `knowledge/README.md`).
@@ -73,6 +90,11 @@ const POOLED: &str = "wordnet-pool";
 
 /// ClassifyCarrier keeps the carriers scoring at least this share of the best.
 pub const CLASSIFY_KEEP: f64 = 0.05;
+/// P(carrier | target, room): the share of the receptacle prior beside P(receptacle | target).
+pub const PRIOR_SHARE: f64 = 0.65;
+/// The receptacle prior in a room of known type: this share of P(receptacle | room), the rest
+/// of P(receptacle).
+pub const ROOM_SHARE: f64 = 0.8;
 /// The room type of a house-wide carrier query (the flat strategy, godhs-plus's prior).
 pub const HOUSE: &str = "house";
 /// ReasonFeatures keeps the features scoring at least this share of the best.
@@ -239,6 +261,7 @@ pub struct Knowledge {
     room_prior: BTreeMap<String, f64>,
     object_recep: BTreeMap<String, BTreeMap<String, f64>>,
     recep_prior: BTreeMap<String, f64>,
+    room_recep: BTreeMap<String, BTreeMap<String, f64>>,
     recep_feature: BTreeMap<String, BTreeMap<String, f64>>,
     inventory: BTreeMap<String, BTreeMap<String, f64>>,
     inventory_total: BTreeMap<String, f64>,
@@ -313,6 +336,7 @@ impl Knowledge {
             room_prior,
             object_recep,
             recep_prior,
+            room_recep: table3(ROOM_RECEPTACLE),
             recep_feature: table3(RECEPTACLE_FEATURE),
             inventory,
             inventory_total,
@@ -540,6 +564,7 @@ impl EmbeddedReasoner {
                 // of one kind in a room (six chairs) share their kind's score instead of each
                 // taking it. A house-wide ranking (room `house`) has no room to share within.
                 let house_wide = q.context.first().is_some_and(|r| r == HOUSE);
+                let in_room = q.context.first().and_then(|r| k.room_recep.get(&room_concept(r)));
                 let mut of_kind: BTreeMap<&str, usize> = BTreeMap::new();
                 for r in concepts.iter().flatten() {
                     *of_kind.entry(r).or_default() += 1;
@@ -548,9 +573,18 @@ impl EmbeddedReasoner {
                     .iter()
                     .map(|concept| match concept {
                         Some(r) => {
-                            let prior = k.recep_prior[*r];
+                            let prior = match in_room {
+                                Some(m) => {
+                                    ROOM_SHARE * m.get(*r).copied().unwrap_or(0.0)
+                                        + (1.0 - ROOM_SHARE) * k.recep_prior[*r]
+                                }
+                                None => k.recep_prior[*r],
+                            };
                             let p = match target {
-                                Some(d) => 0.8 * d.get(*r).copied().unwrap_or(0.0) + 0.2 * prior,
+                                Some(d) => {
+                                    (1.0 - PRIOR_SHARE) * d.get(*r).copied().unwrap_or(0.0)
+                                        + PRIOR_SHARE * prior
+                                }
                                 None => prior,
                             };
                             if house_wide {

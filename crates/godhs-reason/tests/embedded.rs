@@ -176,7 +176,39 @@ fn carriers_of_one_kind_share_its_probability() {
     // Six chairs together weigh what one chair weighs alone, so the table comes first.
     assert_eq!(d.first(), Some("t"));
     // A house-wide ranking has no room to share within: each chair keeps its kind's score.
+    // (A house-wide ranking weighs receptacles by the house-wide prior, not the dining room's.)
+    let house_one = r
+        .sort_carriers(
+            "book",
+            godhs_reason::embedded::HOUSE,
+            &objs(&[("c1", "Chair"), ("t", "DiningTable")]),
+        )
+        .unwrap();
+    let house_ratio = prob(&house_one, "c1") / prob(&house_one, "t");
     let house = r.sort_carriers("book", godhs_reason::embedded::HOUSE, &objs(&six)).unwrap();
     check(&house, &["c1", "c2", "c3", "c4", "c5", "c6", "t"]);
-    assert!((prob(&house, "c3") / prob(&house, "t") - ratio_one).abs() < 1e-9);
+    assert!((prob(&house, "c3") / prob(&house, "t") - house_ratio).abs() < 1e-9);
+}
+
+#[test]
+fn a_rooms_receptacles_weigh_by_what_people_put_there() {
+    let r = EmbeddedReasoner;
+    // No source puts a soap bar on a toilet, but people put things on bathroom toilets: it comes
+    // after the sink and before what the tables do not know.
+    let bath =
+        objs(&[("b", "ObjaBucket"), ("m", "ObjaSewingMachine"), ("w", "Toilet"), ("s", "Sink")]);
+    let d = r.sort_carriers("SoapBar", "bathroom", &bath).unwrap();
+    check(&d, &["b", "m", "w", "s"]);
+    assert_eq!(&d.order()[..2], ["s", "w"], "{:?}", d.order());
+    // The room's own receptacles: for a thing the tables do not know, a bed holds more of a
+    // bedroom's things than a fridge does, and a fridge more of a kitchen's than a bed.
+    let pair = objs(&[("f", "Fridge"), ("d", "Bed")]);
+    let in_bedroom = r.sort_carriers("ObjaCollectible", "bedroom", &pair).unwrap();
+    assert_eq!(in_bedroom.first(), Some("d"), "{:?}", in_bedroom.order());
+    let in_kitchen = r.sort_carriers("ObjaCollectible", "kitchen", &pair).unwrap();
+    assert_eq!(in_kitchen.first(), Some("f"), "{:?}", in_kitchen.order());
+    // The target still counts: in the same kitchen, milk's fridge and a book's counter.
+    let kitchen = objs(&[("f", "Fridge"), ("c", "CounterTop")]);
+    assert_eq!(r.sort_carriers("Milk", "kitchen", &kitchen).unwrap().first(), Some("f"));
+    assert_eq!(r.sort_carriers("Book", "kitchen", &kitchen).unwrap().first(), Some("c"));
 }
