@@ -1037,6 +1037,22 @@ impl Engine<'_> {
                 }
             }
         }
+        // A carrier's share within its room: SortCarriers over the room's carriers with the
+        // room's type, where it gave probabilities; else its house-wide share renormalised.
+        let mut in_room: BTreeMap<String, f64> = BTreeMap::new();
+        for r in 0..n_rooms {
+            let here: Vec<String> =
+                house_order.iter().filter(|t| room_of_track.get(*t) == Some(&r)).cloned().collect();
+            if here.len() < 2 {
+                continue;
+            }
+            let room_type = self.room_types.get(r).cloned().unwrap_or_default();
+            let order = self.sort_carriers(&room_type, &here, false);
+            if order.iter().all(|t| self.last_probs.contains_key(t)) {
+                let w = self.answer_probs(&order);
+                in_room.extend(order.into_iter().zip(w));
+            }
+        }
         // Units and their prior: p(c) times the feature split.
         let mut units: Vec<(String, Feature)> = Vec::new();
         let mut p: Vec<f64> = Vec::new();
@@ -1044,8 +1060,11 @@ impl Engine<'_> {
             let ph = p_house.get(t).copied().unwrap_or(0.0);
             let r = room_of_track.get(t).copied().unwrap_or(0);
             let pr = p_room.get(r).copied().unwrap_or(0.0);
-            let within =
-                if room_sum.get(r).copied().unwrap_or(0.0) > 0.0 { ph / room_sum[r] } else { 0.0 };
+            let within = match in_room.get(t) {
+                Some(w) => *w,
+                None if room_sum.get(r).copied().unwrap_or(0.0) > 0.0 => ph / room_sum[r],
+                None => 0.0,
+            };
             let pc = (1.0 - crate::plus::ROOM_SHARE) * ph + crate::plus::ROOM_SHARE * pr * within;
             let feats = self.features_of(t);
             let split = feature_split(&feats, None);

@@ -21,11 +21,18 @@
 //!
 //! # Where the numbers come from
 //!
-//! - *Probabilities* from the reasoner. InferRoom types the rooms; SortRooms ranks them and one
-//!   house-wide SortCarriers ranks every carrier. A carrier's prior mixes the two views:
-//!   `p(c) = (1 - w) P_house(c) + w P_room(r(c)) P_house(c) / sum_{c' in r(c)} P_house(c')`,
-//!   `w` = [`ROOM_SHARE`] (0.8, chosen on 40 train houses: OSR 31.7% at 0.5, 31.1% at 0.8,
-//!   31.2% at 1; search time 295, 279, 285 s).
+//! - *Probabilities* from the reasoner. InferRoom types the rooms; SortRooms ranks them, one
+//!   house-wide SortCarriers ranks every carrier, and one SortCarriers per room (with the room's
+//!   inferred type) ranks the room's carriers. A carrier's prior mixes the two views:
+//!   `p(c) = (1 - w) P_house(c) + w P_room(r(c)) P_in(c | r(c))`, `w` = [`ROOM_SHARE`] (0.8,
+//!   chosen on 40 train houses: OSR 31.7% at 0.5, 31.1% at 0.8, 31.2% at 1; search time 295,
+//!   279, 285 s; with the per-room ranking, on the 100 train houses, 0.95 and 1 were within
+//!   their intervals of 0.8: -0.6 [-1.3, +0.1] and -0.6 [-1.4, +0.2] points). `P_in` is the
+//!   per-room answer's probability where it gave them, else the carrier's house-wide share
+//!   renormalised over its room (for reasoners without probabilities, and one-carrier rooms).
+//!   The per-room ranking is the embedded reasoner's room-aware one (what people put on each
+//!   receptacle in that kind of room); before it, the house-wide share renormalised was used
+//!   throughout (train OSR 28.1% -> 24.5%, per episode -3.6 [-4.8, -2.4]).
 //!   ReasonFeatures splits a carrier's mass over its features, asked when the carrier first
 //!   comes up (until then the split is [`FEATURE_PRIOR`]); features it leaves out keep
 //!   [`LEFT_OUT_SHARE`] of the mass between them. Reasoners that give probabilities (the embedded
