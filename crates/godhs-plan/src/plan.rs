@@ -6,7 +6,10 @@
 //!    inflated, so every candidate is collision-free) at [`PlanConfig::chassis_min_m`] to
 //!    [`PlanConfig::chassis_max_m`] from the carrier's box, on a lattice of
 //!    [`PlanConfig::chassis_step_m`], reachable from the start; each faces the nearest point of
-//!    the box (the arm is mounted forward).
+//!    the box (the arm is mounted forward). Distances are searched in a window around the box
+//!    and the start, and over the whole map when no candidate is reachable within it (the way
+//!    from the start can leave the window: in val house 38 a dresser 4 m from the robot, whose
+//!    window's way was blocked by a dining table and six chairs, was skipped and never searched).
 //! 3. **EE candidates**: camera positions on rings around the box (above it for the top, beside
 //!    it at several heights for the sides, low for the bottom, before the opening for the
 //!    inside at five heights from its floor to above its top), each looking at the centroids
@@ -308,9 +311,21 @@ impl Planner {
             (bmax[0] + WINDOW_MARGIN_M).max(sp.x + 0.5),
             (bmax[1] + WINDOW_MARGIN_M).max(sp.y + 0.5),
         );
-        let window = NavWindow::new(world.map, world.navigable, wmin, wmax);
-        let from_start = window.field_from(sp);
-        let chassis = self.chassis_candidates(&window, &from_start, carrier);
+        let mut window = NavWindow::new(world.map, world.navigable, wmin, wmax);
+        let mut from_start = window.field_from(sp);
+        let mut chassis = self.chassis_candidates(&window, &from_start, carrier);
+        if chassis.is_empty() {
+            // The way from the start may leave the window (round a wall, through a door beyond
+            // it): search the whole map before giving up.
+            let m = world.map;
+            let far = Point2::new(
+                m.x0 + m.width as f64 * m.resolution_m,
+                m.y0 + m.height as f64 * m.resolution_m,
+            );
+            window = NavWindow::new(m, world.navigable, Point2::new(m.x0, m.y0), far);
+            from_start = window.field_from(sp);
+            chassis = self.chassis_candidates(&window, &from_start, carrier);
+        }
         if chassis.is_empty() {
             return Err(PlanError::NoChassisPose {
                 carrier: carrier.id.clone(),
