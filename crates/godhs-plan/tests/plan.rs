@@ -1,5 +1,6 @@
 //! Planner behaviour on small scenes: coverage and valid IK on an open table, the views find an
-//! orange inside a fridge, typed outcomes for a boxed-in carrier, a feature out of the arm's
+//! orange inside a fridge, a carrier whose way from the start leaves the planner's window, typed
+//! outcomes for a boxed-in carrier, a feature out of the arm's
 //! reach and an empty scan, orderings as permutations with the exact one shortest, the time
 //! model agreeing with the simulator, determinism.
 
@@ -190,6 +191,34 @@ fn a_carrier_boxed_in_has_no_chassis_pose() {
         .plan(world_of(&s.sim), &model, shape, &obs, Feature::Top, s.sim.start_pose())
         .unwrap_err();
     assert!(matches!(e, PlanError::NoChassisPose { .. }), "{e}");
+}
+
+#[test]
+fn a_carrier_whose_way_leaves_the_window_is_still_planned() {
+    // A 10 m x 4 m room split by an 8 m shelf: the cabinet is 2.3 m from the start as the crow
+    // flies, but the way round the shelf's end runs 7 m beyond the planner's window.
+    let text = r#"{"format": "godhs-scene/1", "name": "split",
+        "robot_start": {"x": 1.0, "y": 3.3, "yaw_rad": 0.0},
+        "rooms": [{"id": "a", "type": "bedroom", "polygon": [[0,0],[10,0],[10,4],[0,4]]}],
+        "doors": [],
+        "carriers": [
+          {"id": "cab", "label": "cabinet", "room": "a", "pose": {"x": 1.0, "y": 1.0, "yaw_rad": 0.0},
+           "size_m": [0.6, 0.6, 0.8], "openable": false, "features": ["top", "sides"]},
+          {"id": "shelf", "label": "shelf", "room": "a", "pose": {"x": 4.0, "y": 2.2, "yaw_rad": 0.0},
+           "size_m": [8.0, 0.3, 2.0], "openable": false, "features": ["top"]}],
+        "items": []}"#;
+    let mut s = setup(scene_from_str(text, "split.json").unwrap());
+    let model = carrier_model(&s.sim, "cab").unwrap();
+    let views = scan_viewpoints(&s.sim, &model);
+    let obs = s.sim.focused_scan(&"cab".into(), Some(&views)).unwrap();
+    let shape = own_shape(&s.sim, &model, Feature::Top);
+    let start = s.sim.start_pose();
+    let map = s.planner.plan(world_of(&s.sim), &model, shape, &obs, Feature::Top, start).unwrap();
+    assert!(!map.stops.is_empty());
+    for st in &map.stops {
+        // Every stop is on the cabinet's side of the shelf.
+        assert!(st.base.y < 2.0, "{:?}", st.base);
+    }
 }
 
 #[test]
