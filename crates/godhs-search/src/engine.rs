@@ -22,8 +22,8 @@
 //!   nearest instance of the target (then the next instances).
 //! - **flat**: one SortCarriers call over every carrier of the house, then ReasonFeatures per
 //!   carrier, in that order.
-//! - **godhs-plus** (beyond the paper, [`crate::plus`]): InferRoom, SortRooms and one
-//!   house-wide SortCarriers give a prior over every (carrier, feature) unit; each step looks
+//! - **godhs-plus** (beyond the paper, [`crate::plus`]): InferRoom, SortRooms, one house-wide
+//!   SortCarriers and one per room give a prior over every (carrier, feature) unit; each step looks
 //!   where detection probability per second of estimated cost is highest (ordered exactly among
 //!   the best few), asking ReasonFeatures when a carrier first comes up, and updates the belief
 //!   by Bayes' rule after each failed look. Every choice is a `belief` event in the trace.
