@@ -41,6 +41,11 @@ pub struct Provenance {
     pub max_wall_s: f64,
     /// Targets per house.
     pub targets_per_house: usize,
+    /// GODHS's dynamic updates (false: the paper's static order, `--no-dynamic`).
+    pub dynamic: bool,
+    /// GODHS searches what ClassifyCarrier left out before leaving a likely room (false:
+    /// `--no-leftovers`).
+    pub leftovers: bool,
 }
 
 impl Provenance {
@@ -73,6 +78,8 @@ impl Provenance {
             max_reasoner_calls: cfg.max_reasoner_calls,
             max_wall_s: cfg.max_wall_s.unwrap_or(f64::INFINITY),
             targets_per_house: k,
+            dynamic: cfg.dynamic,
+            leftovers: cfg.leftovers,
         }
     }
 }

@@ -268,6 +268,14 @@ pub fn markdown(s: &Summary) -> String {
         "{} houses, {} episodes ({} targets per house), reasoner `{}` (cache {}), seed {}, git {}, {}; wall time {:.1} s.\n",
         s.houses, s.episodes, p.targets_per_house, p.reasoner, p.cache, p.seed, p.git, p.cpu, s.wall_s
     );
+    let off: Vec<&str> = [(!p.dynamic, "dynamic updates"), (!p.leftovers, "leftovers")]
+        .iter()
+        .filter(|(o, _)| *o)
+        .map(|(_, n)| *n)
+        .collect();
+    if !off.is_empty() {
+        let _ = writeln!(o, "GODHS ablated: {} off.\n", off.join(" and "));
+    }
     let _ = writeln!(
         o,
         "Rates in percent (lower is better: less of the house searched); every figure is a mean over episodes with its 95% bootstrap interval.\n"

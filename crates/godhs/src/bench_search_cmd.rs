@@ -62,6 +62,14 @@ pub struct SearchBenchArgs {
     /// Simulated seconds charged per reasoner call.
     #[arg(long, default_value_t = 0.0)]
     pub reasoning_s: f64,
+    /// GODHS keeps the paper's static order (no re-evaluation after failed looks); an ablation,
+    /// written in the provenance and the summary.
+    #[arg(long)]
+    pub no_dynamic: bool,
+    /// GODHS leaves a room without searching the carriers ClassifyCarrier left out (the
+    /// paper's loop); an ablation, written in the provenance and the summary.
+    #[arg(long)]
+    pub no_leftovers: bool,
     /// Skip the pictures of chosen episodes in report.html.
     #[arg(long)]
     pub no_pictures: bool,
@@ -204,6 +212,8 @@ pub fn run_bench(a: &SearchBenchArgs) -> Result<ExitCode> {
     let base = SearchConfig {
         reasoning_s_per_call: a.reasoning_s,
         max_wall_s: Some(a.episode_timeout_s),
+        dynamic: !a.no_dynamic,
+        leftovers: !a.no_leftovers,
         ..SearchConfig::default()
     };
     let opts = RunOptions {

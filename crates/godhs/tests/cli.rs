@@ -404,6 +404,38 @@ fn bench_search_writes_every_output_on_the_flat() {
 }
 
 #[test]
+fn bench_search_ablations_are_written_in_the_provenance_and_the_summary() {
+    let run = |extra: &[&str], name: &str| {
+        let out = tmp(name);
+        let mut args = vec![
+            "bench",
+            "search",
+            "--houses",
+            "examples/flat.json",
+            "--targets-per-house",
+            "1",
+            "--strategies",
+            "godhs",
+            "--no-pictures",
+            "--out",
+            out.to_str().unwrap(),
+        ];
+        args.extend_from_slice(extra);
+        let o = godhs(&args);
+        assert!(o.status.success(), "{}", stderr(&o));
+        let lines = std::fs::read_to_string(out.join("episodes.jsonl")).unwrap();
+        let first: serde_json::Value = serde_json::from_str(lines.lines().next().unwrap()).unwrap();
+        (first["provenance"].clone(), stdout(&o))
+    };
+    let (p, table) = run(&[], "bench-ablation-none");
+    assert_eq!((p["dynamic"].as_bool(), p["leftovers"].as_bool()), (Some(true), Some(true)));
+    assert!(!table.contains("GODHS ablated"), "{table}");
+    let (p, table) = run(&["--no-dynamic", "--no-leftovers"], "bench-ablation-both");
+    assert_eq!((p["dynamic"].as_bool(), p["leftovers"].as_bool()), (Some(false), Some(false)));
+    assert!(table.contains("GODHS ablated: dynamic updates and leftovers off."), "{table}");
+}
+
+#[test]
 fn bench_search_rejects_bad_flags_with_exit_2() {
     for (args, needle) in [
         (vec!["--houses", "examples/flat.json", "--strategies", "godhs,bogus"], "--strategies"),
