@@ -47,6 +47,12 @@ impl NavWindow {
         Self { geometry, navigable: nav }
     }
 
+    /// The whole map as one window (for ways that leave a smaller one).
+    pub fn whole(map: &GridGeometry, navigable: &[bool]) -> Self {
+        let navigable = (0..map.len()).map(|k| navigable.get(k) == Some(&true)).collect();
+        Self { geometry: *map, navigable }
+    }
+
     /// Whether the base may stand at `p`.
     pub fn is_navigable(&self, p: Point2) -> bool {
         self.geometry.index(self.geometry.cell_of(p)).is_some_and(|k| self.navigable[k])

@@ -317,12 +317,7 @@ impl Planner {
         if chassis.is_empty() {
             // The way from the start may leave the window (round a wall, through a door beyond
             // it): search the whole map before giving up.
-            let m = world.map;
-            let far = Point2::new(
-                m.x0 + m.width as f64 * m.resolution_m,
-                m.y0 + m.height as f64 * m.resolution_m,
-            );
-            window = NavWindow::new(m, world.navigable, Point2::new(m.x0, m.y0), far);
+            window = NavWindow::whole(world.map, world.navigable);
             from_start = window.field_from(sp);
             chassis = self.chassis_candidates(&window, &from_start, carrier);
         }

@@ -1039,15 +1039,19 @@ impl Engine<'_> {
         }
         // A carrier's share within its room: SortCarriers over the room's carriers with the
         // room's type, where it gave probabilities; else its house-wide share renormalised.
+        let mut by_room: Vec<Vec<String>> = vec![Vec::new(); n_rooms];
+        for t in &house_order {
+            if let Some(here) = room_of_track.get(t).and_then(|r| by_room.get_mut(*r)) {
+                here.push(t.clone());
+            }
+        }
         let mut in_room: BTreeMap<String, f64> = BTreeMap::new();
-        for r in 0..n_rooms {
-            let here: Vec<String> =
-                house_order.iter().filter(|t| room_of_track.get(*t) == Some(&r)).cloned().collect();
+        for (r, here) in by_room.iter().enumerate() {
             if here.len() < 2 {
                 continue;
             }
             let room_type = self.room_types.get(r).cloned().unwrap_or_default();
-            let order = self.sort_carriers(&room_type, &here, false);
+            let order = self.sort_carriers(&room_type, here, false);
             if order.iter().all(|t| self.last_probs.contains_key(t)) {
                 let w = self.answer_probs(&order);
                 in_room.extend(order.into_iter().zip(w));

@@ -347,10 +347,9 @@ fn search_rejects_bad_input_with_exit_2() {
     assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
 }
 
-#[test]
-fn bench_search_writes_every_output_on_the_flat() {
-    let out = tmp("bench-search");
-    let o = godhs(&[
+/// `godhs bench search` on the example flat, one target, the given strategies, into `out`.
+fn bench_flat(strategies: &str, out: &Path, extra: &[&str]) -> Output {
+    let mut args = vec![
         "bench",
         "search",
         "--houses",
@@ -358,10 +357,18 @@ fn bench_search_writes_every_output_on_the_flat() {
         "--targets-per-house",
         "1",
         "--strategies",
-        "oracle,flat",
+        strategies,
         "--out",
         out.to_str().unwrap(),
-    ]);
+    ];
+    args.extend_from_slice(extra);
+    godhs(&args)
+}
+
+#[test]
+fn bench_search_writes_every_output_on_the_flat() {
+    let out = tmp("bench-search");
+    let o = bench_flat("oracle,flat", &out, &[]);
     assert!(o.status.success(), "{}", stderr(&o));
     assert!(stdout(&o).contains("| oracle | 1 |"), "{}", stdout(&o));
     for f in [
@@ -407,21 +414,7 @@ fn bench_search_writes_every_output_on_the_flat() {
 fn bench_search_ablations_are_written_in_the_provenance_and_the_summary() {
     let run = |extra: &[&str], name: &str| {
         let out = tmp(name);
-        let mut args = vec![
-            "bench",
-            "search",
-            "--houses",
-            "examples/flat.json",
-            "--targets-per-house",
-            "1",
-            "--strategies",
-            "godhs",
-            "--no-pictures",
-            "--out",
-            out.to_str().unwrap(),
-        ];
-        args.extend_from_slice(extra);
-        let o = godhs(&args);
+        let o = bench_flat("godhs", &out, &[&["--no-pictures"], extra].concat());
         assert!(o.status.success(), "{}", stderr(&o));
         let lines = std::fs::read_to_string(out.join("episodes.jsonl")).unwrap();
         let first: serde_json::Value = serde_json::from_str(lines.lines().next().unwrap()).unwrap();
