@@ -31,15 +31,25 @@
 //!   posterior); the votes are summed and renormalised. Naive Bayes (the product) let one
 //!   object common in another room outvote the rest (a painting made a kitchen a bedroom);
 //!   the vote raised InferRoom accuracy on the val houses from 0.874 to 0.975.
-//! - P(carrier | target, room): 0.35 P(receptacle | target) + 0.65 of the receptacle prior
-//!   ([`PRIOR_SHARE`]): in a room of a type the tables know, 0.8 P(receptacle | room) + 0.2
+//! - P(carrier | target, room): 0.5 P(receptacle | target, present) + 0.5 of the receptacle
+//!   prior given what is present ([`PRIOR_SHARE`]); each term is renormalised over the kinds
+//!   of receptacle the candidates resolve to, so it says which of *these* receptacles. The
+//!   prior: in a room of a type the tables know, 0.8 P(receptacle | room) + 0.2
 //!   P(receptacle) ([`ROOM_SHARE`]), elsewhere (a house-wide ranking, an unknown room type)
 //!   P(receptacle). P(receptacle | room) is the share of what people put in that kind of room
 //!   that goes on or in that receptacle, whatever the object (`room_receptacle.tsv`: a toilet
 //!   takes 6% of a bathroom's, a bed 22% of a bedroom's); P(receptacle) how often the receptacle
-//!   holds anything at all. Before the room term (0.8 P(receptacle | target) + 0.2
-//!   P(receptacle)), a soap bar's bathroom ranked its toilet below a bucket the tables do not
-//!   know, as no source puts soap on a toilet. Chosen on the ProcTHOR train houses (GODHS OSR
+//!   holds anything at all. A target none of whose receptacles is present gets the prior alone.
+//!   Without the renormalisation (0.35 P(receptacle | target) + 0.65 prior, December 16), a
+//!   vase, which people put on counters and shelves and then tables, was looked for on a
+//!   bedroom's bed before its table: its small shares of the present receptacles lost to the
+//!   bed's room share (search on the ProcTHOR train houses, per episode: GODHS -0.61 [-0.88,
+//!   -0.35], flat -0.92, godhs-plus -0.98; carrier MRR 0.647 -> 0.665; shares 0.35 and 0.65:
+//!   -0.39 and -0.41; smoothing the target's term with the prior lowered the MRR).
+//!   Before the room term (0.8 P(receptacle | target) + 0.2 P(receptacle)), a soap bar's
+//!   bathroom ranked its toilet below a bucket the tables do not know, as no source puts soap
+//!   on a toilet. The room term was chosen on the ProcTHOR train houses, before the
+//!   renormalisation (GODHS OSR
 //!   27.2% -> 22.4%; prior share 0.5: 22.8%, 0.8: 22.3%; room share 0.5 at a prior share of
 //!   0.2: 24.8%; without the target's term at all, 22.3%: on these houses where a thing lies
 //!   follows the room's receptacles more than the thing; the term still lifts the eval's
@@ -62,7 +72,9 @@
 //!   drops paintings and lamps), and ReasonFeatures the features scoring at least half the best
 //!   ([`FEATURES_KEEP`]). Chosen by the search benchmark on the first 40 ProcTHOR train houses
 //!   with the knowledge of December 2026 (OSR of GODHS: keep 0.1 33.5%, 0.05 30.7%, 0.02 30.9%,
-//!   0.01 30.4%, all within their intervals below 0.1; features at 0.25 31.7%, all 35.0%).
+//!   0.01 30.4%, all within their intervals below 0.1; features at 0.25 31.7%, all 35.0%);
+//!   re-checked on the 100 train houses after the renormalisation (per episode against 0.05:
+//!   0.025 +0.47 [+0.36, +0.59], 0.1 +0.29 [-0.16, +0.81]).
 //! - Labels lose their instance numbers before resolution (`chair-diningtable-6` is a
 //!   `chair diningtable`, whose head noun `diningtable` is a table).
 //! - P(feature | carrier): the receptacle's feature counts plus 0.5 each, over the carrier's
@@ -90,8 +102,9 @@ const POOLED: &str = "wordnet-pool";
 
 /// ClassifyCarrier keeps the carriers scoring at least this share of the best.
 pub const CLASSIFY_KEEP: f64 = 0.05;
-/// P(carrier | target, room): the share of the receptacle prior beside P(receptacle | target).
-pub const PRIOR_SHARE: f64 = 0.65;
+/// P(carrier | target, room): the share of the receptacle prior beside P(receptacle | target),
+/// both renormalised over the kinds of receptacle present.
+pub const PRIOR_SHARE: f64 = 0.5;
 /// The receptacle prior in a room of known type: this share of P(receptacle | room), the rest
 /// of P(receptacle).
 pub const ROOM_SHARE: f64 = 0.8;
@@ -569,23 +582,34 @@ impl EmbeddedReasoner {
                 for r in concepts.iter().flatten() {
                     *of_kind.entry(r).or_default() += 1;
                 }
+                // The receptacle prior of a kind: the room's share for it where the room type is
+                // known, else how often it holds anything at all.
+                let prior_of = |r: &str| match in_room {
+                    Some(m) => {
+                        ROOM_SHARE * m.get(r).copied().unwrap_or(0.0)
+                            + (1.0 - ROOM_SHARE) * k.recep_prior[r]
+                    }
+                    None => k.recep_prior[r],
+                };
+                // Both terms are conditioned on the kinds the room has: each is renormalised
+                // over them, so a vase whose counter is missing goes to the table the tables
+                // name next, not to the bed the room prior favours.
+                let prior_sum: f64 = of_kind.keys().map(|r| prior_of(r)).sum();
+                let target_sum: f64 = target.map_or(0.0, |d| {
+                    of_kind.keys().map(|r| d.get(*r).copied().unwrap_or(0.0)).sum()
+                });
                 let mut s: Vec<f64> = concepts
                     .iter()
                     .map(|concept| match concept {
                         Some(r) => {
-                            let prior = match in_room {
-                                Some(m) => {
-                                    ROOM_SHARE * m.get(*r).copied().unwrap_or(0.0)
-                                        + (1.0 - ROOM_SHARE) * k.recep_prior[*r]
-                                }
-                                None => k.recep_prior[*r],
-                            };
+                            let prior = if prior_sum > 0.0 { prior_of(r) / prior_sum } else { 0.0 };
                             let p = match target {
-                                Some(d) => {
+                                Some(d) if target_sum > 0.0 => {
                                     (1.0 - PRIOR_SHARE) * d.get(*r).copied().unwrap_or(0.0)
+                                        / target_sum
                                         + PRIOR_SHARE * prior
                                 }
-                                None => prior,
+                                _ => prior,
                             };
                             if house_wide {
                                 p

@@ -212,3 +212,20 @@ fn a_rooms_receptacles_weigh_by_what_people_put_there() {
     assert_eq!(r.sort_carriers("Milk", "kitchen", &kitchen).unwrap().first(), Some("f"));
     assert_eq!(r.sort_carriers("Book", "kitchen", &kitchen).unwrap().first(), Some("c"));
 }
+
+#[test]
+fn a_target_whose_usual_places_are_missing_goes_where_the_tables_put_it_next() {
+    let r = EmbeddedReasoner;
+    // People put a vase on a counter or a shelf, then on a table; a bedroom has neither of the
+    // first two, and its bed, which holds most of what people put in bedrooms, holds no vases.
+    let bedroom = objs(&[("b", "Bed"), ("d", "Dresser"), ("t", "DiningTable")]);
+    let d = r.sort_carriers("Vase", "bedroom", &bedroom).unwrap();
+    check(&d, &["b", "d", "t"]);
+    assert_eq!(d.first(), Some("t"), "{:?}", d.order());
+    // Where the tables name none of the room's receptacles for the target, the room decides.
+    let d = r.sort_carriers("ObjaCollectible", "bedroom", &bedroom).unwrap();
+    assert_eq!(d.first(), Some("b"), "{:?}", d.order());
+    // The probabilities stay a distribution over the candidates.
+    let p: f64 = d.probabilities().unwrap().iter().sum();
+    assert!((p - 1.0).abs() < 1e-9, "{p}");
+}

@@ -21,8 +21,9 @@
 //!   (`godhs_search::config::DEFAULT_ROOM_TYPES`, what the search asks);
 //! - vocabulary: share of item and carrier types that resolve to a known concept.
 //!
-//! `--breakdown` adds, for the room and carrier levels, the true types (and for rooms, the
-//! target in its true room type) where the reasoner loses most to the frequency baseline.
+//! `--breakdown` adds, for the room and carrier levels, the true types and the targets (in
+//! their true room type; on their true carrier in its room type) where the reasoner loses most
+//! to the frequency baseline.
 //!
 //! Each beside uniform random order (expected values) and a frequency baseline that knows only how
 //! often items are found in each room type and carrier type across the evaluated houses.
@@ -71,7 +72,8 @@ pub struct EvalArgs {
     #[command(flatten)]
     reasoner: crate::ReasonerArgs,
     /// Also print, per level, the true types where the reasoner loses most to the frequency
-    /// baseline (count, reasoner MRR, frequency MRR).
+    /// baseline (count, reasoner MRR, frequency MRR); at the room and carrier levels also per
+    /// target.
     #[arg(long)]
     breakdown: bool,
     /// Print JSON.
@@ -245,8 +247,8 @@ pub fn eval(a: &EvalArgs) -> Result<ExitCode> {
     // InferRoom over the search's room types: (rooms, right).
     let wide: Vec<&str> = godhs_search::config::DEFAULT_ROOM_TYPES.to_vec();
     let mut infer_wide = (0usize, 0usize);
-    let (mut room_by, mut carrier_by, mut target_by) =
-        (Breakdown::new(), Breakdown::new(), Breakdown::new());
+    let (mut room_by, mut carrier_by, mut target_by, mut carrier_target_by) =
+        (Breakdown::new(), Breakdown::new(), Breakdown::new(), Breakdown::new());
     let mut queries = 0usize;
     let t0 = Instant::now();
     let (mut item_types, mut carrier_types) = (BTreeSet::new(), BTreeSet::new());
@@ -346,6 +348,12 @@ pub fn eval(a: &EvalArgs) -> Result<ExitCode> {
                 queries += 1;
                 carrier_once.add(rank_of(d.order(), &c.label), labels.len(), fr);
                 tally(&mut carrier_by, &c.label, r, fr);
+                tally(
+                    &mut carrier_target_by,
+                    &format!("{} on {} in {true_type}", item.label, c.label),
+                    r,
+                    fr,
+                );
             }
             let feats: Vec<godhs_scene::Feature> = c.features.iter().collect();
             if feats.len() > 1 {
@@ -475,6 +483,11 @@ pub fn eval(a: &EvalArgs) -> Result<ExitCode> {
                 ("room level", "TRUE ROOM TYPE", &room_by),
                 ("room level by target", "TARGET IN ITS TRUE ROOM TYPE", &target_by),
                 ("carrier level", "TRUE CARRIER TYPE", &carrier_by),
+                (
+                    "carrier level by target",
+                    "TARGET ON ITS TRUE CARRIER IN ITS ROOM TYPE",
+                    &carrier_target_by,
+                ),
             ] {
                 out.push_str(&format!("\n{title}, largest losses to the frequency baseline:\n"));
                 out.push_str(&table(&[key, "N", "REASONER MRR", "FREQUENCY MRR"], &worst(b, 25)));
