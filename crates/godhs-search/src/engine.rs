@@ -13,7 +13,13 @@
 //!   room's list (ClassifyCarrier is asked about them); after each searched carrier whose room
 //!   still has candidates, SortCarriers is asked again over the remaining and new candidates;
 //!   after each searched room with two or more rooms left, SortRooms is asked again over the
-//!   rooms left. These re-asks are counted as `reevaluation_calls`.
+//!   rooms left. These re-asks are counted as `reevaluation_calls`. SortRooms is given the
+//!   rooms nearest first (navigation distance to each room's entry from where the robot is), so
+//!   that rooms the reasoner ranks alike (two bedrooms, for a reasoner that knows room types)
+//!   come in the order that drives less: the embedded reasoner breaks ties in input order.
+//!   Asked in room-id order before (December 16), GODHS on the 100 ProcTHOR train houses
+//!   searched as much (OSR per episode -0.11 [-0.35, +0.13]) in less time (-8.8 s [-15.6, -2.0])
+//!   and a shorter path (-4.0 m [-6.3, -1.8]).
 //! - **coverage**: rooms nearest first (navigation distance to the room's entry, from wherever
 //!   the robot is), in each room the carriers nearest first, every feature of every carrier.
 //! - **random**: a seeded uniformly random order of rooms, of carriers in each room and of
@@ -761,6 +767,24 @@ impl Engine<'_> {
     }
 
     fn sort_rooms(&mut self, keys: &[String], reevaluation: bool) -> Vec<String> {
+        // Rooms go to the reasoner nearest first (navigation distance to their entry), so that
+        // rooms it cannot tell apart (two bedrooms) are taken in the order that drives less.
+        let field = self.field_here();
+        let mut by_distance: Vec<(f64, usize, &String)> = keys
+            .iter()
+            .enumerate()
+            .map(|(i, k)| {
+                let d = k
+                    .parse::<usize>()
+                    .ok()
+                    .and_then(|r| self.seg.rooms.get(r))
+                    .map_or(f64::INFINITY, |r| self.field_at(&field, r.entry));
+                (d, i, k)
+            })
+            .collect();
+        by_distance.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+        let keys: Vec<String> = by_distance.into_iter().map(|(_, _, k)| k.clone()).collect();
+        let keys = keys.as_slice();
         let pairs: Vec<(String, String)> = keys
             .iter()
             .map(|k| {

@@ -278,3 +278,45 @@ fn godhs_searches_what_classify_carrier_left_out_before_leaving_a_likely_room() 
         r.metrics.rooms
     );
 }
+
+#[test]
+fn rooms_go_to_the_reasoner_nearest_first_so_ties_drive_less() {
+    // The order reasoner answers in the order it is asked: GODHS's first SortRooms must list
+    // the rooms by navigation distance from where exploration left the robot to their entries.
+    let cfg = SearchConfig { strategy: Strategy::Godhs, ..SearchConfig::default() };
+    let r = search_explored(flat(), &OrderReasoner, "orange", &cfg).unwrap();
+    let first = r
+        .trace
+        .iter()
+        .find_map(|e| match e {
+            godhs_search::trace::Event::Decision { record, .. } if record.query == "sort_rooms" => {
+                Some(record.clone())
+            }
+            _ => None,
+        })
+        .expect("a sort_rooms decision");
+    assert_eq!(first.answer, first.candidates);
+    let sim = &flat().sim;
+    let seg = godhs_sim::segment::segment_rooms(sim);
+    let map = sim.true_map();
+    let g = &map.geometry;
+    let here = g.index(g.cell_of(sim.state().base.position())).unwrap();
+    let mut passable = map.navigable.clone();
+    passable[here] = true;
+    let field = godhs_sim::grid::distance_field(g, &passable, &[here]);
+    let dist: Vec<f64> = first
+        .candidates
+        .iter()
+        .map(|k| {
+            let e = seg.rooms[k.parse::<usize>().unwrap()].entry;
+            g.index(g.cell_of(godhs_scene::Point2::new(e[0], e[1])))
+                .map_or(f64::INFINITY, |i| field[i])
+        })
+        .collect();
+    assert!(dist.len() >= 3, "{dist:?}");
+    assert!(dist.windows(2).all(|w| w[0] <= w[1]), "{:?} {dist:?}", first.candidates);
+    // Room ids in index order would not be sorted by distance on this flat.
+    let mut by_id = first.candidates.clone();
+    by_id.sort_by_key(|k| k.parse::<usize>().unwrap());
+    assert_ne!(by_id, first.candidates);
+}
