@@ -7,7 +7,9 @@
 //!
 //! - **godhs** (Algorithm 1): InferRoom for every segmented room from the carriers seen in it;
 //!   SortRooms; for each room: enter it, ClassifyCarrier on the carriers seen there, focus-scan
-//!   each chosen carrier, SortCarriers; for each carrier: ReasonFeatures among the features its
+//!   each chosen carrier (each time the nearest not yet scanned: in the classifier's order the
+//!   robot zigzagged across the room; on the 100 train houses the nearest-first tour took 16.4 s
+//!   [11.9, 22.1] and 6.9 m off an episode, OSR -0.14 [-0.74, +0.37]), SortCarriers; for each carrier: ReasonFeatures among the features its
 //!   structure offers; look at each chosen feature in order. *Dynamic updates* (Sec. III-A), when
 //!   [`SearchConfig::dynamic`] holds: carriers first detected during inspection views join their
 //!   room's list (ClassifyCarrier is asked about them); after each searched carrier whose room
@@ -415,6 +417,21 @@ impl Engine<'_> {
         p
     }
 
+    /// Focus-scans the tracks not yet scanned, each time the nearest to where the robot stands
+    /// (the classifier's order zigzagged across the room).
+    fn scan_nearest_first(&mut self, tracks: &[String]) {
+        let mut left: Vec<String> =
+            tracks.iter().filter(|t| !self.scans.contains_key(*t)).cloned().collect();
+        while !left.is_empty() {
+            let field = self.field_here();
+            let d: Vec<f64> = left.iter().map(|t| self.carrier_distance(&field, t)).collect();
+            let k =
+                (0..left.len()).min_by(|&a, &b| d[a].total_cmp(&d[b]).then(a.cmp(&b))).unwrap_or(0);
+            let t = left.remove(k);
+            self.scan(&t);
+        }
+    }
+
     /// Sorts tracks nearest first (ties by track).
     fn nearest_first(&mut self, tracks: &[String]) -> Vec<String> {
         let field = self.field_here();
@@ -802,9 +819,7 @@ impl Engine<'_> {
         let room_type = self.room_types.get(room).cloned().unwrap_or_default();
         let mut considered: BTreeSet<String> = BTreeSet::new();
         let mut queue: Vec<String> = self.classify(room, &room_type, &mut considered);
-        for t in &queue.clone() {
-            self.scan(t);
-        }
+        self.scan_nearest_first(&queue);
         queue = self.sort_carriers(&room_type, &queue, false);
         while !queue.is_empty() {
             let track = queue.remove(0);
@@ -814,9 +829,7 @@ impl Engine<'_> {
             }
             if self.cfg.dynamic {
                 let new = self.classify(room, &room_type, &mut considered);
-                for t in &new {
-                    self.scan(t);
-                }
+                self.scan_nearest_first(&new);
                 queue.extend(new);
                 if queue.len() >= 2 {
                     queue = self.sort_carriers(&room_type, &queue, true);

@@ -320,3 +320,44 @@ fn rooms_go_to_the_reasoner_nearest_first_so_ties_drive_less() {
     by_id.sort_by_key(|k| k.parse::<usize>().unwrap());
     assert_ne!(by_id, first.candidates);
 }
+
+#[test]
+fn a_rooms_chosen_carriers_are_scanned_each_time_nearest_first() {
+    // After ClassifyCarrier, GODHS drives to each chosen carrier for its focused scan, always
+    // the nearest one not yet scanned (by navigation distance to its approach pose).
+    let r = run(Strategy::Godhs, "orange");
+    let scans: Vec<String> = r
+        .trace
+        .iter()
+        .take_while(|e| !matches!(e, godhs_search::trace::Event::Decision { record, .. } if record.query == "sort_carriers"))
+        .filter_map(|e| match e {
+            godhs_search::trace::Event::Scan { carrier, .. } => Some(carrier.clone()),
+            _ => None,
+        })
+        .collect();
+    assert!(scans.len() >= 3, "{scans:?}");
+    let sim = &flat().sim;
+    let map = sim.true_map();
+    let g = &map.geometry;
+    let approach = |t: &str| {
+        let m = godhs_plan::exec::carrier_model(sim, t).unwrap();
+        godhs_plan::exec::approach_pose(sim, &m).unwrap()
+    };
+    let field_from = |p: godhs_scene::Pose2| {
+        let s = g.index(g.cell_of(p.position())).unwrap();
+        let mut passable = map.navigable.clone();
+        passable[s] = true;
+        godhs_sim::grid::distance_field(g, &passable, &[s])
+    };
+    let dist = |field: &[f64], t: &str| {
+        let p = approach(t);
+        g.index(g.cell_of(p.position())).map_or(f64::INFINITY, |i| field[i])
+    };
+    for k in 1..scans.len() {
+        let field = field_from(approach(&scans[k - 1]));
+        let chosen = dist(&field, &scans[k]);
+        for other in &scans[k + 1..] {
+            assert!(chosen <= dist(&field, other), "{} before {other}: {scans:?}", scans[k]);
+        }
+    }
+}
