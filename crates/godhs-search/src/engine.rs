@@ -21,7 +21,8 @@
 //!   come in the order that drives less: the embedded reasoner breaks ties in input order.
 //!   Asked in room-id order before (December 16), GODHS on the 100 ProcTHOR train houses
 //!   searched as much (OSR per episode -0.11 [-0.35, +0.13]) in less time (-8.8 s [-15.6, -2.0])
-//!   and a shorter path (-4.0 m [-6.3, -1.8]).
+//!   and a shorter path (-4.0 m [-6.3, -1.8]); on the val houses the time saved is not
+//!   confirmed (-0.7 s [-8.7, +7.2]; OSR +0.25 [-0.06, +0.55]).
 //! - **coverage**: rooms nearest first (navigation distance to the room's entry, from wherever
 //!   the robot is), in each room the carriers nearest first, every feature of every carrier.
 //! - **random**: a seeded uniformly random order of rooms, of carriers in each room and of
