@@ -423,14 +423,15 @@ impl Engine<'_> {
     fn scan_nearest_first(&mut self, tracks: &[String]) {
         let mut left: Vec<String> =
             tracks.iter().filter(|t| !self.scans.contains_key(*t)).cloned().collect();
-        while !left.is_empty() {
-            let field = self.field_here();
-            let d: Vec<f64> = left.iter().map(|t| self.carrier_distance(&field, t)).collect();
-            let k =
-                (0..left.len()).min_by(|&a, &b| d[a].total_cmp(&d[b]).then(a.cmp(&b))).unwrap_or(0);
-            let t = left.remove(k);
+        while let Some(t) = self.nearest_first(&left).into_iter().next() {
+            left.retain(|x| *x != t);
             self.scan(&t);
         }
+    }
+
+    /// Navigation distance in `field` to a room's entry (infinite for an unknown room).
+    fn room_distance(&self, field: &[f64], room: usize) -> f64 {
+        self.seg.rooms.get(room).map_or(f64::INFINITY, |r| self.field_at(field, r.entry))
     }
 
     /// Sorts tracks nearest first (ties by track).
@@ -788,20 +789,16 @@ impl Engine<'_> {
         // Rooms go to the reasoner nearest first (navigation distance to their entry), so that
         // rooms it cannot tell apart (two bedrooms) are taken in the order that drives less.
         let field = self.field_here();
-        let mut by_distance: Vec<(f64, usize, &String)> = keys
+        let mut by_distance: Vec<(f64, &String)> = keys
             .iter()
-            .enumerate()
-            .map(|(i, k)| {
-                let d = k
-                    .parse::<usize>()
-                    .ok()
-                    .and_then(|r| self.seg.rooms.get(r))
-                    .map_or(f64::INFINITY, |r| self.field_at(&field, r.entry));
-                (d, i, k)
+            .map(|k| {
+                let d = k.parse().map_or(f64::INFINITY, |r| self.room_distance(&field, r));
+                (d, k)
             })
             .collect();
-        by_distance.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
-        let keys: Vec<String> = by_distance.into_iter().map(|(_, _, k)| k.clone()).collect();
+        // A stable sort: equally far rooms keep the caller's order.
+        by_distance.sort_by(|a, b| a.0.total_cmp(&b.0));
+        let keys: Vec<String> = by_distance.into_iter().map(|(_, k)| k.clone()).collect();
         let keys = keys.as_slice();
         let pairs: Vec<(String, String)> = keys
             .iter()
@@ -938,7 +935,7 @@ impl Engine<'_> {
             let (k, _) = rooms
                 .iter()
                 .enumerate()
-                .map(|(k, r)| (k, self.field_at(&field, self.seg.rooms[*r].entry)))
+                .map(|(k, r)| (k, self.room_distance(&field, *r)))
                 .min_by(|a, b| a.1.total_cmp(&b.1).then(a.0.cmp(&b.0)))
                 .expect("non-empty");
             let room = rooms.remove(k);
