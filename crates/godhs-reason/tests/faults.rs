@@ -297,6 +297,31 @@ mod openai {
     }
 
     #[test]
+    fn an_https_server_that_speaks_no_tls_is_a_transport_error_not_a_panic() {
+        // The TLS stack is rustls on ring, configured per agent; without a crypto provider
+        // ureq would panic at the first `https://` request instead of failing the handshake.
+        let listener = std::net::TcpListener::bind("127.0.0.1:0").unwrap();
+        let port = listener.local_addr().unwrap().port();
+        std::thread::spawn(move || {
+            for stream in listener.incoming().take(8).flatten() {
+                use std::io::{Read, Write};
+                let mut stream = stream;
+                let mut buf = [0u8; 512];
+                let _ = stream.read(&mut buf);
+                let _ = stream.write_all(b"HTTP/1.1 200 OK\r\ncontent-length: 2\r\n\r\n{}");
+            }
+        });
+        let settings = HttpSettings {
+            connect_timeout: Duration::from_secs(2),
+            request_timeout: Duration::from_secs(5),
+        };
+        let base = format!("https://127.0.0.1:{port}/v1");
+        let r = LlmReasoner::new(OpenAi::new(&base, None, settings), "m");
+        let err = r.sort_rooms("orange", &rooms()).unwrap_err().to_string();
+        assert!(err.contains(&base), "the error names the server: {err}");
+    }
+
+    #[test]
     fn retry_after_on_429_is_read_from_the_header() {
         let server = TestServer::start(
             Proto::OpenAi,
