@@ -78,22 +78,12 @@ impl Default for HttpSettings {
 }
 
 fn agent(s: HttpSettings) -> ureq::Agent {
-    let config = ureq::Agent::config_builder()
+    ureq::Agent::config_builder()
         .timeout_connect(Some(s.connect_timeout))
         .timeout_global(Some(s.request_timeout))
-        .http_status_as_error(false);
-    // `https://` goes through rustls with ring's cryptography (the `openai` feature), set here
-    // rather than process-wide so that nothing else in the process is affected.
-    #[cfg(feature = "openai")]
-    let config = config.tls_config(
-        ureq::tls::TlsConfig::builder()
-            .provider(ureq::tls::TlsProvider::Rustls)
-            .unversioned_rustls_crypto_provider(std::sync::Arc::new(
-                rustls::crypto::ring::default_provider(),
-            ))
-            .build(),
-    );
-    config.build().into()
+        .http_status_as_error(false)
+        .build()
+        .into()
 }
 
 fn cut(s: &str) -> String {

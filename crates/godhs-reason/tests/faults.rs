@@ -298,8 +298,8 @@ mod openai {
 
     #[test]
     fn an_https_server_that_speaks_no_tls_is_a_transport_error_not_a_panic() {
-        // The TLS stack is rustls on ring, configured per agent; without a crypto provider
-        // ureq would panic at the first `https://` request instead of failing the handshake.
+        // TLS is rustls (ureq's `rustls` feature): a server that answers plain HTTP on an
+        // `https://` address fails the handshake with an error that names the server.
         let listener = std::net::TcpListener::bind("127.0.0.1:0").unwrap();
         let port = listener.local_addr().unwrap().port();
         std::thread::spawn(move || {
