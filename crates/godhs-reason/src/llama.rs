@@ -135,7 +135,9 @@ impl Scorer for LlamaScorer {
             batch.add(*t, i as i32, &[0], false).map_err(|e| self.fail(e))?;
         }
         ctx.decode(&mut batch).map_err(|e| self.fail(e))?;
-        let mut out = vec![Scored { logprob: 0.0, tokens: 0 }; conts.len()];
+        // A continuation with no tokens of its own keeps no score (minus infinity): a log-
+        // probability of 0 would be the best score there is.
+        let mut out = vec![Scored { logprob: f64::NEG_INFINITY, tokens: 0 }; conts.len()];
         let idx: Vec<usize> = (0..conts.len()).collect();
         for group in idx.chunks(GROUP) {
             // Sequence k + 1 shares the prefix's cache up to where its tokens part from the

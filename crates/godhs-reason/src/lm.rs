@@ -61,7 +61,9 @@ pub const MAX_OBJECTS: usize = 12;
 /// The log-probability a model gives one continuation.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Scored {
-    /// Sum of the natural-log probabilities of the continuation's tokens.
+    /// Sum of the natural-log probabilities of the continuation's tokens; minus infinity, no
+    /// score, for a continuation with no tokens of its own to score (empty, or tokenised into
+    /// the prefix), so that nothing ranks first for saying nothing.
     pub logprob: f64,
     /// How many tokens that was.
     pub tokens: usize,
@@ -99,9 +101,9 @@ impl Scorer for LengthScorer {
     fn score(&self, _prefix: &str, conts: &[String]) -> Result<Vec<Scored>, BackendError> {
         Ok(conts
             .iter()
-            .map(|c| Scored {
-                logprob: -(c.trim().len() as f64),
-                tokens: c.split_whitespace().count().max(1),
+            .map(|c| match c.split_whitespace().count() {
+                0 => Scored { logprob: f64::NEG_INFINITY, tokens: 0 },
+                words => Scored { logprob: -(c.trim().len() as f64), tokens: words },
             })
             .collect())
     }
@@ -372,7 +374,9 @@ impl<S: Scorer> LmReasoner<S> {
                 self.memo.lock().map_err(|_| BackendError::Other("memo poisoned".into()))?;
             let mut lines = String::new();
             for (c, s) in missing.into_iter().zip(got) {
-                if self.store.is_some() {
+                // No score (minus infinity) is not stored: JSON has no infinity, and it costs
+                // nothing to find again.
+                if self.store.is_some() && s.logprob.is_finite() {
                     let rec = StoredScore {
                         model: self.scorer.model().to_owned(),
                         prefix: prefix.to_owned(),

@@ -244,6 +244,12 @@ fn llama_model_passes_the_real_suite() {
     let b = lm.sort_rooms("orange", &rooms()).unwrap();
     assert_eq!(a.order(), b.order());
     assert_eq!(a.probabilities(), b.probabilities());
+    // A continuation with nothing to score gets no score, not the best one.
+    use godhs_reason::lm::Scorer;
+    let got =
+        lm.scorer().score("The orange is in the", &[String::new(), " fridge".into()]).unwrap();
+    assert_eq!(got[0].logprob, f64::NEG_INFINITY, "{got:?}");
+    assert!(got[1].logprob.is_finite() && got[1].logprob < 0.0 && got[1].tokens > 0, "{got:?}");
     let scorer = godhs_reason::llama::LlamaScorer::load(std::path::Path::new(&path)).unwrap();
     real_suite(&Combined::new(LmReasoner::new(scorer, LmSettings::default()), 1.0));
 }

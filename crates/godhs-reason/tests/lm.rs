@@ -245,3 +245,13 @@ fn per_query_weights_apply_to_their_query_only() {
     let d = c.infer_room(&["Fridge"], &["kitchen", "bathroom"]).unwrap();
     assert!(d.probabilities().unwrap()[0] != t.probabilities().unwrap()[0], "the model counts");
 }
+
+#[test]
+fn a_continuation_with_nothing_to_score_gets_no_score_not_the_best() {
+    let got =
+        LengthScorer.score("The orange is in the", &[String::new(), " fridge".into()]).unwrap();
+    assert_eq!(got[0], Scored { logprob: f64::NEG_INFINITY, tokens: 0 });
+    assert!(got[1].logprob.is_finite());
+    let p = godhs_reason::lm::softmax(&[got[0].logprob, got[1].logprob], 1.0);
+    assert!(p[0] < 1e-6 && p[1] > 0.999_999, "{p:?}");
+}
