@@ -159,14 +159,15 @@ fn table(o: &mut String, g: &Group, s: &Summary) {
     };
     let _ = write!(
         o,
-        "<table><tr><th>Method</th><th>episodes</th><th>R_r (%)</th><th>R_c (%)</th><th>R_i (%)</th><th>OSR (%)</th><th>success (%)</th><th>SPL</th><th>path (m)</th><th>time (s)</th><th>calls</th></tr>"
+        "<table><tr><th>Method</th><th>episodes</th><th>failed</th><th>R_r (%)</th><th>R_c (%)</th><th>R_i (%)</th><th>OSR (%)</th><th>success (%)</th><th>SPL</th><th>path (m)</th><th>time (s)</th><th>calls</th></tr>"
     );
     for r in &g.rows {
         let _ = write!(
             o,
-            "<tr><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td><b>{}</b></td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td></tr>",
+            "<tr><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td><b>{}</b></td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td></tr>",
             r.strategy.as_str(),
             r.episodes,
+            r.failed,
             ci(&r.r_r, 2),
             ci(&r.r_c, 2),
             ci(&r.r_i, 2),
@@ -181,7 +182,7 @@ fn table(o: &mut String, g: &Group, s: &Summary) {
     for (name, v) in &s.paper {
         let _ = write!(
             o,
-            "<tr class=\"paper\"><td>paper: {}</td><td>81 runs, one flat</td><td>{:.2}</td><td>{:.2}</td><td>{:.2}</td><td>{:.2}</td><td colspan=\"5\"></td></tr>",
+            "<tr class=\"paper\"><td>paper: {}</td><td>81 runs, one flat</td><td></td><td>{:.2}</td><td>{:.2}</td><td>{:.2}</td><td>{:.2}</td><td colspan=\"5\"></td></tr>",
             xml(name),
             v[0],
             v[1],
@@ -200,7 +201,7 @@ pub fn html(s: &Summary, pictures: &[Picture]) -> String {
     );
     let _ = write!(
         o,
-        "<h1>Search benchmark (Table I)</h1><p>{} houses, {} episodes ({} targets per house); reasoner <code>{}</code> (cache {}); seed {}; git {}; {}; wall time {:.1} s. Rates in percent, lower is better; each figure is a mean over episodes with its 95% bootstrap interval. The paper's rows are its published Table I (one flat, Isaac Sim), shown for reference.</p>",
+        "<h1>Search benchmark (Table I)</h1><p>{} houses, {} episodes ({} targets per house); reasoner <code>{}</code> (cache {}); seed {}; git {}; {}; wall time {:.1} s. Rates in percent, lower is better; each figure is a mean over episodes with its 95% bootstrap interval, houses resampled with their episodes; a failed episode counts as not found in the rates, and path, time and calls are over the episodes every strategy completed. The paper's rows are its published Table I (one flat, Isaac Sim), shown for reference.</p>",
         s.houses,
         s.episodes,
         p.targets_per_house,

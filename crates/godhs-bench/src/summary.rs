@@ -1,20 +1,24 @@
 //! The run's summary: the paper's Table I (R_r, R_c, R_i, OSR per strategy) and the rest of the
-//! metrics, each a mean over episodes with its 95% bootstrap interval, for all houses and again
+//! metrics, each a mean over episodes with its 95% house-clustered bootstrap interval (houses
+//! resampled with their episodes, `stats`), for all houses and again
 //! for houses with at least [`MANY_ROOMS`] rooms; the paper's published rows beside ours; the
 //! failed episodes with their reasons; the benchmark issue's target checks.
 //!
-//! Means are over the episodes that ran (a target never found counts 100% at every level, the
-//! paper's convention); failed episodes (a house that did not load, a panic, a wall-clock
-//! timeout) are listed and counted, not averaged.
+//! Rates (R_r, R_c, R_i, OSR, success, SPL) are means over every episode, so that all rows cover
+//! the same episodes: a target never found counts 100% at every level (the paper's convention),
+//! and so does an episode that failed (a panic, a wall-clock timeout), for the strategy it failed
+//! for. Path, time and reasoner calls, which a failed episode does not have, are means over the
+//! episodes that every strategy completed. Failures are counted per strategy and listed. A house
+//! that did not load holds no episode: it is listed, for every strategy, and in no mean.
 
-use std::collections::BTreeMap;
+use std::collections::{BTreeMap, BTreeSet};
 use std::fmt::Write as _;
 
 use godhs_search::Strategy;
 use serde::Serialize;
 
 use crate::search::{Provenance, Record};
-use crate::stats::{bootstrap, Estimate};
+use crate::stats::{clustered, Estimate};
 
 /// Houses with at least this many rooms form the second table (the paper's flat had seven).
 pub const MANY_ROOMS: usize = 5;
@@ -32,8 +36,12 @@ pub const PAPER_TABLE_I: [(&str, [f64; 4]); 4] = [
 pub struct Row {
     /// The strategy.
     pub strategy: Strategy,
-    /// Episodes averaged.
+    /// Episodes averaged for the rates (failed ones among them, as not found).
     pub episodes: usize,
+    /// Of those, episodes that failed (a panic, a wall-clock timeout): counted as not found.
+    pub failed: usize,
+    /// Episodes averaged for path, time and calls: those every strategy completed.
+    pub paired: usize,
     /// Room search rate, percent.
     pub r_r: Estimate,
     /// Carrier search rate, percent.
@@ -63,6 +71,8 @@ pub struct Group {
     pub name: String,
     /// Houses in it.
     pub houses: usize,
+    /// Episodes every strategy completed (path, time and calls are averaged over these).
+    pub paired: usize,
     /// Rows in strategy order.
     pub rows: Vec<Row>,
 }
@@ -103,14 +113,48 @@ pub struct Summary {
     pub wall_s: f64,
 }
 
-fn row(strategy: Strategy, recs: &[&Record], seed: u64) -> Row {
-    let ms: Vec<_> = recs.iter().filter_map(|r| r.metrics.as_ref()).collect();
+/// An episode's key: house and episode number.
+type Key = (usize, usize);
+
+fn key(r: &Record) -> Key {
+    (r.episode.house_no, r.episode.episode)
+}
+
+/// The rates of one record: R_r, R_c, R_i, OSR, success, SPL. An episode that failed (a panic, a
+/// timeout) counts as not found, every rate 1 and success and SPL 0, so that every strategy's
+/// rates cover the same episodes whatever failed where.
+fn rates(r: &Record) -> [f64; 6] {
+    match (&r.metrics, r.ok()) {
+        (Some(m), true) => [m.r_r, m.r_c, m.r_i, m.osr, f64::from(u8::from(m.success)), m.spl],
+        _ => [1.0, 1.0, 1.0, 1.0, 0.0, 0.0],
+    }
+}
+
+/// One strategy's row over `recs`, its records of episodes (records of a house that did not load
+/// hold no episode and are not among them). Rates cover every episode ([`rates`]); path, time and
+/// calls, which a failed episode does not have, cover the episodes in `paired`, those every
+/// strategy of the run completed.
+fn row(strategy: Strategy, recs: &[&Record], paired: &BTreeSet<Key>, seed: u64) -> Row {
+    // House-clustered intervals: a house's episodes are resampled together (stats module docs).
+    let estimate = |k: u64, values: &mut dyn Iterator<Item = (usize, f64)>| {
+        let mut houses: BTreeMap<usize, Vec<f64>> = BTreeMap::new();
+        for (house, v) in values {
+            houses.entry(house).or_default().push(v);
+        }
+        clustered(&houses.into_values().collect::<Vec<_>>(), seed ^ k)
+    };
+    let rate =
+        |k: u64, i: usize| estimate(k, &mut recs.iter().map(|r| (r.episode.house_no, rates(r)[i])));
+    let done: Vec<(usize, &godhs_search::Metrics)> = recs
+        .iter()
+        .filter(|r| r.ok() && paired.contains(&key(r)))
+        .filter_map(|r| r.metrics.as_ref().map(|m| (r.episode.house_no, m)))
+        .collect();
     let pick = |k: u64, f: &dyn Fn(&godhs_search::Metrics) -> f64| {
-        let xs: Vec<f64> = ms.iter().map(|m| f(m)).collect();
-        bootstrap(&xs, seed ^ k)
+        estimate(k, &mut done.iter().map(|(h, m)| (*h, f(m))))
     };
     let mut rooms_searched = Vec::new();
-    for m in &ms {
+    for m in recs.iter().filter(|r| r.ok()).filter_map(|r| r.metrics.as_ref()) {
         let n = m.rooms[0];
         if rooms_searched.len() <= n {
             rooms_searched.resize(n + 1, 0);
@@ -119,13 +163,15 @@ fn row(strategy: Strategy, recs: &[&Record], seed: u64) -> Row {
     }
     Row {
         strategy,
-        episodes: ms.len(),
-        r_r: pick(1, &|m| m.r_r).scaled(100.0),
-        r_c: pick(2, &|m| m.r_c).scaled(100.0),
-        r_i: pick(3, &|m| m.r_i).scaled(100.0),
-        osr: pick(4, &|m| m.osr).scaled(100.0),
-        success: pick(5, &|m| f64::from(u8::from(m.success))).scaled(100.0),
-        spl: pick(6, &|m| m.spl),
+        episodes: recs.len(),
+        failed: recs.iter().filter(|r| !r.ok()).count(),
+        paired: done.len(),
+        r_r: rate(1, 0).scaled(100.0),
+        r_c: rate(2, 1).scaled(100.0),
+        r_i: rate(3, 2).scaled(100.0),
+        osr: rate(4, 3).scaled(100.0),
+        success: rate(5, 4).scaled(100.0),
+        spl: rate(6, 5),
         path_m: pick(7, &|m| m.base_path_m),
         time_s: pick(8, &|m| m.time.total_s),
         calls: pick(9, &|m| m.reasoner_calls as f64),
@@ -134,18 +180,25 @@ fn row(strategy: Strategy, recs: &[&Record], seed: u64) -> Row {
 }
 
 fn group(name: &str, recs: &[&Record], strategies: &[Strategy], seed: u64) -> Group {
-    let houses: std::collections::BTreeSet<usize> =
-        recs.iter().map(|r| r.episode.house_no).collect();
+    let houses: BTreeSet<usize> = recs.iter().map(|r| r.episode.house_no).collect();
+    let episodes: Vec<&Record> =
+        recs.iter().filter(|r| !r.episode.target.is_empty()).copied().collect();
+    let mut done: BTreeMap<Key, usize> = BTreeMap::new();
+    for r in episodes.iter().filter(|r| r.ok() && strategies.contains(&r.strategy)) {
+        *done.entry(key(r)).or_default() += 1;
+    }
+    let paired: BTreeSet<Key> =
+        done.into_iter().filter(|(_, n)| *n == strategies.len()).map(|(k, _)| k).collect();
     let rows = strategies
         .iter()
         .enumerate()
         .map(|(k, s)| {
             let mine: Vec<&Record> =
-                recs.iter().filter(|r| r.strategy == *s && r.ok()).copied().collect();
-            row(*s, &mine, seed ^ ((k as u64 + 1) << 8))
+                episodes.iter().filter(|r| r.strategy == *s).copied().collect();
+            row(*s, &mine, &paired, seed ^ ((k as u64 + 1) << 8))
         })
         .collect();
-    Group { name: name.to_owned(), houses: houses.len(), rows }
+    Group { name: name.to_owned(), houses: houses.len(), paired: paired.len(), rows }
 }
 
 /// The target checks of the benchmark issue on a group (strategies missing are not checked).
@@ -233,9 +286,8 @@ pub fn summarize(
             })
         })
         .collect();
-    let houses: std::collections::BTreeSet<usize> =
-        records.iter().map(|r| r.episode.house_no).collect();
-    let episodes: std::collections::BTreeSet<(usize, usize)> = records
+    let houses: BTreeSet<usize> = records.iter().map(|r| r.episode.house_no).collect();
+    let episodes: BTreeSet<(usize, usize)> = records
         .iter()
         .filter(|r| !r.episode.target.is_empty())
         .map(|r| (r.episode.house_no, r.episode.episode))
@@ -278,18 +330,20 @@ pub fn markdown(s: &Summary) -> String {
     }
     let _ = writeln!(
         o,
-        "Rates in percent (lower is better: less of the house searched); every figure is a mean over episodes with its 95% bootstrap interval.\n"
+        "Rates in percent (lower is better: less of the house searched); every figure is a mean over episodes with its 95% bootstrap interval, houses resampled with their episodes (house-clustered).\n"
     );
     for g in &s.groups {
         let _ = writeln!(o, "## {} ({} houses)\n", g.name, g.houses);
-        let _ = writeln!(o, "| Method | episodes | R_r (%) | R_c (%) | R_i (%) | OSR (%) |");
-        let _ = writeln!(o, "|---|---:|---:|---:|---:|---:|");
+        let _ =
+            writeln!(o, "| Method | episodes | failed | R_r (%) | R_c (%) | R_i (%) | OSR (%) |");
+        let _ = writeln!(o, "|---|---:|---:|---:|---:|---:|---:|");
         for r in &g.rows {
             let _ = writeln!(
                 o,
-                "| {} | {} | {} | {} | {} | {} |",
+                "| {} | {} | {} | {} | {} | {} | {} |",
                 r.strategy.as_str(),
                 r.episodes,
+                r.failed,
                 ci(&r.r_r, 2),
                 ci(&r.r_c, 2),
                 ci(&r.r_i, 2),
@@ -299,11 +353,16 @@ pub fn markdown(s: &Summary) -> String {
         for (name, v) in &s.paper {
             let _ = writeln!(
                 o,
-                "| paper: {name} (one flat, Isaac Sim) | 81 runs | {:.2} | {:.2} | {:.2} | {:.2} |",
+                "| paper: {name} (one flat, Isaac Sim) | 81 runs | - | {:.2} | {:.2} | {:.2} | {:.2} |",
                 v[0], v[1], v[2], v[3]
             );
         }
         let _ = writeln!(o);
+        let _ = writeln!(
+            o,
+            "Failed episodes count as not found in the rates, success and SPL; path, search time and reasoner calls are over the {} episodes every strategy completed.\n",
+            g.paired
+        );
         let _ = writeln!(
             o,
             "| Method | success (%) | SPL | path (m) | search time (s) | reasoner calls |"
@@ -353,14 +412,22 @@ pub fn markdown(s: &Summary) -> String {
 
 /// `summary.csv`: one line per (group, strategy) with every mean and interval.
 pub fn csv(s: &Summary) -> String {
-    let mut o = String::from("group,strategy,episodes");
+    let mut o = String::from("group,strategy,episodes,failed,paired");
     for m in ["r_r", "r_c", "r_i", "osr", "success", "spl", "path_m", "time_s", "calls"] {
         let _ = write!(o, ",{m},{m}_lo,{m}_hi");
     }
     o.push('\n');
     for g in &s.groups {
         for r in &g.rows {
-            let _ = write!(o, "{},{},{}", g.name, r.strategy.as_str(), r.episodes);
+            let _ = write!(
+                o,
+                "{},{},{},{},{}",
+                g.name,
+                r.strategy.as_str(),
+                r.episodes,
+                r.failed,
+                r.paired
+            );
             for e in [r.r_r, r.r_c, r.r_i, r.osr, r.success, r.spl, r.path_m, r.time_s, r.calls] {
                 let _ = write!(o, ",{:.6},{:.6},{:.6}", e.mean, e.lo, e.hi);
             }

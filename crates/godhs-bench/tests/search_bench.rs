@@ -184,6 +184,40 @@ fn the_summary_tables_follow_the_records() {
 }
 
 #[test]
+fn a_failed_episode_counts_as_not_found_and_drops_out_of_the_paired_means() {
+    let mut recs: Vec<Record> =
+        records().iter().filter(|r| r.episode.house_no == 0).cloned().collect();
+    // The Oracle's first episode fails, as a panic or a wall-clock timeout would.
+    let failed = recs.iter().position(|r| r.strategy == Strategy::Oracle).unwrap();
+    let lost = recs[failed].episode.episode;
+    recs[failed].failure = Some("timed out after 0.0 s".into());
+    recs[failed].status = "failed";
+    recs[failed].metrics = None;
+    recs[failed].outcome = None;
+    let s = summarize(&recs, &[Strategy::Godhs, Strategy::Oracle], Provenance::default(), 1.0);
+    let g = &s.groups[0];
+    let (godhs, oracle) = (&g.rows[0], &g.rows[1]);
+    assert_eq!((godhs.episodes, godhs.failed), (2, 0));
+    assert_eq!((oracle.episodes, oracle.failed), (2, 1));
+    assert_eq!((g.paired, godhs.paired, oracle.paired), (1, 1, 1));
+    let of = |st: Strategy, f: &dyn Fn(&godhs_search::Metrics) -> f64| -> f64 {
+        recs.iter()
+            .filter(|r| r.strategy == st && r.ok() && r.episode.episode != lost)
+            .map(|r| f(r.metrics.as_ref().unwrap()))
+            .sum()
+    };
+    // The Oracle's OSR: its completed episode, and 100% for the failed one.
+    let osr = (of(Strategy::Oracle, &|m| m.osr * 100.0) + 100.0) / 2.0;
+    assert!((oracle.osr.mean - osr).abs() < 1e-9, "{} against {osr}", oracle.osr.mean);
+    assert!((oracle.success.mean - 50.0).abs() < 1e-9);
+    // Time is over the one episode both completed, for both strategies.
+    assert!((godhs.time_s.mean - of(Strategy::Godhs, &|m| m.time.total_s)).abs() < 1e-9);
+    assert!((oracle.time_s.mean - of(Strategy::Oracle, &|m| m.time.total_s)).abs() < 1e-9);
+    let md = markdown(&s);
+    assert!(md.contains("over the 1 episodes every strategy completed"), "{md}");
+}
+
+#[test]
 fn eligible_targets_exclude_fixtures_and_need_a_reachable_instance() {
     let text = std::fs::read_to_string(flat_path()).unwrap();
     let scene = godhs_scene::scene_from_str(&text, "flat.json").unwrap();
