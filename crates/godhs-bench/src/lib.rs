@@ -7,7 +7,10 @@
 //!   on every episode, houses in parallel, results streamed), [`stats`] (bootstrap intervals),
 //!   [`summary`] (the tables, with the paper's rows beside ours), [`report`] (one HTML page
 //!   with tables, charts and pictures of chosen episodes) and [`picture`] (SVG to PNG).
+//! - [`compare`]: two runs paired episode by episode, with house-clustered intervals, counts of
+//!   better / worse / equal episodes and a sign test (`godhs bench compare`).
 
+pub mod compare;
 pub mod episodes;
 pub mod picture;
 pub mod planner;

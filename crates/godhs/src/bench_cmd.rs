@@ -110,3 +110,38 @@ pub fn planner(args: &PlannerArgs) -> Result<ExitCode> {
     }
     Ok(ExitCode::SUCCESS)
 }
+
+#[derive(Debug, Args)]
+pub struct CompareArgs {
+    /// Run A: a `godhs bench search --out` folder, or its episodes.jsonl.
+    pub a: PathBuf,
+    /// Run B, compared against A (differences are B - A).
+    pub b: PathBuf,
+    /// Seed of the bootstrap.
+    #[arg(long, default_value_t = 0)]
+    pub seed: u64,
+    /// Print the comparison as JSON.
+    #[arg(long)]
+    pub json: bool,
+}
+
+/// `godhs bench compare A B`.
+pub fn compare(args: &CompareArgs) -> Result<ExitCode> {
+    use godhs_bench::compare;
+    let pair = compare::read_run(&args.a)
+        .and_then(|a| Ok((a, compare::read_run(&args.b)?)))
+        .and_then(|(a, b)| compare::compare(&a, &b, args.seed));
+    let c = match pair {
+        Ok(c) => c,
+        Err(e) => {
+            eprintln!("error: {e}");
+            return Err(InputError.into());
+        }
+    };
+    if args.json {
+        write_output(None, &format!("{:#}\n", serde_json::to_value(&c)?))?;
+    } else {
+        write_output(None, &compare::markdown(&c))?;
+    }
+    Ok(ExitCode::SUCCESS)
+}

@@ -68,6 +68,10 @@ enum BenchCommand {
     /// The paper's Table I on many houses: every strategy on the same seeded episodes, in
     /// parallel, with confidence intervals, summary tables and an HTML report with pictures.
     Search(bench_search_cmd::SearchBenchArgs),
+    /// Two `bench search` runs paired episode by episode: B - A per strategy and metric, with
+    /// house-clustered 95% intervals, better / worse / equal counts and a sign test. Refuses
+    /// runs over different episodes.
+    Compare(bench_cmd::CompareArgs),
 }
 
 #[derive(Debug, Subcommand)]
@@ -277,6 +281,7 @@ fn run(cli: Cli) -> Result<ExitCode> {
         Command::Reasoner(ReasonerCommand::Eval(a)) => reasoner_cmd::eval(&a),
         Command::Bench(BenchCommand::Planner(a)) => bench_cmd::planner(&a),
         Command::Bench(BenchCommand::Search(a)) => bench_search_cmd::run_bench(&a),
+        Command::Bench(BenchCommand::Compare(a)) => bench_cmd::compare(&a),
         Command::Render(a) => render_cmd::run(&a),
         Command::Model(ModelCommand::Fetch(a)) => model_cmd::run(&a),
         Command::Search(a) => search_cmd::run(&a),

@@ -366,6 +366,24 @@ fn bench_flat(strategies: &str, out: &Path, extra: &[&str]) -> Output {
 }
 
 #[test]
+fn bench_compare_pairs_two_runs_and_refuses_what_it_cannot_pair() {
+    let (a, b) = (tmp("compare-a"), tmp("compare-b"));
+    assert!(bench_flat("godhs,oracle", &a, &[]).status.success());
+    let again = ["--episodes", &format!("{}/targets.jsonl", a.display()), "--no-dynamic"];
+    assert!(bench_flat("godhs", &b, &again).status.success());
+    let o = godhs(&["bench", "compare", a.to_str().unwrap(), b.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let md = stdout(&o);
+    assert!(md.contains("## godhs (1 episodes") && md.contains("left out: oracle"), "{md}");
+    let o = godhs(&["bench", "compare", a.to_str().unwrap(), b.to_str().unwrap(), "--json"]);
+    let v: serde_json::Value = serde_json::from_str(&stdout(&o)).unwrap();
+    assert_eq!(v["strategies"][0]["metrics"][0]["metric"], "osr");
+    let o = godhs(&["bench", "compare", a.to_str().unwrap(), "no/such/run"]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(stderr(&o).contains("no/such/run") && stderr(&o).contains("fix:"), "{}", stderr(&o));
+}
+
+#[test]
 fn bench_search_writes_every_output_on_the_flat() {
     let out = tmp("bench-search");
     let o = bench_flat("oracle,flat", &out, &[]);
