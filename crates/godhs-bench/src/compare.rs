@@ -408,6 +408,15 @@ pub fn compare(a: &Run, b: &Run, seed: u64) -> Result<Comparison, CompareError> 
     })
 }
 
+/// A p-value as text: three decimals, or two significant digits below 0.001.
+fn p_value(p: f64) -> String {
+    if p < 1e-3 {
+        format!("{p:.1e}")
+    } else {
+        format!("{p:.3}")
+    }
+}
+
 /// The comparison as Markdown: one table per strategy.
 pub fn markdown(c: &Comparison) -> String {
     let mut o = String::new();
@@ -439,7 +448,7 @@ pub fn markdown(c: &Comparison) -> String {
             let d = m.diff.scaled(k);
             let _ = writeln!(
                 o,
-                "| {}{} | {:.3} | {:.3} | {:+.3} [{:+.3}, {:+.3}] | {} | {} | {} | {:.3} |",
+                "| {}{} | {:.3} | {:.3} | {:+.3} [{:+.3}, {:+.3}] | {} | {} | {} | {} |",
                 m.metric,
                 if m.lower_is_better { "" } else { " (higher is better)" },
                 m.mean_a * k,
@@ -450,7 +459,7 @@ pub fn markdown(c: &Comparison) -> String {
                 m.better,
                 m.worse,
                 m.equal,
-                m.sign_p
+                p_value(m.sign_p)
             );
         }
     }
