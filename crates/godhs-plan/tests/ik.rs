@@ -30,7 +30,9 @@ fn check(ik: &PandaIk, target: &Isometry3<f64>, q: &Joints) {
 }
 
 #[test]
-fn at_least_995_of_1000_reachable_targets_converge() {
+fn at_least_998_of_1000_reachable_targets_converge() {
+    // 998 is what the solver reaches on these seeded targets from the home seed alone (the
+    // README quotes it); the test fails on any loss.
     let ik = solver();
     let mut rng = ChaCha8Rng::seed_from_u64(2026);
     let mut ok = 0;
@@ -46,7 +48,7 @@ fn at_least_995_of_1000_reachable_targets_converge() {
             IkOutcome::NotConverged { best, .. } => failures.push((n, best)),
         }
     }
-    assert!(ok >= 995, "{ok}/1000 converged; failures: {failures:?}");
+    assert!(ok >= 998, "{ok}/1000 converged; failures: {failures:?}");
 }
 
 #[test]
