@@ -6,7 +6,7 @@
 //! Strategies in only one run are named and left out.
 //!
 //! For every strategy and metric the per-episode difference `B - A` is averaged, with its 95%
-//! house-clustered bootstrap interval ([`crate::stats::clustered`]: a house's episodes are
+//! house-clustered bootstrap interval ([`crate::stats::clustered_by_house`]: a house's episodes are
 //! resampled together), the counts of episodes where B is better, worse or equal (better is lower
 //! for the rates, path, time and calls, higher for success and SPL; equal within 1e-9), and the
 //! two-sided exact sign test over the episodes that are not equal (`p = min(1, 2 P(X <= k))`,
@@ -22,7 +22,7 @@ use std::path::{Path, PathBuf};
 use serde::Serialize;
 use serde_json::Value;
 
-use crate::stats::{clustered, Estimate};
+use crate::stats::{clustered_by_house, Estimate};
 
 /// The metrics compared: name, whether lower is better, whether a failed episode has a value
 /// (the rates do: not found).
@@ -185,7 +185,11 @@ pub fn read_run(path: &Path) -> Result<Run, CompareError> {
         let vals = match (ok, values(v.get("metrics"))) {
             (true, Some(vals)) => vals,
             (true, None) => return Err(bad("an `ok` record without complete `metrics`".into())),
-            (false, _) => [1.0, 1.0, 1.0, 1.0, 0.0, 0.0, f64::NAN, f64::NAN, f64::NAN],
+            (false, _) => {
+                let mut vals = [f64::NAN; 9];
+                vals[..6].copy_from_slice(&crate::summary::NOT_FOUND);
+                vals
+            }
         };
         let r = EpisodeResult {
             house_no: uint("house_no")?,
@@ -353,7 +357,7 @@ pub fn compare(a: &Run, b: &Run, seed: u64) -> Result<Comparison, CompareError> 
             .iter()
             .enumerate()
             .map(|(mi, &(metric, lower_is_better, _))| {
-                let mut houses: BTreeMap<usize, Vec<f64>> = BTreeMap::new();
+                let mut diffs = Vec::new();
                 let (mut sum_a, mut sum_b, mut n) = (0.0, 0.0, 0usize);
                 let (mut better, mut worse, mut equal) = (0, 0, 0);
                 for (x, y) in &pairs {
@@ -362,7 +366,7 @@ pub fn compare(a: &Run, b: &Run, seed: u64) -> Result<Comparison, CompareError> 
                         continue;
                     }
                     let d = vb - va;
-                    houses.entry(x.house_no).or_default().push(d);
+                    diffs.push((x.house_no, d));
                     sum_a += va;
                     sum_b += vb;
                     n += 1;
@@ -381,7 +385,7 @@ pub fn compare(a: &Run, b: &Run, seed: u64) -> Result<Comparison, CompareError> 
                     pairs: n,
                     mean_a: if n > 0 { sum_a / n as f64 } else { 0.0 },
                     mean_b: if n > 0 { sum_b / n as f64 } else { 0.0 },
-                    diff: clustered(&houses.into_values().collect::<Vec<_>>(), k),
+                    diff: clustered_by_house(diffs, k),
                     better,
                     worse,
                     equal,

@@ -38,20 +38,20 @@ impl Estimate {
     }
 }
 
-/// The mean of `xs` with its percentile-bootstrap 95% interval (all zeros when empty).
+/// The mean of `xs` with its percentile-bootstrap 95% interval, episodes resampled one by one
+/// (all zeros when empty): [`clustered`] with one episode per cluster, the same procedure.
 pub fn bootstrap(xs: &[f64], seed: u64) -> Estimate {
-    if xs.is_empty() {
-        return Estimate { mean: 0.0, lo: 0.0, hi: 0.0 };
+    clustered(&xs.iter().map(|x| vec![*x]).collect::<Vec<_>>(), seed)
+}
+
+/// The mean of `(house, value)` pairs with the house-clustered interval ([`clustered`]): the
+/// values grouped by house.
+pub fn clustered_by_house(values: impl IntoIterator<Item = (usize, f64)>, seed: u64) -> Estimate {
+    let mut houses: std::collections::BTreeMap<usize, Vec<f64>> = Default::default();
+    for (house, v) in values {
+        houses.entry(house).or_default().push(v);
     }
-    let n = xs.len();
-    let mean = xs.iter().sum::<f64>() / n as f64;
-    let mut rng = ChaCha8Rng::seed_from_u64(seed);
-    let mut means: Vec<f64> = (0..RESAMPLES)
-        .map(|_| (0..n).map(|_| xs[rng.random_range(0..n)]).sum::<f64>() / n as f64)
-        .collect();
-    means.sort_by(f64::total_cmp);
-    let at = |q: f64| means[((q * (RESAMPLES - 1) as f64).round() as usize).min(RESAMPLES - 1)];
-    Estimate { mean, lo: at(0.025), hi: at(0.975) }
+    clustered(&houses.into_values().collect::<Vec<_>>(), seed)
 }
 
 /// The mean over all episodes of `clusters` (one `Vec` per house, its episodes' values) with the

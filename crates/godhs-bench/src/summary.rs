@@ -18,7 +18,7 @@ use godhs_search::Strategy;
 use serde::Serialize;
 
 use crate::search::{Provenance, Record};
-use crate::stats::{clustered, Estimate};
+use crate::stats::{clustered_by_house, Estimate};
 
 /// Houses with at least this many rooms form the second table (the paper's flat had seven).
 pub const MANY_ROOMS: usize = 5;
@@ -126,9 +126,12 @@ fn key(r: &Record) -> Key {
 fn rates(r: &Record) -> [f64; 6] {
     match (&r.metrics, r.ok()) {
         (Some(m), true) => [m.r_r, m.r_c, m.r_i, m.osr, f64::from(u8::from(m.success)), m.spl],
-        _ => [1.0, 1.0, 1.0, 1.0, 0.0, 0.0],
+        _ => NOT_FOUND,
     }
 }
+
+/// The rates R_r, R_c, R_i, OSR, success, SPL of an episode that failed: not found.
+pub const NOT_FOUND: [f64; 6] = [1.0, 1.0, 1.0, 1.0, 0.0, 0.0];
 
 /// One strategy's row over `recs`, its records of episodes (records of a house that did not load
 /// hold no episode and are not among them). Rates cover every episode ([`rates`]); path, time and
@@ -136,22 +139,16 @@ fn rates(r: &Record) -> [f64; 6] {
 /// strategy of the run completed.
 fn row(strategy: Strategy, recs: &[&Record], paired: &BTreeSet<Key>, seed: u64) -> Row {
     // House-clustered intervals: a house's episodes are resampled together (stats module docs).
-    let estimate = |k: u64, values: &mut dyn Iterator<Item = (usize, f64)>| {
-        let mut houses: BTreeMap<usize, Vec<f64>> = BTreeMap::new();
-        for (house, v) in values {
-            houses.entry(house).or_default().push(v);
-        }
-        clustered(&houses.into_values().collect::<Vec<_>>(), seed ^ k)
+    let rate = |k: u64, i: usize| {
+        clustered_by_house(recs.iter().map(|r| (r.episode.house_no, rates(r)[i])), seed ^ k)
     };
-    let rate =
-        |k: u64, i: usize| estimate(k, &mut recs.iter().map(|r| (r.episode.house_no, rates(r)[i])));
     let done: Vec<(usize, &godhs_search::Metrics)> = recs
         .iter()
         .filter(|r| r.ok() && paired.contains(&key(r)))
         .filter_map(|r| r.metrics.as_ref().map(|m| (r.episode.house_no, m)))
         .collect();
     let pick = |k: u64, f: &dyn Fn(&godhs_search::Metrics) -> f64| {
-        estimate(k, &mut done.iter().map(|(h, m)| (*h, f(m))))
+        clustered_by_house(done.iter().map(|(h, m)| (*h, f(m))), seed ^ k)
     };
     let mut rooms_searched = Vec::new();
     for m in recs.iter().filter(|r| r.ok()).filter_map(|r| r.metrics.as_ref()) {
