@@ -23,11 +23,12 @@
 
 use std::path::{Path, PathBuf};
 
+use godhs_robot::referee::Referee;
 use godhs_scene::procthor::{import_house, AssetDatabase};
+use godhs_scene::Pose2;
 use godhs_scene::{load_scene, Scene};
 use godhs_search::labels::canonical;
 use godhs_search::metrics::{field_from, shortest_in_field};
-use godhs_sim::Simulator;
 use rand::seq::SliceRandom;
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
@@ -137,10 +138,9 @@ pub fn house_seed(seed: u64, house_no: usize) -> u64 {
 
 /// The eligible target types of a house, sorted by canonical form (one label per type: the
 /// alphabetically first spelling in the scene).
-pub fn eligible_targets(sim: &Simulator) -> Vec<String> {
-    let start = sim.state().base;
+pub fn eligible_targets(referee: &Referee, start: Pose2) -> Vec<String> {
     let mut types: std::collections::BTreeMap<String, String> = Default::default();
-    for item in &sim.scene().ground_truth().items {
+    for item in &referee.scene.ground_truth().items {
         if is_fixture(&item.label) {
             continue;
         }
@@ -153,13 +153,22 @@ pub fn eligible_targets(sim: &Simulator) -> Vec<String> {
             *e = item.label.clone();
         }
     }
-    let Some(field) = field_from(sim, start) else { return Vec::new() };
-    types.into_values().filter(|label| shortest_in_field(sim, &field, label).is_some()).collect()
+    let Some(field) = field_from(referee, start) else { return Vec::new() };
+    types
+        .into_values()
+        .filter(|label| shortest_in_field(referee, &field, label).is_some())
+        .collect()
 }
 
 /// The protocol's targets for house number `house_no`: `k` eligible types, seeded.
-pub fn pick_targets(sim: &Simulator, k: usize, seed: u64, house_no: usize) -> Vec<String> {
-    let mut eligible = eligible_targets(sim);
+pub fn pick_targets(
+    referee: &Referee,
+    start: Pose2,
+    k: usize,
+    seed: u64,
+    house_no: usize,
+) -> Vec<String> {
+    let mut eligible = eligible_targets(referee, start);
     let mut rng = ChaCha8Rng::seed_from_u64(mix(seed ^ 0x7461_7267, house_no as u64));
     eligible.shuffle(&mut rng);
     eligible.truncate(k);

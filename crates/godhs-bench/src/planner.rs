@@ -1,9 +1,10 @@
 //! The planner benchmark: the paper's Table II (Sec. IV-C) on our scenes.
 //!
 //! Protocol, for every scene and every carrier feature the scene declares:
-//! 1. the robot stands at the carrier's approach pose ([`godhs_plan::exec::approach_pose`]),
+//! 1. after the robot explored the scene (a carrier it did not recognise is `not_recognised`),
+//!    the robot stands at the carrier's approach pose ([`godhs_plan::exec::SensedWorld::approach_pose`]),
 //!    as the search brings it there, and focus-scans the carrier from its faces
-//!    ([`godhs_plan::exec::scan_viewpoints`]);
+//!    ([`godhs_plan::exec::SensedWorld::scan_viewpoints`]);
 //! 2. the planner plans the feature (points, EE cover, chassis cover, IK); the wall time of
 //!    planning and of our ordering is recorded;
 //! 3. each ordering of the same stops and views is measured: EE path (camera travel from each
@@ -27,7 +28,7 @@
 use std::collections::BTreeMap;
 use std::time::Instant;
 
-use godhs_plan::exec::{approach_pose, carrier_model, own_shape, scan_viewpoints, world_of};
+use godhs_plan::exec::SensedWorld;
 use godhs_plan::plan::{ChOrder, EeOrder, PathMetrics, PlanConfig, Planner};
 use godhs_scene::Scene;
 use godhs_sim::{SimConfig, Simulator};
@@ -98,11 +99,13 @@ pub fn bench_scene(
     let name = scene.name().to_owned();
     let mut sim =
         Simulator::new(scene, SimConfig::default(), seed).map_err(|e| format!("{name}: {e}"))?;
-    let planner = Planner::new(sim.config(), config)?;
+    let planner = Planner::new(&sim.config().spec(), config)?;
+    // The planner sees what the robot sensed: the map and carriers of its exploration.
+    sim.explore();
+    let world = SensedWorld::of(&sim);
     let carriers = sim.scene().layout().carriers.clone();
     let mut out = Vec::new();
     for c in &carriers {
-        let Some(model) = carrier_model(&sim, c.id.as_str()) else { continue };
         let blank = |feature: String, outcome: &str, error: Option<String>| FeatureResult {
             scene: name.clone(),
             carrier: c.id.to_string(),
@@ -123,7 +126,17 @@ pub fn bench_scene(
             shortest_ch_m: 0.0,
             variants: Vec::new(),
         };
-        let Some(start) = approach_pose(&sim, &model) else {
+        let Some(model) = world.carrier_model(c.id.as_str()) else {
+            for f in c.features.iter() {
+                out.push(blank(
+                    f.to_string(),
+                    "not_recognised",
+                    Some("exploration did not recognise the carrier".into()),
+                ));
+            }
+            continue;
+        };
+        let Some(start) = world.approach_pose(&model) else {
             for f in c.features.iter() {
                 out.push(blank(
                     f.to_string(),
@@ -133,12 +146,12 @@ pub fn bench_scene(
             }
             continue;
         };
-        let views = scan_viewpoints(&sim, &model);
+        let views = world.scan_viewpoints(&model);
         let obs = sim.focused_scan(&c.id, Some(&views)).map_err(|e| e.to_string())?;
         for f in c.features.iter() {
-            let shape = own_shape(&sim, &model, f);
+            let shape = world.own_shape(&model, f);
             let t = Instant::now();
-            let planned = planner.plan(world_of(&sim), &model, shape, &obs, f, start);
+            let planned = planner.plan(world.world(), &model, shape, &obs, f, start);
             let planned = planned.map(|m| {
                 let ours = m.ordered(EeOrder::Shortest, ChOrder::Shortest);
                 (m, ours)

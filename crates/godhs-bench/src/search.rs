@@ -13,7 +13,7 @@ use std::time::Instant;
 
 use godhs_reason::Reasoner;
 use godhs_scene::procthor::AssetDatabase;
-use godhs_search::{explore_sim, search_explored, Metrics, Outcome, SearchConfig, Strategy};
+use godhs_search::{explore_robot, search_explored, Metrics, Outcome, SearchConfig, Strategy};
 use godhs_sim::{SimConfig, Simulator};
 use rayon::prelude::*;
 use serde::Serialize;
@@ -215,9 +215,10 @@ pub fn run_house(
         Err(e) => return failed_house(job, opts, &format!("the robot cannot start: {e}"), send),
     };
     let start = sim.state().base;
+    let referee = sim.referee();
     let episodes: Vec<Episode> = match &job.given {
         Some(list) => list.clone(),
-        None => pick_targets(&sim, opts.targets_per_house, opts.seed, job.house_no)
+        None => pick_targets(&referee, start, opts.targets_per_house, opts.seed, job.house_no)
             .into_iter()
             .enumerate()
             .map(|(k, target)| Episode {
@@ -234,7 +235,7 @@ pub fn run_house(
             .collect(),
     };
     let t = Instant::now();
-    let explored = match catch_unwind(AssertUnwindSafe(|| explore_sim(sim, seed))) {
+    let explored = match catch_unwind(AssertUnwindSafe(|| explore_robot(sim, referee, seed))) {
         Ok(e) => e,
         Err(p) => {
             let why = format!("exploration panicked: {}", panic_text(p));

@@ -7,13 +7,14 @@ use std::path::PathBuf;
 use std::sync::OnceLock;
 
 use godhs_bench::episodes::{eligible_targets, is_fixture, HouseRef};
+use godhs_bench::render::render_svg;
 use godhs_bench::report::{choose, html};
 use godhs_bench::search::{run, HouseJob, Message, Provenance, Record, RunOptions};
+use godhs_bench::simulated::explore;
 use godhs_bench::summary::{csv, markdown, summarize};
 use godhs_reason::EmbeddedReasoner;
-use godhs_search::render::render_svg;
-use godhs_search::{explore, search_explored, Explored, SearchConfig, Strategy};
-use godhs_sim::segment::segment_rooms;
+use godhs_robot::segment::segment_robot;
+use godhs_search::{search_explored, Explored, SearchConfig, Strategy};
 use godhs_sim::{SimConfig, Simulator};
 
 fn flat_path() -> PathBuf {
@@ -222,13 +223,13 @@ fn eligible_targets_exclude_fixtures_and_need_a_reachable_instance() {
     let text = std::fs::read_to_string(flat_path()).unwrap();
     let scene = godhs_scene::scene_from_str(&text, "flat.json").unwrap();
     let sim = Simulator::new(scene, SimConfig::default(), 0).unwrap();
-    let t = eligible_targets(&sim);
+    let t = eligible_targets(&sim.referee(), sim.state().base);
     assert!(t.iter().any(|l| l == "orange"), "{t:?}");
     assert!(t.iter().all(|l| !is_fixture(l)));
 }
 
-fn flat_explored() -> &'static Explored {
-    static E: OnceLock<Explored> = OnceLock::new();
+fn flat_explored() -> &'static Explored<Simulator> {
+    static E: OnceLock<Explored<Simulator>> = OnceLock::new();
     E.get_or_init(|| {
         let text = std::fs::read_to_string(flat_path()).unwrap();
         explore(godhs_scene::scene_from_str(&text, "flat.json").unwrap(), 0).unwrap()
@@ -239,7 +240,7 @@ fn orange_svg() -> String {
     let e = flat_explored();
     let cfg = SearchConfig { strategy: Strategy::Godhs, ..SearchConfig::default() };
     let r = search_explored(e, &EmbeddedReasoner, "orange", &cfg).unwrap();
-    render_svg(&e.sim, &segment_rooms(&e.sim), Some(&r.trace))
+    render_svg(&e.robot, &segment_robot(&e.robot), Some(&r.trace))
 }
 
 #[test]
@@ -272,8 +273,8 @@ fn the_png_has_the_svg_size_and_known_pixels() {
     assert_eq!((c.red(), c.green(), c.blue()), (0xf4, 0xf4, 0xf4));
     // The middle of a wall is drawn black.
     let e = flat_explored();
-    let px = godhs_sim::svg::to_px(&e.sim);
-    let wall = godhs_sim::world::wall_pieces(e.sim.scene()).into_iter().next().unwrap();
+    let px = godhs_sim::svg::to_px(&e.robot);
+    let wall = godhs_sim::world::wall_pieces(e.robot.scene()).into_iter().next().unwrap();
     let (x, y) = px((wall.a.x + wall.b.x) / 2.0, (wall.a.y + wall.b.y) / 2.0);
     let w = img.pixel(x.round() as u32, y.round() as u32).unwrap();
     assert!(w.red() < 0x40 && w.green() < 0x40 && w.blue() < 0x40, "{w:?} at {x},{y}");

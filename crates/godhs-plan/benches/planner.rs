@@ -11,7 +11,7 @@
 //!   cover, chassis cover, IK, our ordering) in the example flat (target: 20 ms median).
 
 use criterion::{criterion_group, criterion_main, Criterion};
-use godhs_plan::exec::{approach_pose, carrier_model, own_shape, scan_viewpoints, world_of};
+use godhs_plan::exec::SensedWorld;
 use godhs_plan::ik::{IkConfig, Joints, PandaIk};
 use godhs_plan::plan::{ChOrder, EeOrder, PlanConfig, Planner};
 use godhs_scene::Feature;
@@ -63,21 +63,23 @@ fn plan(c: &mut Criterion) {
             .unwrap();
     let scene = godhs_scene::scene_from_str(&text, "flat.json").unwrap();
     let mut sim = Simulator::new(scene, SimConfig::default(), 0).unwrap();
-    let planner = Planner::new(sim.config(), PlanConfig::default()).unwrap();
+    let planner = Planner::new(&sim.config().spec(), PlanConfig::default()).unwrap();
+    sim.explore();
+    let world = SensedWorld::of(&sim);
     let mut g = c.benchmark_group("plan");
     for (id, feature, name) in [
         ("fridge", Feature::Inside, "flat_fridge_inside"),
         ("study-table", Feature::Top, "flat_study_table_top"),
     ] {
-        let model = carrier_model(&sim, id).unwrap();
-        let start = approach_pose(&sim, &model).unwrap();
-        let views = scan_viewpoints(&sim, &model);
+        let model = world.carrier_model(id).unwrap();
+        let start = world.approach_pose(&model).unwrap();
+        let views = world.scan_viewpoints(&model);
         let obs = sim.focused_scan(&id.into(), Some(&views)).unwrap();
-        let shape = own_shape(&sim, &model, feature);
+        let shape = world.own_shape(&model, feature);
         g.bench_function(name, |b| {
             b.iter(|| {
                 let m = planner
-                    .plan(world_of(&sim), &model, shape.clone(), &obs, feature, start)
+                    .plan(world.world(), &model, shape.clone(), &obs, feature, start)
                     .unwrap();
                 m.ordered(EeOrder::Shortest, ChOrder::Shortest)
             })

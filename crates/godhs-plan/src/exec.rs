@@ -1,39 +1,140 @@
-//! Connecting the planner to the simulator: the planner's view of the world, a carrier's model
-//! and own shape, and executing an ordered plan (drive, arm, look) with a stop condition.
+//! Connecting the planner to a robot: the planner's picture of the world from what the robot
+//! sensed ([`SensedWorld`]: its map, the carriers its perception recognised, the occluders made
+//! from both), a carrier's model and own shape, and executing an ordered plan (drive, arm, look)
+//! with a stop condition. Nothing here reads a simulator's true map or scene.
 
-use godhs_scene::Feature;
-use godhs_scene::Point2;
-use godhs_sim::camera::Detection;
-use godhs_sim::robot::HOME_JOINTS;
-use godhs_sim::sim::{ActionError, NavError, OPEN_REACH_M};
-use godhs_sim::world::{carrier_optical_shape, Solid};
-use godhs_sim::Simulator;
+use godhs_robot::camera::Detection;
+use godhs_robot::grid::GridGeometry;
+use godhs_robot::map::OccupancyMap;
+use godhs_robot::panda::HOME_JOINTS;
+use godhs_robot::perception::CarrierSighting;
+use godhs_robot::sensed::{navigable, occluders, shape_of};
+use godhs_robot::solid::{carrier_optical_shape, Owner, Solid, SolidSet};
+use godhs_robot::spec::BaseConfig;
+use godhs_robot::{ActionError, NavError, Robot, OPEN_REACH_M};
+use godhs_scene::{Feature, Point2, Point3, Pose2};
 use serde::Serialize;
 
 use crate::features::CarrierModel;
 use crate::plan::{Stop, World};
 
-/// The planner's view of the simulator's world: the navigable map and the optical solids.
-pub fn world_of(sim: &Simulator) -> World<'_> {
-    World {
-        map: &sim.true_map().geometry,
-        navigable: &sim.true_map().navigable,
-        solids: sim.world().optical().solids(),
+/// What the planner knows of the world, from a robot's sensing only.
+#[derive(Debug, Clone)]
+pub struct SensedWorld {
+    /// The map's grid (M_S).
+    pub geometry: GridGeometry,
+    /// Where the base's centre may stand on M_S and the carriers' boxes
+    /// ([`godhs_robot::sensed::navigable`]).
+    pub navigable: Vec<bool>,
+    /// The carriers perception recognised, in the robot's order.
+    pub carriers: Vec<CarrierSighting>,
+    solids: Vec<Solid>,
+    set: SolidSet,
+}
+
+impl SensedWorld {
+    /// The picture of what `robot` has sensed so far.
+    pub fn of<R: Robot + ?Sized>(robot: &R) -> Self {
+        Self::new(robot.map(), robot.carriers(), &robot.spec().base)
     }
-}
 
-/// The model of layout carrier `id`, if there is one.
-pub fn carrier_model(sim: &Simulator, id: &str) -> Option<CarrierModel> {
-    let l = sim.scene().layout();
-    let i = l.carriers.iter().position(|c| c.id.as_str() == id)?;
-    Some(CarrierModel::from_layout(i, &l.carriers[i]))
-}
+    /// The picture of map `map` with the carriers `carriers`, for a base like `base`.
+    pub fn new(map: &OccupancyMap, carriers: Vec<CarrierSighting>, base: &BaseConfig) -> Self {
+        let solids = occluders(map, &carriers);
+        Self {
+            geometry: map.geometry,
+            navigable: navigable(map, &carriers, base),
+            set: SolidSet::new(solids.clone()),
+            solids,
+            carriers,
+        }
+    }
 
-/// The carrier's own optical shape as it will be when `feature` is looked at (open for the inside
-/// of an openable carrier).
-pub fn own_shape(sim: &Simulator, carrier: &CarrierModel, feature: Feature) -> Vec<Solid> {
-    let c = &sim.scene().layout().carriers[carrier.index];
-    carrier_optical_shape(carrier.index, c, feature == Feature::Inside && carrier.openable)
+    /// The planner's view of it.
+    pub fn world(&self) -> World<'_> {
+        World { map: &self.geometry, navigable: &self.navigable, solids: &self.solids }
+    }
+
+    /// Whether the base may stand with its centre at `p`.
+    pub fn is_navigable(&self, p: Point2) -> bool {
+        self.geometry.index(self.geometry.cell_of(p)).is_some_and(|k| self.navigable[k])
+    }
+
+    /// The model of tracked carrier `track`, if perception knows it.
+    pub fn carrier_model(&self, track: &str) -> Option<CarrierModel> {
+        let k = self.carriers.iter().position(|c| c.track == track)?;
+        Some(CarrierModel::from_sighting(k, &self.carriers[k]))
+    }
+
+    /// The carrier's own optical shape as it will be when `feature` is looked at (open for the
+    /// inside of an openable carrier), from its reported box and structure.
+    pub fn own_shape(&self, carrier: &CarrierModel, feature: Feature) -> Vec<Solid> {
+        let Some(s) = self.carriers.get(carrier.index) else { return Vec::new() };
+        let open = feature == Feature::Inside && carrier.openable;
+        carrier_optical_shape(carrier.index, &shape_of(s), open)
+    }
+
+    /// Where to focus-scan a carrier from: 0.8 m before the middle of each face of its box, and
+    /// the approach pose, at the head camera's two heights (0.8 and 1.6 m), where the base can
+    /// stand and no wall of the map stands between the spot and the carrier (a face against a
+    /// wall is seen from the room, not from the next room).
+    pub fn scan_viewpoints(&self, carrier: &CarrierModel) -> Vec<Point3> {
+        let (hx, hy) = (carrier.size_m[0] / 2.0, carrier.size_m[1] / 2.0);
+        let mid_z = (carrier.elevation_m + carrier.size_m[2] / 2.0).clamp(0.2, 1.8);
+        let faces = [[hx + 0.8, 0.0], [-hx - 0.8, 0.0], [0.0, hy + 0.8], [0.0, -hy - 0.8]];
+        let mut spots: Vec<Point2> =
+            faces.iter().map(|f| carrier.pose.transform(Point2::new(f[0], f[1]))).collect();
+        spots.extend(self.approach_pose(carrier).map(|p| p.position()));
+        let walled = |p: Point2| {
+            let c = carrier.pose.position();
+            let (from, d) = ([p.x, p.y, 1.0], [c.x - p.x, c.y - p.y, mid_z - 1.0]);
+            self.set
+                .cast(from, d, 1.0, Some(Owner::Carrier(carrier.index)))
+                .is_some_and(|(_, o)| matches!(o, Owner::Wall(_)))
+        };
+        let mut out = Vec::new();
+        for p in spots {
+            if !self.is_navigable(p) || walled(p) {
+                continue;
+            }
+            for z in [0.8, 1.6] {
+                out.push(Point3::new(p.x, p.y, z));
+            }
+        }
+        out
+    }
+
+    /// Where the robot goes to see a carrier: the navigable cell within 1.5 m of its box nearest
+    /// to the point 0.7 m before its front, facing the carrier's centre. `None` when the base can
+    /// stand nowhere that close.
+    pub fn approach_pose(&self, carrier: &CarrierModel) -> Option<Pose2> {
+        let g = &self.geometry;
+        let (hx, hy) = (carrier.size_m[0] / 2.0, carrier.size_m[1] / 2.0);
+        let want = carrier.pose.transform(Point2::new(hx + 0.7, 0.0));
+        let reach = hx.max(hy) + 1.5;
+        let lo = g.cell_of(Point2::new(carrier.pose.x - reach, carrier.pose.y - reach));
+        let hi = g.cell_of(Point2::new(carrier.pose.x + reach, carrier.pose.y + reach));
+        let mut best: Option<(f64, Point2)> = None;
+        for j in lo.1..=hi.1 {
+            for i in lo.0..=hi.0 {
+                let Some(k) = g.index((i, j)) else { continue };
+                if !self.navigable[k] {
+                    continue;
+                }
+                let c = g.center((i, j));
+                let l = carrier.to_local([c.x, c.y, 0.0]);
+                let d_box = (l[0] - l[0].clamp(-hx, hx)).hypot(l[1] - l[1].clamp(-hy, hy));
+                if d_box > 1.5 {
+                    continue;
+                }
+                let d = c.distance(want);
+                if best.is_none_or(|(b, _)| d < b) {
+                    best = Some((d, c));
+                }
+            }
+        }
+        best.map(|(_, c)| Pose2::new(c.x, c.y, (carrier.pose.y - c.y).atan2(carrier.pose.x - c.x)))
+    }
 }
 
 /// Why executing a plan stopped short.
@@ -57,132 +158,66 @@ pub struct Execution {
     pub views: usize,
     /// Whether the stop condition held after some view.
     pub stopped_early: bool,
-    /// Simulated time spent, seconds.
+    /// Time spent, seconds (the robot's clock).
     pub time_s: f64,
     /// Base travel, metres.
     pub base_m: f64,
 }
 
-/// Executes `stops` in order: for each stop, tuck the arm home, drive there, then move the arm to
-/// each view and look; `stop_when` sees every view's detections and ends the execution when it
-/// returns true. For the inside of an openable carrier, the carrier is opened at the first stop
-/// within reach of its front, before any view.
-pub fn execute(
-    sim: &mut Simulator,
+/// Executes `stops` in order on `robot`: for each stop, tuck the arm home, drive there, then
+/// move the arm to each view and look; `stop_when` sees every view's detections and the robot's
+/// clock after the view, and ends the execution when it returns true. For the inside of an
+/// openable carrier, the carrier is opened at the first stop within reach of its front, before
+/// any view.
+pub fn execute<R: Robot + ?Sized>(
+    robot: &mut R,
     carrier: &CarrierModel,
     feature: Feature,
     stops: &[Stop],
-    mut stop_when: impl FnMut(&[Detection]) -> bool,
+    mut stop_when: impl FnMut(&[Detection], f64) -> bool,
 ) -> Result<Execution, ExecError> {
-    let t0 = sim.time_s();
-    let b0 = sim.base_path_m();
-    let id = sim.scene().layout().carriers[carrier.index].id.clone();
+    let t0 = robot.time_s();
+    let b0 = robot.base_path_m();
     let needs_open = feature == Feature::Inside && carrier.openable;
     let front = carrier.pose.transform(Point2::new(carrier.size_m[0] / 2.0, 0.0));
     if needs_open && !stops.iter().any(|s| s.base.position().distance(front) <= OPEN_REACH_M) {
-        return Err(ExecError::CannotOpen(id.to_string()));
+        return Err(ExecError::CannotOpen(carrier.id.clone()));
     }
     let mut views = 0;
     let mut opened = false;
     for s in stops {
-        if sim.state().joints != HOME_JOINTS {
-            sim.move_arm(HOME_JOINTS)?;
+        if robot.joints() != HOME_JOINTS {
+            robot.move_arm(HOME_JOINTS)?;
         }
-        sim.navigate_to(s.base)?;
+        robot.navigate_to(s.base)?;
         if needs_open && !opened {
             if s.base.position().distance(front) > OPEN_REACH_M {
                 continue;
             }
-            sim.set_open(&id, true)?;
+            robot.set_open(&carrier.id, true)?;
             opened = true;
         }
         for v in &s.views {
-            sim.move_arm(v.joints)?;
-            let dets = sim.look();
+            robot.move_arm(v.joints)?;
+            let dets = robot.look();
             views += 1;
-            if stop_when(&dets) {
+            if stop_when(&dets, robot.time_s()) {
                 return Ok(Execution {
                     views,
                     stopped_early: true,
-                    time_s: sim.time_s() - t0,
-                    base_m: sim.base_path_m() - b0,
+                    time_s: robot.time_s() - t0,
+                    base_m: robot.base_path_m() - b0,
                 });
             }
         }
     }
-    if sim.state().joints != HOME_JOINTS {
-        sim.move_arm(HOME_JOINTS)?;
+    if robot.joints() != HOME_JOINTS {
+        robot.move_arm(HOME_JOINTS)?;
     }
     Ok(Execution {
         views,
         stopped_early: false,
-        time_s: sim.time_s() - t0,
-        base_m: sim.base_path_m() - b0,
-    })
-}
-
-/// Where to focus-scan a carrier from: 0.8 m before the middle of each face of its box, and the
-/// approach pose, at the head camera's two heights (0.8 and 1.6 m), where the base can stand and
-/// no wall stands between the spot and the carrier (a face against a wall is seen from the
-/// room, not from the next room).
-pub fn scan_viewpoints(sim: &Simulator, carrier: &CarrierModel) -> Vec<godhs_scene::Point3> {
-    let (hx, hy) = (carrier.size_m[0] / 2.0, carrier.size_m[1] / 2.0);
-    let mid_z = (carrier.elevation_m + carrier.size_m[2] / 2.0).clamp(0.2, 1.8);
-    let faces = [[hx + 0.8, 0.0], [-hx - 0.8, 0.0], [0.0, hy + 0.8], [0.0, -hy - 0.8]];
-    let mut spots: Vec<Point2> =
-        faces.iter().map(|f| carrier.pose.transform(Point2::new(f[0], f[1]))).collect();
-    spots.extend(approach_pose(sim, carrier).map(|p| p.position()));
-    let walled = |p: Point2| {
-        let c = carrier.pose.position();
-        let (from, d) = ([p.x, p.y, 1.0], [c.x - p.x, c.y - p.y, mid_z - 1.0]);
-        sim.world()
-            .optical()
-            .cast(from, d, 1.0, Some(godhs_sim::world::Owner::Carrier(carrier.index)))
-            .is_some_and(|(_, o)| matches!(o, godhs_sim::world::Owner::Wall(_)))
-    };
-    let mut out = Vec::new();
-    for p in spots {
-        if !sim.true_map().is_navigable(p) || walled(p) {
-            continue;
-        }
-        for z in [0.8, 1.6] {
-            out.push(godhs_scene::Point3::new(p.x, p.y, z));
-        }
-    }
-    out
-}
-
-/// Where the robot goes to see a carrier: the navigable cell within 1.5 m of its box nearest to
-/// the point 0.7 m before its front, facing the carrier's centre. `None` when the base can stand
-/// nowhere that close.
-pub fn approach_pose(sim: &Simulator, carrier: &CarrierModel) -> Option<godhs_scene::Pose2> {
-    let map = sim.true_map();
-    let g = &map.geometry;
-    let (hx, hy) = (carrier.size_m[0] / 2.0, carrier.size_m[1] / 2.0);
-    let want = carrier.pose.transform(Point2::new(hx + 0.7, 0.0));
-    let reach = hx.max(hy) + 1.5;
-    let lo = g.cell_of(Point2::new(carrier.pose.x - reach, carrier.pose.y - reach));
-    let hi = g.cell_of(Point2::new(carrier.pose.x + reach, carrier.pose.y + reach));
-    let mut best: Option<(f64, Point2)> = None;
-    for j in lo.1..=hi.1 {
-        for i in lo.0..=hi.0 {
-            let Some(k) = g.index((i, j)) else { continue };
-            if !map.navigable[k] {
-                continue;
-            }
-            let c = g.center((i, j));
-            let l = carrier.to_local([c.x, c.y, 0.0]);
-            let d_box = (l[0] - l[0].clamp(-hx, hx)).hypot(l[1] - l[1].clamp(-hy, hy));
-            if d_box > 1.5 {
-                continue;
-            }
-            let d = c.distance(want);
-            if best.is_none_or(|(b, _)| d < b) {
-                best = Some((d, c));
-            }
-        }
-    }
-    best.map(|(_, c)| {
-        godhs_scene::Pose2::new(c.x, c.y, (carrier.pose.y - c.y).atan2(carrier.pose.x - c.x))
+        time_s: robot.time_s() - t0,
+        base_m: robot.base_path_m() - b0,
     })
 }

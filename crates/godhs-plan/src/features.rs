@@ -22,9 +22,9 @@
 
 use std::collections::BTreeMap;
 
+use godhs_robot::grid::GridGeometry;
+use godhs_robot::perception::CarrierObservation;
 use godhs_scene::{Carrier, Feature, Point2, Pose2};
-use godhs_sim::grid::GridGeometry;
-use godhs_sim::sim::CarrierObservation;
 use serde::Serialize;
 
 /// Panel thickness assumed for interiors, metres (the simulator's shells use the same).
@@ -50,6 +50,20 @@ pub struct CarrierModel {
 }
 
 impl CarrierModel {
+    /// The model of a carrier perception recognised (`index`: its place in the robot's list of
+    /// carriers, the owner of its solids among the sensed occluders).
+    pub fn from_sighting(index: usize, s: &godhs_robot::perception::CarrierSighting) -> Self {
+        Self {
+            id: s.track.clone(),
+            index,
+            pose: Pose2::new(s.position[0], s.position[1], s.yaw_rad),
+            size_m: s.size_m,
+            elevation_m: s.elevation_m,
+            openable: s.openable,
+            open_interior: !s.openable && s.features.contains(&Feature::Inside),
+        }
+    }
+
     /// The model of a layout carrier (carriers are visible furniture; see `godhs-scene`).
     pub fn from_layout(index: usize, c: &Carrier) -> Self {
         Self {

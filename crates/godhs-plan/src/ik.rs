@@ -2,7 +2,7 @@
 //! squares with adaptive damping), projected onto the official joint limits, with seeded random
 //! restarts (paper Sec. III-B, stage 4, citing [26]).
 //!
-//! The chain is read once from [`godhs_sim::robot::PandaModel`] (the URDF) into fixed-size
+//! The chain is read once from [`godhs_robot::panda::PandaModel`] (the URDF) into fixed-size
 //! transforms, so one iteration (forward kinematics, the 6 x 7 Jacobian and a 7 x 7 Cholesky
 //! solve) allocates nothing.
 //!
@@ -34,7 +34,7 @@ use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use serde::Serialize;
 
-use godhs_sim::robot::PandaModel;
+use godhs_robot::panda::PandaModel;
 
 /// Joint vector.
 pub type Joints = [f64; 7];
@@ -320,7 +320,7 @@ pub fn isometry(p: [f64; 3], rotation: UnitQuaternion<f64>) -> Isometry3<f64> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use godhs_sim::robot::HOME_JOINTS;
+    use godhs_robot::panda::HOME_JOINTS;
 
     fn solver() -> PandaIk {
         PandaIk::new(&PandaModel::load().unwrap(), IkConfig::default())

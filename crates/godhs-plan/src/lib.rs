@@ -14,27 +14,32 @@
 //! 4. [`order`]: the paper's sorts (lexicographic EE, polar CH by eq. 7) and ours (start-aware
 //!    polar, exact Held-Karp up to 12 poses, 2-opt / Or-opt above), over navigation distances
 //!    ([`nav`]) for the base;
-//! 5. [`exec`]: running an ordered plan in the simulator.
+//! 5. [`exec`]: the planner's picture of what a robot sensed, and running an ordered plan on a
+//!    [`godhs_robot::Robot`].
 //!
 //! ```
 //! use godhs_plan::{exec, plan::{ChOrder, EeOrder, PlanConfig, Planner}};
 //! use godhs_scene::Feature;
 //! let text = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/../../examples/flat.json")).unwrap();
 //! let scene = godhs_scene::scene_from_str(&text, "flat.json").unwrap();
+//! use godhs_robot::Robot;
 //! let mut sim = godhs_sim::Simulator::new(scene, godhs_sim::SimConfig::default(), 1).unwrap();
-//! let carrier = exec::carrier_model(&sim, "fridge").unwrap();
+//! // The planner sees what the robot sensed: explore first.
+//! Robot::explore(&mut sim);
+//! let world = exec::SensedWorld::of(&sim);
+//! let carrier = world.carrier_model("fridge").unwrap();
 //! // Go to the fridge and focus-scan it from its free sides.
-//! sim.navigate_to(exec::approach_pose(&sim, &carrier).unwrap()).unwrap();
-//! let views = exec::scan_viewpoints(&sim, &carrier);
-//! let obs = sim.focused_scan(&"fridge".into(), Some(&views)).unwrap();
-//! let planner = Planner::new(sim.config(), PlanConfig::default()).unwrap();
-//! let shape = exec::own_shape(&sim, &carrier, Feature::Inside);
+//! Robot::navigate_to(&mut sim, world.approach_pose(&carrier).unwrap()).unwrap();
+//! let views = world.scan_viewpoints(&carrier);
+//! let obs = Robot::focused_scan(&mut sim, "fridge", &views).unwrap();
+//! let planner = Planner::new(&sim.spec(), PlanConfig::default()).unwrap();
+//! let shape = world.own_shape(&carrier, Feature::Inside);
 //! let map = planner
-//!     .plan(exec::world_of(&sim), &carrier, shape, &obs, Feature::Inside, sim.state().base)
+//!     .plan(world.world(), &carrier, shape, &obs, Feature::Inside, sim.pose())
 //!     .unwrap();
 //! assert!(map.coverage > 0.5);
 //! let stops = map.ordered(EeOrder::Shortest, ChOrder::Shortest);
-//! let run = exec::execute(&mut sim, &carrier, Feature::Inside, &stops, |_| false).unwrap();
+//! let run = exec::execute(&mut sim, &carrier, Feature::Inside, &stops, |_, _| false).unwrap();
 //! assert_eq!(run.views, map.view_count());
 //! ```
 

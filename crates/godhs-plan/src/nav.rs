@@ -5,8 +5,8 @@
 //! of the map: the carrier's box grown by [`WINDOW_MARGIN_M`], grown further to hold the robot's
 //! start. A pose a path cannot reach within the window is at infinite distance.
 
+use godhs_robot::grid::{distance_field, GridGeometry};
 use godhs_scene::Point2;
-use godhs_sim::grid::{distance_field, GridGeometry};
 
 /// How far the window reaches beyond the carrier's box, metres.
 pub const WINDOW_MARGIN_M: f64 = 2.0;

@@ -34,12 +34,12 @@
 //! ([`PlanError`]). Arm-environment collisions are not checked beyond the camera standing in free
 //! space (the paper leaves them to MoveIt); the base's are, by the inflated map.
 
+use godhs_robot::grid::GridGeometry;
+use godhs_robot::panda::{arm_base_in_world, camera_from_hand, PandaModel, ARM_MOUNT, HOME_JOINTS};
+use godhs_robot::perception::CarrierObservation;
+use godhs_robot::solid::Solid;
+use godhs_robot::spec::RobotSpec;
 use godhs_scene::{Feature, Point2, Pose2};
-use godhs_sim::grid::GridGeometry;
-use godhs_sim::robot::{arm_base_in_world, camera_from_hand, ARM_MOUNT, HOME_JOINTS};
-use godhs_sim::sim::CarrierObservation;
-use godhs_sim::world::Solid;
-use godhs_sim::SimConfig;
 use nalgebra::Isometry3;
 use serde::Serialize;
 
@@ -244,7 +244,7 @@ pub struct Planner {
     pub config: PlanConfig,
     ik: PandaIk,
     speeds: Vec<f64>,
-    sim: SimConfig,
+    sim: RobotSpec,
     hand_from_camera: Isometry3<f64>,
 }
 
@@ -261,8 +261,8 @@ pub struct World<'a> {
 
 impl Planner {
     /// A planner for the robot of `sim` (its camera, time model) with `config`.
-    pub fn new(sim: &SimConfig, config: PlanConfig) -> Result<Self, String> {
-        let model = godhs_sim::robot::PandaModel::load().map_err(|e| e.to_string())?;
+    pub fn new(sim: &RobotSpec, config: PlanConfig) -> Result<Self, String> {
+        let model = PandaModel::load().map_err(|e| e.to_string())?;
         let ik = PandaIk::new(&model, config.ik);
         let mut config = config;
         config.view.camera = sim.camera;
@@ -630,7 +630,7 @@ fn dist3(a: [f64; 3], b: [f64; 3]) -> f64 {
 /// Height of the Panda's shoulder (joint 2) above `panda_link0`, metres (URDF joint 1 origin).
 const SHOULDER_M: f64 = 0.333;
 /// Camera to wrist along the view direction: flange (0.107) plus the camera offset, metres.
-const WRIST_BACK_M: f64 = 0.107 + godhs_sim::robot::CAMERA_OFFSET_M;
+const WRIST_BACK_M: f64 = 0.107 + godhs_robot::panda::CAMERA_OFFSET_M;
 
 /// The fast geometric reachability test (paper stage 3): whether the arm on `base` could hold the
 /// camera at `ee`. The wrist (the camera moved back along its view) must lie 0.12 to 0.80 m from

@@ -3,25 +3,25 @@
 //! An EE pose is `(x, y, z, phi, theta, psi)`: position, roll about the optical axis, elevation
 //! `theta` (positive looks up) and heading `psi`, so that the view direction is the paper's
 //! `v_dir = (cos theta cos psi, cos theta sin psi, sin theta)`. The camera frame looks along its
-//! local +x with +z up (as in `godhs_sim::camera`).
+//! local +x with +z up (as in `godhs_robot::camera`).
 //!
 //! A point is covered when:
 //! 1. the paper's horizontal and vertical angle conditions hold: the angle between the view
 //!    direction and the point, projected onto the camera's horizontal plane, is below
 //!    FoV_h / 2, and projected onto its vertical plane, below FoV_v / 2. The paper writes the
 //!    projections with world components; read in the camera's own frame, where they mean what
-//!    the text says, they are exactly `godhs_sim::camera::in_frustum`;
+//!    the text says, they are exactly `godhs_robot::camera::in_frustum`;
 //! 2. it lies within the camera's range (`near_m..=far_m`);
 //! 3. its surface faces the camera: the angle between its normal and the direction to the
 //!    camera is at most [`ViewConfig::max_incidence_rad`] (a point seen edge-on shows nothing);
 //! 4. nothing occludes it: the segment from the camera stops 1 cm short of the point without
 //!    striking a solid of the scene near the carrier, or of the carrier's own shape (its shell
-//!    when open, its top slab for a table; see `godhs_sim::world::carrier_optical_shape`).
+//!    when open, its top slab for a table; see `godhs_robot::solid::carrier_optical_shape`).
 
+use godhs_robot::camera::{camera_looking, in_frustum, CameraPose};
+use godhs_robot::solid::{Owner, Solid};
+use godhs_robot::spec::CameraConfig;
 use godhs_scene::Point3;
-use godhs_sim::camera::{camera_looking, in_frustum, CameraPose};
-use godhs_sim::config::CameraConfig;
-use godhs_sim::world::{Owner, Solid};
 use nalgebra::{UnitQuaternion, Vector3};
 use parry3d::math::Vector;
 use parry3d::query::{Ray, RayCast};

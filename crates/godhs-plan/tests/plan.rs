@@ -2,11 +2,9 @@
 //! orange inside a fridge, a carrier whose way from the start leaves the planner's window, typed
 //! outcomes for a boxed-in carrier, a feature out of the arm's
 //! reach and an empty scan, orderings as permutations with the exact one shortest, the time
-//! model agreeing with the simulator, determinism.
+//! model agreeing with the simulator (up to the sensed map's longer paths), determinism.
 
-use godhs_plan::exec::{
-    approach_pose, carrier_model, execute, own_shape, scan_viewpoints, world_of,
-};
+use godhs_plan::exec::{execute, SensedWorld};
 use godhs_plan::features::FeatureError;
 use godhs_plan::plan::{ChOrder, EeOrder, PlanConfig, PlanError, Planner, PoseMap};
 use godhs_plan::view::EePose;
@@ -37,21 +35,28 @@ const ORANGE: &str = r#"{"id": "orange", "label": "orange", "carrier": "fridge",
 struct Setup {
     sim: Simulator,
     planner: Planner,
+    /// What the robot sensed exploring the room.
+    world: SensedWorld,
 }
 
 fn setup(scene: Scene) -> Setup {
-    let sim = Simulator::new(scene, SimConfig::default(), 3).unwrap();
-    let planner = Planner::new(sim.config(), PlanConfig::default()).unwrap();
-    Setup { sim, planner }
+    let mut sim = Simulator::new(scene, SimConfig::default(), 3).unwrap();
+    let planner = Planner::new(&sim.config().spec(), PlanConfig::default()).unwrap();
+    let start = sim.state().base;
+    sim.explore();
+    // The robot goes back to where it started: each test plans from the start pose.
+    sim.navigate_to(start).unwrap();
+    let world = SensedWorld::of(&sim);
+    Setup { sim, planner, world }
 }
 
 fn plan(s: &mut Setup, id: &str, feature: Feature) -> Result<PoseMap, PlanError> {
-    let model = carrier_model(&s.sim, id).unwrap();
-    let start = approach_pose(&s.sim, &model).unwrap_or(s.sim.start_pose());
-    let views = scan_viewpoints(&s.sim, &model);
+    let model = s.world.carrier_model(id).unwrap();
+    let start = s.world.approach_pose(&model).unwrap_or(s.sim.start_pose());
+    let views = s.world.scan_viewpoints(&model);
     let obs = s.sim.focused_scan(&id.into(), Some(&views)).unwrap();
-    let shape = own_shape(&s.sim, &model, feature);
-    s.planner.plan(world_of(&s.sim), &model, shape, &obs, feature, start)
+    let shape = s.world.own_shape(&model, feature);
+    s.planner.plan(s.world.world(), &model, shape, &obs, feature, start)
 }
 
 #[test]
@@ -80,9 +85,9 @@ fn the_inside_views_find_the_orange_in_the_fridge() {
     let map = plan(&mut s, "fridge", Feature::Inside).unwrap();
     assert!(map.coverage > 0.8, "{}", map.coverage);
     let stops = map.ordered(EeOrder::Shortest, ChOrder::Shortest);
-    let model = carrier_model(&s.sim, "fridge").unwrap();
+    let model = s.world.carrier_model("fridge").unwrap();
     let mut seen = false;
-    let run = execute(&mut s.sim, &model, Feature::Inside, &stops, |dets| {
+    let run = execute(&mut s.sim, &model, Feature::Inside, &stops, |dets, _| {
         seen = dets.iter().any(|d| d.kind == DetectionKind::Item && d.label == "orange");
         seen
     })
@@ -91,11 +96,11 @@ fn the_inside_views_find_the_orange_in_the_fridge() {
 }
 
 #[test]
-fn predicted_time_equals_the_simulators() {
+fn predicted_time_equals_the_simulators_up_to_the_sensed_paths() {
     let mut s = setup(room((1.0, 1.0), TABLE, ""));
     let map = plan(&mut s, "table", Feature::Sides).unwrap();
     assert!(map.view_count() >= 2);
-    let model = carrier_model(&s.sim, "table").unwrap();
+    let model = s.world.carrier_model("table").unwrap();
     for (ee, ch) in
         [(EeOrder::Generation, ChOrder::Generation), (EeOrder::Shortest, ChOrder::Shortest)]
     {
@@ -103,18 +108,22 @@ fn predicted_time_equals_the_simulators() {
         let predicted = s.planner.metrics(&map, &stops);
         let mut sim = s.sim.clone();
         sim.navigate_to(map.start).unwrap();
-        let run = execute(&mut sim, &model, Feature::Sides, &stops, |_| false).unwrap();
-        // Path lengths agree to a tenth of a millimetre (Dijkstra's queue keys are rounded to
-        // micrometres, so two equally short paths may differ in the last digits).
+        let run = execute(&mut sim, &model, Feature::Sides, &stops, |_, _| false).unwrap();
+        // The planner measures paths on the robot's map, the simulator drives on the true
+        // floor, which holds all of the sensed floor: its paths are no longer (to a tenth of a
+        // millimetre: Dijkstra's queue keys are rounded to micrometres).
         assert!(
-            (run.base_m - predicted.ch_path_m).abs() < 1e-4,
+            run.base_m <= predicted.ch_path_m + 1e-4,
             "{} vs {}",
             run.base_m,
             predicted.ch_path_m
         );
+        // The time model agrees with the simulator's once the paths' difference is driven.
+        let speed = s.sim.config().base.linear_speed_mps;
+        let driven = (predicted.ch_path_m - run.base_m) / speed;
         assert!(
-            (run.time_s - predicted.time_s).abs() < 1e-3,
-            "{} vs {}",
+            (run.time_s + driven - predicted.time_s).abs() < 1e-3,
+            "{} + {driven} vs {}",
             run.time_s,
             predicted.time_s
         );
@@ -178,17 +187,32 @@ fn a_carrier_boxed_in_has_no_chassis_pose() {
       {"id": "w2", "label": "wardrobe", "room": "a", "pose": {"x": 0.4, "y": 1.3, "yaw_rad": 0.0},
        "size_m": [0.8, 1.0, 2.0], "openable": false, "features": ["top"]}"#;
     let mut s = setup(room((3.5, 3.0), carriers, ""));
-    // Scanned from above (a ceiling view), so the cloud is not empty.
-    let model = carrier_model(&s.sim, "cab").unwrap();
+    // Exploring never saw the cabinet behind the wardrobes: perception reports it here (as a
+    // view from above would), and it is scanned from above, so the cloud is not empty.
+    assert!(s.world.carrier_model("cab").is_none());
+    let cab = &s.sim.scene().layout().carriers[0];
+    let mut tracked = s.world.carriers.clone();
+    tracked.push(godhs_robot::perception::CarrierSighting {
+        track: "cab".into(),
+        label: cab.label.clone(),
+        position: [cab.pose.x, cab.pose.y],
+        yaw_rad: cab.pose.yaw_rad,
+        size_m: cab.size_m,
+        elevation_m: cab.elevation_m,
+        openable: cab.openable,
+        features: cab.features.iter().collect(),
+    });
+    s.world = SensedWorld::new(s.sim.map(), tracked, &s.sim.config().base);
+    let model = s.world.carrier_model("cab").unwrap();
     let obs = s
         .sim
         .focused_scan(&"cab".into(), Some(&[godhs_scene::Point3::new(0.6, 0.6, 2.4)]))
         .unwrap();
     assert!(!obs.points.is_empty());
-    let shape = own_shape(&s.sim, &model, Feature::Top);
+    let shape = s.world.own_shape(&model, Feature::Top);
     let e = s
         .planner
-        .plan(world_of(&s.sim), &model, shape, &obs, Feature::Top, s.sim.start_pose())
+        .plan(s.world.world(), &model, shape, &obs, Feature::Top, s.sim.start_pose())
         .unwrap_err();
     assert!(matches!(e, PlanError::NoChassisPose { .. }), "{e}");
 }
@@ -208,12 +232,12 @@ fn a_carrier_whose_way_leaves_the_window_is_still_planned() {
            "size_m": [8.0, 0.3, 2.0], "openable": false, "features": ["top"]}],
         "items": []}"#;
     let mut s = setup(scene_from_str(text, "split.json").unwrap());
-    let model = carrier_model(&s.sim, "cab").unwrap();
-    let views = scan_viewpoints(&s.sim, &model);
+    let model = s.world.carrier_model("cab").unwrap();
+    let views = s.world.scan_viewpoints(&model);
     let obs = s.sim.focused_scan(&"cab".into(), Some(&views)).unwrap();
-    let shape = own_shape(&s.sim, &model, Feature::Top);
+    let shape = s.world.own_shape(&model, Feature::Top);
     let start = s.sim.start_pose();
-    let map = s.planner.plan(world_of(&s.sim), &model, shape, &obs, Feature::Top, start).unwrap();
+    let map = s.planner.plan(s.world.world(), &model, shape, &obs, Feature::Top, start).unwrap();
     assert!(!map.stops.is_empty());
     for st in &map.stops {
         // Every stop is on the cabinet's side of the shelf.
@@ -253,7 +277,7 @@ fn a_feature_out_of_the_arms_reach_is_a_typed_outcome() {
 #[test]
 fn empty_and_degenerate_scans_are_typed_errors() {
     let s = setup(room((1.0, 1.0), TABLE, ""));
-    let model = carrier_model(&s.sim, "table").unwrap();
+    let model = s.world.carrier_model("table").unwrap();
     let start = s.sim.start_pose();
     let empty = CarrierObservation {
         track: "table".into(),
@@ -262,7 +286,7 @@ fn empty_and_degenerate_scans_are_typed_errors() {
         resolution_m: 0.05,
     };
     let e =
-        s.planner.plan(world_of(&s.sim), &model, vec![], &empty, Feature::Top, start).unwrap_err();
+        s.planner.plan(s.world.world(), &model, vec![], &empty, Feature::Top, start).unwrap_err();
     assert!(matches!(e, PlanError::Feature(FeatureError::EmptyCloud { .. })), "{e}");
     let nan = CarrierObservation {
         track: "table".into(),
@@ -270,8 +294,7 @@ fn empty_and_degenerate_scans_are_typed_errors() {
         footprint_cells: vec![(1, 1)],
         resolution_m: 0.05,
     };
-    let e =
-        s.planner.plan(world_of(&s.sim), &model, vec![], &nan, Feature::Top, start).unwrap_err();
+    let e = s.planner.plan(s.world.world(), &model, vec![], &nan, Feature::Top, start).unwrap_err();
     assert!(matches!(e, PlanError::Feature(FeatureError::Degenerate { .. })), "{e}");
     // A single point far from the carrier still plans or fails typed, never panics.
     let stray = CarrierObservation {
@@ -280,7 +303,7 @@ fn empty_and_degenerate_scans_are_typed_errors() {
         footprint_cells: vec![(900, 900)],
         resolution_m: 0.05,
     };
-    let _ = s.planner.plan(world_of(&s.sim), &model, vec![], &stray, Feature::Top, start);
+    let _ = s.planner.plan(s.world.world(), &model, vec![], &stray, Feature::Top, start);
 }
 
 #[test]

@@ -105,8 +105,6 @@ pub struct SearchConfig {
     pub room_types: Vec<String>,
     /// The planner's settings.
     pub plan: PlanConfig,
-    /// Draw the explored map, rooms and route into the report.
-    pub render_svg: bool,
 }
 
 impl Default for SearchConfig {
@@ -125,7 +123,6 @@ impl Default for SearchConfig {
             miss_probability: 0.05,
             room_types: DEFAULT_ROOM_TYPES.iter().map(|s| (*s).to_owned()).collect(),
             plan: PlanConfig::default(),
-            render_svg: false,
         }
     }
 }

@@ -53,17 +53,17 @@
 use std::collections::{BTreeMap, BTreeSet};
 use std::time::{Duration, Instant};
 
-use godhs_plan::exec::{
-    approach_pose, carrier_model, execute, own_shape, scan_viewpoints, world_of,
-};
+use godhs_plan::exec::{execute, SensedWorld};
+use godhs_plan::features::CarrierModel;
 use godhs_plan::plan::{ChOrder, EeOrder, Planner};
 use godhs_reason::{Decision, ReasonError, Reasoner};
+use godhs_robot::camera::DetectionKind;
+use godhs_robot::grid::distance_field;
+use godhs_robot::perception::CarrierObservation;
+use godhs_robot::referee::Referee;
+use godhs_robot::segment::{segment_robot, Segmentation};
+use godhs_robot::Robot;
 use godhs_scene::{Feature, Point2, Pose2};
-use godhs_sim::camera::DetectionKind;
-use godhs_sim::grid::distance_field;
-use godhs_sim::segment::{segment_rooms, Segmentation};
-use godhs_sim::sim::CarrierObservation;
-use godhs_sim::Simulator;
 use rand::seq::SliceRandom;
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
@@ -89,9 +89,6 @@ pub struct SearchReport {
     /// The trace.
     #[serde(skip)]
     pub trace: Vec<Event>,
-    /// The explored map with the rooms and the route, when [`SearchConfig::render_svg`] asked.
-    #[serde(skip)]
-    pub map_svg: Option<String>,
 }
 
 /// A target sighting: the detector's label and the position.
@@ -106,7 +103,12 @@ struct Known {
 }
 
 pub(crate) struct Engine<'a> {
-    pub(crate) sim: Simulator,
+    pub(crate) robot: &'a mut dyn Robot,
+    /// The evaluator's handle: metrics and the Oracle only.
+    pub(crate) referee: &'a Referee,
+    /// What the robot sensed, as the planner sees it (rebuilt when perception tracks a new
+    /// carrier).
+    world: SensedWorld,
     reasoner: &'a dyn Reasoner,
     planner: Planner,
     pub(crate) cfg: SearchConfig,
@@ -146,26 +148,34 @@ pub(crate) struct Engine<'a> {
 
 /// Runs one search on an explored simulator (see [`crate::search`]).
 pub(crate) fn run(
-    sim: Simulator,
+    robot: &mut dyn Robot,
+    referee: &Referee,
     exploration: (f64, f64, f64, u64),
     reasoner: &dyn Reasoner,
     target: &str,
     cfg: &SearchConfig,
 ) -> Result<SearchReport, String> {
-    let planner = Planner::new(sim.config(), cfg.plan)?;
-    let seg = segment_rooms(&sim);
-    let known: Vec<Known> = sim
-        .seen_carriers()
-        .into_iter()
-        .map(|s| Known { room: room_of(&seg, s.position), track: s.track, label: s.label })
+    let planner = Planner::new(&robot.spec(), cfg.plan)?;
+    let seg = segment_robot(&*robot);
+    let world = SensedWorld::of(&*robot);
+    let known: Vec<Known> = world
+        .carriers
+        .iter()
+        .map(|s| Known {
+            room: room_of(&seg, s.position),
+            track: s.track.clone(),
+            label: s.label.clone(),
+        })
         .collect();
-    let t0 = sim.time_s();
-    let base0 = sim.base_path_m();
-    let log0 = sim.log().len();
-    let start = sim.state().base;
+    let t0 = robot.time_s();
+    let base0 = robot.base_path_m();
+    let log0 = robot.log().len();
+    let start = robot.pose();
     let mut e = Engine {
         room_types: vec![String::new(); seg.rooms.len()],
-        sim,
+        robot,
+        referee,
+        world,
         reasoner,
         planner,
         cfg: cfg.clone(),
@@ -199,7 +209,7 @@ pub(crate) fn run(
         last_probs: BTreeMap::new(),
         approaches: BTreeMap::new(),
     };
-    e.trail0 = e.sim.trail().len();
+    e.trail0 = e.robot.trail().len();
     e.push(Event::Start {
         t_s: 0.0,
         target: e.target.clone(),
@@ -228,12 +238,10 @@ pub(crate) fn run(
         e.exhaustive();
     }
     let (outcome, metrics) = compute(&e);
-    let route = route_points(&e.sim.trail()[e.trail0.min(e.sim.trail().len())..]);
+    let route = route_points(&e.robot.trail()[e.trail0.min(e.robot.trail().len())..]);
     e.push(Event::Route { t_s: e.now(), points: route });
-    e.push(Event::End { t_s: r6(e.sim.time_s() - e.t0), outcome: outcome.name().to_owned() });
-    let map_svg = cfg.render_svg.then(|| godhs_sim::svg::map_svg(&e.sim, Some(&e.seg)));
+    e.push(Event::End { t_s: r6(e.robot.time_s() - e.t0), outcome: outcome.name().to_owned() });
     Ok(SearchReport {
-        map_svg,
         target: e.target.clone(),
         strategy: cfg.strategy,
         reasoner: reasoner.name().to_owned(),
@@ -265,7 +273,7 @@ impl Engine<'_> {
     }
 
     fn now(&self) -> f64 {
-        r6(self.sim.time_s() - self.t0 + self.calls as f64 * self.cfg.reasoning_s_per_call)
+        r6(self.robot.time_s() - self.t0 + self.calls as f64 * self.cfg.reasoning_s_per_call)
     }
 
     fn done(&self) -> bool {
@@ -383,23 +391,40 @@ impl Engine<'_> {
         self.known.iter().filter(|k| k.room == room).map(|k| k.track.clone()).collect()
     }
 
+    /// The parts of a carrier that can hold things, as perception reports them.
     fn features_of(&self, track: &str) -> Vec<Feature> {
-        self.sim.carrier_features(&track.into()).unwrap_or_default()
+        self.world.carriers.iter().find(|c| c.track == track).map_or_else(Vec::new, |c| {
+            let mut f = c.features.clone();
+            f.sort();
+            f.dedup();
+            f
+        })
     }
 
-    /// Navigation distances from the robot's current base to every map cell.
+    /// The model of a tracked carrier, from its reported box.
+    fn carrier_model(&self, track: &str) -> Option<CarrierModel> {
+        self.world.carrier_model(track)
+    }
+
+    /// Rebuilds the sensed world when perception tracks carriers it did not before.
+    fn refresh_world(&mut self) {
+        if self.robot.carriers().len() != self.world.carriers.len() {
+            self.world = SensedWorld::of(&*self.robot);
+        }
+    }
+
+    /// Navigation distances on the robot's map (M_S) from its current base to every cell.
     fn field_here(&self) -> Vec<f64> {
-        let map = self.sim.true_map();
-        let g = &map.geometry;
-        let here = self.sim.state().base.position();
+        let g = &self.world.geometry;
+        let here = self.robot.pose().position();
         let Some(s) = g.index(g.cell_of(here)) else { return vec![f64::INFINITY; g.len()] };
-        let mut passable = map.navigable.clone();
+        let mut passable = self.world.navigable.clone();
         passable[s] = true;
         distance_field(g, &passable, &[s])
     }
 
     fn field_at(&self, field: &[f64], p: [f64; 2]) -> f64 {
-        let g = &self.sim.true_map().geometry;
+        let g = &self.world.geometry;
         g.index(g.cell_of(Point2::new(p[0], p[1]))).map_or(f64::INFINITY, |k| field[k])
     }
 
@@ -413,7 +438,7 @@ impl Engine<'_> {
         if let Some(p) = self.approaches.get(track) {
             return *p;
         }
-        let p = carrier_model(&self.sim, track).and_then(|m| approach_pose(&self.sim, &m));
+        let p = self.carrier_model(track).and_then(|m| self.world.approach_pose(&m));
         self.approaches.insert(track.to_owned(), p);
         p
     }
@@ -445,14 +470,14 @@ impl Engine<'_> {
 
     fn enter_room(&mut self, room: usize) {
         let Some(r) = self.seg.rooms.get(room) else { return };
-        let entry = Pose2::new(r.entry[0], r.entry[1], self.sim.state().base.yaw_rad);
+        let entry = Pose2::new(r.entry[0], r.entry[1], self.robot.pose().yaw_rad);
         let t_s = self.now();
         self.push(Event::EnterRoom {
             t_s,
             room: room.to_string(),
             room_type: self.room_types.get(room).cloned().unwrap_or_default(),
         });
-        if let Err(e) = self.sim.navigate_to(entry) {
+        if let Err(e) = self.robot.navigate_to(entry) {
             let t_s = self.now();
             self.push(Event::Skip {
                 t_s,
@@ -468,13 +493,13 @@ impl Engine<'_> {
         if let Some(obs) = self.scans.get(track) {
             return obs.is_some();
         }
-        let Some(model) = carrier_model(&self.sim, track) else {
+        let Some(model) = self.carrier_model(track) else {
             self.scans.insert(track.to_owned(), None);
             return false;
         };
-        let result = match approach_pose(&self.sim, &model) {
+        let result = match self.world.approach_pose(&model) {
             None => Err("no free floor within 1.5 m of it".to_owned()),
-            Some(p) => self.sim.navigate_to(p).map_err(|e| e.to_string()),
+            Some(p) => self.robot.navigate_to(p).map(|_| ()).map_err(|e| e.to_string()),
         };
         if let Err(reason) = result {
             let t_s = self.now();
@@ -487,8 +512,8 @@ impl Engine<'_> {
             self.scans.insert(track.to_owned(), None);
             return false;
         }
-        let views = scan_viewpoints(&self.sim, &model);
-        match self.sim.focused_scan(&track.into(), Some(&views)) {
+        let views = self.world.scan_viewpoints(&model);
+        match self.robot.focused_scan(track, &views) {
             Ok(obs) => {
                 let t_s = self.now();
                 self.push(Event::Scan {
@@ -523,21 +548,15 @@ impl Engine<'_> {
             return true;
         }
         self.searched_units.insert((track.to_owned(), feature));
-        let Some(model) = carrier_model(&self.sim, track) else { return false };
+        let Some(model) = self.carrier_model(track) else { return false };
         if !self.scan(track) {
             return self.done();
         }
         let Some(Some(obs)) = self.scans.get(track).cloned() else { return false };
-        let shape = own_shape(&self.sim, &model, feature);
+        let shape = self.world.own_shape(&model, feature);
         let t = Instant::now();
-        let planned = self.planner.plan(
-            world_of(&self.sim),
-            &model,
-            shape,
-            &obs,
-            feature,
-            self.sim.state().base,
-        );
+        let planned =
+            self.planner.plan(self.world.world(), &model, shape, &obs, feature, self.robot.pose());
         let planned = planned.map(|m| {
             let stops = m.ordered(EeOrder::Shortest, ChOrder::Shortest);
             (m, stops)
@@ -575,8 +594,9 @@ impl Engine<'_> {
         let target = self.target.clone();
         let mut seen: Vec<(usize, Option<Sighting>)> = Vec::new();
         let mut discovered: Vec<(String, String, [f64; 3])> = Vec::new();
-        let log_before = self.sim.log().len();
-        let result = execute(&mut self.sim, &model, feature, &stops, |dets| {
+        let mut look_ends: Vec<f64> = Vec::new();
+        let result = execute(&mut *self.robot, &model, feature, &stops, |dets, t_end| {
+            look_ends.push(t_end);
             let hit = dets
                 .iter()
                 .find(|d| d.kind == DetectionKind::Item && matches(&target, &d.label))
@@ -591,13 +611,9 @@ impl Engine<'_> {
             found
         });
         self.add_discovered(discovered);
-        // The simulated time at the end of each look, from the simulator's log.
+        // The robot's clock at the end of each look.
         let reasoning = self.calls as f64 * self.cfg.reasoning_s_per_call;
-        let look_times: Vec<f64> = self.sim.log()[log_before..]
-            .iter()
-            .filter(|e| e.action == "look")
-            .map(|e| r6(e.t_s + e.cost_s - self.t0 + reasoning))
-            .collect();
+        let look_times: Vec<f64> = look_ends.iter().map(|t| r6(t - self.t0 + reasoning)).collect();
         let now = self.now();
         for (k, (n, hit)) in seen.iter().enumerate() {
             let (cam, base) = cams.get(k).copied().unwrap_or(([0.0; 3], [0.0; 3]));
@@ -641,6 +657,7 @@ impl Engine<'_> {
 
     /// Carriers first detected during inspection views join the known list.
     fn add_discovered(&mut self, found: Vec<(String, String, [f64; 3])>) {
+        self.refresh_world();
         for (track, label, p) in found {
             if self.known.iter().any(|k| k.track == track) {
                 continue;
@@ -978,14 +995,14 @@ impl Engine<'_> {
     }
 
     fn oracle(&mut self) {
-        let items: Vec<(String, Feature)> = self
-            .sim
-            .scene()
+        let referee = self.referee;
+        let items: Vec<(String, Feature)> = referee
+            .scene
             .ground_truth()
             .items
             .iter()
             .filter(|i| matches(&self.target, &i.label))
-            .map(|i| (i.carrier.to_string(), i.feature))
+            .filter_map(|i| Some((referee.track_of(i.carrier.as_str())?, i.feature)))
             .collect();
         let field = self.field_here();
         let mut v: Vec<(f64, String, Feature)> =
@@ -1025,7 +1042,7 @@ impl Engine<'_> {
 
     /// Estimated seconds of looking at a feature of a carrier once there.
     fn look_cost_s(&self, track: &str, feature: Feature) -> f64 {
-        let t = &self.sim.config().time;
+        let t = &self.robot.spec().time;
         let views = crate::plus::VIEWS.iter().find(|(f, _)| *f == feature).map_or(2.0, |v| v.1);
         let scan = if self.scans.contains_key(track) { 0.0 } else { t.focused_scan_s };
         let open = if feature == Feature::Inside { 2.0 * t.open_close_s } else { 0.0 };
@@ -1125,6 +1142,7 @@ impl Engine<'_> {
             if units.is_empty() {
                 return;
             }
+            let spec = self.robot.spec();
             let field = self.field_here();
             let mut approach: Vec<Option<Pose2>> = Vec::with_capacity(units.len());
             let mut look_only: Vec<f64> = Vec::with_capacity(units.len());
@@ -1135,7 +1153,7 @@ impl Engine<'_> {
                 let look = self.look_cost_s(t, *f);
                 approach.push(a);
                 look_only.push(look);
-                cost.push(self.sim.config().drive_time_s(d, 0.0) + look);
+                cost.push(spec.drive_time_s(d, 0.0) + look);
             }
             // Units that cannot be reached are dropped (no information, no update).
             if cost.iter().any(|c| !c.is_finite()) {
@@ -1161,7 +1179,7 @@ impl Engine<'_> {
                             (Some(a), Some(b)) => (a.x - b.x).hypot(a.y - b.y),
                             _ => f64::INFINITY,
                         };
-                        self.sim.config().drive_time_s(crate::plus::DETOUR * d, 0.0) + look_only[k]
+                        spec.drive_time_s(crate::plus::DETOUR * d, 0.0) + look_only[k]
                     }
                 }
             };

@@ -1,16 +1,21 @@
 //! # godhs-search: GODHS (Algorithm 1) end to end, its baselines, metrics and traces
 //!
-//! A search runs against the simulator, which alone holds the ground truth: the searcher learns
-//! the house through exploration (LiDAR mapping, the carriers recognised on the way), room
-//! segmentation, focused scans, and the detections of each camera view. The strategies and the
+//! A search drives a [`godhs_robot::Robot`] and learns the house only through it: exploration
+//! (the map it builds, the carriers recognised on the way), room segmentation, focused scans, and
+//! the detections of each camera view. The ground truth stays with the episode's
+//! [`godhs_robot::referee::Referee`], which only the metrics and the Oracle read. The strategies and the
 //! dynamic updates are described in [`engine`]; the metrics in [`metrics`]; the trace in
 //! [`trace`]; the readable account in [`account`].
 //!
 //! ```
-//! use godhs_search::{search, SearchConfig};
+//! use godhs_search::{explore_robot, search_explored, SearchConfig};
+//! use godhs_sim::{SimConfig, Simulator};
 //! let text = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/../../examples/flat.json")).unwrap();
 //! let scene = godhs_scene::scene_from_str(&text, "flat.json").unwrap();
-//! let report = search(scene, &godhs_reason::embedded::EmbeddedReasoner, "orange", &SearchConfig::default()).unwrap();
+//! let sim = Simulator::new(scene, SimConfig::default(), 0).unwrap();
+//! let referee = sim.referee();
+//! let explored = explore_robot(sim, referee, 0);
+//! let report = search_explored(&explored, &godhs_reason::embedded::EmbeddedReasoner, "orange", &SearchConfig::default()).unwrap();
 //! assert!(report.metrics.success);
 //! ```
 
@@ -20,7 +25,6 @@ pub mod engine;
 pub mod labels;
 pub mod metrics;
 pub mod plus;
-pub mod render;
 pub mod trace;
 
 pub use config::{SearchConfig, Strategy};
@@ -28,15 +32,12 @@ pub use engine::SearchReport;
 pub use metrics::{Metrics, Outcome};
 
 use godhs_reason::Reasoner;
-use godhs_scene::Scene;
-use godhs_sim::{SimConfig, SimError, Simulator};
+use godhs_robot::referee::Referee;
+use godhs_robot::Robot;
 
 /// Why a search could not start.
 #[derive(Debug, thiserror::Error)]
 pub enum SearchError {
-    /// The simulator could not place the robot.
-    #[error(transparent)]
-    Sim(#[from] SimError),
     /// The target is empty.
     #[error("the target is empty; name the object to find (for example --target orange)")]
     EmptyTarget,
@@ -45,42 +46,53 @@ pub enum SearchError {
     Planner(String),
 }
 
-/// A simulator after exploration (Algorithm 1, lines 2-8), to run several searches from the
-/// same map.
+/// A robot after exploration (Algorithm 1, lines 2-8), to run several searches from the same
+/// map, with the referee of its episode.
 #[derive(Debug, Clone)]
-pub struct Explored {
-    /// The simulator, explored.
-    pub sim: Simulator,
+pub struct Explored<R> {
+    /// The robot, explored.
+    pub robot: R,
+    /// The evaluator's handle on the episode (metrics and the Oracle only).
+    pub referee: Referee,
     /// Exploration time, seconds.
     pub time_s: f64,
     /// Exploration path, metres.
     pub path_m: f64,
-    /// Share of the reachable free floor mapped.
+    /// Share of the reachable free floor mapped (the referee's score of the exploration).
     pub coverage: f64,
-    /// The simulator's seed.
+    /// The seed the robot was made with (for the trace).
     pub seed: u64,
 }
 
-/// Enters the scene and explores it.
-pub fn explore(scene: Scene, seed: u64) -> Result<Explored, SearchError> {
-    Ok(explore_sim(Simulator::new(scene, SimConfig::default(), seed)?, seed))
-}
-
-/// Explores with a simulator already made (`seed`: the one it was made with, for the trace).
-pub fn explore_sim(mut sim: Simulator, seed: u64) -> Explored {
-    let report = sim.explore();
+/// Explores with `robot` (`seed`: the one it was made with, for the trace).
+pub fn explore_robot<R: Robot>(mut robot: R, referee: Referee, seed: u64) -> Explored<R> {
+    let report = robot.explore();
     Explored {
-        time_s: sim.time_s(),
-        path_m: sim.base_path_m(),
+        time_s: robot.time_s(),
+        path_m: robot.base_path_m(),
         coverage: report.coverage,
         seed,
-        sim,
+        referee,
+        robot,
     }
 }
 
-/// Searches an explored scene (the simulator is cloned, so `explored` serves again).
-pub fn search_explored(
-    explored: &Explored,
+/// Searches an explored scene (the robot is cloned, so `explored` serves again).
+pub fn search_explored<R: Robot + Clone>(
+    explored: &Explored<R>,
+    reasoner: &dyn Reasoner,
+    target: &str,
+    config: &SearchConfig,
+) -> Result<SearchReport, SearchError> {
+    let mut robot = explored.robot.clone();
+    search_robot(&mut robot, explored, reasoner, target, config)
+}
+
+/// Searches with `robot` as it stands after the exploration `explored` describes (its
+/// exploration figures and referee), leaving the robot where the search ended.
+pub fn search_robot<R: Robot, E>(
+    robot: &mut R,
+    explored: &Explored<E>,
     reasoner: &dyn Reasoner,
     target: &str,
     config: &SearchConfig,
@@ -89,25 +101,12 @@ pub fn search_explored(
         return Err(SearchError::EmptyTarget);
     }
     engine::run(
-        explored.sim.clone(),
+        robot,
+        &explored.referee,
         (explored.time_s, explored.path_m, explored.coverage, explored.seed),
         reasoner,
         target,
         config,
     )
     .map_err(SearchError::Planner)
-}
-
-/// Explores `scene` and searches it for `target`.
-pub fn search(
-    scene: Scene,
-    reasoner: &dyn Reasoner,
-    target: &str,
-    config: &SearchConfig,
-) -> Result<SearchReport, SearchError> {
-    if target.trim().is_empty() {
-        return Err(SearchError::EmptyTarget);
-    }
-    let explored = explore(scene, config.seed)?;
-    search_explored(&explored, reasoner, target, config)
 }

@@ -20,9 +20,9 @@
 
 use serde::Serialize;
 
+use godhs_robot::grid::distance_field;
+use godhs_robot::referee::Referee;
 use godhs_scene::Pose2;
-use godhs_sim::grid::distance_field;
-use godhs_sim::Simulator;
 
 use crate::engine::Engine;
 use crate::labels::matches;
@@ -143,8 +143,8 @@ fn r6(v: f64) -> f64 {
 }
 
 pub(crate) fn compute(e: &Engine<'_>) -> (Outcome, Metrics) {
-    let layout = e.sim.scene().layout();
-    let truth = e.sim.scene().ground_truth();
+    let layout = e.referee.scene.layout();
+    let truth = e.referee.scene.ground_truth();
     let searched_carriers: std::collections::BTreeSet<&String> =
         e.searched_units.iter().map(|(c, _)| c).collect();
     let searched_rooms: std::collections::BTreeSet<String> = layout
@@ -162,9 +162,9 @@ pub(crate) fn compute(e: &Engine<'_>) -> (Outcome, Metrics) {
     let r_i = frac(e.searched_units.len(), units_total);
     let w = e.cfg.weights;
     let osr = w[0] * r_r + w[1] * r_c + w[2] * r_i;
-    // Time split from the simulator's log.
+    // Time split from the robot's log of its actions.
     let mut time = TimeSplit::default();
-    for entry in &e.sim.log()[e.log0..] {
+    for entry in &e.robot.log()[e.log0..] {
         match entry.action.as_str() {
             "navigate" | "drive" => time.travel_s += entry.cost_s,
             "move_arm" => time.arm_s += entry.cost_s,
@@ -181,8 +181,8 @@ pub(crate) fn compute(e: &Engine<'_>) -> (Outcome, Metrics) {
         + time.looking_s
         + time.scanning_s
         + time.reasoning_s;
-    let base_path_m = e.sim.base_path_m() - e.base0;
-    let shortest_m = shortest_to_target(&e.sim, e.start, &e.target);
+    let base_path_m = e.robot.base_path_m() - e.base0;
+    let shortest_m = shortest_to_target(e.referee, e.start, &e.target);
     let spl = match (success, shortest_m) {
         (true, Some(l)) => l / base_path_m.max(l).max(1e-9),
         _ => 0.0,
@@ -238,14 +238,14 @@ pub(crate) fn compute(e: &Engine<'_>) -> (Outcome, Metrics) {
 
 /// Shortest path from `start` to the nearest navigable cell within 1 m of an instance of
 /// `target` (ground truth; `None` when no instance can be approached that close).
-pub fn shortest_to_target(sim: &Simulator, start: Pose2, target: &str) -> Option<f64> {
-    shortest_in_field(sim, &field_from(sim, start)?, target)
+pub fn shortest_to_target(referee: &Referee, start: Pose2, target: &str) -> Option<f64> {
+    shortest_in_field(referee, &field_from(referee, start)?, target)
 }
 
 /// Navigation distances on the true floor plan from `start` to every cell (`None` when the
 /// start is off the grid). One field serves [`shortest_in_field`] for any number of targets.
-pub fn field_from(sim: &Simulator, start: Pose2) -> Option<Vec<f64>> {
-    let map = sim.true_map();
+pub fn field_from(referee: &Referee, start: Pose2) -> Option<Vec<f64>> {
+    let map = &referee.truth;
     let g = &map.geometry;
     let s = g.index(g.cell_of(start.position()))?;
     let mut passable = map.navigable.clone();
@@ -254,10 +254,10 @@ pub fn field_from(sim: &Simulator, start: Pose2) -> Option<Vec<f64>> {
 }
 
 /// [`shortest_to_target`] on a field made by [`field_from`].
-pub fn shortest_in_field(sim: &Simulator, field: &[f64], target: &str) -> Option<f64> {
-    let g = &sim.true_map().geometry;
+pub fn shortest_in_field(referee: &Referee, field: &[f64], target: &str) -> Option<f64> {
+    let g = &referee.truth.geometry;
     let mut best: Option<f64> = None;
-    for item in sim.scene().ground_truth().items.iter().filter(|i| matches(target, &i.label)) {
+    for item in referee.scene.ground_truth().items.iter().filter(|i| matches(target, &i.label)) {
         let c = g.cell_of(godhs_scene::Point2::new(item.position.x, item.position.y));
         let r = (1.0 / g.resolution_m).ceil() as i32;
         for j in c.1 - r..=c.1 + r {

@@ -39,7 +39,7 @@
 //!   one) are used as they are; for answers without them (chat backends), rank `k` of `n` gets
 //!   weight `1 / (k + 1)`, normalised ([`rank_weights`]).
 //! - *Costs* from the map and the time model: driving from where the robot is to the carrier's
-//!   approach pose (navigation distance, [`godhs_sim::SimConfig::drive_time_s`]), a focused scan
+//!   approach pose (navigation distance, [`godhs_robot::spec::RobotSpec::drive_time_s`]), a focused scan
 //!   if the carrier was not scanned yet, the expected views of the feature ([`VIEWS`]) times the
 //!   arm move and capture, and opening and closing for an inside.
 //! - *Misses*: one probability for every look ([`crate::SearchConfig::miss_probability`],

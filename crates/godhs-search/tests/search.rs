@@ -5,17 +5,27 @@
 
 use std::sync::OnceLock;
 
+use godhs_plan::exec::SensedWorld;
 use godhs_reason::cache::{CacheMode, Recorded};
 use godhs_reason::scripted::{Chaos, Reply, Scripted};
 use godhs_reason::{BackendError, EmbeddedReasoner, Fallback, LlmReasoner, OrderReasoner};
+use godhs_scene::Scene;
 use godhs_search::account::account;
 use godhs_search::trace::to_jsonl;
 use godhs_search::{
-    explore, search_explored, Explored, Outcome, SearchConfig, SearchReport, Strategy,
+    explore_robot, search_explored, Explored, Outcome, SearchConfig, SearchReport, Strategy,
 };
+use godhs_sim::{SimConfig, Simulator};
 
-fn flat() -> &'static Explored {
-    static FLAT: OnceLock<Explored> = OnceLock::new();
+/// The simulated robot in `scene`, explored (seed `seed`), with its referee.
+fn explore(scene: Scene, seed: u64) -> Result<Explored<Simulator>, godhs_sim::SimError> {
+    let sim = Simulator::new(scene, SimConfig::default(), seed)?;
+    let referee = sim.referee();
+    Ok(explore_robot(sim, referee, seed))
+}
+
+fn flat() -> &'static Explored<Simulator> {
+    static FLAT: OnceLock<Explored<Simulator>> = OnceLock::new();
     FLAT.get_or_init(|| {
         let text = std::fs::read_to_string(concat!(
             env!("CARGO_MANIFEST_DIR"),
@@ -149,7 +159,7 @@ fn a_target_in_a_closed_off_room_is_unreachable() {
         "items": [{"id": "apple", "label": "apple", "carrier": "t", "feature": "top", "position": [6.0, 1.5, 0.8]}]}"#;
     let scene = godhs_scene::scene_from_str(text, "two-rooms.json").unwrap();
     let cfg = SearchConfig { strategy: Strategy::Coverage, ..SearchConfig::default() };
-    let r = godhs_search::search(scene, &EmbeddedReasoner, "apple", &cfg).unwrap();
+    let r = search_explored(&explore(scene, 0).unwrap(), &EmbeddedReasoner, "apple", &cfg).unwrap();
     assert_eq!(r.outcome, Outcome::Unreachable, "{:?}", r.metrics);
     assert_eq!(r.metrics.osr, 1.0);
 }
@@ -179,7 +189,7 @@ fn every_strategy_finds_present_targets_and_oracle_is_never_worse() {
 }
 
 #[test]
-fn godhs_plus_records_every_choice_with_its_numbers_and_beats_godhs_on_time_here() {
+fn godhs_plus_records_every_choice_with_its_numbers_and_drives_less_than_godhs_here() {
     use godhs_search::trace::Event;
     // The kiwi lies on the living room's sofa table: GODHS passes that room's ClassifyCarrier
     // by, searches every room and comes back on the second pass; the belief keeps every unit in
@@ -213,7 +223,7 @@ fn godhs_plus_records_every_choice_with_its_numbers_and_beats_godhs_on_time_here
         ));
     }
     let godhs = run(Strategy::Godhs, "kiwi");
-    assert!(plus.metrics.time.total_s < godhs.metrics.time.total_s);
+    assert!(plus.metrics.base_path_m < godhs.metrics.base_path_m);
     assert!(plus.metrics.spl > godhs.metrics.spl);
 }
 
@@ -296,14 +306,14 @@ fn rooms_go_to_the_reasoner_nearest_first_so_ties_drive_less() {
         })
         .expect("a sort_rooms decision");
     assert_eq!(first.answer, first.candidates);
-    let sim = &flat().sim;
-    let seg = godhs_sim::segment::segment_rooms(sim);
-    let map = sim.true_map();
+    let sim = &flat().robot;
+    let seg = godhs_robot::segment::segment_robot(sim);
+    let map = SensedWorld::of(sim);
     let g = &map.geometry;
     let here = g.index(g.cell_of(sim.state().base.position())).unwrap();
     let mut passable = map.navigable.clone();
     passable[here] = true;
-    let field = godhs_sim::grid::distance_field(g, &passable, &[here]);
+    let field = godhs_robot::grid::distance_field(g, &passable, &[here]);
     let dist: Vec<f64> = first
         .candidates
         .iter()
@@ -336,18 +346,18 @@ fn a_rooms_chosen_carriers_are_scanned_each_time_nearest_first() {
         })
         .collect();
     assert!(scans.len() >= 3, "{scans:?}");
-    let sim = &flat().sim;
-    let map = sim.true_map();
+    let sim = &flat().robot;
+    let map = SensedWorld::of(sim);
     let g = &map.geometry;
     let approach = |t: &str| {
-        let m = godhs_plan::exec::carrier_model(sim, t).unwrap();
-        godhs_plan::exec::approach_pose(sim, &m).unwrap()
+        let m = map.carrier_model(t).unwrap();
+        map.approach_pose(&m).unwrap()
     };
     let field_from = |p: godhs_scene::Pose2| {
         let s = g.index(g.cell_of(p.position())).unwrap();
         let mut passable = map.navigable.clone();
         passable[s] = true;
-        godhs_sim::grid::distance_field(g, &passable, &[s])
+        godhs_robot::grid::distance_field(g, &passable, &[s])
     };
     let dist = |field: &[f64], t: &str| {
         let p = approach(t);

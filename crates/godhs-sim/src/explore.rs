@@ -15,40 +15,11 @@
 
 use std::collections::VecDeque;
 
-use serde::Serialize;
-
 use crate::grid::{descend, distance_field_until, neighbours4};
 use crate::maps::{count, CellState};
 use crate::sim::Simulator;
 
-/// How exploration ended.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
-#[serde(rename_all = "snake_case")]
-pub enum ExploreOutcome {
-    /// No reachable frontier is left: the scene map is complete.
-    Complete,
-    /// The goal guard was hit.
-    GoalLimit,
-}
-
-/// What exploration achieved.
-#[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct ExplorationReport {
-    /// How it ended.
-    pub outcome: ExploreOutcome,
-    /// Frontier goals driven to.
-    pub goals: usize,
-    /// Distance driven, metres.
-    pub path_m: f64,
-    /// Simulated time spent, seconds.
-    pub time_s: f64,
-    /// Free floor the map knows, square metres.
-    pub explored_free_m2: f64,
-    /// Free floor the robot's footprint can reach from the start, square metres (ground truth).
-    pub reachable_free_m2: f64,
-    /// Share of the reachable free floor that the map knows as free.
-    pub coverage: f64,
-}
+pub use godhs_robot::{ExplorationReport, ExploreOutcome};
 
 impl Simulator {
     /// Explores until no reachable frontier is left.

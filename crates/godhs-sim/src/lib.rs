@@ -24,20 +24,20 @@
 //! let mut sim = Simulator::new(scene, SimConfig::default(), 7).unwrap();
 //! let report = sim.explore();
 //! assert!(report.coverage > 0.95);
-//! let rooms = godhs_sim::segment::segment_rooms(&sim);
+//! let rooms = godhs_robot::segment::segment_robot(&sim);
 //! assert_eq!(rooms.rooms.len(), 7);
 //! ```
 
-pub mod camera;
 pub mod config;
 pub mod explore;
-pub mod grid;
 pub mod maps;
-pub mod robot;
-pub mod segment;
+mod robot_impl;
 pub mod sim;
 pub mod svg;
 pub mod world;
+
+pub use godhs_robot::panda as robot;
+pub use godhs_robot::{camera, grid, segment};
 
 pub use config::SimConfig;
 pub use explore::{ExplorationReport, ExploreOutcome};

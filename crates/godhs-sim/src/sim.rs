@@ -14,23 +14,21 @@ use godhs_scene::{CarrierId, DoorKind, Feature, Point2, Point3, Pose2, Scene};
 use nalgebra::Isometry3;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
-use serde::Serialize;
 
-use crate::camera::{visible, CameraPose, Detection, DetectionKind, Target};
 use crate::config::SimConfig;
 use crate::grid::{descend, distance_field_until};
 use crate::maps::{OccupancyMap, TrueMap};
 use crate::robot::{arm_base_in_world, camera_from_hand, PandaModel, RobotState, HOME_JOINTS};
 use crate::world::{Owner, World};
+use godhs_robot::camera::{visible, CameraPose, Detection, DetectionKind, Target};
+pub use godhs_robot::perception::{CarrierObservation, CarrierSighting, DoorSighting, LogEntry};
+pub use godhs_robot::{ActionError, NavError, OPEN_REACH_M};
 
 /// Height of the exploration sensors (the head camera used to recognise doors and carriers).
 pub const LANDMARK_SENSOR_HEIGHT_M: f64 = 1.0;
 
 /// How far the start may be moved onto free floor, metres.
 pub const START_SNAP_M: f64 = 1.0;
-
-/// How close the base must be to a carrier's front to open it, metres.
-pub const OPEN_REACH_M: f64 = 1.5;
 
 /// Why the simulator could not start.
 #[derive(Debug, thiserror::Error, PartialEq)]
@@ -48,127 +46,6 @@ pub enum SimError {
     /// The robot model could not be built.
     #[error("{0}")]
     Robot(String),
-}
-
-/// Why a navigation goal was not reached.
-#[derive(Debug, Clone, thiserror::Error, PartialEq, Serialize)]
-pub enum NavError {
-    /// The goal is inside an obstacle or too close to one for the base.
-    #[error("goal ({x:.2}, {y:.2}) is blocked for the base (inside or within the inflation radius of an obstacle)")]
-    GoalBlocked {
-        /// Goal x.
-        x: f64,
-        /// Goal y.
-        y: f64,
-    },
-    /// No collision-free path leads there.
-    #[error("goal ({x:.2}, {y:.2}) cannot be reached from ({from_x:.2}, {from_y:.2})")]
-    Unreachable {
-        /// Goal x.
-        x: f64,
-        /// Goal y.
-        y: f64,
-        /// Start x.
-        from_x: f64,
-        /// Start y.
-        from_y: f64,
-    },
-    /// A coordinate is not finite.
-    #[error("the goal is not a finite pose")]
-    NotFinite,
-}
-
-/// Why an arm or carrier action failed.
-#[derive(Debug, Clone, thiserror::Error, PartialEq, Serialize)]
-pub enum ActionError {
-    /// Joint `joint` (0-based) at `value` rad lies outside its limits.
-    #[error("joint {joint} at {value:.4} rad is outside its limits [{lower:.4}, {upper:.4}]")]
-    JointLimit {
-        /// Joint index.
-        joint: usize,
-        /// Requested value.
-        value: f64,
-        /// Lower limit.
-        lower: f64,
-        /// Upper limit.
-        upper: f64,
-    },
-    /// No carrier has this id.
-    #[error("no carrier {0}")]
-    UnknownCarrier(String),
-    /// The carrier has no doors or drawers.
-    #[error("carrier {0} cannot be opened")]
-    NotOpenable(String),
-    /// The base stands too far from the carrier's front.
-    #[error("carrier {id} is {distance_m:.2} m from the base; opening needs at most {reach_m} m")]
-    OutOfReach {
-        /// The carrier.
-        id: String,
-        /// Distance from the base to the carrier's front.
-        distance_m: f64,
-        /// The reach.
-        reach_m: f64,
-    },
-}
-
-/// One entry of the episode log.
-#[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct LogEntry {
-    /// Simulated time when the action started, seconds.
-    pub t_s: f64,
-    /// What was done.
-    pub action: String,
-    /// Its duration, seconds.
-    pub cost_s: f64,
-    /// Distance the base travelled, metres.
-    pub base_m: f64,
-    /// Details (target, outcome).
-    pub detail: String,
-}
-
-/// A carrier recognised during exploration.
-#[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct CarrierSighting {
-    /// Track id (the carrier's scene id: carriers are visible furniture).
-    pub track: String,
-    /// The detector's label.
-    pub label: String,
-    /// Estimated footprint centre.
-    pub position: [f64; 2],
-    /// Estimated heading of its front (the detector's oriented box).
-    pub yaw_rad: f64,
-    /// Estimated `[depth, width, height]`, metres.
-    pub size_m: [f64; 3],
-    /// Estimated height of its underside above the floor, metres.
-    pub elevation_m: f64,
-}
-
-/// A doorway or open passage recognised during exploration.
-#[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct DoorSighting {
-    /// Index of the door in the layout.
-    pub index: usize,
-    /// Centre of the opening.
-    pub center: [f64; 2],
-    /// Direction of the wall it is in (unit vector).
-    pub along: [f64; 2],
-    /// Width, metres.
-    pub width_m: f64,
-    /// Whether it is an open passage rather than a doorway.
-    pub open_passage: bool,
-}
-
-/// A carrier's observed surface (M_C) and its occupied grid (M_C*).
-#[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct CarrierObservation {
-    /// The carrier's track id.
-    pub track: String,
-    /// Visible surface points, metres.
-    pub points: Vec<[f64; 3]>,
-    /// Occupied cells `(i, j)` of the floor grid under it.
-    pub footprint_cells: Vec<(i32, i32)>,
-    /// The grid's cell side, metres.
-    pub resolution_m: f64,
 }
 
 /// The robot in a scene.
@@ -198,7 +75,7 @@ impl Simulator {
     /// [`START_SNAP_M`] if it stands in an obstacle, as logged) with the arm at home.
     pub fn new(scene: Scene, config: SimConfig, seed: u64) -> Result<Self, SimError> {
         let world = World::new(&scene);
-        let truth = TrueMap::new(
+        let truth = crate::maps::true_map(
             &scene,
             &world,
             config.grid_resolution_m.0,
@@ -464,15 +341,7 @@ impl Simulator {
                     && self.world.optical().line_of_sight(eye, *p, 0.02, Some(Owner::Carrier(i)))
             });
             if seen {
-                sightings.push((
-                    i,
-                    c.id.to_string(),
-                    c.label.clone(),
-                    [c.pose.x, c.pose.y],
-                    c.pose.yaw_rad,
-                    c.size_m,
-                    c.elevation_m,
-                ));
+                sightings.push((i, c.label.clone()));
             }
         }
         if !self.config.items_only_in_inspection.0 {
@@ -498,15 +367,28 @@ impl Simulator {
             new += items.len();
             self.seen_items.extend(items);
         }
-        for (i, track, label, position, yaw_rad, size_m, elevation_m) in sightings {
+        for (i, label) in sightings {
             let label = self.maybe_confuse(&label, true);
-            self.seen_carriers.insert(
-                i,
-                CarrierSighting { track, label, position, yaw_rad, size_m, elevation_m },
-            );
+            let sighting = self.sighting_of(i, label);
+            self.seen_carriers.insert(i, sighting);
             new += 1;
         }
         new
+    }
+
+    /// What perception reports of layout carrier `i` under `label`.
+    fn sighting_of(&self, i: usize, label: String) -> CarrierSighting {
+        let c = &self.scene.layout().carriers[i];
+        CarrierSighting {
+            track: c.id.to_string(),
+            label,
+            position: [c.pose.x, c.pose.y],
+            yaw_rad: c.pose.yaw_rad,
+            size_m: c.size_m,
+            elevation_m: c.elevation_m,
+            openable: c.openable,
+            features: c.features.iter().collect(),
+        }
     }
 
     fn maybe_confuse(&mut self, label: &str, carrier: bool) -> String {
@@ -691,6 +573,16 @@ impl Simulator {
     pub fn look(&mut self) -> Vec<Detection> {
         let cam = self.camera_pose();
         let dets = self.detect_from(&cam);
+        // Perception tracks the carriers it sees in a view as it does those seen exploring.
+        for d in dets.iter().filter(|d| d.kind == DetectionKind::Carrier) {
+            let Some(i) = d.track.as_deref().and_then(|t| self.carrier_index(t).ok()) else {
+                continue;
+            };
+            if !self.seen_carriers.contains_key(&i) {
+                let sighting = self.sighting_of(i, d.label.clone());
+                self.seen_carriers.insert(i, sighting);
+            }
+        }
         let cost = self.config.time.look_s;
         let p = cam.translation.vector;
         self.record(

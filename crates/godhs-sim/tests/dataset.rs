@@ -1,6 +1,7 @@
 //! Simulator checks on the real ProcTHOR val houses, ignored by default:
 //! - `exploration_completes_on_the_first_val_houses` (run by `scripts/dataset-tests` in CI): the
-//!   first 10 houses are explored to at least 98% and segmented, without a hang;
+//!   first 10 houses are explored to at least 98% and segmented, without a hang, and fewer than
+//!   one in a thousand cells where the sensed floor lets the base stand is blocked in truth;
 //! - `val_figures` (run by `scripts/sim-figures`, a benchmark): all 100 houses; prints exploration
 //!   coverage, room-count accuracy, mean IoU and time, and fails when a target is missed.
 //!
@@ -10,7 +11,7 @@ use std::path::PathBuf;
 use std::time::Instant;
 
 use godhs_scene::procthor::{import_house, AssetDatabase};
-use godhs_sim::segment::{score_segmentation, segment_rooms};
+use godhs_sim::segment::{score_segmentation, segment_robot};
 use godhs_sim::{SimConfig, Simulator};
 
 fn shared() -> PathBuf {
@@ -30,14 +31,23 @@ fn exploration_completes_on_the_first_val_houses() {
     let dir = shared();
     let db = AssetDatabase::load(&dir.join("data/procthor/asset-database.json")).unwrap();
     let houses = dir.join("data/procthor/houses-val.jsonl");
+    let (mut standing, mut blocked) = (0usize, 0usize);
     for index in 0..10 {
         let (scene, _, _) = import_house(&houses, index, &db).unwrap();
         let mut sim = Simulator::new(scene, SimConfig::default(), index as u64).unwrap();
         let report = sim.explore();
         assert_eq!(report.outcome, godhs_sim::ExploreOutcome::Complete, "house {index}");
         assert!(report.coverage >= 0.98, "house {index}: coverage {:.3}", report.coverage);
-        assert!(!segment_rooms(&sim).rooms.is_empty(), "house {index}: no rooms");
+        assert!(!segment_robot(&sim).rooms.is_empty(), "house {index}: no rooms");
+        let nav =
+            godhs_robot::sensed::navigable(sim.map(), &sim.seen_carriers(), &sim.config().base);
+        standing += nav.iter().filter(|n| **n).count();
+        blocked += nav.iter().zip(&sim.true_map().navigable).filter(|(n, t)| **n && !**t).count();
     }
+    // The ends of wall pieces at door gaps can escape the 2D scan: a few cells near them are
+    // free on the robot's map and blocked in truth (the base is then stopped, a typed failure).
+    eprintln!("sensed-navigable cells blocked in truth: {blocked} of {standing}");
+    assert!((blocked as f64) < 1e-3 * standing as f64, "{blocked} of {standing}");
 }
 
 #[test]
@@ -66,9 +76,9 @@ fn val_figures() {
             start_problems.push(format!("house {index}: {}", sim.log()[0].detail));
         }
         let report = sim.explore();
-        let seg = segment_rooms(&sim);
+        let seg = segment_robot(&sim);
         secs.push(t.elapsed().as_secs_f64());
-        let score = score_segmentation(&sim, &seg);
+        let score = score_segmentation(&sim.scene().layout().rooms, &seg);
         n += 1;
         worst_cov = worst_cov.min(report.coverage);
         if report.coverage < 0.98 {

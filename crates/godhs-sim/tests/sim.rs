@@ -5,7 +5,7 @@
 use godhs_scene::{scene_from_str, CarrierId, Point3, Scene};
 use godhs_sim::camera::{camera_looking_at, DetectionKind};
 use godhs_sim::config::NoiseConfig;
-use godhs_sim::segment::{score_segmentation, segment_rooms};
+use godhs_sim::segment::{score_segmentation, segment_robot};
 use godhs_sim::{ActionError, NavError, SimConfig, SimError, Simulator};
 
 fn flat() -> Scene {
@@ -60,8 +60,8 @@ fn the_flat_is_explored_and_segmented() {
     let mut sim = Simulator::new(flat(), SimConfig::default(), 0).unwrap();
     let report = sim.explore();
     assert!(report.coverage >= 0.98, "{report:?}");
-    let seg = segment_rooms(&sim);
-    let score = score_segmentation(&sim, &seg);
+    let seg = segment_robot(&sim);
+    let score = score_segmentation(&sim.scene().layout().rooms, &seg);
     assert_eq!(score.found_rooms, 7);
     assert!(score.mean_iou > 0.85, "{score:?}");
     let kitchen = seg.rooms.iter().find(|r| r.objects.iter().any(|o| o.label == "fridge")).unwrap();
@@ -77,7 +77,7 @@ fn a_world_without_doors_terminates_and_stays_in_its_room() {
     assert_eq!(report.outcome, godhs_sim::ExploreOutcome::Complete);
     assert!(report.coverage >= 0.98);
     assert!(report.reachable_free_m2 < 12.0);
-    assert_eq!(segment_rooms(&sim).rooms.len(), 1);
+    assert_eq!(segment_robot(&sim).rooms.len(), 1);
     let err = sim.navigate_to(godhs_scene::Pose2::new(6.0, 1.5, 0.0)).unwrap_err();
     assert!(matches!(err, NavError::Unreachable { .. }), "{err}");
 }
@@ -243,4 +243,26 @@ fn items_are_reported_during_exploration_only_when_switched_on() {
     sim.explore();
     assert_eq!(sim.seen_items().len(), 1);
     assert_eq!(sim.seen_items()[0].label, "cup");
+}
+
+/// The cells where the sensed floor ([`godhs_robot::sensed::navigable`], what the searcher and
+/// the planner use) lets the base stand, and how many of them the truth blocks.
+fn sensed_against_truth(sim: &Simulator) -> (usize, usize) {
+    use godhs_robot::Robot;
+    let nav = godhs_robot::sensed::navigable(sim.map(), &sim.carriers(), &sim.config().base);
+    let truth = &sim.true_map().navigable;
+    let standing = nav.iter().filter(|n| **n).count();
+    let blocked = nav.iter().zip(truth).filter(|(n, t)| **n && !**t).count();
+    (standing, blocked)
+}
+
+#[test]
+fn where_the_sensed_floor_lets_the_base_stand_the_truth_does_too() {
+    let mut sim = Simulator::new(flat(), SimConfig::default(), 0).unwrap();
+    sim.explore();
+    let (standing, blocked) = sensed_against_truth(&sim);
+    let truth = sim.true_map().navigable.iter().filter(|n| **n).count();
+    assert_eq!(blocked, 0, "{blocked} of {standing} sensed-navigable cells are blocked in truth");
+    // Conservative, not empty: most of the true floor is usable.
+    assert!(standing as f64 >= 0.9 * truth as f64, "{standing} of {truth}");
 }

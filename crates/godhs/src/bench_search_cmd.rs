@@ -8,15 +8,16 @@ use std::time::Instant;
 use anyhow::{Context, Result};
 use clap::Args;
 use godhs_bench::episodes::{read_episodes, Episode, HouseRef};
+use godhs_bench::render::render_svg;
 use godhs_bench::report::{choose, html, Picture};
 use godhs_bench::search::{run, HouseJob, Message, Provenance, Record, RunOptions};
+use godhs_bench::simulated::explore;
 use godhs_bench::summary::{csv, markdown, summarize};
 use godhs_reason::spec::ReasonerSpec;
 use godhs_reason::Reasoner;
+use godhs_robot::segment::segment_robot;
 use godhs_scene::procthor::AssetDatabase;
-use godhs_search::render::render_svg;
-use godhs_search::{explore, search_explored, SearchConfig, Strategy};
-use godhs_sim::segment::segment_rooms;
+use godhs_search::{search_explored, SearchConfig, Strategy};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use rayon::prelude::*;
 
@@ -158,8 +159,8 @@ fn pictures(
             let explored = explore(scene, rec.episode.explore_seed).ok()?;
             let cfg = SearchConfig { strategy: *strategy, seed: rec.episode.seed, ..base.clone() };
             let report = search_explored(&explored, reasoner, &rec.episode.target, &cfg).ok()?;
-            let seg = segment_rooms(&explored.sim);
-            let svg = render_svg(&explored.sim, &seg, Some(&report.trace));
+            let seg = segment_robot(&explored.robot);
+            let svg = render_svg(&explored.robot, &seg, Some(&report.trace));
             let m = &report.metrics;
             let caption = format!(
                 "{} ({} rooms), target {}: OSR {:.1}%, {} rooms, {} carriers searched, {}",

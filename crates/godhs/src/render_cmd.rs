@@ -5,9 +5,9 @@ use std::process::ExitCode;
 
 use anyhow::{Context, Result};
 use clap::Args;
-use godhs_search::render::{render_svg, trace_seed};
+use godhs_bench::render::{render_svg, trace_seed};
+use godhs_robot::segment::segment_robot;
 use godhs_search::trace::{from_jsonl, Event};
-use godhs_sim::segment::segment_rooms;
 use godhs_sim::{SimConfig, Simulator};
 
 use crate::sim_cmd::load_source;
@@ -60,7 +60,7 @@ pub fn run(a: &RenderArgs) -> Result<ExitCode> {
         }
     };
     sim.explore();
-    let seg = segment_rooms(&sim);
+    let seg = segment_robot(&sim);
     if let Some(t) = &trace {
         let rooms = t.iter().find_map(|e| match e {
             Event::Explored { rooms, .. } => Some(*rooms),

@@ -6,10 +6,10 @@ use std::sync::Arc;
 
 use anyhow::Result;
 use clap::Args;
+use godhs_bench::simulated::explore;
 use godhs_reason::assemble::Transcript;
-use godhs_search::{
-    account::account, search, trace::to_jsonl, SearchConfig, SearchError, Strategy,
-};
+use godhs_robot::segment::segment_robot;
+use godhs_search::{account::account, search_explored, trace::to_jsonl, SearchConfig, Strategy};
 
 use crate::sim_cmd::load_source;
 use crate::{input, write_output, ReasonerArgs, SceneSource};
@@ -84,24 +84,25 @@ pub fn run(a: &SearchArgs) -> Result<ExitCode> {
         reasoning_s_per_call: a.reasoning_s,
         max_time_s: a.max_time_s,
         max_reasoner_calls: a.max_calls,
-        render_svg: a.svg.is_some(),
         ..SearchConfig::default()
     };
-    let report = match search(scene, reasoner.as_ref(), &a.target, &cfg) {
-        Ok(r) => r,
-        Err(SearchError::Sim(e)) => {
+    let explored = match explore(scene, cfg.seed) {
+        Ok(x) => x,
+        Err(e) => {
             return Err(input(format!(
                 "{}: {e}\n  fix: move the scene's robot_start onto free floor",
                 a.source.scene.display()
             )))
         }
-        Err(e) => return Err(input(e.to_string())),
     };
+    let report = search_explored(&explored, reasoner.as_ref(), &a.target, &cfg)
+        .map_err(|e| input(e.to_string()))?;
     if let Some(p) = &a.trace {
         write_output(Some(p), &to_jsonl(&report.trace))?;
     }
-    if let (Some(p), Some(svg)) = (&a.svg, &report.map_svg) {
-        write_output(Some(p), svg)?;
+    if let Some(p) = &a.svg {
+        let seg = segment_robot(&explored.robot);
+        write_output(Some(p), &godhs_sim::svg::map_svg(&explored.robot, Some(&seg)))?;
     }
     if a.json {
         write_output(None, &format!("{:#}\n", serde_json::to_value(&report)?))?;

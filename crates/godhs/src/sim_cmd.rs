@@ -4,9 +4,9 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 
 use anyhow::Result;
+use godhs_robot::segment::{score_segmentation, segment_robot};
 use godhs_scene::procthor::{import_house, AssetDatabase};
 use godhs_scene::{load_scene, Scene};
-use godhs_sim::segment::{score_segmentation, segment_rooms};
 use godhs_sim::{SimConfig, Simulator};
 use serde_json::json;
 
@@ -47,8 +47,8 @@ pub fn explore(
         }
     };
     let report = sim.explore();
-    let seg = segment_rooms(&sim);
-    let score = score_segmentation(&sim, &seg);
+    let seg = segment_robot(&sim);
+    let score = score_segmentation(&sim.scene().layout().rooms, &seg);
     if let Some(path) = svg {
         write_output(Some(path), &godhs_sim::svg::map_svg(&sim, Some(&seg)))?;
     }

@@ -25,8 +25,9 @@ use godhs_scene::Point2;
 use serde::Serialize;
 
 use crate::grid::{components, dilate, erode, fill_holes, neighbours4, GridGeometry};
-use crate::maps::CellState;
-use crate::sim::{CarrierSighting, Simulator};
+use crate::map::{CellState, OccupancyMap};
+use crate::perception::{CarrierSighting, DoorSighting};
+use crate::robot::Robot;
 
 /// Smallest free area that makes a room, square metres.
 pub const MIN_ROOM_M2: f64 = 1.0;
@@ -68,16 +69,30 @@ impl Segmentation {
     }
 }
 
-/// Segments the robot's map into rooms.
-pub fn segment_rooms(sim: &Simulator) -> Segmentation {
-    let map = sim.map();
+/// Segments a robot's map into rooms, with the carriers and doors it recognised (entries on
+/// the floor where the robot's base may stand, [`crate::sensed::navigable`]).
+pub fn segment_robot<R: Robot + ?Sized>(robot: &R) -> Segmentation {
+    let map = robot.map();
+    let carriers = robot.carriers();
+    let navigable = crate::sensed::navigable(map, &carriers, &robot.spec().base);
+    segment_rooms(map, &navigable, &carriers, &robot.doors())
+}
+
+/// Segments the map `map` into rooms: `navigable` is where the base may stand on it (the
+/// entries lie there), `carriers` and `doors` what perception recognised.
+pub fn segment_rooms(
+    map: &OccupancyMap,
+    navigable: &[bool],
+    carriers: &[CarrierSighting],
+    doors: &[DoorSighting],
+) -> Segmentation {
     let g = map.geometry;
     let states = map.states();
     let free: Vec<bool> = states.iter().map(|s| *s == CellState::Free).collect();
     let mut known: Vec<bool> = states.iter().map(|s| *s != CellState::Unknown).collect();
     // The detector reports each carrier's oriented box: the floor under a carrier standing on it
     // is part of the house, though the LiDAR never sees it.
-    for s in sim.seen_carriers().iter().filter(|s| s.elevation_m < 0.05) {
+    for s in carriers.iter().filter(|s| s.elevation_m < 0.05) {
         let pose = godhs_scene::Pose2::new(s.position[0], s.position[1], s.yaw_rad);
         let (hx, hy) = (s.size_m[0] / 2.0, s.size_m[1] / 2.0);
         let reach = hx.hypot(hy);
@@ -95,7 +110,7 @@ pub fn segment_rooms(sim: &Simulator) -> Segmentation {
     }
 
     let mut cut = vec![false; g.len()];
-    for d in sim.seen_doors() {
+    for d in doors {
         let (ax, ay) = (d.along[0], d.along[1]);
         let half_len = d.width_m / 2.0 + 0.15;
         let half_thick = 0.12;
@@ -168,7 +183,6 @@ pub fn segment_rooms(sim: &Simulator) -> Segmentation {
         s.1 += c.y;
         s.2 += 1;
     }
-    let navigable = &sim.true_map().navigable;
     for (r, (sx, sy, n)) in rooms.iter_mut().zip(sums) {
         r.area_m2 = n as f64 * g.cell_area_m2();
         if n > 0 {
@@ -192,7 +206,7 @@ pub fn segment_rooms(sim: &Simulator) -> Segmentation {
     }
     let seg = Segmentation { geometry: g, labels, rooms };
     let mut out = seg.clone();
-    for s in sim.seen_carriers() {
+    for s in carriers.iter().cloned() {
         // A carrier belongs to the room its front faces: the floor just in front of it.
         let reach = s.size_m[0] / 2.0 + 0.3;
         let front = Point2::new(
@@ -247,9 +261,8 @@ pub struct SegmentationScore {
 }
 
 /// Scores a segmentation against the scene's room polygons (ground truth; evaluation only).
-pub fn score_segmentation(sim: &Simulator, seg: &Segmentation) -> SegmentationScore {
+pub fn score_segmentation(rooms: &[godhs_scene::Room], seg: &Segmentation) -> SegmentationScore {
     let g = seg.geometry;
-    let rooms = &sim.scene().layout().rooms;
     let nt = rooms.len();
     let ns = seg.rooms.len();
     let mut inter = vec![vec![0usize; ns]; nt];

@@ -3,15 +3,15 @@
 //! An object is seen when at least one of 15 sample points of its box (its centre, its corners
 //! pulled 20% towards the centre, its face centres pulled 10% in) lies inside the frustum, within
 //! `near_m..=far_m`, and the straight ray to it reaches it without striking another solid of the
-//! optical world (see [`crate::world`]). A detection carries a label and a position, as a
+//! optical world (see the simulator's world or the robot's sensed occluders). A detection carries a label and a position, as a
 //! detector would give them; for items it never carries the scene's id.
 
 use godhs_scene::{Point3, Pose2};
 use nalgebra::{Isometry3, Point3 as NPoint3, UnitQuaternion, Vector3};
 use serde::Serialize;
 
-use crate::config::CameraConfig;
-use crate::world::{Owner, SolidSet};
+use crate::solid::{Owner, SolidSet};
+use crate::spec::CameraConfig;
 
 /// A camera pose: looks along its local +x with +z up.
 pub type CameraPose = Isometry3<f64>;

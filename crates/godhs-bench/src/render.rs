@@ -17,13 +17,13 @@
 use std::collections::BTreeMap;
 use std::fmt::Write as _;
 
+use godhs_robot::segment::{segment_robot, Segmentation};
 use godhs_scene::geom::point_in_polygon;
 use godhs_scene::Point2;
-use godhs_sim::segment::{segment_rooms, Segmentation};
 use godhs_sim::svg::{map_layers, to_px, xml};
 use godhs_sim::Simulator;
 
-use crate::trace::Event;
+use godhs_search::trace::Event;
 
 /// What a trace says, gathered for drawing.
 #[derive(Debug, Default)]
@@ -226,7 +226,7 @@ pub fn render_svg(sim: &Simulator, seg: &Segmentation, trace: Option<&[Event]>) 
 /// Explores `sim` (as the search did, with its seed) and draws it with the trace.
 pub fn explore_and_render(mut sim: Simulator, trace: Option<&[Event]>) -> String {
     sim.explore();
-    let seg = segment_rooms(&sim);
+    let seg = segment_robot(&sim);
     render_svg(&sim, &seg, trace)
 }
 

@@ -1,0 +1,39 @@
+//! # godhs-robot: what a GODHS searcher may sense and do
+//!
+//! The boundary between the search and a robot. The search and the planner drive a [`Robot`]
+//! and learn the house only through it: the base's pose, the occupancy map the robot built
+//! (M_S), the carriers and doors its perception recognised (labels, oriented boxes, track ids),
+//! camera detections (labels and positions; items never carry an id) and focused scans of
+//! carriers. The simulator (`godhs-sim`) is one implementation; a ROS 2 bridge is another.
+//! What only an evaluator may see, the scene and its true floor plan, sits behind a separate
+//! handle, the [`referee::Referee`], which the planner never receives.
+//!
+//! What works on any robot's map lives here, so that a real robot's map gets the same
+//! processing: occupancy grids and distance fields ([`grid`], [`map`]), room segmentation
+//! ([`segment`]), the planner's occluders from sensed data ([`sensed`]). So does the Panda's
+//! kinematic model, read from its URDF once ([`panda`]), and the camera's geometry and
+//! detections ([`camera`]).
+//!
+//! What the simulated detector reports, and why a real one could:
+//! - carriers: label, oriented box (centre, heading of the front, size, underside height),
+//!   whether it has doors or drawers, and the parts that can hold things (top, bottom, sides,
+//!   inside) by its structure; an object detector with 3D boxes and an articulation or
+//!   category model gives these;
+//! - doors and open passages: centre, direction and width of the opening;
+//! - items: label and position, from inspection views only, never an id.
+
+pub mod camera;
+pub mod grid;
+pub mod map;
+pub mod panda;
+pub mod perception;
+pub mod referee;
+mod robot;
+pub mod segment;
+pub mod sensed;
+pub mod solid;
+pub mod spec;
+
+pub use robot::{
+    ActionError, ExplorationReport, ExploreOutcome, NavError, Robot, Travel, OPEN_REACH_M,
+};

@@ -1,0 +1,169 @@
+//! The [`Robot`] trait: everything a searcher may sense and do. The simulator implements it
+//! (`godhs-sim`); a ROS 2 bridge is one more implementation. Nothing here gives away where items
+//! lie: items appear only as detections (label, position), carriers only under the track ids
+//! perception assigns.
+
+use godhs_scene::{Point2, Point3, Pose2};
+use serde::Serialize;
+
+use crate::camera::{CameraPose, Detection};
+use crate::map::OccupancyMap;
+use crate::panda::PandaModel;
+use crate::perception::{CarrierObservation, CarrierSighting, DoorSighting, LogEntry};
+use crate::spec::RobotSpec;
+
+/// How close the base must be to a carrier's front to open it, metres.
+pub const OPEN_REACH_M: f64 = 1.5;
+
+/// Why a navigation goal was not reached.
+#[derive(Debug, Clone, thiserror::Error, PartialEq, Serialize)]
+pub enum NavError {
+    /// The goal is inside an obstacle or too close to one for the base.
+    #[error("goal ({x:.2}, {y:.2}) is blocked for the base (inside or within the inflation radius of an obstacle)")]
+    GoalBlocked {
+        /// Goal x.
+        x: f64,
+        /// Goal y.
+        y: f64,
+    },
+    /// No collision-free path leads there.
+    #[error("goal ({x:.2}, {y:.2}) cannot be reached from ({from_x:.2}, {from_y:.2})")]
+    Unreachable {
+        /// Goal x.
+        x: f64,
+        /// Goal y.
+        y: f64,
+        /// Start x.
+        from_x: f64,
+        /// Start y.
+        from_y: f64,
+    },
+    /// A coordinate is not finite.
+    #[error("the goal is not a finite pose")]
+    NotFinite,
+    /// The robot gave up on the way (a real base's controller aborted, a wait timed out); the
+    /// base stands where it stopped.
+    #[error("navigation aborted: {0}")]
+    Aborted(String),
+}
+
+/// Why an arm or carrier action failed.
+#[derive(Debug, Clone, thiserror::Error, PartialEq, Serialize)]
+pub enum ActionError {
+    /// Joint `joint` (0-based) at `value` rad lies outside its limits.
+    #[error("joint {joint} at {value:.4} rad is outside its limits [{lower:.4}, {upper:.4}]")]
+    JointLimit {
+        /// Joint index.
+        joint: usize,
+        /// Requested value.
+        value: f64,
+        /// Lower limit.
+        lower: f64,
+        /// Upper limit.
+        upper: f64,
+    },
+    /// No carrier has this id.
+    #[error("no carrier {0}")]
+    UnknownCarrier(String),
+    /// The carrier has no doors or drawers.
+    #[error("carrier {0} cannot be opened")]
+    NotOpenable(String),
+    /// The base stands too far from the carrier's front.
+    #[error("carrier {id} is {distance_m:.2} m from the base; opening needs at most {reach_m} m")]
+    OutOfReach {
+        /// The carrier.
+        id: String,
+        /// Distance from the base to the carrier's front.
+        distance_m: f64,
+        /// The reach.
+        reach_m: f64,
+    },
+}
+
+/// What a navigation that arrived cost.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct Travel {
+    /// Path length driven, metres.
+    pub length_m: f64,
+    /// Time it took, seconds.
+    pub time_s: f64,
+}
+
+/// How exploration ended.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum ExploreOutcome {
+    /// No reachable frontier is left: the scene map is complete.
+    Complete,
+    /// The goal guard was hit.
+    GoalLimit,
+}
+
+/// What exploration achieved.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct ExplorationReport {
+    /// How it ended.
+    pub outcome: ExploreOutcome,
+    /// Frontier goals driven to.
+    pub goals: usize,
+    /// Distance driven, metres.
+    pub path_m: f64,
+    /// Simulated time spent, seconds.
+    pub time_s: f64,
+    /// Free floor the map knows, square metres.
+    pub explored_free_m2: f64,
+    /// Free floor the robot's footprint can reach from the start, square metres: ground truth
+    /// that only a simulator knows (a real robot reports zero), for scoring exploration.
+    pub reachable_free_m2: f64,
+    /// Share of the reachable free floor that the map knows as free (a simulator's score; a
+    /// real robot reports zero). The search records it and never decides by it.
+    pub coverage: f64,
+}
+
+/// A mobile manipulator as the search sees it.
+///
+/// Every action advances the robot's clock ([`Robot::time_s`]) and is written to its log
+/// ([`Robot::log`]); failures are typed and leave the robot in a safe state (base stopped, arm
+/// where it was), so that a search can go on with its next unit.
+pub trait Robot {
+    /// The robot's description: base footprint and speeds, camera, action durations.
+    fn spec(&self) -> RobotSpec;
+    /// The arm's kinematic model.
+    fn panda(&self) -> &PandaModel;
+    /// The base's pose on its map.
+    fn pose(&self) -> Pose2;
+    /// The arm's joint angles, radians.
+    fn joints(&self) -> [f64; 7];
+    /// The occupancy map built so far (M_S).
+    fn map(&self) -> &OccupancyMap;
+    /// Explores until no reachable frontier is left (Algorithm 1, lines 2-8).
+    fn explore(&mut self) -> ExplorationReport;
+    /// Carriers recognised so far, by track id.
+    fn carriers(&self) -> Vec<CarrierSighting>;
+    /// Doorways and open passages recognised so far.
+    fn doors(&self) -> Vec<DoorSighting>;
+    /// Drives the base to `goal`.
+    fn navigate_to(&mut self, goal: Pose2) -> Result<Travel, NavError>;
+    /// Moves the arm to joint configuration `q`; the time it took, seconds.
+    fn move_arm(&mut self, q: [f64; 7]) -> Result<f64, ActionError>;
+    /// Opens (or closes) the doors or drawers of tracked carrier `track`.
+    fn set_open(&mut self, track: &str, open: bool) -> Result<(), ActionError>;
+    /// One inspection view from the hand camera's current pose.
+    fn look(&mut self) -> Vec<Detection>;
+    /// The hand camera's pose in the world.
+    fn camera_pose(&self) -> CameraPose;
+    /// A focused scan of tracked carrier `track` from the given camera positions.
+    fn focused_scan(
+        &mut self,
+        track: &str,
+        viewpoints: &[Point3],
+    ) -> Result<CarrierObservation, ActionError>;
+    /// The robot's clock, seconds.
+    fn time_s(&self) -> f64;
+    /// Distance the base has driven, metres.
+    fn base_path_m(&self) -> f64;
+    /// Where the base has been, in order (odometry).
+    fn trail(&self) -> &[Point2];
+    /// The robot's log of its actions.
+    fn log(&self) -> &[LogEntry];
+}

@@ -1,0 +1,104 @@
+//! The planner's picture of the world, from what the robot sensed only: where the base may
+//! stand (its map, inflated by the base's radius) and what may hide a carrier's points from the
+//! camera (the boxes perception reported for carriers, and the map's occupied cells that lie
+//! under no carrier, taken as walls of [`WALL_HEIGHT_M`]).
+
+use godhs_scene::{Feature, Point2};
+
+use crate::grid::dilate;
+use crate::map::{CellState, OccupancyMap};
+use crate::perception::CarrierSighting;
+use crate::solid::{carrier_optical_shape, CarrierShape, Owner, Solid};
+use crate::spec::BaseConfig;
+
+/// Where the base's centre may stand: known free cells of `map` outside the boxes perception
+/// reported for carriers whose underside is below the base's body (a 2D scan misses a
+/// tabletop above its plane; the detector's box does not), farther than the base's inflation
+/// radius plus one cell from everything else.
+pub fn navigable(map: &OccupancyMap, carriers: &[CarrierSighting], base: &BaseConfig) -> Vec<bool> {
+    let g = map.geometry;
+    let mut blocked: Vec<bool> = (0..g.len()).map(|k| map.state(k) != CellState::Free).collect();
+    // A cell is blocked when it comes within a cell of the box (a reported box is an estimate).
+    let cell = g.resolution_m;
+    for s in carriers.iter().filter(|s| s.elevation_m < base.body_height_m) {
+        let pose = godhs_scene::Pose2::new(s.position[0], s.position[1], s.yaw_rad);
+        let (hx, hy) = (s.size_m[0] / 2.0 + cell, s.size_m[1] / 2.0 + cell);
+        let reach = hx.hypot(hy);
+        let lo = g.cell_of(Point2::new(s.position[0] - reach, s.position[1] - reach));
+        let hi = g.cell_of(Point2::new(s.position[0] + reach, s.position[1] + reach));
+        for j in lo.1..=hi.1 {
+            for i in lo.0..=hi.0 {
+                let Some(k) = g.index((i, j)) else { continue };
+                let l = pose.inverse_transform(g.center((i, j)));
+                if l.x.abs() < hx && l.y.abs() < hy {
+                    blocked[k] = true;
+                }
+            }
+        }
+    }
+    // A range hit marks the cell it lands in; the surface can lie up to a cell nearer than that
+    // cell's free neighbour suggests, so the map is inflated by one cell more than the radius.
+    dilate(&g, &blocked, base.inflation_radius_m + g.resolution_m).iter().map(|b| !b).collect()
+}
+
+/// Height given to occupied map cells that lie under no recognised carrier (walls), metres: a
+/// 2D map does not say how tall an obstacle is, and the walls of a house reach the ceiling.
+pub const WALL_HEIGHT_M: f64 = 2.5;
+
+/// The optical shape inputs of a recognised carrier: its reported box and structure.
+pub fn shape_of(s: &CarrierSighting) -> CarrierShape {
+    CarrierShape {
+        pose: godhs_scene::Pose2::new(s.position[0], s.position[1], s.yaw_rad),
+        size_m: s.size_m,
+        elevation_m: s.elevation_m,
+        openable: s.openable,
+        inside: s.features.contains(&Feature::Inside),
+        bottom: s.features.contains(&Feature::Bottom),
+    }
+}
+
+/// Solids that may hide things from the camera: every carrier of `carriers` as its closed
+/// optical shape (owner `Carrier(k)`, `k` its index in `carriers`), and every row run of
+/// occupied cells of `map` outside all carriers' boxes (grown by one cell) as a wall block.
+pub fn occluders(map: &OccupancyMap, carriers: &[CarrierSighting]) -> Vec<Solid> {
+    let mut out: Vec<Solid> = Vec::new();
+    for (k, s) in carriers.iter().enumerate() {
+        out.extend(carrier_optical_shape(k, &shape_of(s), false));
+    }
+    let g = map.geometry;
+    let pad = g.resolution_m;
+    let under_carrier = |p: Point2| {
+        carriers.iter().any(|s| {
+            let pose = godhs_scene::Pose2::new(s.position[0], s.position[1], s.yaw_rad);
+            let l = pose.inverse_transform(p);
+            l.x.abs() <= s.size_m[0] / 2.0 + pad && l.y.abs() <= s.size_m[1] / 2.0 + pad
+        })
+    };
+    let wall = |i: i32, j: i32| {
+        g.index((i, j)).is_some_and(|k| {
+            map.state(k) == CellState::Occupied && !under_carrier(g.center((i, j)))
+        })
+    };
+    let (nx, ny) = (g.width as i32, g.height as i32);
+    for j in 0..ny {
+        let mut i = 0;
+        while i < nx {
+            if !wall(i, j) {
+                i += 1;
+                continue;
+            }
+            let start = i;
+            while i < nx && wall(i, j) {
+                i += 1;
+            }
+            let (a, b) = (g.center((start, j)), g.center((i - 1, j)));
+            out.push(Solid::new(
+                Owner::Wall(out.len()),
+                [(a.x + b.x) / 2.0, a.y, WALL_HEIGHT_M / 2.0],
+                [(b.x - a.x + g.resolution_m) / 2.0, g.resolution_m / 2.0, WALL_HEIGHT_M / 2.0],
+                0.0,
+            ));
+        }
+    }
+    out
+}
