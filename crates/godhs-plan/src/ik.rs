@@ -2,9 +2,10 @@
 //! squares with adaptive damping), projected onto the official joint limits, with seeded random
 //! restarts (paper Sec. III-B, stage 4, citing [26]).
 //!
-//! The chain is read once from [`godhs_robot::panda::PandaModel`] (the URDF) into fixed-size
-//! transforms, so one iteration (forward kinematics, the 6 x 7 Jacobian and a 7 x 7 Cholesky
-//! solve) allocates nothing.
+//! Forward kinematics and the Jacobian are the robot model's own
+//! ([`godhs_robot::panda::PandaChain`], read once from the URDF into fixed-size transforms), so
+//! one iteration (forward kinematics, the 6 x 7 Jacobian and a 7 x 7 Cholesky solve) allocates
+//! nothing.
 //!
 //! One attempt from a seed `q`:
 //! - error `e = [p* - p(q); w_rot log(R* R(q)^T)]` (position in metres, orientation as a rotation
@@ -27,14 +28,12 @@
 // Joint loops index several parallel 7-arrays (q, limits, axes) at once; ranges read clearer.
 #![allow(clippy::needless_range_loop)]
 
-use nalgebra::{
-    Isometry3, Matrix6x1, SMatrix, SVector, Translation3, Unit, UnitQuaternion, Vector3,
-};
+use nalgebra::{Isometry3, Matrix6x1, SMatrix, SVector, Translation3, UnitQuaternion};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use serde::Serialize;
 
-use godhs_robot::panda::PandaModel;
+use godhs_robot::panda::{PandaChain, PandaModel};
 
 /// Joint vector.
 pub type Joints = [f64; 7];
@@ -126,15 +125,10 @@ impl IkOutcome {
     }
 }
 
-/// The Panda's chain in fixed-size form.
+/// The IK solver for the Panda's chain ([`godhs_robot::panda::PandaChain`]).
 #[derive(Debug, Clone)]
 pub struct PandaIk {
-    /// Fixed transform before each revolute joint (fixed joints folded in).
-    pre: [Isometry3<f64>; 7],
-    /// Unit axis of each revolute joint in its frame.
-    axes: [Unit<Vector3<f64>>; 7],
-    /// Fixed transform after the last revolute joint up to `panda_hand`.
-    tool: Isometry3<f64>,
+    chain: PandaChain,
     lower: Joints,
     upper: Joints,
     /// Solver settings.
@@ -142,27 +136,11 @@ pub struct PandaIk {
 }
 
 impl PandaIk {
-    /// The solver for a kinematic model (its chain must have 7 revolute joints, as
-    /// [`PandaModel::from_urdf`] checks).
+    /// The solver for a kinematic model.
     pub fn new(model: &PandaModel, config: IkConfig) -> Self {
-        let mut pre = [Isometry3::identity(); 7];
-        let mut axes = [Vector3::z_axis(); 7];
-        let (mut lower, mut upper) = ([0.0; 7], [0.0; 7]);
-        let mut acc = Isometry3::identity();
-        let mut k = 0;
-        for j in &model.joints {
-            acc *= j.origin;
-            if let Some(axis) = j.axis {
-                if k < 7 {
-                    pre[k] = acc;
-                    axes[k] = Unit::new_normalize(axis);
-                    (lower[k], upper[k]) = j.limits;
-                }
-                k += 1;
-                acc = Isometry3::identity();
-            }
-        }
-        Self { pre, axes, tool: acc, lower, upper, config }
+        let chain = model.chain().clone();
+        let (lower, upper) = chain.limits();
+        Self { chain, lower, upper, config }
     }
 
     /// The official joint limits `(lower, upper)`.
@@ -172,35 +150,12 @@ impl PandaIk {
 
     /// Pose of `panda_hand` in the arm-base frame.
     pub fn forward(&self, q: &Joints) -> Isometry3<f64> {
-        let mut t = Isometry3::identity();
-        for k in 0..7 {
-            t = t * self.pre[k] * UnitQuaternion::from_axis_angle(&self.axes[k], q[k]);
-        }
-        t * self.tool
+        self.chain.forward(q)
     }
 
     /// Hand pose and weighted Jacobian (linear rows, then angular rows times `w`).
     fn forward_jacobian(&self, q: &Joints, w: f64) -> (Isometry3<f64>, SMatrix<f64, 6, 7>) {
-        let mut t = Isometry3::identity();
-        let mut origins = [Vector3::zeros(); 7];
-        let mut zs = [Vector3::zeros(); 7];
-        for k in 0..7 {
-            t *= self.pre[k];
-            origins[k] = t.translation.vector;
-            zs[k] = t.rotation * self.axes[k].into_inner();
-            t *= UnitQuaternion::from_axis_angle(&self.axes[k], q[k]);
-        }
-        t *= self.tool;
-        let p = t.translation.vector;
-        let mut jac = SMatrix::<f64, 6, 7>::zeros();
-        for k in 0..7 {
-            let lin = zs[k].cross(&(p - origins[k]));
-            for r in 0..3 {
-                jac[(r, k)] = lin[r];
-                jac[(r + 3, k)] = w * zs[k][r];
-            }
-        }
-        (t, jac)
+        self.chain.forward_jacobian(q, w)
     }
 
     fn error(target: &Isometry3<f64>, t: &Isometry3<f64>, w: f64) -> (Matrix6x1<f64>, Residuals) {
@@ -324,17 +279,6 @@ mod tests {
 
     fn solver() -> PandaIk {
         PandaIk::new(&PandaModel::load().unwrap(), IkConfig::default())
-    }
-
-    #[test]
-    fn fixed_size_forward_matches_the_urdf_model() {
-        let model = PandaModel::load().unwrap();
-        let ik = solver();
-        let q = [0.4, -0.3, 0.2, -1.9, 0.3, 1.4, -0.6];
-        let a = model.forward(&q);
-        let b = ik.forward(&q);
-        assert!((a.translation.vector - b.translation.vector).norm() < 1e-12);
-        assert!(a.rotation.angle_to(&b.rotation) < 1e-12);
     }
 
     #[test]

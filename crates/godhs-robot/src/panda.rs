@@ -11,7 +11,7 @@
 //! Forward kinematics and the geometric Jacobian are written directly on nalgebra (a 7-joint
 //! serial chain); inverse kinematics belongs to the planner.
 
-use nalgebra::{Isometry3, Matrix6xX, Translation3, UnitQuaternion, Vector3};
+use nalgebra::{Isometry3, SMatrix, Translation3, Unit, UnitQuaternion, Vector3};
 
 /// The URDF text, compiled in.
 pub const PANDA_URDF: &str = include_str!("../robot/panda.urdf");
@@ -59,6 +59,7 @@ pub struct ChainJoint {
 pub struct PandaModel {
     /// Joints in order from the base, fixed joints included.
     pub joints: Vec<ChainJoint>,
+    chain: PandaChain,
 }
 
 fn rpy_to_quat(rpy: [f64; 3]) -> UnitQuaternion<f64> {
@@ -109,7 +110,8 @@ impl PandaModel {
         if dof != 7 {
             return Err(RobotModelError::Chain(format!("{dof} revolute joints")));
         }
-        Ok(Self { joints })
+        let chain = PandaChain::new(&joints);
+        Ok(Self { joints, chain })
     }
 
     /// The revolute joints' limits, in order.
@@ -127,44 +129,96 @@ impl PandaModel {
         self.limits().iter().zip(q).all(|((lo, hi), v)| *v >= *lo && *v <= *hi)
     }
 
+    /// The chain in fixed-size form, for forward kinematics and the Jacobian.
+    pub fn chain(&self) -> &PandaChain {
+        &self.chain
+    }
+
     /// Pose of `panda_hand` in the `panda_link0` frame.
     pub fn forward(&self, q: &[f64; 7]) -> Isometry3<f64> {
-        let mut t = Isometry3::identity();
-        let mut k = 0;
-        for j in &self.joints {
-            t *= j.origin;
-            if let Some(axis) = j.axis {
-                let a = nalgebra::Unit::new_normalize(axis);
-                t *= UnitQuaternion::from_axis_angle(&a, q[k]);
-                k += 1;
-            }
-        }
-        t
+        self.chain.forward(q)
     }
 
     /// Hand pose and the geometric Jacobian (6 x 7: linear rows, then angular), both in the
     /// `panda_link0` frame.
-    pub fn forward_with_jacobian(&self, q: &[f64; 7]) -> (Isometry3<f64>, Matrix6xX<f64>) {
-        let mut t = Isometry3::identity();
-        let mut axes = Vec::with_capacity(7);
+    pub fn forward_with_jacobian(&self, q: &[f64; 7]) -> (Isometry3<f64>, SMatrix<f64, 6, 7>) {
+        self.chain.forward_jacobian(q, 1.0)
+    }
+}
+
+/// The Panda's chain in fixed-size form (fixed joints folded into the transform before each
+/// revolute joint), so forward kinematics and the Jacobian allocate nothing: the one
+/// implementation the simulator's camera and the planner's IK share.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PandaChain {
+    /// Fixed transform before each revolute joint.
+    pre: [Isometry3<f64>; 7],
+    /// Unit axis of each revolute joint in its frame.
+    axes: [Unit<Vector3<f64>>; 7],
+    /// Fixed transform after the last revolute joint up to `panda_hand`.
+    tool: Isometry3<f64>,
+    lower: [f64; 7],
+    upper: [f64; 7],
+}
+
+// Joint loops index several parallel 7-arrays (frames, axes, q) at once.
+#[allow(clippy::needless_range_loop)]
+impl PandaChain {
+    fn new(joints: &[ChainJoint]) -> Self {
+        let mut pre = [Isometry3::identity(); 7];
+        let mut axes = [Vector3::z_axis(); 7];
+        let (mut lower, mut upper) = ([0.0; 7], [0.0; 7]);
+        let mut acc = Isometry3::identity();
         let mut k = 0;
-        for j in &self.joints {
-            t *= j.origin;
+        for j in joints {
+            acc *= j.origin;
             if let Some(axis) = j.axis {
-                let world_axis = t.rotation * axis.normalize();
-                axes.push((t.translation.vector, world_axis));
-                let a = nalgebra::Unit::new_normalize(axis);
-                t *= UnitQuaternion::from_axis_angle(&a, q[k]);
+                if k < 7 {
+                    pre[k] = acc;
+                    axes[k] = Unit::new_normalize(axis);
+                    (lower[k], upper[k]) = j.limits;
+                }
                 k += 1;
+                acc = Isometry3::identity();
             }
         }
+        Self { pre, axes, tool: acc, lower, upper }
+    }
+
+    /// The official joint limits `(lower, upper)`.
+    pub fn limits(&self) -> ([f64; 7], [f64; 7]) {
+        (self.lower, self.upper)
+    }
+
+    /// Pose of `panda_hand` in the `panda_link0` frame.
+    pub fn forward(&self, q: &[f64; 7]) -> Isometry3<f64> {
+        let mut t = Isometry3::identity();
+        for k in 0..7 {
+            t = t * self.pre[k] * UnitQuaternion::from_axis_angle(&self.axes[k], q[k]);
+        }
+        t * self.tool
+    }
+
+    /// Hand pose and the Jacobian with its angular rows weighted by `w` (1: the geometric
+    /// Jacobian; linear rows, then angular).
+    pub fn forward_jacobian(&self, q: &[f64; 7], w: f64) -> (Isometry3<f64>, SMatrix<f64, 6, 7>) {
+        let mut t = Isometry3::identity();
+        let mut origins = [Vector3::zeros(); 7];
+        let mut zs = [Vector3::zeros(); 7];
+        for k in 0..7 {
+            t *= self.pre[k];
+            origins[k] = t.translation.vector;
+            zs[k] = t.rotation * self.axes[k].into_inner();
+            t *= UnitQuaternion::from_axis_angle(&self.axes[k], q[k]);
+        }
+        t *= self.tool;
         let p = t.translation.vector;
-        let mut jac = Matrix6xX::zeros(7);
-        for (c, (o, z)) in axes.iter().enumerate() {
-            let lin = z.cross(&(p - o));
+        let mut jac = SMatrix::<f64, 6, 7>::zeros();
+        for k in 0..7 {
+            let lin = zs[k].cross(&(p - origins[k]));
             for r in 0..3 {
-                jac[(r, c)] = lin[r];
-                jac[(r + 3, c)] = z[r];
+                jac[(r, k)] = lin[r];
+                jac[(r + 3, k)] = w * zs[k][r];
             }
         }
         (t, jac)
@@ -240,6 +294,26 @@ mod tests {
             for r in 0..3 {
                 assert!((dp[r] - jac[(r, c)]).abs() < 1e-4, "joint {c} row {r}");
             }
+        }
+    }
+
+    #[test]
+    fn the_fixed_size_chain_matches_a_walk_over_the_urdf_joints() {
+        // The reference: every URDF joint in turn, fixed ones included, nothing folded.
+        let m = PandaModel::load().unwrap();
+        for q in [[0.0; 7], HOME_JOINTS, [0.4, -0.3, 0.2, -1.9, 0.3, 1.4, -0.6]] {
+            let mut t = Isometry3::identity();
+            let mut k = 0;
+            for j in &m.joints {
+                t *= j.origin;
+                if let Some(axis) = j.axis {
+                    t *= UnitQuaternion::from_axis_angle(&Unit::new_normalize(axis), q[k]);
+                    k += 1;
+                }
+            }
+            let c = m.forward(&q);
+            assert!((t.translation.vector - c.translation.vector).norm() < 1e-12);
+            assert!(t.rotation.angle_to(&c.rotation) < 1e-12);
         }
     }
 
