@@ -317,10 +317,53 @@ pub struct ImportReport {
     pub carriers_sized_by_rule: usize,
     /// Items sized by default because the database lacks their asset.
     pub items_sized_by_rule: usize,
-    /// Items per feature, in the paper's order.
+    /// Items per feature, in the paper's order (after [`unit_for`]).
     pub items_per_feature: BTreeMap<Feature, usize>,
+    /// Items whose place by [`feature_of`] is a feature their carrier's structure does not offer,
+    /// given the nearest one it does ([`unit_for`]).
+    pub items_off_unit: usize,
+    /// Carriers holding such items: the carriers whose feature list an importer that took
+    /// features from the items would have extended.
+    pub carriers_with_items_off_unit: usize,
     /// Doors (doorways and open passages).
     pub doors: usize,
+}
+
+/// The features a carrier offers by its structure alone, never by what lies on it (a searcher's
+/// detector can know these; where items lie it cannot): `sides` always; `top` when its
+/// underside is below 0.25 m (a surface within reach from above); `bottom` when it stands on the
+/// floor (below 0.05 m: the floor under and around it); `inside` when it opens or has an open
+/// interior ([`OPEN_INTERIORS`]).
+pub fn structural_features(elevation_m: f64, openable: bool, label: &str) -> FeatureSet {
+    let mut features: FeatureSet = [Feature::Sides].into_iter().collect();
+    if elevation_m < 0.25 {
+        features.insert(Feature::Top);
+    }
+    if elevation_m < 0.05 {
+        features.insert(Feature::Bottom);
+    }
+    if openable || OPEN_INTERIORS.contains(&label) {
+        features.insert(Feature::Inside);
+    }
+    features
+}
+
+/// The search unit through which an item at `place` on a carrier offering `offered` is found:
+/// `place` itself when offered, else the nearest offered place (documented rule): an item
+/// between top and bottom of a carrier without an inside lies in the open space under its top
+/// (`bottom`, else `top`); an item on top of a carrier without a top is seen from beside it
+/// (`inside` if offered, else `sides`); an item low in a raised carrier likewise. `sides` is
+/// always offered.
+pub fn unit_for(place: Feature, offered: FeatureSet) -> Feature {
+    if offered.contains(place) {
+        return place;
+    }
+    let order: &[Feature] = match place {
+        Feature::Inside => &[Feature::Bottom, Feature::Top],
+        Feature::Top | Feature::Bottom => &[Feature::Inside],
+        Feature::Sides => &[],
+    };
+    order.iter().copied().find(|f| offered.contains(*f)).unwrap_or(Feature::Sides)
 }
 
 fn pt_parse_error(file: &str, line: usize, path: String, e: &serde_json::Error) -> SceneError {
@@ -547,16 +590,8 @@ pub fn house_to_raw(
                 OPENABLE_WORDS.iter().any(|w| l.contains(w))
             }
         };
-        let mut features: FeatureSet = [Feature::Sides].into_iter().collect();
-        if elevation_m < 0.25 {
-            features.insert(Feature::Top);
-        }
-        if elevation_m < 0.05 {
-            features.insert(Feature::Bottom);
-        }
-        if openable || OPEN_INTERIORS.contains(&label.as_str()) {
-            features.insert(Feature::Inside);
-        }
+        let features = structural_features(elevation_m, openable, &label);
+        let mut off_unit = false;
         for c in &o.children {
             let local = pose.inverse_transform(c.position.floor());
             let f = feature_of(
@@ -568,7 +603,12 @@ pub fn house_to_raw(
                 &label,
                 openable,
             );
-            features.insert(f);
+            let place = f;
+            let f = unit_for(place, features);
+            if f != place {
+                report.items_off_unit += 1;
+                off_unit = true;
+            }
             *report.items_per_feature.entry(f).or_default() += 1;
             let top = elevation_m + size_m[2];
             let size = match assets.get(&c.asset_id) {
@@ -580,7 +620,7 @@ pub fn house_to_raw(
                 None => {
                     report.items_sized_by_rule += 1;
                     let rest = c.position.y - top;
-                    if f == Feature::Top && rest > 0.01 && rest < 0.5 {
+                    if place == Feature::Top && rest > 0.01 && rest < 0.5 {
                         let h = 2.0 * rest;
                         let s = h.clamp(0.05, 0.4);
                         [s, s, h]
@@ -610,6 +650,7 @@ pub fn house_to_raw(
             features: features.iter().collect(),
         });
         report.carriers += 1;
+        report.carriers_with_items_off_unit += usize::from(off_unit);
     }
 
     let a = &house.metadata.agent;

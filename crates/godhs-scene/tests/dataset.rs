@@ -36,6 +36,7 @@ fn every_procthor_house_imports_validates_and_keeps_its_counts() {
     let mut per_feature: BTreeMap<Feature, usize> = BTreeMap::new();
     let (mut sized_c, mut sized_i, mut houses) = (0, 0, 0);
     for split in ["train", "val"] {
+        let (mut off_items, mut off_carriers) = (0, 0);
         let path = shared().join(format!("data/procthor/houses-{split}.jsonl"));
         let text = std::fs::read_to_string(&path).unwrap();
         for (index, line) in text.lines().filter(|l| !l.trim().is_empty()).enumerate() {
@@ -58,8 +59,20 @@ fn every_procthor_house_imports_validates_and_keeps_its_counts() {
             items += n_children;
             sized_c += report.carriers_sized_by_rule;
             sized_i += report.items_sized_by_rule;
+            off_items += report.items_off_unit;
+            off_carriers += report.carriers_with_items_off_unit;
             houses += 1;
+            // A carrier's features come from its structure, never from what lies on it.
+            for c in &scene.layout().carriers {
+                let want =
+                    godhs_scene::procthor::structural_features(c.elevation_m, c.openable, &c.label);
+                assert_eq!(c.features, want, "{split} {index}: {}", c.id);
+            }
         }
+        println!(
+            "{split}: {off_carriers} carriers hold {off_items} items on a feature their structure \
+             does not offer (given the nearest it does)"
+        );
     }
     println!("houses {houses}: rooms {rooms}, carriers {carriers}, items {items}");
     println!("items per feature: {per_feature:?}");

@@ -117,3 +117,34 @@ fn a_corrupt_line_names_file_line_and_path() {
     assert!(err.contains("/rooms/0/roomType"), "{err}");
     std::fs::remove_dir_all(&dir).ok();
 }
+
+#[test]
+fn a_carriers_features_come_from_its_structure_and_items_elsewhere_go_to_the_nearest() {
+    use godhs_scene::procthor::{structural_features, unit_for};
+    // A desk offers no inside, whatever lies in it: an item between its top and the floor is
+    // found through the floor under it.
+    let desk = structural_features(0.0, false, "Desk");
+    assert!(!desk.contains(Feature::Inside) && desk.contains(Feature::Bottom));
+    assert_eq!(unit_for(Feature::Inside, desk), Feature::Bottom);
+    // A raised carrier offers only its sides (elevation 0.3 m: no top within reach, no floor).
+    let raised = structural_features(0.3, false, "Desk");
+    assert_eq!(raised.iter().collect::<Vec<_>>(), [Feature::Sides]);
+    assert_eq!(unit_for(Feature::Top, raised), Feature::Sides);
+    assert_eq!(unit_for(Feature::Inside, raised), Feature::Sides);
+    // What a carrier offers is kept.
+    let fridge = structural_features(0.0, true, "Fridge");
+    assert_eq!(unit_for(Feature::Inside, fridge), Feature::Inside);
+    let s = mini();
+    for c in &s.layout().carriers {
+        assert_eq!(
+            c.features,
+            structural_features(c.elevation_m, c.openable, &c.label),
+            "{}",
+            c.id
+        );
+    }
+    for i in &s.ground_truth().items {
+        let c = s.layout().carrier(&i.carrier).unwrap();
+        assert!(c.features.contains(i.feature), "{}", i.id);
+    }
+}

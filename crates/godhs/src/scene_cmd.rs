@@ -211,6 +211,8 @@ pub fn import_procthor(
         "carriers": report.carriers, "items": report.items,
         "carriers_sized_by_rule": report.carriers_sized_by_rule,
         "items_sized_by_rule": report.items_sized_by_rule, "items_per_feature": per_feature,
+        "items_off_unit": report.items_off_unit,
+        "carriers_with_items_off_unit": report.carriers_with_items_off_unit,
     });
     if as_json {
         if out.is_some() {
