@@ -407,10 +407,24 @@ impl Engine<'_> {
     }
 
     /// Rebuilds the sensed world when perception tracks carriers it did not before.
+    /// Rebuilds the sensed world when perception's carriers changed (a new track, a lost one, a
+    /// box re-estimated).
     fn refresh_world(&mut self) {
-        if self.robot.carriers().len() != self.world.carriers.len() {
-            self.world = SensedWorld::of(&*self.robot);
+        let now = self.robot.carriers();
+        if now != self.world.carriers {
+            self.world = SensedWorld::new(self.robot.map(), now, &self.robot.spec().base);
         }
+    }
+
+    /// Records that perception no longer tracks a carrier the search meant to search.
+    fn untracked(&mut self, track: &str, feature: &str) {
+        let t_s = self.now();
+        self.push(Event::Skip {
+            t_s,
+            carrier: track.to_owned(),
+            feature: feature.to_owned(),
+            reason: format!("carrier {track} is not tracked by perception (any more)"),
+        });
     }
 
     /// Navigation distances on the robot's map (M_S) from its current base to every cell.
@@ -493,7 +507,9 @@ impl Engine<'_> {
         if let Some(obs) = self.scans.get(track) {
             return obs.is_some();
         }
+        self.refresh_world();
         let Some(model) = self.carrier_model(track) else {
+            self.untracked(track, "");
             self.scans.insert(track.to_owned(), None);
             return false;
         };
@@ -548,7 +564,11 @@ impl Engine<'_> {
             return true;
         }
         self.searched_units.insert((track.to_owned(), feature));
-        let Some(model) = self.carrier_model(track) else { return false };
+        self.refresh_world();
+        let Some(model) = self.carrier_model(track) else {
+            self.untracked(track, &feature.to_string());
+            return false;
+        };
         if !self.scan(track) {
             return self.done();
         }
@@ -595,8 +615,20 @@ impl Engine<'_> {
         let mut seen: Vec<(usize, Option<Sighting>)> = Vec::new();
         let mut discovered: Vec<(String, String, [f64; 3])> = Vec::new();
         let mut look_ends: Vec<f64> = Vec::new();
-        let result = execute(&mut *self.robot, &model, feature, &stops, |dets, t_end| {
+        let mut dropped = 0usize;
+        let result = execute(&mut *self.robot, &model, feature, &stops, |all, t_end| {
             look_ends.push(t_end);
+            // A detection with non-finite numbers says nothing: dropped and counted.
+            let dets: Vec<&godhs_robot::camera::Detection> = all
+                .iter()
+                .filter(|d| {
+                    let ok = d.position.iter().all(|v| v.is_finite())
+                        && d.distance_m.is_finite()
+                        && d.distance_m >= 0.0;
+                    dropped += usize::from(!ok);
+                    ok
+                })
+                .collect();
             let hit = dets
                 .iter()
                 .find(|d| d.kind == DetectionKind::Item && matches(&target, &d.label))
@@ -611,6 +643,15 @@ impl Engine<'_> {
             found
         });
         self.add_discovered(discovered);
+        if dropped > 0 {
+            let t_s = self.now();
+            self.push(Event::Skip {
+                t_s,
+                carrier: track.to_owned(),
+                feature: feature.to_string(),
+                reason: format!("{dropped} detections with non-finite values were dropped"),
+            });
+        }
         // The robot's clock at the end of each look.
         let reasoning = self.calls as f64 * self.cfg.reasoning_s_per_call;
         let look_times: Vec<f64> = look_ends.iter().map(|t| r6(t - self.t0 + reasoning)).collect();

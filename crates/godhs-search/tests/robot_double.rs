@@ -1,0 +1,446 @@
+//! Every strategy against a scripted in-memory robot (a test double of `godhs_robot::Robot`:
+//! a hand-made map of one room, three carriers, an orange in the closed cabinet), so the search
+//! logic is tested without the simulator; and each robot failure the search must survive
+//! (navigation aborted, an empty scan, an open refused, a detection with NaN values, a tracker
+//! id that disappears) gives a typed outcome in the trace and the search goes on.
+
+use godhs_reason::EmbeddedReasoner;
+use godhs_robot::camera::{in_frustum, CameraPose, Detection, DetectionKind};
+use godhs_robot::grid::GridGeometry;
+use godhs_robot::map::OccupancyMap;
+use godhs_robot::panda::{arm_base_in_world, camera_from_hand, PandaModel, HOME_JOINTS};
+use godhs_robot::perception::{CarrierObservation, CarrierSighting, DoorSighting, LogEntry};
+use godhs_robot::referee::{Referee, TrueMap};
+use godhs_robot::spec::RobotSpec;
+use godhs_robot::{ActionError, ExplorationReport, ExploreOutcome, NavError, Robot, Travel};
+use godhs_scene::{Feature, Point2, Point3, Pose2};
+use godhs_search::trace::Event;
+use godhs_search::{search_robot, Explored, Outcome, SearchConfig, SearchReport, Strategy};
+
+/// What the double does wrong, if anything.
+#[derive(Debug, Clone, Default)]
+struct Faults {
+    /// Navigation to a goal within 1.6 m of this point is aborted.
+    abort_near: Option<Point2>,
+    /// The focused scan of this track returns no points.
+    empty_scan: Option<&'static str>,
+    /// Opening anything is refused.
+    refuse_open: bool,
+    /// Every view also reports an item with NaN coordinates.
+    nan_detection: bool,
+    /// This track disappears from perception after the first scan.
+    lose_track: Option<&'static str>,
+}
+
+/// One 6 m x 4 m room, walls all round, seen whole.
+#[derive(Debug, Clone)]
+struct Double {
+    spec: RobotSpec,
+    panda: PandaModel,
+    map: OccupancyMap,
+    carriers: Vec<CarrierSighting>,
+    /// Items: label, position, the carrier that must be open to see it.
+    items: Vec<(&'static str, [f64; 3], Option<&'static str>)>,
+    open: Vec<String>,
+    pose: Pose2,
+    joints: [f64; 7],
+    time_s: f64,
+    path_m: f64,
+    trail: Vec<Point2>,
+    log: Vec<LogEntry>,
+    scans: usize,
+    faults: Faults,
+}
+
+fn sighting(
+    track: &str,
+    label: &str,
+    at: [f64; 3],
+    size: [f64; 3],
+    openable: bool,
+) -> CarrierSighting {
+    let features = if openable {
+        vec![Feature::Top, Feature::Sides, Feature::Inside]
+    } else {
+        vec![Feature::Top, Feature::Bottom, Feature::Sides]
+    };
+    CarrierSighting {
+        track: track.into(),
+        label: label.into(),
+        position: [at[0], at[1]],
+        yaw_rad: at[2],
+        size_m: size,
+        elevation_m: 0.0,
+        openable,
+        features,
+    }
+}
+
+impl Double {
+    fn new(faults: Faults) -> Self {
+        let g = GridGeometry::covering(Point2::new(-0.5, -0.5), Point2::new(6.5, 4.5), 0.05);
+        let mut map = OccupancyMap::new(g);
+        // Free floor row by row, then the walls.
+        for j in 0..g.height as i32 {
+            let y = g.center((0, j)).y;
+            if (0.0..4.0).contains(&y) {
+                map.integrate_beam(Point2::new(0.0, y), Point2::new(5.99, y), false);
+                map.integrate_beam(Point2::new(0.0, y), Point2::new(5.99, y), false);
+            }
+        }
+        let walls: Vec<usize> = (0..g.len())
+            .filter(|&k| {
+                let c = g.center(g.cell(k));
+                let inside = (0.0..6.0).contains(&c.x) && (0.0..4.0).contains(&c.y);
+                let near = (-0.1..6.1).contains(&c.x) && (-0.1..4.1).contains(&c.y);
+                near && !inside
+            })
+            .collect();
+        map.observe_obstacles(&walls);
+        Self {
+            spec: RobotSpec::default(),
+            panda: PandaModel::load().unwrap(),
+            map,
+            carriers: vec![
+                sighting("cabinet", "cabinet", [0.35, 2.0, 0.0], [0.6, 0.8, 0.9], true),
+                sighting("table", "dining table", [3.0, 2.0, 0.0], [0.9, 1.4, 0.75], false),
+                sighting(
+                    "counter",
+                    "kitchen counter",
+                    [5.6, 1.0, std::f64::consts::PI],
+                    [0.6, 1.5, 0.9],
+                    false,
+                ),
+            ],
+            items: vec![
+                ("orange", [0.35, 2.0, 0.45], Some("cabinet")),
+                ("cup", [3.0, 2.0, 0.8], None),
+            ],
+            open: Vec::new(),
+            pose: Pose2::new(3.0, 0.6, 0.0),
+            joints: HOME_JOINTS,
+            time_s: 0.0,
+            path_m: 0.0,
+            trail: vec![Point2::new(3.0, 0.6)],
+            log: Vec::new(),
+            scans: 0,
+            faults,
+        }
+    }
+
+    fn record(&mut self, action: &str, cost_s: f64, base_m: f64, detail: String) {
+        self.log.push(LogEntry { t_s: self.time_s, action: action.into(), cost_s, base_m, detail });
+        self.time_s += cost_s;
+    }
+
+    /// The evaluator's view of the same room: the scene and the floor as the double has it.
+    fn referee(&self) -> Referee {
+        let text = r#"{"format": "godhs-scene/1", "name": "double",
+          "robot_start": {"x": 3.0, "y": 0.6, "yaw_rad": 0.0},
+          "rooms": [{"id": "k", "type": "kitchen", "polygon": [[0,0],[6,0],[6,4],[0,4]]}],
+          "doors": [],
+          "carriers": [
+            {"id": "cabinet", "label": "cabinet", "room": "k", "pose": {"x": 0.35, "y": 2.0, "yaw_rad": 0.0},
+             "size_m": [0.6, 0.8, 0.9], "openable": true, "features": ["top", "sides", "inside"]},
+            {"id": "table", "label": "dining table", "room": "k", "pose": {"x": 3.0, "y": 2.0, "yaw_rad": 0.0},
+             "size_m": [0.9, 1.4, 0.75], "openable": false, "features": ["top", "bottom", "sides"]},
+            {"id": "counter", "label": "kitchen counter", "room": "k", "pose": {"x": 5.6, "y": 1.0, "yaw_rad": 3.14159265},
+             "size_m": [0.6, 1.5, 0.9], "openable": false, "features": ["top", "bottom", "sides"]}],
+          "items": [
+            {"id": "orange", "label": "orange", "carrier": "cabinet", "feature": "inside", "position": [0.35, 2.0, 0.45]},
+            {"id": "cup", "label": "cup", "carrier": "table", "feature": "top", "position": [3.0, 2.0, 0.8]}]}"#;
+        let scene = godhs_scene::scene_from_str(text, "double.json").unwrap();
+        let navigable = godhs_robot::sensed::navigable(&self.map, &self.carriers, &self.spec.base);
+        let g = self.map.geometry;
+        let truth = TrueMap {
+            geometry: g,
+            occupied: (0..g.len()).map(|k| !navigable[k]).collect(),
+            inside: vec![true; g.len()],
+            navigable,
+        };
+        Referee { scene, truth }
+    }
+}
+
+impl Robot for Double {
+    fn spec(&self) -> RobotSpec {
+        self.spec
+    }
+    fn panda(&self) -> &PandaModel {
+        &self.panda
+    }
+    fn pose(&self) -> Pose2 {
+        self.pose
+    }
+    fn joints(&self) -> [f64; 7] {
+        self.joints
+    }
+    fn map(&self) -> &OccupancyMap {
+        &self.map
+    }
+    fn explore(&mut self) -> ExplorationReport {
+        ExplorationReport {
+            outcome: ExploreOutcome::Complete,
+            goals: 0,
+            path_m: 0.0,
+            time_s: 0.0,
+            explored_free_m2: 24.0,
+            reachable_free_m2: 0.0,
+            coverage: 0.0,
+        }
+    }
+    fn carriers(&self) -> Vec<CarrierSighting> {
+        let lost = self.faults.lose_track.filter(|_| self.scans > 0);
+        self.carriers.iter().filter(|c| Some(c.track.as_str()) != lost).cloned().collect()
+    }
+    fn doors(&self) -> Vec<DoorSighting> {
+        Vec::new()
+    }
+    fn navigate_to(&mut self, goal: Pose2) -> Result<Travel, NavError> {
+        if !(goal.x.is_finite() && goal.y.is_finite() && goal.yaw_rad.is_finite()) {
+            return Err(NavError::NotFinite);
+        }
+        if self.faults.abort_near.is_some_and(|p| p.distance(goal.position()) < 1.6) {
+            self.record("navigate_failed", 0.0, 0.0, "aborted".into());
+            return Err(NavError::Aborted("the controller gave up".into()));
+        }
+        let length_m = self.pose.position().distance(goal.position());
+        let time_s = self.spec.drive_time_s(length_m, goal.yaw_rad - self.pose.yaw_rad);
+        self.pose = goal;
+        self.path_m += length_m;
+        self.trail.push(goal.position());
+        self.record("navigate", time_s, length_m, String::new());
+        Ok(Travel { length_m, time_s })
+    }
+    fn move_arm(&mut self, q: [f64; 7]) -> Result<f64, ActionError> {
+        let cost = self.spec.arm_time_s(&self.panda.max_speeds(), &self.joints, &q);
+        self.joints = q;
+        self.record("move_arm", cost, 0.0, String::new());
+        Ok(cost)
+    }
+    fn set_open(&mut self, track: &str, open: bool) -> Result<(), ActionError> {
+        if self.faults.refuse_open {
+            return Err(ActionError::NotOpenable(track.into()));
+        }
+        if open {
+            self.open.push(track.into());
+        }
+        self.record("open", self.spec.time.open_close_s, 0.0, track.into());
+        Ok(())
+    }
+    fn look(&mut self) -> Vec<Detection> {
+        let cam = self.camera_pose();
+        let mut out: Vec<Detection> = self
+            .items
+            .iter()
+            .filter(|(_, _, inside)| inside.is_none_or(|c| self.open.iter().any(|o| o == c)))
+            .filter_map(|(label, p, _)| {
+                let d = in_frustum(&self.spec.camera, &cam, Point3::new(p[0], p[1], p[2]))?;
+                Some(Detection {
+                    kind: DetectionKind::Item,
+                    label: (*label).into(),
+                    position: *p,
+                    distance_m: d,
+                    track: None,
+                })
+            })
+            .collect();
+        if self.faults.nan_detection {
+            out.insert(
+                0,
+                Detection {
+                    kind: DetectionKind::Item,
+                    label: "orange".into(),
+                    position: [f64::NAN, 0.0, 0.0],
+                    distance_m: f64::NAN,
+                    track: None,
+                },
+            );
+        }
+        self.record("look", self.spec.time.look_s, 0.0, String::new());
+        out
+    }
+    fn camera_pose(&self) -> CameraPose {
+        arm_base_in_world(self.pose) * camera_from_hand(self.panda.forward(&self.joints))
+    }
+    fn focused_scan(
+        &mut self,
+        track: &str,
+        _viewpoints: &[Point3],
+    ) -> Result<CarrierObservation, ActionError> {
+        let c = self
+            .carriers
+            .iter()
+            .find(|c| c.track == track)
+            .cloned()
+            .ok_or_else(|| ActionError::UnknownCarrier(track.into()))?;
+        self.scans += 1;
+        self.record("focused_scan", self.spec.time.focused_scan_s, 0.0, track.into());
+        let g = self.map.geometry;
+        let mut points = Vec::new();
+        let mut cells = Vec::new();
+        if self.faults.empty_scan != Some(track) {
+            let pose = Pose2::new(c.position[0], c.position[1], c.yaw_rad);
+            let (hx, hy, top) = (c.size_m[0] / 2.0, c.size_m[1] / 2.0, c.elevation_m + c.size_m[2]);
+            let n = 12;
+            for a in 0..=n {
+                for b in 0..=n {
+                    let l = Point2::new(
+                        -hx + 2.0 * hx * a as f64 / n as f64,
+                        -hy + 2.0 * hy * b as f64 / n as f64,
+                    );
+                    let w = pose.transform(l);
+                    points.push([w.x, w.y, top]);
+                    cells.push(g.cell_of(w));
+                    if a == 0 || a == n || b == 0 || b == n {
+                        for k in 1..6 {
+                            points.push([w.x, w.y, top * k as f64 / 6.0]);
+                        }
+                    }
+                }
+            }
+            cells.sort();
+            cells.dedup();
+        }
+        Ok(CarrierObservation {
+            track: track.into(),
+            points,
+            footprint_cells: cells,
+            resolution_m: g.resolution_m,
+        })
+    }
+    fn time_s(&self) -> f64 {
+        self.time_s
+    }
+    fn base_path_m(&self) -> f64 {
+        self.path_m
+    }
+    fn trail(&self) -> &[Point2] {
+        &self.trail
+    }
+    fn log(&self) -> &[LogEntry] {
+        &self.log
+    }
+}
+
+fn search(faults: Faults, strategy: Strategy, target: &str) -> SearchReport {
+    let robot = Double::new(faults);
+    let explored = Explored {
+        referee: robot.referee(),
+        robot,
+        time_s: 0.0,
+        path_m: 0.0,
+        coverage: 1.0,
+        seed: 0,
+    };
+    let mut robot = explored.robot.clone();
+    let cfg = SearchConfig { strategy, ..SearchConfig::default() };
+    search_robot(&mut robot, &explored, &EmbeddedReasoner, target, &cfg).unwrap()
+}
+
+fn skips(r: &SearchReport) -> Vec<String> {
+    r.trace
+        .iter()
+        .filter_map(|e| match e {
+            Event::Skip { reason, .. } => Some(reason.clone()),
+            _ => None,
+        })
+        .collect()
+}
+
+#[test]
+fn every_strategy_finds_the_orange_in_the_cabinet_of_the_scripted_robot() {
+    for s in [
+        Strategy::Godhs,
+        Strategy::Coverage,
+        Strategy::Random,
+        Strategy::Oracle,
+        Strategy::Flat,
+        Strategy::GodhsPlus,
+    ] {
+        let r = search(Faults::default(), s, "orange");
+        assert!(
+            matches!(&r.outcome, Outcome::Found { carrier, feature, .. } if carrier == "cabinet" && feature == "inside"),
+            "{s:?}: {:?} {:?}",
+            r.outcome,
+            skips(&r)
+        );
+    }
+    // The Oracle reads the referee and goes straight there: one unit.
+    let oracle = search(Faults::default(), Strategy::Oracle, "orange");
+    assert_eq!(oracle.metrics.units[0], 1);
+}
+
+#[test]
+fn an_aborted_navigation_is_recorded_and_the_search_goes_on() {
+    // Every goal near the cabinet is refused: the orange cannot be found, the cup still can.
+    let faults = Faults { abort_near: Some(Point2::new(0.35, 2.0)), ..Faults::default() };
+    let r = search(faults.clone(), Strategy::Coverage, "orange");
+    assert!(!r.metrics.success);
+    assert!(skips(&r).iter().any(|s| s.contains("navigation aborted")), "{:?}", skips(&r));
+    let cup = search(faults, Strategy::Coverage, "cup");
+    assert!(cup.metrics.success, "{:?}", skips(&cup));
+}
+
+#[test]
+fn an_empty_scan_skips_the_carrier_with_a_typed_reason() {
+    // The table's scan comes back empty: nothing to plan its units on, each skipped with the
+    // planner's reason; the other carriers are still searched.
+    let r = search(
+        Faults { empty_scan: Some("table"), ..Faults::default() },
+        Strategy::Coverage,
+        "cup",
+    );
+    assert!(!r.metrics.success);
+    let table_skips = r
+        .trace
+        .iter()
+        .filter(|e| matches!(e, Event::Skip { carrier, .. } if carrier == "table"))
+        .count();
+    assert_eq!(table_skips, 3, "{}", godhs_search::trace::to_jsonl(&r.trace));
+    assert_eq!(r.metrics.carriers[0], 3, "every carrier was tried");
+}
+
+#[test]
+fn a_refused_open_leaves_the_inside_unsearched_and_says_why() {
+    let r = search(Faults { refuse_open: true, ..Faults::default() }, Strategy::Godhs, "orange");
+    assert!(!r.metrics.success);
+    assert!(skips(&r).iter().any(|s| s.contains("cannot be opened")), "{:?}", skips(&r));
+    assert!(matches!(r.outcome, Outcome::NotFound), "{:?}", r.outcome);
+}
+
+#[test]
+fn detections_with_nan_values_are_dropped_not_found() {
+    let r =
+        search(Faults { nan_detection: true, ..Faults::default() }, Strategy::Coverage, "orange");
+    // The NaN "orange" of every view is never taken for the target: the real one is found, at
+    // finite coordinates, in the cabinet.
+    let Outcome::Found { position, carrier, .. } = &r.outcome else { panic!("{:?}", r.outcome) };
+    assert!(position.iter().all(|v| v.is_finite()) && carrier == "cabinet");
+    assert!(skips(&r).iter().any(|s| s.contains("non-finite")), "{:?}", skips(&r));
+}
+
+#[test]
+fn a_track_that_disappears_is_skipped_and_the_search_goes_on() {
+    // The cabinet is lost after the first focused scan (of another carrier, nearer the start).
+    let r = search(
+        Faults { lose_track: Some("cabinet"), ..Faults::default() },
+        Strategy::Coverage,
+        "cup",
+    );
+    assert!(r.metrics.success, "{:?}", skips(&r));
+    let lost = search(
+        Faults { lose_track: Some("cabinet"), ..Faults::default() },
+        Strategy::Coverage,
+        "orange",
+    );
+    assert!(!lost.metrics.success);
+    assert!(skips(&lost).iter().any(|s| s.contains("not tracked")), "{:?}", skips(&lost));
+}
+
+#[test]
+fn the_same_script_gives_the_same_trace() {
+    let a = search(Faults::default(), Strategy::Godhs, "orange");
+    let b = search(Faults::default(), Strategy::Godhs, "orange");
+    assert_eq!(godhs_search::trace::to_jsonl(&a.trace), godhs_search::trace::to_jsonl(&b.trace));
+}
