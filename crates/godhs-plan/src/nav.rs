@@ -5,7 +5,7 @@
 //! of the map: the carrier's box grown by [`WINDOW_MARGIN_M`], grown further to hold the robot's
 //! start. A pose a path cannot reach within the window is at infinite distance.
 
-use godhs_robot::grid::{distance_field, GridGeometry};
+use godhs_robot::grid::GridGeometry;
 use godhs_scene::Point2;
 
 /// How far the window reaches beyond the carrier's box, metres.
@@ -58,16 +58,10 @@ impl NavWindow {
         self.geometry.index(self.geometry.cell_of(p)).is_some_and(|k| self.navigable[k])
     }
 
-    /// Path lengths from `from` to every cell of the window (`from` itself counts as passable,
-    /// as the simulator's navigation does for the robot's own cell).
+    /// Path lengths from `from` to every cell of the window (the cells around `from` count as
+    /// passable: [`godhs_robot::sensed::field_from`]).
     pub fn field_from(&self, from: Point2) -> Vec<f64> {
-        let g = &self.geometry;
-        let Some(s) = g.index(g.cell_of(from)) else {
-            return vec![f64::INFINITY; g.len()];
-        };
-        let mut passable = self.navigable.clone();
-        passable[s] = true;
-        distance_field(g, &passable, &[s])
+        godhs_robot::sensed::field_from(&self.geometry, &self.navigable, from)
     }
 
     /// The value of a field at `p`.

@@ -5,7 +5,7 @@
 
 use godhs_scene::{Feature, Point2};
 
-use crate::grid::dilate;
+use crate::grid::{dilate, distance_field, GridGeometry};
 use crate::map::{CellState, OccupancyMap};
 use crate::perception::CarrierSighting;
 use crate::solid::{carrier_optical_shape, CarrierShape, Owner, Solid};
@@ -101,4 +101,30 @@ pub fn occluders(map: &OccupancyMap, carriers: &[CarrierSighting]) -> Vec<Solid>
         }
     }
     out
+}
+
+/// How far around the base every cell counts as passable when distances are measured from it,
+/// metres: the base stands where it stands, and the sensed floor ([`navigable`]) is up to a cell
+/// and a half more conservative than the floor it could stand on, so its own cell, and its
+/// neighbours, may be marked blocked.
+pub const ESCAPE_M: f64 = 0.15;
+
+/// Path lengths on `navigable` from a base at `from` to every cell (cells within [`ESCAPE_M`] of
+/// `from` count as passable); infinite everywhere when `from` is off the grid.
+pub fn field_from(g: &GridGeometry, navigable: &[bool], from: Point2) -> Vec<f64> {
+    let Some(s) = g.index(g.cell_of(from)) else { return vec![f64::INFINITY; g.len()] };
+    let mut passable = navigable.to_vec();
+    let c = g.cell_of(from);
+    let r = (ESCAPE_M / g.resolution_m).ceil() as i32;
+    for j in c.1 - r..=c.1 + r {
+        for i in c.0 - r..=c.0 + r {
+            if let Some(k) = g.index((i, j)) {
+                if g.center((i, j)).distance(from) <= ESCAPE_M {
+                    passable[k] = true;
+                }
+            }
+        }
+    }
+    passable[s] = true;
+    distance_field(g, &passable, &[s])
 }

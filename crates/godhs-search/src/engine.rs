@@ -58,7 +58,6 @@ use godhs_plan::features::CarrierModel;
 use godhs_plan::plan::{ChOrder, EeOrder, Planner};
 use godhs_reason::{Decision, ReasonError, Reasoner};
 use godhs_robot::camera::DetectionKind;
-use godhs_robot::grid::distance_field;
 use godhs_robot::perception::CarrierObservation;
 use godhs_robot::referee::Referee;
 use godhs_robot::segment::{segment_robot, Segmentation};
@@ -429,12 +428,11 @@ impl Engine<'_> {
 
     /// Navigation distances on the robot's map (M_S) from its current base to every cell.
     fn field_here(&self) -> Vec<f64> {
-        let g = &self.world.geometry;
-        let here = self.robot.pose().position();
-        let Some(s) = g.index(g.cell_of(here)) else { return vec![f64::INFINITY; g.len()] };
-        let mut passable = self.world.navigable.clone();
-        passable[s] = true;
-        distance_field(g, &passable, &[s])
+        godhs_robot::sensed::field_from(
+            &self.world.geometry,
+            &self.world.navigable,
+            self.robot.pose().position(),
+        )
     }
 
     fn field_at(&self, field: &[f64], p: [f64; 2]) -> f64 {

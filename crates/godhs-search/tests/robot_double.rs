@@ -30,6 +30,9 @@ struct Faults {
     nan_detection: bool,
     /// This track disappears from perception after the first scan.
     lose_track: Option<&'static str>,
+    /// The base starts 0.28 m from the wall, inside the sensed floor's margin (a real base ends
+    /// up so after a map update brings an obstacle nearer).
+    start_at_the_margin: bool,
 }
 
 /// One 6 m x 4 m room, walls all round, seen whole.
@@ -117,7 +120,7 @@ impl Double {
                 ("cup", [3.0, 2.0, 0.8], None),
             ],
             open: Vec::new(),
-            pose: Pose2::new(3.0, 0.6, 0.0),
+            pose: Pose2::new(3.0, if faults.start_at_the_margin { 0.28 } else { 0.6 }, 0.0),
             joints: HOME_JOINTS,
             time_s: 0.0,
             path_m: 0.0,
@@ -443,4 +446,25 @@ fn the_same_script_gives_the_same_trace() {
     let a = search(Faults::default(), Strategy::Godhs, "orange");
     let b = search(Faults::default(), Strategy::Godhs, "orange");
     assert_eq!(godhs_search::trace::to_jsonl(&a.trace), godhs_search::trace::to_jsonl(&b.trace));
+}
+
+#[test]
+fn a_base_standing_in_the_sensed_floors_margin_still_measures_its_way_from_there() {
+    let faults = Faults { start_at_the_margin: true, ..Faults::default() };
+    let robot = Double::new(faults.clone());
+    let nav = godhs_robot::sensed::navigable(&robot.map, &robot.carriers, &robot.spec.base);
+    let g = robot.map.geometry;
+    let start = robot.pose.position();
+    let s0 = g.index(g.cell_of(start)).unwrap();
+    assert!(!nav[s0], "the start is in the margin");
+    // From its own cell alone the base could reach nothing; from the cells around it, the room.
+    let far = g.index(g.cell_of(Point2::new(1.5, 3.4))).unwrap();
+    let mut own = nav.clone();
+    own[s0] = true;
+    assert!(godhs_robot::grid::distance_field(&g, &own, &[s0])[far].is_infinite());
+    assert!(godhs_robot::sensed::field_from(&g, &nav, start)[far].is_finite());
+    // godhs-plus drops units it cannot reach: from a blocked cell it would have dropped them all.
+    let r = search(faults, Strategy::GodhsPlus, "orange");
+    assert!(r.trace.iter().any(|e| matches!(e, Event::Belief { .. })));
+    assert!(r.metrics.success, "{:?}", skips(&r));
 }
