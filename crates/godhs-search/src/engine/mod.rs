@@ -3,7 +3,10 @@
 //! Every strategy shares the same primitive, *looking at one search unit* (a carrier and one of
 //! its features): go to the carrier and focus-scan it (once per carrier), plan the feature's views
 //! with the planner (our exact orders), execute them, and after every view check the detections
-//! for the target. Strategies differ only in the order of units:
+//! for the target. Strategies differ only in the order of units. Each lives in its own module
+//! (`godhs`, `coverage`, `random`, `oracle`, `flat`, `godhs_plus`) behind one trait
+//! (`strategy::SearchStrategy`, registered in `strategy::of`); the engine's state is private to
+//! this module, and the metrics are taken from it by `tally`. The orders:
 //!
 //! - **godhs** (Algorithm 1): InferRoom for every segmented room from the carriers seen in it;
 //!   SortRooms; for each room: enter it, ClassifyCarrier on the carriers seen there, focus-scan
@@ -63,14 +66,24 @@ use godhs_robot::referee::Referee;
 use godhs_robot::segment::{segment_robot, Segmentation};
 use godhs_robot::Robot;
 use godhs_scene::{Feature, Point2, Pose2};
-use rand::seq::SliceRandom;
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 
 use crate::config::{SearchConfig, Strategy};
+
+mod coverage;
+mod flat;
+mod godhs;
+mod godhs_plus;
+mod oracle;
+mod queries;
+mod random;
+mod strategy;
+mod tally;
 use crate::labels::matches;
-use crate::metrics::{compute, Metrics, Outcome};
+use crate::metrics::{Metrics, Outcome};
 use crate::trace::{r6, DecisionRecord, Event};
+use tally::compute;
 
 /// What a search produced.
 #[derive(Debug, Clone, serde::Serialize)]
@@ -102,41 +115,41 @@ struct Known {
 }
 
 pub(crate) struct Engine<'a> {
-    pub(crate) robot: &'a mut dyn Robot,
+    robot: &'a mut dyn Robot,
     /// The evaluator's handle: metrics and the Oracle only.
-    pub(crate) referee: &'a Referee,
+    referee: &'a Referee,
     /// What the robot sensed, as the planner sees it (rebuilt when perception tracks a new
     /// carrier).
     world: SensedWorld,
     reasoner: &'a dyn Reasoner,
     planner: Planner,
-    pub(crate) cfg: SearchConfig,
-    pub(crate) target: String,
-    pub(crate) seg: Segmentation,
+    cfg: SearchConfig,
+    target: String,
+    seg: Segmentation,
     room_types: Vec<String>,
     known: Vec<Known>,
-    pub(crate) trace: Vec<Event>,
-    pub(crate) calls: usize,
-    pub(crate) reeval_calls: usize,
-    pub(crate) fallbacks: usize,
-    pub(crate) tokens: u64,
-    pub(crate) wall_reason: Duration,
-    pub(crate) wall_plan: Duration,
+    trace: Vec<Event>,
+    calls: usize,
+    reeval_calls: usize,
+    fallbacks: usize,
+    tokens: u64,
+    wall_reason: Duration,
+    wall_plan: Duration,
     scans: BTreeMap<String, Option<CarrierObservation>>,
-    pub(crate) searched_units: BTreeSet<(String, Feature)>,
-    pub(crate) found: Option<(String, [f64; 3], String, Feature)>,
-    pub(crate) stopped: Option<String>,
-    pub(crate) t0: f64,
-    pub(crate) base0: f64,
-    pub(crate) log0: usize,
-    pub(crate) start: Pose2,
-    pub(crate) ee_path: f64,
-    pub(crate) views: usize,
+    searched_units: BTreeSet<(String, Feature)>,
+    found: Option<(String, [f64; 3], String, Feature)>,
+    stopped: Option<String>,
+    t0: f64,
+    base0: f64,
+    log0: usize,
+    start: Pose2,
+    ee_path: f64,
+    views: usize,
     last_cam: Option<[f64; 3]>,
     rng: ChaCha8Rng,
-    pub(crate) explore_time_s: f64,
-    pub(crate) explore_path_m: f64,
-    pub(crate) explore_coverage: f64,
+    explore_time_s: f64,
+    explore_path_m: f64,
+    explore_coverage: f64,
     deadline: Option<Instant>,
     trail0: usize,
     /// Probabilities of the last decision's answer, by key (empty when it gave none).
@@ -225,14 +238,7 @@ pub(crate) fn run(
         rooms: e.seg.rooms.len(),
         carriers: e.known.len(),
     });
-    match cfg.strategy {
-        Strategy::Godhs => e.godhs(),
-        Strategy::Coverage => e.coverage(),
-        Strategy::Random => e.random(),
-        Strategy::Oracle => e.oracle(),
-        Strategy::Flat => e.flat(),
-        Strategy::GodhsPlus => e.godhs_plus(),
-    }
+    strategy::of(cfg.strategy).search(&mut e);
     if !e.done() && cfg.exhaustive_fallback {
         e.exhaustive();
     }
@@ -715,566 +721,6 @@ impl Engine<'_> {
         false
     }
 
-    fn feature_names(features: &[Feature]) -> Vec<String> {
-        features.iter().map(|f| f.to_string()).collect()
-    }
-
-    /// ReasonFeatures for a carrier (only the features its structure offers).
-    fn reasoned_features(&mut self, track: &str) -> Vec<Feature> {
-        let feats = self.features_of(track);
-        if feats.len() <= 1 {
-            return feats;
-        }
-        let answer = self.ask_features(track, &feats);
-        let chosen: Vec<Feature> = answer.iter().filter_map(|n| Feature::parse(n)).collect();
-        if chosen.is_empty() {
-            feats
-        } else {
-            chosen
-        }
-    }
-
-    /// Asks ReasonFeatures about a carrier's features; the answer's feature names.
-    fn ask_features(&mut self, track: &str, feats: &[Feature]) -> Vec<String> {
-        let label = self.label_of(track);
-        let names = Self::feature_names(feats);
-        let target = self.target.clone();
-        self.ask("reason_features", track, &names, false, false, |r| {
-            r.reason_features(&target, &label, feats)
-        })
-    }
-
-    fn godhs(&mut self) {
-        self.infer_rooms();
-        self.godhs_rooms();
-    }
-
-    /// InferRoom for every room with objects.
-    fn infer_rooms(&mut self) {
-        let types: Vec<String> = self.cfg.room_types.clone();
-        for r in 0..self.seg.rooms.len() {
-            let labels: Vec<String> =
-                self.seg.rooms[r].objects.iter().map(|o| o.label.clone()).collect();
-            if labels.is_empty() {
-                self.room_types[r] = "unknown".into();
-                continue;
-            }
-            let about = format!("room {r}: {}", labels.join(", "));
-            let answer = self.ask("infer_room", &about, &types, false, false, |rs| {
-                let o: Vec<&str> = labels.iter().map(String::as_str).collect();
-                let t: Vec<&str> = types.iter().map(String::as_str).collect();
-                rs.infer_room(&o, &t)
-            });
-            self.room_types[r] = answer.first().cloned().unwrap_or_else(|| "unknown".into());
-        }
-    }
-
-    fn godhs_rooms(&mut self) {
-        let all_rooms: Vec<String> = (0..self.seg.rooms.len()).map(|r| r.to_string()).collect();
-        let mut remaining = self.sort_rooms(&all_rooms, false);
-        // The prior of each room (SortRooms over all of them), for the leftover rule.
-        let p_room: BTreeMap<usize, f64> = remaining
-            .iter()
-            .zip(self.answer_probs(&remaining))
-            .filter_map(|(k, p)| k.parse::<usize>().ok().map(|r| (r, p)))
-            .collect();
-        let mut visited: Vec<usize> = Vec::new();
-        while let Some(room_key) = (!remaining.is_empty()).then(|| remaining.remove(0)) {
-            if self.done() {
-                return;
-            }
-            let Ok(room) = room_key.parse::<usize>() else { continue };
-            visited.push(room);
-            if self.search_room(room) {
-                return;
-            }
-            if self.cfg.dynamic && self.cfg.leftovers {
-                let next = remaining.first().and_then(|k| k.parse::<usize>().ok());
-                if self.search_leftovers(room, next, &p_room) {
-                    return;
-                }
-            }
-            if self.cfg.dynamic && remaining.len() >= 2 {
-                remaining = self.sort_rooms(&remaining, true);
-            }
-        }
-        if self.cfg.dynamic {
-            self.second_pass(&visited);
-        }
-    }
-
-    /// Dynamic update at the end of the rooms (Sec. III-A): the carriers ClassifyCarrier left
-    /// out and the features ReasonFeatures left out, room by room in the order the rooms were
-    /// searched, ranked again by SortCarriers and ReasonFeatures (counted as re-evaluations),
-    /// before the exhaustive pass.
-    fn second_pass(&mut self, rooms: &[usize]) {
-        for &room in rooms {
-            if self.done() {
-                return;
-            }
-            let left: Vec<String> = self
-                .carriers_in(room)
-                .into_iter()
-                .filter(|t| {
-                    self.features_of(t)
-                        .iter()
-                        .any(|f| !self.searched_units.contains(&(t.clone(), *f)))
-                })
-                .collect();
-            if left.is_empty() {
-                continue;
-            }
-            let room_type = self.room_types.get(room).cloned().unwrap_or_default();
-            self.enter_room(room);
-            let order = self.sort_carriers(&room_type, &left, true);
-            for track in order {
-                let mut feats = self.reasoned_features(&track);
-                for f in self.features_of(&track) {
-                    if !feats.contains(&f) {
-                        feats.push(f);
-                    }
-                }
-                if self.look_all(&track, &feats) {
-                    return;
-                }
-            }
-        }
-    }
-
-    fn sort_rooms(&mut self, keys: &[String], reevaluation: bool) -> Vec<String> {
-        // Rooms go to the reasoner nearest first (navigation distance to their entry), so that
-        // rooms it cannot tell apart (two bedrooms) are taken in the order that drives less.
-        let field = self.field_here();
-        let mut by_distance: Vec<(f64, &String)> = keys
-            .iter()
-            .map(|k| {
-                let d = k.parse().map_or(f64::INFINITY, |r| self.room_distance(&field, r));
-                (d, k)
-            })
-            .collect();
-        // A stable sort: equally far rooms keep the caller's order.
-        by_distance.sort_by(|a, b| a.0.total_cmp(&b.0));
-        let keys: Vec<String> = by_distance.into_iter().map(|(_, k)| k.clone()).collect();
-        let keys = keys.as_slice();
-        let pairs: Vec<(String, String)> = keys
-            .iter()
-            .map(|k| {
-                let t = k.parse::<usize>().ok().and_then(|r| self.room_types.get(r).cloned());
-                (k.clone(), t.unwrap_or_default())
-            })
-            .collect();
-        let target = self.target.clone();
-        self.ask("sort_rooms", "", keys, true, reevaluation, |r| r.sort_rooms(&target, &pairs))
-    }
-
-    /// Searches one room the GODHS way; whether to stop.
-    fn search_room(&mut self, room: usize) -> bool {
-        self.enter_room(room);
-        let room_type = self.room_types.get(room).cloned().unwrap_or_default();
-        let mut considered: BTreeSet<String> = BTreeSet::new();
-        let mut queue: Vec<String> = self.classify(room, &room_type, &mut considered);
-        self.scan_nearest_first(&queue);
-        queue = self.sort_carriers(&room_type, &queue, false);
-        while !queue.is_empty() {
-            let track = queue.remove(0);
-            let feats = self.reasoned_features(&track);
-            if self.look_all(&track, &feats) {
-                return true;
-            }
-            if self.cfg.dynamic {
-                let new = self.classify(room, &room_type, &mut considered);
-                self.scan_nearest_first(&new);
-                queue.extend(new);
-                if queue.len() >= 2 {
-                    queue = self.sort_carriers(&room_type, &queue, true);
-                }
-            }
-        }
-        false
-    }
-
-    /// Dynamic update before leaving `room` (ours, beyond the paper): the carriers
-    /// ClassifyCarrier left out are searched here, likeliest first, while one is likelier than
-    /// the next room's likeliest carrier: P(room) P(c | room) >= P(next) max P(c' | next), with
-    /// P(room) from the first SortRooms and P(c | room) from SortCarriers over all of the room's
-    /// carriers (asked again, counted as re-evaluations), each searched at the features
-    /// ReasonFeatures chooses. Under one target and perfect looks every hypothesis not yet ruled
-    /// out keeps its prior up to one common factor, so comparing priors compares posteriors.
-    /// Without probabilities (a reasoner that only orders) nothing is searched here. Whether
-    /// the target was found.
-    fn search_leftovers(
-        &mut self,
-        room: usize,
-        next: Option<usize>,
-        p_room: &BTreeMap<usize, f64>,
-    ) -> bool {
-        let Some(next) = next else { return false };
-        let searched = |e: &Self, t: &String| e.searched_units.iter().any(|(c, _)| c == t);
-        let all = self.carriers_in(room);
-        if all.len() < 2 || !all.iter().any(|t| !searched(self, t)) || self.done() {
-            return false;
-        }
-        let room_type = self.room_types.get(room).cloned().unwrap_or_default();
-        let order = self.sort_carriers(&room_type, &all, true);
-        let here: Vec<(String, f64)> = order
-            .iter()
-            .filter_map(|t| self.last_probs.get(t).map(|p| (t.clone(), *p)))
-            .filter(|(t, _)| !searched(self, t))
-            .collect();
-        if here.is_empty() {
-            return false;
-        }
-        let next_type = self.room_types.get(next).cloned().unwrap_or_default();
-        let there = self.carriers_in(next);
-        let best_there = match there.len() {
-            0 => 0.0,
-            1 => 1.0,
-            _ => {
-                let o = self.sort_carriers(&next_type, &there, true);
-                o.first().and_then(|t| self.last_probs.get(t).copied()).unwrap_or(1.0)
-            }
-        };
-        let bar = p_room.get(&next).copied().unwrap_or(0.0) * best_there;
-        let p_here = p_room.get(&room).copied().unwrap_or(0.0);
-        for (track, p) in here {
-            if self.done() || p_here * p < bar {
-                break;
-            }
-            self.scan(&track);
-            let feats = self.reasoned_features(&track);
-            if self.look_all(&track, &feats) {
-                return true;
-            }
-        }
-        false
-    }
-
-    /// ClassifyCarrier on the room's carriers not yet considered.
-    fn classify(
-        &mut self,
-        room: usize,
-        room_type: &str,
-        considered: &mut BTreeSet<String>,
-    ) -> Vec<String> {
-        let fresh: Vec<String> =
-            self.carriers_in(room).into_iter().filter(|t| !considered.contains(t)).collect();
-        if fresh.is_empty() {
-            return Vec::new();
-        }
-        considered.extend(fresh.iter().cloned());
-        let pairs: Vec<(String, String)> =
-            fresh.iter().map(|t| (t.clone(), self.label_of(t))).collect();
-        let target = self.target.clone();
-        let reeval = !self.searched_units.is_empty()
-            && self.searched_units.iter().any(|(c, _)| self.carriers_in(room).contains(c));
-        self.ask("classify_carrier", &format!("room {room}"), &fresh, false, reeval, |r| {
-            r.classify_carrier(&target, room_type, &pairs)
-        })
-    }
-
-    fn sort_carriers(&mut self, room_type: &str, tracks: &[String], reeval: bool) -> Vec<String> {
-        if tracks.len() <= 1 {
-            return tracks.to_vec();
-        }
-        let pairs: Vec<(String, String)> =
-            tracks.iter().map(|t| (t.clone(), self.label_of(t))).collect();
-        let target = self.target.clone();
-        self.ask("sort_carriers", room_type, tracks, true, reeval, |r| {
-            r.sort_carriers(&target, room_type, &pairs)
-        })
-    }
-
-    fn coverage(&mut self) {
-        let mut rooms: Vec<usize> = (0..self.seg.rooms.len()).collect();
-        while !rooms.is_empty() && !self.done() {
-            let field = self.field_here();
-            let (k, _) = rooms
-                .iter()
-                .enumerate()
-                .map(|(k, r)| (k, self.room_distance(&field, *r)))
-                .min_by(|a, b| a.1.total_cmp(&b.1).then(a.0.cmp(&b.0)))
-                .expect("non-empty");
-            let room = rooms.remove(k);
-            self.enter_room(room);
-            let mut left = self.carriers_in(room);
-            while !left.is_empty() && !self.done() {
-                let next = self.nearest_first(&left).remove(0);
-                left.retain(|t| *t != next);
-                let feats = self.features_of(&next);
-                if self.look_all(&next, &feats) {
-                    return;
-                }
-                for t in self.carriers_in(room) {
-                    if !left.contains(&t) && !self.searched_units.iter().any(|(c, _)| *c == t) {
-                        left.push(t);
-                    }
-                }
-            }
-        }
-    }
-
-    fn random(&mut self) {
-        let mut rooms: Vec<usize> = (0..self.seg.rooms.len()).collect();
-        rooms.shuffle(&mut self.rng);
-        for room in rooms {
-            if self.done() {
-                return;
-            }
-            self.enter_room(room);
-            let mut carriers = self.carriers_in(room);
-            carriers.shuffle(&mut self.rng);
-            for t in carriers {
-                let mut feats = self.features_of(&t);
-                feats.shuffle(&mut self.rng);
-                if self.look_all(&t, &feats) {
-                    return;
-                }
-            }
-        }
-    }
-
-    fn oracle(&mut self) {
-        let referee = self.referee;
-        let items: Vec<(String, Feature)> = referee
-            .scene
-            .ground_truth()
-            .items
-            .iter()
-            .filter(|i| matches(&self.target, &i.label))
-            .filter_map(|i| Some((referee.track_of(i.carrier.as_str())?, i.feature)))
-            .collect();
-        let field = self.field_here();
-        let mut v: Vec<(f64, String, Feature)> =
-            items.into_iter().map(|(c, f)| (self.carrier_distance(&field, &c), c, f)).collect();
-        v.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
-        for (_, c, f) in v {
-            if self.look(&c, f) {
-                return;
-            }
-        }
-    }
-
-    fn flat(&mut self) {
-        let tracks: Vec<String> = self.known.iter().map(|k| k.track.clone()).collect();
-        let order = self.sort_carriers(godhs_reason::embedded::HOUSE, &tracks, false);
-        for t in order {
-            let feats = self.reasoned_features(&t);
-            if self.look_all(&t, &feats) {
-                return;
-            }
-        }
-    }
-
-    /// Probabilities for an answer: the decision's own where it gave them for every entry,
-    /// else weights from the ranks ([`crate::plus::rank_weights`]).
-    fn answer_probs(&self, answer: &[String]) -> Vec<f64> {
-        let given: Option<Vec<f64>> =
-            answer.iter().map(|k| self.last_probs.get(k).copied()).collect();
-        match given {
-            Some(v) if v.iter().sum::<f64>() > 0.0 => {
-                let s: f64 = v.iter().sum();
-                v.into_iter().map(|x| x / s).collect()
-            }
-            _ => crate::plus::rank_weights(answer.len()),
-        }
-    }
-
-    /// Estimated seconds of looking at a feature of a carrier once there.
-    fn look_cost_s(&self, track: &str, feature: Feature) -> f64 {
-        let t = &self.robot.spec().time;
-        let views = crate::plus::VIEWS.iter().find(|(f, _)| *f == feature).map_or(2.0, |v| v.1);
-        let scan = if self.scans.contains_key(track) { 0.0 } else { t.focused_scan_s };
-        let open = if feature == Feature::Inside { 2.0 * t.open_close_s } else { 0.0 };
-        scan + views * (crate::plus::ARM_PER_VIEW_S + t.look_s) + open
-    }
-
-    /// godhs-plus ([`crate::plus`]): the next look maximises detection probability per second
-    /// under the posterior, ordered exactly among the best few.
-    fn godhs_plus(&mut self) {
-        use crate::plus::{best_order, index, update_after_miss, EXACT_CANDIDATES};
-        self.infer_rooms();
-        let n_rooms = self.seg.rooms.len();
-        let all_rooms: Vec<String> = (0..n_rooms).map(|r| r.to_string()).collect();
-        let room_order = self.sort_rooms(&all_rooms, false);
-        let room_w = self.answer_probs(&room_order);
-        let mut p_room = vec![0.0; n_rooms];
-        for (k, w) in room_order.iter().zip(&room_w) {
-            if let Ok(r) = k.parse::<usize>() {
-                if r < n_rooms {
-                    p_room[r] = *w;
-                }
-            }
-        }
-        let tracks: Vec<String> = self.known.iter().map(|k| k.track.clone()).collect();
-        if tracks.is_empty() {
-            return;
-        }
-        let house_order = if tracks.len() == 1 {
-            self.last_probs.clear();
-            tracks.clone()
-        } else {
-            self.sort_carriers(godhs_reason::embedded::HOUSE, &tracks, false)
-        };
-        let house_w = self.answer_probs(&house_order);
-        let p_house: BTreeMap<String, f64> =
-            house_order.iter().cloned().zip(house_w.iter().copied()).collect();
-        let room_of_track: BTreeMap<String, usize> =
-            self.known.iter().map(|k| (k.track.clone(), k.room)).collect();
-        let mut room_sum = vec![0.0; n_rooms.max(1)];
-        for (t, w) in &p_house {
-            if let Some(&r) = room_of_track.get(t) {
-                if r < room_sum.len() {
-                    room_sum[r] += w;
-                }
-            }
-        }
-        // A carrier's share within its room: SortCarriers over the room's carriers with the
-        // room's type, where it gave probabilities; else its house-wide share renormalised.
-        let mut by_room: Vec<Vec<String>> = vec![Vec::new(); n_rooms];
-        for t in &house_order {
-            if let Some(here) = room_of_track.get(t).and_then(|r| by_room.get_mut(*r)) {
-                here.push(t.clone());
-            }
-        }
-        let mut in_room: BTreeMap<String, f64> = BTreeMap::new();
-        for (r, here) in by_room.iter().enumerate() {
-            if here.len() < 2 {
-                continue;
-            }
-            let room_type = self.room_types.get(r).cloned().unwrap_or_default();
-            let order = self.sort_carriers(&room_type, here, false);
-            if order.iter().all(|t| self.last_probs.contains_key(t)) {
-                let w = self.answer_probs(&order);
-                in_room.extend(order.into_iter().zip(w));
-            }
-        }
-        // Units and their prior: p(c) times the feature split.
-        let mut units: Vec<(String, Feature)> = Vec::new();
-        let mut p: Vec<f64> = Vec::new();
-        for t in &house_order {
-            let ph = p_house.get(t).copied().unwrap_or(0.0);
-            let r = room_of_track.get(t).copied().unwrap_or(0);
-            let pr = p_room.get(r).copied().unwrap_or(0.0);
-            let within = match in_room.get(t) {
-                Some(w) => *w,
-                None if room_sum.get(r).copied().unwrap_or(0.0) > 0.0 => ph / room_sum[r],
-                None => 0.0,
-            };
-            let pc = (1.0 - crate::plus::ROOM_SHARE) * ph + crate::plus::ROOM_SHARE * pr * within;
-            let feats = self.features_of(t);
-            let split = feature_split(&feats, None);
-            for (f, share) in feats.iter().zip(split) {
-                units.push((t.clone(), *f));
-                p.push(pc * share);
-            }
-        }
-        let miss_p = self.cfg.miss_probability.clamp(0.0, 1.0);
-        let mut reasoned: BTreeSet<String> = BTreeSet::new();
-        loop {
-            if !self.budget_ok() {
-                return;
-            }
-            // Units already searched leave play (their mass stays outside: "elsewhere").
-            let searched: Vec<bool> =
-                units.iter().map(|u| self.searched_units.contains(u)).collect();
-            drop_where(&mut units, &mut p, |i| searched[i]);
-            if units.is_empty() {
-                return;
-            }
-            let spec = self.robot.spec();
-            let field = self.field_here();
-            let mut approach: Vec<Option<Pose2>> = Vec::with_capacity(units.len());
-            let mut look_only: Vec<f64> = Vec::with_capacity(units.len());
-            let mut cost: Vec<f64> = Vec::with_capacity(units.len());
-            for (t, f) in &units {
-                let a = self.approach(t);
-                let d = a.map_or(f64::INFINITY, |q| self.field_at(&field, [q.x, q.y]));
-                let look = self.look_cost_s(t, *f);
-                approach.push(a);
-                look_only.push(look);
-                cost.push(spec.drive_time_s(d, 0.0) + look);
-            }
-            // Units that cannot be reached are dropped (no information, no update).
-            if cost.iter().any(|c| !c.is_finite()) {
-                let keep: Vec<bool> = cost.iter().map(|c| c.is_finite()).collect();
-                drop_where(&mut units, &mut p, |i| !keep[i]);
-                continue;
-            }
-            let miss = vec![miss_p; units.len()];
-            let mut by_index: Vec<usize> = (0..units.len()).collect();
-            by_index.sort_by(|&x, &y| {
-                index(p[y], miss[y], cost[y])
-                    .total_cmp(&index(p[x], miss[x], cost[x]))
-                    .then(x.cmp(&y))
-            });
-            let cands: Vec<usize> = by_index.iter().copied().take(EXACT_CANDIDATES).collect();
-            let step = |prev: Option<usize>, k: usize| -> f64 {
-                match prev {
-                    None => cost[k],
-                    Some(j) if units[j].0 == units[k].0 => look_only[k],
-                    Some(j) => {
-                        let (a, b) = (approach[j], approach[k]);
-                        let d = match (a, b) {
-                            (Some(a), Some(b)) => (a.x - b.x).hypot(a.y - b.y),
-                            _ => f64::INFINITY,
-                        };
-                        spec.drive_time_s(crate::plus::DETOUR * d, 0.0) + look_only[k]
-                    }
-                }
-            };
-            let order = best_order(&cands, &p, &miss, &step);
-            let Some(&j) = order.first() else { return };
-            let (track, feature) = units[j].clone();
-            if !reasoned.contains(&track) {
-                // ReasonFeatures splits the carrier's (posterior) mass over its features.
-                reasoned.insert(track.clone());
-                let feats = self.features_of(&track);
-                if feats.len() > 1 {
-                    let answer = self.ask_features(&track, &feats);
-                    let w = self.answer_probs(&answer);
-                    let chosen: Vec<(Feature, f64)> = answer
-                        .iter()
-                        .zip(w)
-                        .filter_map(|(n, w)| Feature::parse(n).map(|f| (f, w)))
-                        .collect();
-                    let split = feature_split(&feats, Some(&chosen));
-                    let mass: f64 =
-                        units.iter().zip(&p).filter(|(u, _)| u.0 == track).map(|(_, x)| *x).sum();
-                    for (i, u) in units.iter().enumerate() {
-                        if u.0 == track {
-                            if let Some(k) = feats.iter().position(|f| *f == u.1) {
-                                p[i] = mass * split[k];
-                            }
-                        }
-                    }
-                }
-                continue;
-            }
-            let t_s = self.now();
-            self.push(Event::Belief {
-                t_s,
-                carrier: track.clone(),
-                feature: feature.to_string(),
-                p: r6(p[j]),
-                miss: r6(miss[j]),
-                cost_s: r6(cost[j]),
-                index: r6(index(p[j], miss[j], cost[j])),
-                units: units.len(),
-                mass: r6(p.iter().sum()),
-                exact: by_index.first() != Some(&j),
-            });
-            let views_before = self.views;
-            if self.look(&track, feature) {
-                return;
-            }
-            if self.views > views_before {
-                update_after_miss(&mut p, &miss, j);
-            }
-            units.remove(j);
-            p.remove(j);
-        }
-    }
-
     /// Every unit not yet searched, nearest carrier first.
     fn exhaustive(&mut self) {
         let units: usize = self
@@ -1316,50 +762,6 @@ impl Engine<'_> {
             }
         }
     }
-}
-
-/// Removes the units (and their probabilities) at the indices `gone` names.
-fn drop_where(units: &mut Vec<(String, Feature)>, p: &mut Vec<f64>, gone: impl Fn(usize) -> bool) {
-    let mut k = 0;
-    units.retain(|_| {
-        k += 1;
-        !gone(k - 1)
-    });
-    let mut k = 0;
-    p.retain(|_| {
-        k += 1;
-        !gone(k - 1)
-    });
-}
-
-/// A carrier's feature split: with no answer, [`crate::plus::FEATURE_PRIOR`] over its features;
-/// with ReasonFeatures' chosen features and weights, those share all but
-/// [`crate::plus::LEFT_OUT_SHARE`] of the mass by weight and the others the rest equally.
-fn feature_split(feats: &[Feature], chosen: Option<&[(Feature, f64)]>) -> Vec<f64> {
-    use crate::plus::{FEATURE_PRIOR, LEFT_OUT_SHARE};
-    let mut w: Vec<f64> = match chosen {
-        None => feats
-            .iter()
-            .map(|f| FEATURE_PRIOR.iter().find(|(g, _)| g == f).map_or(0.05, |x| x.1))
-            .collect(),
-        Some(ch) => {
-            let total: f64 = ch.iter().map(|c| c.1).sum::<f64>().max(f64::MIN_POSITIVE);
-            let left = feats.iter().filter(|f| !ch.iter().any(|c| c.0 == **f)).count();
-            let keep = if left == 0 { 1.0 } else { 1.0 - LEFT_OUT_SHARE };
-            feats
-                .iter()
-                .map(|f| match ch.iter().find(|c| c.0 == *f) {
-                    Some(c) => keep * c.1 / total,
-                    None => LEFT_OUT_SHARE / left as f64,
-                })
-                .collect()
-        }
-    };
-    let s: f64 = w.iter().sum();
-    if s > 0.0 {
-        w.iter_mut().for_each(|x| *x /= s);
-    }
-    w
 }
 
 /// The route driven, thinned to points at least 0.2 m apart (the last point always kept).

@@ -1,0 +1,180 @@
+//! **godhs** (Algorithm 1): InferRoom for every segmented room from the carriers seen in it;
+//! SortRooms; for each room: enter it, ClassifyCarrier on the carriers seen there, focus-scan
+//! each chosen carrier (each time the nearest not yet scanned), SortCarriers; for each carrier:
+//! ReasonFeatures among the features its structure offers; look at each chosen feature in order.
+//! The dynamic updates, the leftover rule and the second pass are described in [`super`].
+
+use std::collections::{BTreeMap, BTreeSet};
+
+use super::strategy::SearchStrategy;
+use super::Engine;
+
+/// The strategy (see the module docs).
+pub(super) struct Godhs;
+
+impl SearchStrategy for Godhs {
+    fn search(&self, e: &mut Engine<'_>) {
+        e.godhs();
+    }
+}
+
+impl Engine<'_> {
+    pub(super) fn godhs(&mut self) {
+        self.infer_rooms();
+        self.godhs_rooms();
+    }
+
+    fn godhs_rooms(&mut self) {
+        let all_rooms: Vec<String> = (0..self.seg.rooms.len()).map(|r| r.to_string()).collect();
+        let mut remaining = self.sort_rooms(&all_rooms, false);
+        // The prior of each room (SortRooms over all of them), for the leftover rule.
+        let p_room: BTreeMap<usize, f64> = remaining
+            .iter()
+            .zip(self.answer_probs(&remaining))
+            .filter_map(|(k, p)| k.parse::<usize>().ok().map(|r| (r, p)))
+            .collect();
+        let mut visited: Vec<usize> = Vec::new();
+        while let Some(room_key) = (!remaining.is_empty()).then(|| remaining.remove(0)) {
+            if self.done() {
+                return;
+            }
+            let Ok(room) = room_key.parse::<usize>() else { continue };
+            visited.push(room);
+            if self.search_room(room) {
+                return;
+            }
+            if self.cfg.dynamic && self.cfg.leftovers {
+                let next = remaining.first().and_then(|k| k.parse::<usize>().ok());
+                if self.search_leftovers(room, next, &p_room) {
+                    return;
+                }
+            }
+            if self.cfg.dynamic && remaining.len() >= 2 {
+                remaining = self.sort_rooms(&remaining, true);
+            }
+        }
+        if self.cfg.dynamic {
+            self.second_pass(&visited);
+        }
+    }
+
+    /// Dynamic update at the end of the rooms (Sec. III-A): the carriers ClassifyCarrier left
+    /// out and the features ReasonFeatures left out, room by room in the order the rooms were
+    /// searched, ranked again by SortCarriers and ReasonFeatures (counted as re-evaluations),
+    /// before the exhaustive pass.
+    fn second_pass(&mut self, rooms: &[usize]) {
+        for &room in rooms {
+            if self.done() {
+                return;
+            }
+            let left: Vec<String> = self
+                .carriers_in(room)
+                .into_iter()
+                .filter(|t| {
+                    self.features_of(t)
+                        .iter()
+                        .any(|f| !self.searched_units.contains(&(t.clone(), *f)))
+                })
+                .collect();
+            if left.is_empty() {
+                continue;
+            }
+            let room_type = self.room_types.get(room).cloned().unwrap_or_default();
+            self.enter_room(room);
+            let order = self.sort_carriers(&room_type, &left, true);
+            for track in order {
+                let mut feats = self.reasoned_features(&track);
+                for f in self.features_of(&track) {
+                    if !feats.contains(&f) {
+                        feats.push(f);
+                    }
+                }
+                if self.look_all(&track, &feats) {
+                    return;
+                }
+            }
+        }
+    }
+
+    /// Searches one room the GODHS way; whether to stop.
+    fn search_room(&mut self, room: usize) -> bool {
+        self.enter_room(room);
+        let room_type = self.room_types.get(room).cloned().unwrap_or_default();
+        let mut considered: BTreeSet<String> = BTreeSet::new();
+        let mut queue: Vec<String> = self.classify(room, &room_type, &mut considered);
+        self.scan_nearest_first(&queue);
+        queue = self.sort_carriers(&room_type, &queue, false);
+        while !queue.is_empty() {
+            let track = queue.remove(0);
+            let feats = self.reasoned_features(&track);
+            if self.look_all(&track, &feats) {
+                return true;
+            }
+            if self.cfg.dynamic {
+                let new = self.classify(room, &room_type, &mut considered);
+                self.scan_nearest_first(&new);
+                queue.extend(new);
+                if queue.len() >= 2 {
+                    queue = self.sort_carriers(&room_type, &queue, true);
+                }
+            }
+        }
+        false
+    }
+
+    /// Dynamic update before leaving `room` (ours, beyond the paper): the carriers
+    /// ClassifyCarrier left out are searched here, likeliest first, while one is likelier than
+    /// the next room's likeliest carrier: P(room) P(c | room) >= P(next) max P(c' | next), with
+    /// P(room) from the first SortRooms and P(c | room) from SortCarriers over all of the room's
+    /// carriers (asked again, counted as re-evaluations), each searched at the features
+    /// ReasonFeatures chooses. Under one target and perfect looks every hypothesis not yet ruled
+    /// out keeps its prior up to one common factor, so comparing priors compares posteriors.
+    /// Without probabilities (a reasoner that only orders) nothing is searched here. Whether
+    /// the target was found.
+    fn search_leftovers(
+        &mut self,
+        room: usize,
+        next: Option<usize>,
+        p_room: &BTreeMap<usize, f64>,
+    ) -> bool {
+        let Some(next) = next else { return false };
+        let searched = |e: &Self, t: &String| e.searched_units.iter().any(|(c, _)| c == t);
+        let all = self.carriers_in(room);
+        if all.len() < 2 || !all.iter().any(|t| !searched(self, t)) || self.done() {
+            return false;
+        }
+        let room_type = self.room_types.get(room).cloned().unwrap_or_default();
+        let order = self.sort_carriers(&room_type, &all, true);
+        let here: Vec<(String, f64)> = order
+            .iter()
+            .filter_map(|t| self.last_probs.get(t).map(|p| (t.clone(), *p)))
+            .filter(|(t, _)| !searched(self, t))
+            .collect();
+        if here.is_empty() {
+            return false;
+        }
+        let next_type = self.room_types.get(next).cloned().unwrap_or_default();
+        let there = self.carriers_in(next);
+        let best_there = match there.len() {
+            0 => 0.0,
+            1 => 1.0,
+            _ => {
+                let o = self.sort_carriers(&next_type, &there, true);
+                o.first().and_then(|t| self.last_probs.get(t).copied()).unwrap_or(1.0)
+            }
+        };
+        let bar = p_room.get(&next).copied().unwrap_or(0.0) * best_there;
+        let p_here = p_room.get(&room).copied().unwrap_or(0.0);
+        for (track, p) in here {
+            if self.done() || p_here * p < bar {
+                break;
+            }
+            self.scan(&track);
+            let feats = self.reasoned_features(&track);
+            if self.look_all(&track, &feats) {
+                return true;
+            }
+        }
+        false
+    }
+}

@@ -1,0 +1,264 @@
+//! **godhs-plus** (beyond the paper, [`crate::plus`]): InferRoom, SortRooms, one house-wide
+//! SortCarriers and one per room give a prior over every (carrier, feature) unit; each step looks
+//! where detection probability per second of estimated cost is highest (ordered exactly among the
+//! best few), asking ReasonFeatures when a carrier first comes up, and updates the belief by
+//! Bayes' rule after each failed look. Every choice is a `belief` event in the trace.
+
+use std::collections::{BTreeMap, BTreeSet};
+
+use godhs_scene::{Feature, Pose2};
+
+use super::strategy::SearchStrategy;
+use super::Engine;
+use crate::trace::{r6, Event};
+
+/// The strategy (see the module docs).
+pub(super) struct GodhsPlus;
+
+impl SearchStrategy for GodhsPlus {
+    fn search(&self, e: &mut Engine<'_>) {
+        e.godhs_plus();
+    }
+}
+
+impl Engine<'_> {
+    /// Estimated seconds of looking at a feature of a carrier once there.
+    fn look_cost_s(&self, track: &str, feature: Feature) -> f64 {
+        let t = &self.robot.spec().time;
+        let views = crate::plus::VIEWS.iter().find(|(f, _)| *f == feature).map_or(2.0, |v| v.1);
+        let scan = if self.scans.contains_key(track) { 0.0 } else { t.focused_scan_s };
+        let open = if feature == Feature::Inside { 2.0 * t.open_close_s } else { 0.0 };
+        scan + views * (crate::plus::ARM_PER_VIEW_S + t.look_s) + open
+    }
+
+    /// godhs-plus ([`crate::plus`]): the next look maximises detection probability per second
+    /// under the posterior, ordered exactly among the best few.
+    pub(super) fn godhs_plus(&mut self) {
+        use crate::plus::{best_order, index, update_after_miss, EXACT_CANDIDATES};
+        self.infer_rooms();
+        let n_rooms = self.seg.rooms.len();
+        let all_rooms: Vec<String> = (0..n_rooms).map(|r| r.to_string()).collect();
+        let room_order = self.sort_rooms(&all_rooms, false);
+        let room_w = self.answer_probs(&room_order);
+        let mut p_room = vec![0.0; n_rooms];
+        for (k, w) in room_order.iter().zip(&room_w) {
+            if let Ok(r) = k.parse::<usize>() {
+                if r < n_rooms {
+                    p_room[r] = *w;
+                }
+            }
+        }
+        let tracks: Vec<String> = self.known.iter().map(|k| k.track.clone()).collect();
+        if tracks.is_empty() {
+            return;
+        }
+        let house_order = if tracks.len() == 1 {
+            self.last_probs.clear();
+            tracks.clone()
+        } else {
+            self.sort_carriers(godhs_reason::embedded::HOUSE, &tracks, false)
+        };
+        let house_w = self.answer_probs(&house_order);
+        let p_house: BTreeMap<String, f64> =
+            house_order.iter().cloned().zip(house_w.iter().copied()).collect();
+        let room_of_track: BTreeMap<String, usize> =
+            self.known.iter().map(|k| (k.track.clone(), k.room)).collect();
+        let mut room_sum = vec![0.0; n_rooms.max(1)];
+        for (t, w) in &p_house {
+            if let Some(&r) = room_of_track.get(t) {
+                if r < room_sum.len() {
+                    room_sum[r] += w;
+                }
+            }
+        }
+        // A carrier's share within its room: SortCarriers over the room's carriers with the
+        // room's type, where it gave probabilities; else its house-wide share renormalised.
+        let mut by_room: Vec<Vec<String>> = vec![Vec::new(); n_rooms];
+        for t in &house_order {
+            if let Some(here) = room_of_track.get(t).and_then(|r| by_room.get_mut(*r)) {
+                here.push(t.clone());
+            }
+        }
+        let mut in_room: BTreeMap<String, f64> = BTreeMap::new();
+        for (r, here) in by_room.iter().enumerate() {
+            if here.len() < 2 {
+                continue;
+            }
+            let room_type = self.room_types.get(r).cloned().unwrap_or_default();
+            let order = self.sort_carriers(&room_type, here, false);
+            if order.iter().all(|t| self.last_probs.contains_key(t)) {
+                let w = self.answer_probs(&order);
+                in_room.extend(order.into_iter().zip(w));
+            }
+        }
+        // Units and their prior: p(c) times the feature split.
+        let mut units: Vec<(String, Feature)> = Vec::new();
+        let mut p: Vec<f64> = Vec::new();
+        for t in &house_order {
+            let ph = p_house.get(t).copied().unwrap_or(0.0);
+            let r = room_of_track.get(t).copied().unwrap_or(0);
+            let pr = p_room.get(r).copied().unwrap_or(0.0);
+            let within = match in_room.get(t) {
+                Some(w) => *w,
+                None if room_sum.get(r).copied().unwrap_or(0.0) > 0.0 => ph / room_sum[r],
+                None => 0.0,
+            };
+            let pc = (1.0 - crate::plus::ROOM_SHARE) * ph + crate::plus::ROOM_SHARE * pr * within;
+            let feats = self.features_of(t);
+            let split = feature_split(&feats, None);
+            for (f, share) in feats.iter().zip(split) {
+                units.push((t.clone(), *f));
+                p.push(pc * share);
+            }
+        }
+        let miss_p = self.cfg.miss_probability.clamp(0.0, 1.0);
+        let mut reasoned: BTreeSet<String> = BTreeSet::new();
+        loop {
+            if !self.budget_ok() {
+                return;
+            }
+            // Units already searched leave play (their mass stays outside: "elsewhere").
+            let searched: Vec<bool> =
+                units.iter().map(|u| self.searched_units.contains(u)).collect();
+            drop_where(&mut units, &mut p, |i| searched[i]);
+            if units.is_empty() {
+                return;
+            }
+            let spec = self.robot.spec();
+            let field = self.field_here();
+            let mut approach: Vec<Option<Pose2>> = Vec::with_capacity(units.len());
+            let mut look_only: Vec<f64> = Vec::with_capacity(units.len());
+            let mut cost: Vec<f64> = Vec::with_capacity(units.len());
+            for (t, f) in &units {
+                let a = self.approach(t);
+                let d = a.map_or(f64::INFINITY, |q| self.field_at(&field, [q.x, q.y]));
+                let look = self.look_cost_s(t, *f);
+                approach.push(a);
+                look_only.push(look);
+                cost.push(spec.drive_time_s(d, 0.0) + look);
+            }
+            // Units that cannot be reached are dropped (no information, no update).
+            if cost.iter().any(|c| !c.is_finite()) {
+                let keep: Vec<bool> = cost.iter().map(|c| c.is_finite()).collect();
+                drop_where(&mut units, &mut p, |i| !keep[i]);
+                continue;
+            }
+            let miss = vec![miss_p; units.len()];
+            let mut by_index: Vec<usize> = (0..units.len()).collect();
+            by_index.sort_by(|&x, &y| {
+                index(p[y], miss[y], cost[y])
+                    .total_cmp(&index(p[x], miss[x], cost[x]))
+                    .then(x.cmp(&y))
+            });
+            let cands: Vec<usize> = by_index.iter().copied().take(EXACT_CANDIDATES).collect();
+            let step = |prev: Option<usize>, k: usize| -> f64 {
+                match prev {
+                    None => cost[k],
+                    Some(j) if units[j].0 == units[k].0 => look_only[k],
+                    Some(j) => {
+                        let (a, b) = (approach[j], approach[k]);
+                        let d = match (a, b) {
+                            (Some(a), Some(b)) => (a.x - b.x).hypot(a.y - b.y),
+                            _ => f64::INFINITY,
+                        };
+                        spec.drive_time_s(crate::plus::DETOUR * d, 0.0) + look_only[k]
+                    }
+                }
+            };
+            let order = best_order(&cands, &p, &miss, &step);
+            let Some(&j) = order.first() else { return };
+            let (track, feature) = units[j].clone();
+            if !reasoned.contains(&track) {
+                // ReasonFeatures splits the carrier's (posterior) mass over its features.
+                reasoned.insert(track.clone());
+                let feats = self.features_of(&track);
+                if feats.len() > 1 {
+                    let answer = self.ask_features(&track, &feats);
+                    let w = self.answer_probs(&answer);
+                    let chosen: Vec<(Feature, f64)> = answer
+                        .iter()
+                        .zip(w)
+                        .filter_map(|(n, w)| Feature::parse(n).map(|f| (f, w)))
+                        .collect();
+                    let split = feature_split(&feats, Some(&chosen));
+                    let mass: f64 =
+                        units.iter().zip(&p).filter(|(u, _)| u.0 == track).map(|(_, x)| *x).sum();
+                    for (i, u) in units.iter().enumerate() {
+                        if u.0 == track {
+                            if let Some(k) = feats.iter().position(|f| *f == u.1) {
+                                p[i] = mass * split[k];
+                            }
+                        }
+                    }
+                }
+                continue;
+            }
+            let t_s = self.now();
+            self.push(Event::Belief {
+                t_s,
+                carrier: track.clone(),
+                feature: feature.to_string(),
+                p: r6(p[j]),
+                miss: r6(miss[j]),
+                cost_s: r6(cost[j]),
+                index: r6(index(p[j], miss[j], cost[j])),
+                units: units.len(),
+                mass: r6(p.iter().sum()),
+                exact: by_index.first() != Some(&j),
+            });
+            let views_before = self.views;
+            if self.look(&track, feature) {
+                return;
+            }
+            if self.views > views_before {
+                update_after_miss(&mut p, &miss, j);
+            }
+            units.remove(j);
+            p.remove(j);
+        }
+    }
+}
+
+/// Removes the units (and their probabilities) at the indices `gone` names.
+fn drop_where(units: &mut Vec<(String, Feature)>, p: &mut Vec<f64>, gone: impl Fn(usize) -> bool) {
+    let mut k = 0;
+    units.retain(|_| {
+        k += 1;
+        !gone(k - 1)
+    });
+    let mut k = 0;
+    p.retain(|_| {
+        k += 1;
+        !gone(k - 1)
+    });
+}
+
+/// A carrier's feature split: with no answer, [`crate::plus::FEATURE_PRIOR`] over its features;
+/// with ReasonFeatures' chosen features and weights, those share all but
+/// [`crate::plus::LEFT_OUT_SHARE`] of the mass by weight and the others the rest equally.
+fn feature_split(feats: &[Feature], chosen: Option<&[(Feature, f64)]>) -> Vec<f64> {
+    use crate::plus::{FEATURE_PRIOR, LEFT_OUT_SHARE};
+    let mut w: Vec<f64> = match chosen {
+        None => feats
+            .iter()
+            .map(|f| FEATURE_PRIOR.iter().find(|(g, _)| g == f).map_or(0.05, |x| x.1))
+            .collect(),
+        Some(ch) => {
+            let total: f64 = ch.iter().map(|c| c.1).sum::<f64>().max(f64::MIN_POSITIVE);
+            let left = feats.iter().filter(|f| !ch.iter().any(|c| c.0 == **f)).count();
+            let keep = if left == 0 { 1.0 } else { 1.0 - LEFT_OUT_SHARE };
+            feats
+                .iter()
+                .map(|f| match ch.iter().find(|c| c.0 == *f) {
+                    Some(c) => keep * c.1 / total,
+                    None => LEFT_OUT_SHARE / left as f64,
+                })
+                .collect()
+        }
+    };
+    let s: f64 = w.iter().sum();
+    if s > 0.0 {
+        w.iter_mut().for_each(|x| *x /= s);
+    }
+    w
+}

@@ -1,0 +1,41 @@
+//! **oracle**: reads the referee's ground truth and looks first at the carrier feature holding the
+//! nearest instance of the target (then the next instances). The only strategy that reads the
+//! referee.
+
+use godhs_scene::Feature;
+
+use super::strategy::SearchStrategy;
+use super::Engine;
+use crate::labels::matches;
+
+/// The strategy (see the module docs).
+pub(super) struct Oracle;
+
+impl SearchStrategy for Oracle {
+    fn search(&self, e: &mut Engine<'_>) {
+        e.oracle();
+    }
+}
+
+impl Engine<'_> {
+    pub(super) fn oracle(&mut self) {
+        let referee = self.referee;
+        let items: Vec<(String, Feature)> = referee
+            .scene
+            .ground_truth()
+            .items
+            .iter()
+            .filter(|i| matches(&self.target, &i.label))
+            .filter_map(|i| Some((referee.track_of(i.carrier.as_str())?, i.feature)))
+            .collect();
+        let field = self.field_here();
+        let mut v: Vec<(f64, String, Feature)> =
+            items.into_iter().map(|(c, f)| (self.carrier_distance(&field, &c), c, f)).collect();
+        v.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+        for (_, c, f) in v {
+            if self.look(&c, f) {
+                return;
+            }
+        }
+    }
+}

@@ -1,0 +1,105 @@
+//! The metrics of a finished search (R_r, R_c, R_i, OSR, SPL, the time split), from the
+//! engine's record of what it searched, the robot's log, and the referee's ground truth.
+
+use crate::labels::matches;
+use crate::metrics::{shortest_to_target, Metrics, Outcome, TimeSplit};
+
+use super::Engine;
+
+fn r6(v: f64) -> f64 {
+    crate::trace::r6(v)
+}
+
+pub(super) fn compute(e: &Engine<'_>) -> (Outcome, Metrics) {
+    let layout = e.referee.scene.layout();
+    let truth = e.referee.scene.ground_truth();
+    let searched_carriers: std::collections::BTreeSet<&String> =
+        e.searched_units.iter().map(|(c, _)| c).collect();
+    let searched_rooms: std::collections::BTreeSet<String> = layout
+        .carriers
+        .iter()
+        .filter(|c| searched_carriers.contains(&c.id.to_string()))
+        .map(|c| c.room.to_string())
+        .collect();
+    let units_total: usize = layout.carriers.iter().map(|c| c.features.iter().count()).sum();
+    let success = e.found.is_some();
+    let frac =
+        |n: usize, d: usize| if success { (n as f64 / d.max(1) as f64).min(1.0) } else { 1.0 };
+    let r_r = frac(searched_rooms.len(), layout.rooms.len());
+    let r_c = frac(searched_carriers.len(), layout.carriers.len());
+    let r_i = frac(e.searched_units.len(), units_total);
+    let w = e.cfg.weights;
+    let osr = w[0] * r_r + w[1] * r_c + w[2] * r_i;
+    // Time split from the robot's log of its actions.
+    let mut time = TimeSplit::default();
+    for entry in &e.robot.log()[e.log0..] {
+        match entry.action.as_str() {
+            "navigate" | "drive" => time.travel_s += entry.cost_s,
+            "move_arm" => time.arm_s += entry.cost_s,
+            "open" | "close" => time.opening_s += entry.cost_s,
+            "look" => time.looking_s += entry.cost_s,
+            "focused_scan" => time.scanning_s += entry.cost_s,
+            _ => {}
+        }
+    }
+    time.reasoning_s = e.calls as f64 * e.cfg.reasoning_s_per_call;
+    time.total_s = time.travel_s
+        + time.arm_s
+        + time.opening_s
+        + time.looking_s
+        + time.scanning_s
+        + time.reasoning_s;
+    let base_path_m = e.robot.base_path_m() - e.base0;
+    let shortest_m = shortest_to_target(e.referee, e.start, &e.target);
+    let spl = match (success, shortest_m) {
+        (true, Some(l)) => l / base_path_m.max(l).max(1e-9),
+        _ => 0.0,
+    };
+    let present = truth.items.iter().any(|i| matches(&e.target, &i.label));
+    let outcome = match (&e.found, &e.stopped) {
+        (Some((label, pos, carrier, feature)), _) => Outcome::Found {
+            label: label.clone(),
+            position: [r6(pos[0]), r6(pos[1]), r6(pos[2])],
+            carrier: carrier.clone(),
+            feature: feature.to_string(),
+        },
+        (None, Some(b)) => Outcome::BudgetExhausted { budget: b.clone() },
+        (None, None) if !present => Outcome::TargetAbsent,
+        (None, None) if shortest_m.is_none() => Outcome::Unreachable,
+        (None, None) => Outcome::NotFound,
+    };
+    let metrics = Metrics {
+        success,
+        r_r: r6(r_r),
+        r_c: r6(r_c),
+        r_i: r6(r_i),
+        osr: r6(osr),
+        spl: r6(spl),
+        shortest_m: shortest_m.map(r6),
+        rooms: [searched_rooms.len(), layout.rooms.len()],
+        carriers: [searched_carriers.len(), layout.carriers.len()],
+        units: [e.searched_units.len(), units_total],
+        base_path_m: r6(base_path_m),
+        ee_path_m: r6(e.ee_path),
+        views: e.views,
+        time: TimeSplit {
+            total_s: r6(time.total_s),
+            travel_s: r6(time.travel_s),
+            arm_s: r6(time.arm_s),
+            opening_s: r6(time.opening_s),
+            looking_s: r6(time.looking_s),
+            scanning_s: r6(time.scanning_s),
+            reasoning_s: r6(time.reasoning_s),
+        },
+        exploration_time_s: r6(e.explore_time_s),
+        exploration_path_m: r6(e.explore_path_m),
+        exploration_coverage: r6(e.explore_coverage),
+        reasoner_calls: e.calls,
+        reevaluation_calls: e.reeval_calls,
+        fallbacks: e.fallbacks,
+        tokens: e.tokens,
+        wall_reasoning_ms: e.wall_reason.as_secs_f64() * 1e3,
+        wall_planning_ms: e.wall_plan.as_secs_f64() * 1e3,
+    };
+    (outcome, metrics)
+}
