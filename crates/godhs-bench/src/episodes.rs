@@ -21,6 +21,7 @@
 //! The chosen episodes are written to `targets.jsonl` ([`Episode`] per line); `godhs bench
 //! search --episodes targets.jsonl` reruns exactly those.
 
+use crate::error::BenchError;
 use std::path::{Path, PathBuf};
 
 use godhs_robot::referee::Referee;
@@ -75,17 +76,12 @@ impl HouseRef {
     }
 
     /// Loads and validates the house.
-    pub fn load(&self, assets: Option<&AssetDatabase>) -> Result<Scene, String> {
+    pub fn load(&self, assets: Option<&AssetDatabase>) -> Result<Scene, BenchError> {
         if self.is_jsonl() {
-            let db = assets.ok_or_else(|| {
-                format!(
-                    "{} is a ProcTHOR JSONL: pass the asset database with --assets",
-                    self.source.display()
-                )
-            })?;
-            import_house(&self.source, self.index, db).map(|(s, _, _)| s).map_err(|e| e.to_string())
+            let db = assets.ok_or_else(|| BenchError::NeedsAssets { path: self.source.clone() })?;
+            Ok(import_house(&self.source, self.index, db).map(|(s, _, _)| s)?)
         } else {
-            load_scene(&self.source).map_err(|e| e.to_string())
+            Ok(load_scene(&self.source)?)
         }
     }
 
@@ -176,25 +172,23 @@ pub fn pick_targets(
 }
 
 /// Reads a `targets.jsonl` written by an earlier run.
-pub fn read_episodes(path: &Path) -> Result<Vec<Episode>, String> {
+pub fn read_episodes(path: &Path) -> Result<Vec<Episode>, BenchError> {
     let text = std::fs::read_to_string(path)
-        .map_err(|e| format!("cannot read {}: {e}", path.display()))?;
+        .map_err(|e| BenchError::Read { path: path.to_owned(), message: e.to_string() })?;
     let mut out = Vec::new();
     for (no, line) in text.lines().enumerate() {
         if line.trim().is_empty() {
             continue;
         }
-        let ep: Episode = serde_json::from_str(line).map_err(|e| {
-            format!(
-                "{}:{}: not an episode ({e}); fix: pass a targets.jsonl written by godhs bench search",
-                path.display(),
-                no + 1
-            )
+        let ep: Episode = serde_json::from_str(line).map_err(|e| BenchError::NotAnEpisode {
+            path: path.to_owned(),
+            line: no + 1,
+            message: e.to_string(),
         })?;
         out.push(ep);
     }
     if out.is_empty() {
-        return Err(format!("{} holds no episodes", path.display()));
+        return Err(BenchError::NoEpisodes { path: path.to_owned() });
     }
     Ok(out)
 }

@@ -12,6 +12,7 @@
 
 pub mod compare;
 pub mod episodes;
+pub mod error;
 pub mod picture;
 pub mod planner;
 pub mod render;

@@ -30,13 +30,12 @@ fn options() -> &'static usvg::Options<'static> {
 }
 
 /// Rasterises an SVG document to PNG bytes at its own size (one pixel per SVG unit).
-pub fn svg_to_png(svg: &str) -> Result<Vec<u8>, String> {
-    let tree =
-        usvg::Tree::from_str(svg, options()).map_err(|e| format!("the SVG does not parse: {e}"))?;
+pub fn svg_to_png(svg: &str) -> Result<Vec<u8>, crate::error::BenchError> {
+    use crate::error::BenchError;
+    let tree = usvg::Tree::from_str(svg, options()).map_err(|e| BenchError::Svg(e.to_string()))?;
     let size = tree.size().to_int_size();
-    let mut pixmap = tiny_skia::Pixmap::new(size.width(), size.height()).ok_or_else(|| {
-        format!("a {}x{} picture is too large to rasterise", size.width(), size.height())
-    })?;
+    let mut pixmap = tiny_skia::Pixmap::new(size.width(), size.height())
+        .ok_or(BenchError::TooLarge { width: size.width(), height: size.height() })?;
     resvg::render(&tree, tiny_skia::Transform::default(), &mut pixmap.as_mut());
-    pixmap.encode_png().map_err(|e| format!("PNG encoding failed: {e}"))
+    pixmap.encode_png().map_err(|e| BenchError::Png(e.to_string()))
 }

@@ -95,10 +95,10 @@ pub fn bench_scene(
     scene: Scene,
     config: PlanConfig,
     seed: u64,
-) -> Result<Vec<FeatureResult>, String> {
+) -> Result<Vec<FeatureResult>, crate::error::BenchError> {
     let name = scene.name().to_owned();
-    let mut sim =
-        Simulator::new(scene, SimConfig::default(), seed).map_err(|e| format!("{name}: {e}"))?;
+    let mut sim = Simulator::new(scene, SimConfig::default(), seed)
+        .map_err(|source| crate::error::BenchError::Start { scene: name.clone(), source })?;
     let planner = Planner::new(&sim.config().spec(), config)?;
     // The planner sees what the robot sensed: the map and carriers of its exploration.
     sim.explore();
@@ -147,7 +147,7 @@ pub fn bench_scene(
             continue;
         };
         let views = world.scan_viewpoints(&model);
-        let obs = sim.focused_scan(&c.id, Some(&views)).map_err(|e| e.to_string())?;
+        let obs = sim.focused_scan(&c.id, Some(&views))?;
         for f in c.features.iter() {
             let shape = world.own_shape(&model, f);
             let t = Instant::now();

@@ -248,6 +248,14 @@ pub struct Planner {
     hand_from_camera: Isometry3<f64>,
 }
 
+/// Why a planner could not be built.
+#[derive(Debug, thiserror::Error)]
+pub enum PlannerError {
+    /// The arm's kinematic model did not load.
+    #[error(transparent)]
+    Robot(#[from] godhs_robot::panda::RobotModelError),
+}
+
 /// What the planner needs of the world: the navigable map and the solids that hide things.
 #[derive(Debug, Clone, Copy)]
 pub struct World<'a> {
@@ -261,8 +269,8 @@ pub struct World<'a> {
 
 impl Planner {
     /// A planner for the robot of `sim` (its camera, time model) with `config`.
-    pub fn new(sim: &RobotSpec, config: PlanConfig) -> Result<Self, String> {
-        let model = PandaModel::load().map_err(|e| e.to_string())?;
+    pub fn new(sim: &RobotSpec, config: PlanConfig) -> Result<Self, PlannerError> {
+        let model = PandaModel::load()?;
         let ik = PandaIk::new(&model, config.ik);
         let mut config = config;
         config.view.camera = sim.camera;

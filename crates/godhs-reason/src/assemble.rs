@@ -165,7 +165,7 @@ pub fn build(
     spec: &ReasonerSpec,
     s: &ReasonerSettings,
     transcript: Option<Arc<Transcript>>,
-) -> Result<Box<dyn Reasoner>, String> {
+) -> Result<Box<dyn Reasoner>, crate::SetupError> {
     match spec {
         ReasonerSpec::Order => Ok(Box::new(OrderReasoner)),
         ReasonerSpec::Embedded => Ok(Box::new(crate::embedded::EmbeddedReasoner)),
@@ -237,8 +237,8 @@ pub fn build(
             pairs.dedup();
             let (backend, model) = match pairs.as_slice() {
                 [one] => one.clone(),
-                [] => return Err(format!("{} holds no recorded answers (answers.jsonl); record a run first with cache = \"record\"", dir.display())),
-                many => return Err(format!("{} mixes recordings of {} backend/model pairs ({}); keep one per directory", dir.display(), many.len(), many.iter().map(|(b, m)| format!("{b}:{m}")).collect::<Vec<_>>().join(", "))),
+                [] => return Err(crate::SetupError(format!("{} holds no recorded answers (answers.jsonl); record a run first with cache = \"record\"", dir.display()))),
+                many => return Err(crate::SetupError(format!("{} mixes recordings of {} backend/model pairs ({}); keep one per directory", dir.display(), many.len(), many.iter().map(|(b, m)| format!("{b}:{m}")).collect::<Vec<_>>().join(", ")))),
             };
             let rec =
                 Recorded::new(Some(Nothing(backend.clone())), &backend, dir, CacheMode::Replay)

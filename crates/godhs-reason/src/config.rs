@@ -87,14 +87,18 @@ pub fn config_schema_json() -> String {
 }
 
 /// Reads and checks a config file; errors name the file, the key and the fix.
-pub fn load(path: &Path) -> Result<ConfigFile, String> {
+pub fn load(path: &Path) -> Result<ConfigFile, crate::SetupError> {
     let text = std::fs::read_to_string(path)
         .map_err(|e| format!("{}: cannot read the config: {e}", path.display()))?;
     parse(&text, &path.display().to_string())
 }
 
 /// Parses config text.
-pub fn parse(text: &str, file: &str) -> Result<ConfigFile, String> {
+pub fn parse(text: &str, file: &str) -> Result<ConfigFile, crate::SetupError> {
+    parse_text(text, file).map_err(crate::SetupError)
+}
+
+fn parse_text(text: &str, file: &str) -> Result<ConfigFile, String> {
     let cfg: ConfigFile = toml::from_str(text).map_err(|e| {
         format!(
             "{file}: {}\n  fix: see schema/godhs.toml.schema.json for the allowed keys",
@@ -215,7 +219,7 @@ mod tests {
             ("[reasoner]\nlm_sharpness = 0\n", "lm_sharpness"),
         ] {
             let e = parse(text, "godhs.toml").unwrap_err();
-            assert!(e.contains(want), "{text:?}: {e}");
+            assert!(e.0.contains(want), "{text:?}: {e}");
         }
     }
 }

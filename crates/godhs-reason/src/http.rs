@@ -35,13 +35,13 @@ impl Secret {
     pub fn from_env_or_file(
         var: &str,
         file: Option<&std::path::Path>,
-    ) -> Result<Option<Self>, String> {
+    ) -> Result<Option<Self>, crate::SetupError> {
         if let Some(path) = file {
             let text = std::fs::read_to_string(path)
                 .map_err(|e| format!("cannot read the key file {}: {e}", path.display()))?;
             let key = text.lines().next().unwrap_or("").trim().to_owned();
             if key.is_empty() {
-                return Err(format!("the key file {} is empty", path.display()));
+                return Err(format!("the key file {} is empty", path.display()).into());
             }
             return Ok(Some(Self(key)));
         }
@@ -305,7 +305,7 @@ impl OpenAi {
     pub fn from_env(
         key_file: Option<&std::path::Path>,
         settings: HttpSettings,
-    ) -> Result<Self, String> {
+    ) -> Result<Self, crate::SetupError> {
         let base = std::env::var("OPENAI_BASE_URL")
             .ok()
             .filter(|b| !b.trim().is_empty())

@@ -41,6 +41,7 @@ pub mod prompt;
 pub mod query;
 pub mod reasoner;
 pub mod scripted;
+pub mod setup;
 pub mod spec;
 
 pub use chat::{BackendError, ChatBackend, ChatRequest, ChatResponse};
@@ -48,3 +49,4 @@ pub use decision::{Correction, Decision, Provenance};
 pub use embedded::EmbeddedReasoner;
 pub use query::{Query, QueryKind};
 pub use reasoner::{Fallback, LlmReasoner, OrderReasoner, ReasonError, Reasoner};
+pub use setup::SetupError;

@@ -57,7 +57,11 @@ pub struct LlamaScorer {
 
 impl LlamaScorer {
     /// Loads `path`. The error names the file and what to do.
-    pub fn load(path: &Path) -> Result<Self, String> {
+    pub fn load(path: &Path) -> Result<Self, crate::SetupError> {
+        Self::load_text(path).map_err(crate::SetupError)
+    }
+
+    fn load_text(path: &Path) -> Result<Self, String> {
         let meta = std::fs::metadata(path).map_err(|e| {
             format!(
                 "cannot read the model {}: {e}; get one with `godhs model fetch smollm2` and pass the path it prints",

@@ -292,7 +292,11 @@ impl<S: Scorer> LmReasoner<S> {
     /// Keeps scores in the JSON Lines file `path` (created if missing): the scores of this
     /// model already there are used instead of asking the model, new ones are appended. A
     /// malformed line is an error naming it (a last line cut short by a crash is skipped).
-    pub fn with_store(mut self, path: &std::path::Path) -> Result<Self, String> {
+    pub fn with_store(self, path: &std::path::Path) -> Result<Self, crate::SetupError> {
+        self.with_store_text(path).map_err(crate::SetupError)
+    }
+
+    fn with_store_text(mut self, path: &std::path::Path) -> Result<Self, String> {
         let text = match std::fs::read_to_string(path) {
             Ok(t) => t,
             Err(e) if e.kind() == std::io::ErrorKind::NotFound => String::new(),
@@ -581,7 +585,7 @@ mod tests {
         std::fs::write(&store, format!("garbage\n{text}")).unwrap();
         let e =
             LmReasoner::new(LengthScorer, LmSettings::default()).with_store(&store).err().unwrap();
-        assert!(e.contains("scores.jsonl:1"), "{e}");
+        assert!(e.0.contains("scores.jsonl:1"), "{e}");
         let _ = std::fs::remove_dir_all(&dir);
     }
 }

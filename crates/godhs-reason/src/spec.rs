@@ -24,7 +24,11 @@ pub enum ReasonerSpec {
 
 impl ReasonerSpec {
     /// Parses a spec; the error says what is allowed.
-    pub fn parse(s: &str) -> Result<Self, String> {
+    pub fn parse(s: &str) -> Result<Self, crate::SetupError> {
+        Self::parse_text(s).map_err(crate::SetupError)
+    }
+
+    fn parse_text(s: &str) -> Result<Self, String> {
         let s = s.trim();
         let (kind, arg) = s.split_once(':').map_or((s, ""), |(a, b)| (a, b));
         let need = |what: &str| {
@@ -67,13 +71,13 @@ mod tests {
         );
         assert_eq!(ReasonerSpec::parse("openai:gpt-4o"), Ok(ReasonerSpec::OpenAi("gpt-4o".into())));
         assert_eq!(ReasonerSpec::parse("replay:rec"), Ok(ReasonerSpec::Replay("rec".into())));
-        assert!(ReasonerSpec::parse("ollama:").unwrap_err().contains("model"));
-        assert!(ReasonerSpec::parse("gpt").unwrap_err().contains("unknown reasoner"));
+        assert!(ReasonerSpec::parse("ollama:").unwrap_err().0.contains("model"));
+        assert!(ReasonerSpec::parse("gpt").unwrap_err().0.contains("unknown reasoner"));
         assert_eq!(ReasonerSpec::parse("lm:m.gguf"), Ok(ReasonerSpec::Lm("m.gguf".into())));
         assert_eq!(
             ReasonerSpec::parse("embedded+lm:m.gguf"),
             Ok(ReasonerSpec::EmbeddedLm("m.gguf".into()))
         );
-        assert!(ReasonerSpec::parse("lm:").unwrap_err().contains("GGUF"));
+        assert!(ReasonerSpec::parse("lm:").unwrap_err().0.contains("GGUF"));
     }
 }

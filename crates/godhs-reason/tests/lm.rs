@@ -220,16 +220,16 @@ fn bad_input_gives_valid_decisions_or_typed_errors() {
 fn the_llama_scorer_refuses_files_that_are_not_models() {
     use godhs_reason::llama::LlamaScorer;
     let e = LlamaScorer::load(std::path::Path::new("no/such/model.gguf")).err().unwrap();
-    assert!(e.contains("no/such/model.gguf") && e.contains("godhs model fetch"), "{e}");
+    assert!(e.0.contains("no/such/model.gguf") && e.0.contains("godhs model fetch"), "{e}");
     let here = concat!(env!("CARGO_MANIFEST_DIR"), "/Cargo.toml");
     let e = LlamaScorer::load(std::path::Path::new(here)).err().unwrap();
-    assert!(e.contains("not a GGUF model"), "{e}");
+    assert!(e.0.contains("not a GGUF model"), "{e}");
     let dir = std::env::temp_dir().join(format!("godhs-gguf-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
     let fake = dir.join("cut.gguf");
     std::fs::write(&fake, b"GGUF\x03\x00\x00\x00truncated").unwrap();
     let e = LlamaScorer::load(&fake).err().unwrap();
-    assert!(e.contains("could not load"), "{e}");
+    assert!(e.0.contains("could not load"), "{e}");
     let _ = std::fs::remove_dir_all(&dir);
 }
 

@@ -48,12 +48,18 @@ impl Strategy {
     }
 
     /// Parses a name; the error lists the choices.
-    pub fn parse(s: &str) -> Result<Self, String> {
-        Self::ALL.into_iter().find(|k| k.as_str() == s.trim()).ok_or_else(|| {
-            format!("unknown strategy {s:?}; choose one of godhs, coverage, random, oracle, flat, godhs-plus")
-        })
+    pub fn parse(s: &str) -> Result<Self, UnknownStrategy> {
+        Self::ALL
+            .into_iter()
+            .find(|k| k.as_str() == s.trim())
+            .ok_or_else(|| UnknownStrategy(s.to_owned()))
     }
 }
+
+/// A strategy name that is none of ours.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+#[error("unknown strategy {0:?}; choose one of godhs, coverage, random, oracle, flat, godhs-plus")]
+pub struct UnknownStrategy(pub String);
 
 /// Household room types InferRoom chooses among by default (common sense, not read from any
 /// benchmark house).

@@ -42,8 +42,8 @@ pub enum SearchError {
     #[error("the target is empty; name the object to find (for example --target orange)")]
     EmptyTarget,
     /// The planner could not be built.
-    #[error("{0}")]
-    Planner(String),
+    #[error(transparent)]
+    Planner(#[from] godhs_plan::plan::PlannerError),
 }
 
 /// A robot after exploration (Algorithm 1, lines 2-8), to run several searches from the same

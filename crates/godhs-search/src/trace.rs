@@ -237,16 +237,27 @@ pub fn to_jsonl(events: &[Event]) -> String {
     out
 }
 
+/// A line of a trace that is not a trace event.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+#[error(
+    "line {line}: not a trace event ({message}); fix: pass a trace written by godhs search --trace"
+)]
+pub struct TraceError {
+    /// The line, 1-based.
+    pub line: usize,
+    /// What the JSON reader said.
+    pub message: String,
+}
+
 /// Reads a trace written by [`to_jsonl`]; the error names the line.
-pub fn from_jsonl(text: &str) -> Result<Vec<Event>, String> {
+pub fn from_jsonl(text: &str) -> Result<Vec<Event>, TraceError> {
     let mut out = Vec::new();
     for (no, line) in text.lines().enumerate() {
         if line.trim().is_empty() {
             continue;
         }
-        let e: Event = serde_json::from_str(line).map_err(|e| {
-            format!("line {}: not a trace event ({e}); fix: pass a trace written by godhs search --trace", no + 1)
-        })?;
+        let e: Event = serde_json::from_str(line)
+            .map_err(|e| TraceError { line: no + 1, message: e.to_string() })?;
         out.push(e);
     }
     Ok(out)

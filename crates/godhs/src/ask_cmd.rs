@@ -16,7 +16,7 @@ use crate::write_output;
 
 /// The five queries.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
-pub enum AskQuery {
+pub(crate) enum AskQuery {
     /// Room type from the objects seen (needs --objects; --room-types optional).
     InferRoom,
     /// Rank rooms for the target (needs --target and --rooms).
@@ -30,7 +30,7 @@ pub enum AskQuery {
 }
 
 #[derive(Debug, Args)]
-pub struct AskArgs {
+pub(crate) struct AskArgs {
     /// Which query.
     #[arg(value_enum)]
     query: AskQuery,
@@ -85,9 +85,9 @@ fn pairs(items: &[String]) -> Vec<(String, String)> {
         .collect()
 }
 
-pub fn ask(a: &AskArgs) -> Result<ExitCode> {
+pub(crate) fn ask(a: &AskArgs) -> Result<ExitCode> {
     let cfg = match &a.config {
-        Some(p) => godhs_reason::config::load(p).map_err(crate::input)?,
+        Some(p) => godhs_reason::config::load(p).map_err(|e| crate::input(e.to_string()))?,
         None => Default::default(),
     };
     let spec = match &a.reasoner {

@@ -13,7 +13,7 @@ use godhs_scene::{load_scene, Scene};
 use crate::{write_output, InputError};
 
 #[derive(Debug, Args)]
-pub struct PlannerArgs {
+pub(crate) struct PlannerArgs {
     /// Scenes: native JSON files, and/or ProcTHOR JSONL files (then --assets; the first --limit
     /// houses of each are used). Default: examples/flat.json.
     #[arg(long, num_args = 1..)]
@@ -72,7 +72,7 @@ fn load_all(args: &PlannerArgs) -> Result<Vec<Scene>> {
     Ok(scenes)
 }
 
-pub fn planner(args: &PlannerArgs) -> Result<ExitCode> {
+pub(crate) fn planner(args: &PlannerArgs) -> Result<ExitCode> {
     let scenes = load_all(args)?;
     let n = scenes.len();
     let mut all: Vec<FeatureResult> = Vec::new();
@@ -112,7 +112,7 @@ pub fn planner(args: &PlannerArgs) -> Result<ExitCode> {
 }
 
 #[derive(Debug, Args)]
-pub struct CompareArgs {
+pub(crate) struct CompareArgs {
     /// Run A: a `godhs bench search --out` folder, or its episodes.jsonl.
     pub a: PathBuf,
     /// Run B, compared against A (differences are B - A).
@@ -126,7 +126,7 @@ pub struct CompareArgs {
 }
 
 /// `godhs bench compare A B`.
-pub fn compare(args: &CompareArgs) -> Result<ExitCode> {
+pub(crate) fn compare(args: &CompareArgs) -> Result<ExitCode> {
     use godhs_bench::compare;
     let pair = compare::read_run(&args.a)
         .and_then(|a| Ok((a, compare::read_run(&args.b)?)))

@@ -24,7 +24,7 @@ use rayon::prelude::*;
 use crate::{input, write_output, ReasonerArgs};
 
 #[derive(Debug, Args)]
-pub struct SearchBenchArgs {
+pub(crate) struct SearchBenchArgs {
     /// Houses: ProcTHOR JSONL files (every house, or the first --limit) and/or native scenes.
     #[arg(long, num_args = 1..)]
     pub houses: Vec<PathBuf>,
@@ -177,7 +177,7 @@ fn pictures(
         .collect()
 }
 
-pub fn run_bench(a: &SearchBenchArgs) -> Result<ExitCode> {
+pub(crate) fn run_bench(a: &SearchBenchArgs) -> Result<ExitCode> {
     let strategies: Vec<Strategy> = a
         .strategies
         .split(',')

@@ -44,7 +44,7 @@ use crate::scene_cmd::table;
 use crate::write_output;
 
 /// Item types that are fixtures, not things people search for.
-pub const FIXTURES: &[&str] = &[
+pub(crate) const FIXTURES: &[&str] = &[
     "Faucet",
     "LightSwitch",
     "ShowerHead",
@@ -59,7 +59,7 @@ pub const FIXTURES: &[&str] = &[
 ];
 
 #[derive(Debug, Args)]
-pub struct EvalArgs {
+pub(crate) struct EvalArgs {
     /// ProcTHOR JSONL of houses.
     #[arg(long)]
     houses: PathBuf,
@@ -196,7 +196,7 @@ fn counts(pairs: &[(String, String)]) -> BTreeMap<&str, usize> {
     m
 }
 
-pub fn eval(a: &EvalArgs) -> Result<ExitCode> {
+pub(crate) fn eval(a: &EvalArgs) -> Result<ExitCode> {
     let (reasoner, _) = a.reasoner.build(None)?;
     let db = AssetDatabase::load(&a.assets)?;
     let mut scenes = Vec::new();

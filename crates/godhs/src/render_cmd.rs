@@ -14,7 +14,7 @@ use crate::sim_cmd::load_source;
 use crate::{input, write_output, SceneSource};
 
 #[derive(Debug, Args)]
-pub struct RenderArgs {
+pub(crate) struct RenderArgs {
     #[command(flatten)]
     pub source: SceneSource,
     /// A trace written by `godhs search --trace` (the route, views, order and find are drawn).
@@ -28,7 +28,7 @@ pub struct RenderArgs {
     pub out: PathBuf,
 }
 
-pub fn run(a: &RenderArgs) -> Result<ExitCode> {
+pub(crate) fn run(a: &RenderArgs) -> Result<ExitCode> {
     let ext = a.out.extension().and_then(|e| e.to_str()).map(str::to_ascii_lowercase);
     let png = match ext.as_deref() {
         Some("svg") => false,

@@ -25,7 +25,7 @@ fn summary(scene: &Scene) -> String {
     )
 }
 
-pub fn validate(file: &Path, as_json: bool) -> Result<ExitCode> {
+pub(crate) fn validate(file: &Path, as_json: bool) -> Result<ExitCode> {
     match load_scene(file) {
         Ok(scene) => {
             if as_json {
@@ -55,7 +55,7 @@ fn features_str(set: godhs_scene::FeatureSet) -> String {
 }
 
 /// Renders rows as a left-aligned text table with a header.
-pub fn table(header: &[&str], rows: &[Vec<String>]) -> String {
+pub(crate) fn table(header: &[&str], rows: &[Vec<String>]) -> String {
     let mut widths: Vec<usize> = header.iter().map(|h| h.chars().count()).collect();
     for r in rows {
         for (w, c) in widths.iter_mut().zip(r) {
@@ -81,7 +81,7 @@ pub fn table(header: &[&str], rows: &[Vec<String>]) -> String {
     out
 }
 
-pub fn info_text(scene: &Scene) -> String {
+pub(crate) fn info_text(scene: &Scene) -> String {
     let l = scene.layout();
     let t = scene.ground_truth();
     let mut out = format!("scene {}: {}\n", scene.name(), summary(scene));
@@ -144,7 +144,7 @@ pub fn info_text(scene: &Scene) -> String {
     out
 }
 
-pub fn info_json(scene: &Scene) -> serde_json::Value {
+pub(crate) fn info_json(scene: &Scene) -> serde_json::Value {
     let l = scene.layout();
     let t = scene.ground_truth();
     json!({
@@ -171,7 +171,7 @@ pub fn info_json(scene: &Scene) -> serde_json::Value {
     })
 }
 
-pub fn info(file: &Path, as_json: bool) -> Result<ExitCode> {
+pub(crate) fn info(file: &Path, as_json: bool) -> Result<ExitCode> {
     let scene = load_scene(file)?;
     if as_json {
         write_output(None, &format!("{:#}\n", info_json(&scene)))?;
@@ -181,7 +181,7 @@ pub fn info(file: &Path, as_json: bool) -> Result<ExitCode> {
     Ok(ExitCode::SUCCESS)
 }
 
-pub fn import_procthor(
+pub(crate) fn import_procthor(
     houses: &Path,
     index: usize,
     assets: &Path,
@@ -227,7 +227,7 @@ pub fn import_procthor(
     Ok(ExitCode::SUCCESS)
 }
 
-pub fn generate(rooms: usize, seed: u64, out: Option<&PathBuf>) -> Result<ExitCode> {
+pub(crate) fn generate(rooms: usize, seed: u64, out: Option<&PathBuf>) -> Result<ExitCode> {
     let raw = godhs_scene::generate::generate_raw(&godhs_scene::generate::GenerateConfig {
         rooms,
         seed,

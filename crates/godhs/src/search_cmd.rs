@@ -15,7 +15,7 @@ use crate::sim_cmd::load_source;
 use crate::{input, write_output, ReasonerArgs, SceneSource};
 
 #[derive(Debug, Args)]
-pub struct SearchArgs {
+pub(crate) struct SearchArgs {
     #[command(flatten)]
     pub source: SceneSource,
     /// What to find (a label, for example `orange` or `cell phone`).
@@ -58,7 +58,7 @@ pub struct SearchArgs {
     pub json: bool,
 }
 
-pub fn run(a: &SearchArgs) -> Result<ExitCode> {
+pub(crate) fn run(a: &SearchArgs) -> Result<ExitCode> {
     let strategy = Strategy::parse(&a.strategy).map_err(|e| input(format!("--strategy: {e}")))?;
     if a.target.trim().is_empty() {
         return Err(input(

@@ -14,7 +14,7 @@ use crate::scene_cmd::table;
 use crate::{write_output, InputError, SceneSource};
 
 /// Loads the scene a `--scene` flag names: native JSON, or house `--index` of a ProcTHOR JSONL.
-pub fn load_source(src: &SceneSource) -> Result<Scene> {
+pub(crate) fn load_source(src: &SceneSource) -> Result<Scene> {
     let is_jsonl = src.scene.extension().is_some_and(|e| e == "jsonl");
     if is_jsonl {
         let Some(assets) = &src.assets else {
@@ -28,7 +28,7 @@ pub fn load_source(src: &SceneSource) -> Result<Scene> {
     Ok(load_scene(&src.scene)?)
 }
 
-pub fn explore(
+pub(crate) fn explore(
     src: &SceneSource,
     seed: u64,
     as_json: bool,

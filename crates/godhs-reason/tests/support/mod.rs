@@ -13,14 +13,14 @@ use std::time::Duration;
 
 /// Which protocol the server speaks.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Proto {
+pub(crate) enum Proto {
     Ollama,
     OpenAi,
 }
 
 /// What the server does with one request.
 #[derive(Debug, Clone)]
-pub enum Action {
+pub(crate) enum Action {
     /// Answer as the model would, with this text and finish (`stop`, `length`).
     Model { text: String, finish: &'static str },
     /// Refuse (OpenAI `refusal`).
@@ -35,13 +35,13 @@ pub enum Action {
 
 /// A request the server saw.
 #[derive(Debug, Clone)]
-pub struct Seen {
+pub(crate) struct Seen {
     pub path: String,
     pub headers: String,
     pub body: serde_json::Value,
 }
 
-pub struct TestServer {
+pub(crate) struct TestServer {
     pub base: String,
     pub proto: Proto,
     script: Arc<Mutex<VecDeque<Action>>>,
@@ -62,7 +62,7 @@ fn allowed_ids(proto: Proto, body: &serde_json::Value) -> Vec<String> {
         .unwrap_or_default()
 }
 
-pub fn model_body(proto: Proto, text: &str, finish: &str) -> String {
+pub(crate) fn model_body(proto: Proto, text: &str, finish: &str) -> String {
     match proto {
         Proto::Ollama => serde_json::json!({
             "model": "m", "message": {"role": "assistant", "content": text}, "done": true,
@@ -136,7 +136,7 @@ fn read_request(stream: &mut TcpStream) -> Option<(String, String, Vec<u8>)> {
 }
 
 impl TestServer {
-    pub fn start(proto: Proto, script: Vec<Action>) -> Self {
+    pub(crate) fn start(proto: Proto, script: Vec<Action>) -> Self {
         let listener = TcpListener::bind("127.0.0.1:0").expect("bind loopback");
         let addr = listener.local_addr().unwrap();
         let script = Arc::new(Mutex::new(VecDeque::from(script)));
@@ -181,11 +181,11 @@ impl TestServer {
         Self { base, proto, script, seen }
     }
 
-    pub fn push(&self, action: Action) {
+    pub(crate) fn push(&self, action: Action) {
         self.script.lock().unwrap().push_back(action);
     }
 
-    pub fn requests(&self) -> Vec<Seen> {
+    pub(crate) fn requests(&self) -> Vec<Seen> {
         self.seen.lock().unwrap().clone()
     }
 }

@@ -166,7 +166,7 @@ pub(crate) fn run(
     reasoner: &dyn Reasoner,
     target: &str,
     cfg: &SearchConfig,
-) -> Result<SearchReport, String> {
+) -> Result<SearchReport, godhs_plan::plan::PlannerError> {
     let planner = Planner::new(&robot.spec(), cfg.plan)?;
     let seg = segment_robot(&*robot);
     let world = SensedWorld::of(&*robot);
