@@ -35,15 +35,21 @@ pub struct SensedWorld {
 impl SensedWorld {
     /// The picture of what `robot` has sensed so far.
     pub fn of<R: Robot + ?Sized>(robot: &R) -> Self {
-        Self::new(robot.map(), robot.carriers(), &robot.spec().base)
+        Self::new(robot.map(), robot.carriers(), &robot.spec().base, robot.trail())
     }
 
-    /// The picture of map `map` with the carriers `carriers`, for a base like `base`.
-    pub fn new(map: &OccupancyMap, carriers: Vec<CarrierSighting>, base: &BaseConfig) -> Self {
+    /// The picture of map `map` with the carriers `carriers`, for a base like `base` that has
+    /// stood on `trail`.
+    pub fn new(
+        map: &OccupancyMap,
+        carriers: Vec<CarrierSighting>,
+        base: &BaseConfig,
+        trail: &[Point2],
+    ) -> Self {
         let solids = occluders(map, &carriers);
         Self {
             geometry: map.geometry,
-            navigable: navigable(map, &carriers, base),
+            navigable: navigable(map, &carriers, base, trail),
             set: SolidSet::new(solids.clone()),
             solids,
             carriers,

@@ -202,7 +202,7 @@ fn a_carrier_boxed_in_has_no_chassis_pose() {
         openable: cab.openable,
         features: cab.features.iter().collect(),
     });
-    s.world = SensedWorld::new(s.sim.map(), tracked, &s.sim.config().base);
+    s.world = SensedWorld::new(s.sim.map(), tracked, &s.sim.config().base, s.sim.trail());
     let model = s.world.carrier_model("cab").unwrap();
     let obs = s
         .sim

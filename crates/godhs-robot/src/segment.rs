@@ -74,7 +74,7 @@ impl Segmentation {
 pub fn segment_robot<R: Robot + ?Sized>(robot: &R) -> Segmentation {
     let map = robot.map();
     let carriers = robot.carriers();
-    let navigable = crate::sensed::navigable(map, &carriers, &robot.spec().base);
+    let navigable = crate::sensed::navigable(map, &carriers, &robot.spec().base, robot.trail());
     segment_rooms(map, &navigable, &carriers, &robot.doors())
 }
 

@@ -14,8 +14,14 @@ use crate::spec::BaseConfig;
 /// Where the base's centre may stand: known free cells of `map` outside the boxes perception
 /// reported for carriers whose underside is below the base's body (a 2D scan misses a
 /// tabletop above its plane; the detector's box does not), farther than the base's inflation
-/// radius plus one cell from everything else.
-pub fn navigable(map: &OccupancyMap, carriers: &[CarrierSighting], base: &BaseConfig) -> Vec<bool> {
+/// radius plus one cell from everything else; and every cell of `trail`, where the base has
+/// stood (the extra cell of caution would otherwise close doorways it drove through).
+pub fn navigable(
+    map: &OccupancyMap,
+    carriers: &[CarrierSighting],
+    base: &BaseConfig,
+    trail: &[Point2],
+) -> Vec<bool> {
     let g = map.geometry;
     let mut blocked: Vec<bool> = (0..g.len()).map(|k| map.state(k) != CellState::Free).collect();
     // A cell is blocked when it comes within a cell of the box (a reported box is an estimate).
@@ -38,7 +44,14 @@ pub fn navigable(map: &OccupancyMap, carriers: &[CarrierSighting], base: &BaseCo
     }
     // A range hit marks the cell it lands in; the surface can lie up to a cell nearer than that
     // cell's free neighbour suggests, so the map is inflated by one cell more than the radius.
-    dilate(&g, &blocked, base.inflation_radius_m + g.resolution_m).iter().map(|b| !b).collect()
+    let mut out: Vec<bool> =
+        dilate(&g, &blocked, base.inflation_radius_m + g.resolution_m).iter().map(|b| !b).collect();
+    for p in trail {
+        if let Some(k) = g.index(g.cell_of(*p)) {
+            out[k] = true;
+        }
+    }
+    out
 }
 
 /// Height given to occupied map cells that lie under no recognised carrier (walls), metres: a

@@ -153,7 +153,8 @@ impl Double {
             {"id": "orange", "label": "orange", "carrier": "cabinet", "feature": "inside", "position": [0.35, 2.0, 0.45]},
             {"id": "cup", "label": "cup", "carrier": "table", "feature": "top", "position": [3.0, 2.0, 0.8]}]}"#;
         let scene = godhs_scene::scene_from_str(text, "double.json").unwrap();
-        let navigable = godhs_robot::sensed::navigable(&self.map, &self.carriers, &self.spec.base);
+        let navigable =
+            godhs_robot::sensed::navigable(&self.map, &self.carriers, &self.spec.base, &[]);
         let g = self.map.geometry;
         let truth = TrueMap {
             geometry: g,
@@ -452,7 +453,7 @@ fn the_same_script_gives_the_same_trace() {
 fn a_base_standing_in_the_sensed_floors_margin_still_measures_its_way_from_there() {
     let faults = Faults { start_at_the_margin: true, ..Faults::default() };
     let robot = Double::new(faults.clone());
-    let nav = godhs_robot::sensed::navigable(&robot.map, &robot.carriers, &robot.spec.base);
+    let nav = godhs_robot::sensed::navigable(&robot.map, &robot.carriers, &robot.spec.base, &[]);
     let g = robot.map.geometry;
     let start = robot.pose.position();
     let s0 = g.index(g.cell_of(start)).unwrap();

@@ -39,8 +39,12 @@ fn exploration_completes_on_the_first_val_houses() {
         assert_eq!(report.outcome, godhs_sim::ExploreOutcome::Complete, "house {index}");
         assert!(report.coverage >= 0.98, "house {index}: coverage {:.3}", report.coverage);
         assert!(!segment_robot(&sim).rooms.is_empty(), "house {index}: no rooms");
-        let nav =
-            godhs_robot::sensed::navigable(sim.map(), &sim.seen_carriers(), &sim.config().base);
+        let nav = godhs_robot::sensed::navigable(
+            sim.map(),
+            &sim.seen_carriers(),
+            &sim.config().base,
+            sim.trail(),
+        );
         standing += nav.iter().filter(|n| **n).count();
         blocked += nav.iter().zip(&sim.true_map().navigable).filter(|(n, t)| **n && !**t).count();
     }

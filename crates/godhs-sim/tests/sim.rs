@@ -249,7 +249,8 @@ fn items_are_reported_during_exploration_only_when_switched_on() {
 /// the planner use) lets the base stand, and how many of them the truth blocks.
 fn sensed_against_truth(sim: &Simulator) -> (usize, usize) {
     use godhs_robot::Robot;
-    let nav = godhs_robot::sensed::navigable(sim.map(), &sim.carriers(), &sim.config().base);
+    let nav =
+        godhs_robot::sensed::navigable(sim.map(), &sim.carriers(), &sim.config().base, sim.trail());
     let truth = &sim.true_map().navigable;
     let standing = nav.iter().filter(|n| **n).count();
     let blocked = nav.iter().zip(truth).filter(|(n, t)| **n && !**t).count();

@@ -417,7 +417,8 @@ impl Engine<'_> {
     fn refresh_world(&mut self) {
         let now = self.robot.carriers();
         if now != self.world.carriers {
-            self.world = SensedWorld::new(self.robot.map(), now, &self.robot.spec().base);
+            let (map, trail) = (self.robot.map(), self.robot.trail());
+            self.world = SensedWorld::new(map, now, &self.robot.spec().base, trail);
         }
     }
 
