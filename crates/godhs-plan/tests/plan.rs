@@ -190,18 +190,8 @@ fn a_carrier_boxed_in_has_no_chassis_pose() {
     // Exploring never saw the cabinet behind the wardrobes: perception reports it here (as a
     // view from above would), and it is scanned from above, so the cloud is not empty.
     assert!(s.world.carrier_model("cab").is_none());
-    let cab = &s.sim.scene().layout().carriers[0];
     let mut tracked = s.world.carriers.clone();
-    tracked.push(godhs_robot::perception::CarrierSighting {
-        track: "cab".into(),
-        label: cab.label.clone(),
-        position: [cab.pose.x, cab.pose.y],
-        yaw_rad: cab.pose.yaw_rad,
-        size_m: cab.size_m,
-        elevation_m: cab.elevation_m,
-        openable: cab.openable,
-        features: cab.features.iter().collect(),
-    });
+    tracked.push(s.sim.sighting(&"cab".into()).unwrap());
     s.world = SensedWorld::new(s.sim.map(), tracked, &s.sim.config().base, s.sim.trail());
     let model = s.world.carrier_model("cab").unwrap();
     let obs = s

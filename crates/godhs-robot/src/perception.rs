@@ -1,8 +1,10 @@
 //! What perception reports: carriers and doors recognised while exploring, a carrier's focused
 //! scan, and the robot's log of its own actions.
 
-use godhs_scene::Feature;
+use godhs_scene::{Feature, Point2, Pose2};
 use serde::Serialize;
+
+use crate::grid::GridGeometry;
 
 /// One entry of the episode log.
 #[derive(Debug, Clone, PartialEq, Serialize)]
@@ -40,6 +42,28 @@ pub struct CarrierSighting {
     /// The parts of it that can hold things, from its structure: the simulated detector reports
     /// the scene's features of the carrier (see the crate docs for what that rests on).
     pub features: Vec<Feature>,
+}
+
+impl CarrierSighting {
+    /// The cells of `g` whose centres lie in the reported box grown by `pad_m` on every side.
+    pub fn footprint_cells(&self, g: &GridGeometry, pad_m: f64) -> Vec<usize> {
+        let pose = Pose2::new(self.position[0], self.position[1], self.yaw_rad);
+        let (hx, hy) = (self.size_m[0] / 2.0 + pad_m, self.size_m[1] / 2.0 + pad_m);
+        let reach = hx.hypot(hy);
+        let lo = g.cell_of(Point2::new(self.position[0] - reach, self.position[1] - reach));
+        let hi = g.cell_of(Point2::new(self.position[0] + reach, self.position[1] + reach));
+        let mut out = Vec::new();
+        for j in lo.1..=hi.1 {
+            for i in lo.0..=hi.0 {
+                let Some(k) = g.index((i, j)) else { continue };
+                let l = pose.inverse_transform(g.center((i, j)));
+                if l.x.abs() <= hx && l.y.abs() <= hy {
+                    out.push(k);
+                }
+            }
+        }
+        out
+    }
 }
 
 /// A doorway or open passage recognised during exploration.

@@ -93,19 +93,8 @@ pub fn segment_rooms(
     // The detector reports each carrier's oriented box: the floor under a carrier standing on it
     // is part of the house, though the LiDAR never sees it.
     for s in carriers.iter().filter(|s| s.elevation_m < 0.05) {
-        let pose = godhs_scene::Pose2::new(s.position[0], s.position[1], s.yaw_rad);
-        let (hx, hy) = (s.size_m[0] / 2.0, s.size_m[1] / 2.0);
-        let reach = hx.hypot(hy);
-        let lo = g.cell_of(Point2::new(s.position[0] - reach, s.position[1] - reach));
-        let hi = g.cell_of(Point2::new(s.position[0] + reach, s.position[1] + reach));
-        for j in lo.1..=hi.1 {
-            for i in lo.0..=hi.0 {
-                let Some(idx) = g.index((i, j)) else { continue };
-                let l = pose.inverse_transform(g.center((i, j)));
-                if l.x.abs() <= hx && l.y.abs() <= hy {
-                    known[idx] = true;
-                }
-            }
+        for k in s.footprint_cells(&g, 0.0) {
+            known[k] = true;
         }
     }
 

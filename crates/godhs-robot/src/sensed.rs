@@ -25,21 +25,9 @@ pub fn navigable(
     let g = map.geometry;
     let mut blocked: Vec<bool> = (0..g.len()).map(|k| map.state(k) != CellState::Free).collect();
     // A cell is blocked when it comes within a cell of the box (a reported box is an estimate).
-    let cell = g.resolution_m;
     for s in carriers.iter().filter(|s| s.elevation_m < base.body_height_m) {
-        let pose = godhs_scene::Pose2::new(s.position[0], s.position[1], s.yaw_rad);
-        let (hx, hy) = (s.size_m[0] / 2.0 + cell, s.size_m[1] / 2.0 + cell);
-        let reach = hx.hypot(hy);
-        let lo = g.cell_of(Point2::new(s.position[0] - reach, s.position[1] - reach));
-        let hi = g.cell_of(Point2::new(s.position[0] + reach, s.position[1] + reach));
-        for j in lo.1..=hi.1 {
-            for i in lo.0..=hi.0 {
-                let Some(k) = g.index((i, j)) else { continue };
-                let l = pose.inverse_transform(g.center((i, j)));
-                if l.x.abs() < hx && l.y.abs() < hy {
-                    blocked[k] = true;
-                }
-            }
+        for k in s.footprint_cells(&g, g.resolution_m) {
+            blocked[k] = true;
         }
     }
     // A range hit marks the cell it lands in; the surface can lie up to a cell nearer than that

@@ -376,6 +376,13 @@ impl Simulator {
         new
     }
 
+    /// What perception reports of the scene's carrier `id` when it sees it (for tests and tools:
+    /// a search learns carriers only from [`godhs_robot::Robot::carriers`]).
+    pub fn sighting(&self, id: &CarrierId) -> Option<CarrierSighting> {
+        let i = self.carrier_index(id.as_str()).ok()?;
+        Some(self.sighting_of(i, self.scene.layout().carriers[i].label.clone()))
+    }
+
     /// What perception reports of layout carrier `i` under `label`.
     fn sighting_of(&self, i: usize, label: String) -> CarrierSighting {
         let c = &self.scene.layout().carriers[i];
