@@ -60,7 +60,8 @@ pub fn shape_of(s: &CarrierSighting) -> CarrierShape {
 
 /// Solids that may hide things from the camera: every carrier of `carriers` as its closed
 /// optical shape (owner `Carrier(k)`, `k` its index in `carriers`), and every row run of
-/// occupied cells of `map` outside all carriers' boxes (grown by one cell) as a wall block.
+/// occupied cells of `map` outside all carriers' boxes (grown by one cell) as wall blocks, row
+/// runs with the same columns in consecutive rows merged.
 pub fn occluders(map: &OccupancyMap, carriers: &[CarrierSighting]) -> Vec<Solid> {
     let mut out: Vec<Solid> = Vec::new();
     for (k, s) in carriers.iter().enumerate() {
@@ -80,10 +81,15 @@ pub fn occluders(map: &OccupancyMap, carriers: &[CarrierSighting]) -> Vec<Solid>
             map.state(k) == CellState::Occupied && !under_carrier(g.center((i, j)))
         })
     };
+    // Row runs of wall cells, then runs with the same columns in consecutive rows merged into
+    // one block (a wall along y is one block, not one per row).
     let (nx, ny) = (g.width as i32, g.height as i32);
-    for j in 0..ny {
+    let mut open: std::collections::BTreeMap<(i32, i32), i32> = Default::default();
+    let mut blocks: Vec<(i32, i32, i32, i32)> = Vec::new();
+    for j in 0..=ny {
+        let mut runs: Vec<(i32, i32)> = Vec::new();
         let mut i = 0;
-        while i < nx {
+        while j < ny && i < nx {
             if !wall(i, j) {
                 i += 1;
                 continue;
@@ -92,14 +98,30 @@ pub fn occluders(map: &OccupancyMap, carriers: &[CarrierSighting]) -> Vec<Solid>
             while i < nx && wall(i, j) {
                 i += 1;
             }
-            let (a, b) = (g.center((start, j)), g.center((i - 1, j)));
-            out.push(Solid::new(
-                Owner::Wall(out.len()),
-                [(a.x + b.x) / 2.0, a.y, WALL_HEIGHT_M / 2.0],
-                [(b.x - a.x + g.resolution_m) / 2.0, g.resolution_m / 2.0, WALL_HEIGHT_M / 2.0],
-                0.0,
-            ));
+            runs.push((start, i - 1));
         }
+        let ended: Vec<(i32, i32)> = open.keys().filter(|r| !runs.contains(r)).copied().collect();
+        for r in ended {
+            let j0 = open.remove(&r).unwrap_or(j);
+            blocks.push((r.0, r.1, j0, j - 1));
+        }
+        for r in runs {
+            open.entry(r).or_insert(j);
+        }
+    }
+    blocks.sort_unstable();
+    for (i0, i1, j0, j1) in blocks {
+        let (a, b) = (g.center((i0, j0)), g.center((i1, j1)));
+        out.push(Solid::new(
+            Owner::Wall(out.len()),
+            [(a.x + b.x) / 2.0, (a.y + b.y) / 2.0, WALL_HEIGHT_M / 2.0],
+            [
+                (b.x - a.x + g.resolution_m) / 2.0,
+                (b.y - a.y + g.resolution_m) / 2.0,
+                WALL_HEIGHT_M / 2.0,
+            ],
+            0.0,
+        ));
     }
     out
 }
@@ -128,4 +150,49 @@ pub fn field_from(g: &GridGeometry, navigable: &[bool], from: Point2) -> Vec<f64
     }
     passable[s] = true;
     distance_field(g, &passable, &[s])
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::grid::GridGeometry;
+
+    /// A 3 m x 2 m map, free, with an L of occupied cells: a wall along y and one along x.
+    fn map() -> (OccupancyMap, Vec<usize>) {
+        let g = GridGeometry::covering(Point2::new(0.0, 0.0), Point2::new(3.0, 2.0), 0.05);
+        let mut m = OccupancyMap::new(g);
+        for j in 0..g.height as i32 {
+            let y = g.center((0, j)).y;
+            m.integrate_beam(Point2::new(0.0, y), Point2::new(2.99, y), false);
+        }
+        let wall: Vec<usize> = (0..g.len())
+            .filter(|&k| {
+                let c = g.center(g.cell(k));
+                (c.x > 1.0 && c.x < 1.1 && c.y > 0.2) || (c.y > 1.8 && c.y < 1.9 && c.x > 1.0)
+            })
+            .collect();
+        m.observe_obstacles(&wall);
+        (m, wall)
+    }
+
+    #[test]
+    fn wall_blocks_cover_exactly_the_occupied_cells_in_few_blocks() {
+        let (m, wall) = map();
+        let g = m.geometry;
+        let solids = occluders(&m, &[]);
+        // Two walls: the one along y merges its rows into one block, the one along x has its
+        // two rows; the corner splits the y wall where the rows differ.
+        assert!(solids.len() <= 4, "{} blocks", solids.len());
+        let inside = |s: &Solid, p: Point2| {
+            (p.x as f32 - s.aabb.mins.x) >= 0.0
+                && (s.aabb.maxs.x - p.x as f32) >= 0.0
+                && (p.y as f32 - s.aabb.mins.y) >= 0.0
+                && (s.aabb.maxs.y - p.y as f32) >= 0.0
+        };
+        for k in 0..g.len() {
+            let c = g.center(g.cell(k));
+            let covered = solids.iter().any(|s| inside(s, c));
+            assert_eq!(covered, wall.contains(&k), "cell {:?}", g.cell(k));
+        }
+    }
 }
