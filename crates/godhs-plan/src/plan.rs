@@ -268,19 +268,25 @@ pub struct World<'a> {
 }
 
 impl Planner {
-    /// A planner for the robot of `sim` (its camera, time model) with `config`.
+    /// A planner for the robot of `sim` (its camera, time model) with the compiled-in Panda
+    /// model and `config`.
     pub fn new(sim: &RobotSpec, config: PlanConfig) -> Result<Self, PlannerError> {
-        let model = PandaModel::load()?;
-        let ik = PandaIk::new(&model, config.ik);
+        Ok(Self::for_arm(sim, &PandaModel::load()?, config))
+    }
+
+    /// A planner for a robot described by `sim` whose arm is `model` (a robot's own
+    /// [`godhs_robot::Robot::panda`]: no URDF is read again).
+    pub fn for_arm(sim: &RobotSpec, model: &PandaModel, config: PlanConfig) -> Self {
+        let ik = PandaIk::new(model, config.ik);
         let mut config = config;
         config.view.camera = sim.camera;
-        Ok(Self {
+        Self {
             config,
             ik,
             speeds: model.max_speeds(),
             sim: *sim,
             hand_from_camera: camera_from_hand(Isometry3::identity()).inverse(),
-        })
+        }
     }
 
     /// The IK solver.

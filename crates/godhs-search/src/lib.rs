@@ -41,9 +41,6 @@ pub enum SearchError {
     /// The target is empty.
     #[error("the target is empty; name the object to find (for example --target orange)")]
     EmptyTarget,
-    /// The planner could not be built.
-    #[error(transparent)]
-    Planner(#[from] godhs_plan::plan::PlannerError),
 }
 
 /// A robot after exploration (Algorithm 1, lines 2-8), to run several searches from the same
@@ -100,13 +97,12 @@ pub fn search_robot<R: Robot, E>(
     if target.trim().is_empty() {
         return Err(SearchError::EmptyTarget);
     }
-    engine::run(
+    Ok(engine::run(
         robot,
         &explored.referee,
         (explored.time_s, explored.path_m, explored.coverage, explored.seed),
         reasoner,
         target,
         config,
-    )
-    .map_err(SearchError::Planner)
+    ))
 }

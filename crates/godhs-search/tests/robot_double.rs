@@ -354,14 +354,7 @@ fn skips(r: &SearchReport) -> Vec<String> {
 
 #[test]
 fn every_strategy_finds_the_orange_in_the_cabinet_of_the_scripted_robot() {
-    for s in [
-        Strategy::Godhs,
-        Strategy::Coverage,
-        Strategy::Random,
-        Strategy::Oracle,
-        Strategy::Flat,
-        Strategy::GodhsPlus,
-    ] {
+    for s in Strategy::ALL {
         let r = search(Faults::default(), s, "orange");
         assert!(
             matches!(&r.outcome, Outcome::Found { carrier, feature, .. } if carrier == "cabinet" && feature == "inside"),

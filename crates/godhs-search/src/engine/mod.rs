@@ -63,7 +63,7 @@ use godhs_reason::{Decision, ReasonError, Reasoner};
 use godhs_robot::camera::DetectionKind;
 use godhs_robot::perception::CarrierObservation;
 use godhs_robot::referee::Referee;
-use godhs_robot::segment::{segment_robot, Segmentation};
+use godhs_robot::segment::{segment_rooms, Segmentation};
 use godhs_robot::Robot;
 use godhs_scene::{Feature, Point2, Pose2};
 use rand::SeedableRng;
@@ -166,10 +166,11 @@ pub(crate) fn run(
     reasoner: &dyn Reasoner,
     target: &str,
     cfg: &SearchConfig,
-) -> Result<SearchReport, godhs_plan::plan::PlannerError> {
-    let planner = Planner::new(&robot.spec(), cfg.plan)?;
-    let seg = segment_robot(&*robot);
+) -> SearchReport {
+    let planner = Planner::for_arm(&robot.spec(), robot.panda(), cfg.plan);
     let world = SensedWorld::of(&*robot);
+    // Rooms on the same sensed floor the planner uses (computed once).
+    let seg = segment_rooms(robot.map(), &world.navigable, &world.carriers, &robot.doors());
     let known: Vec<Known> = world
         .carriers
         .iter()
@@ -246,14 +247,14 @@ pub(crate) fn run(
     let route = route_points(&e.robot.trail()[e.trail0.min(e.robot.trail().len())..]);
     e.push(Event::Route { t_s: e.now(), points: route });
     e.push(Event::End { t_s: r6(e.robot.time_s() - e.t0), outcome: outcome.name().to_owned() });
-    Ok(SearchReport {
+    SearchReport {
         target: e.target.clone(),
         strategy: cfg.strategy,
         reasoner: reasoner.name().to_owned(),
         outcome,
         metrics,
         trace: e.trace,
-    })
+    }
 }
 
 /// The segmented room holding a point, or the one whose centroid is nearest.
