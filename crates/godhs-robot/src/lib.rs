@@ -9,8 +9,8 @@
 //! handle, the [`referee::Referee`], which the planner never receives.
 //!
 //! What works on any robot's map lives here, so that a real robot's map gets the same
-//! processing: occupancy grids and distance fields ([`grid`], [`map`]), room segmentation
-//! ([`segment`]), the planner's occluders from sensed data ([`sensed`]). So does the Panda's
+//! processing: occupancy grids and distance fields ([`grid`], [`map`]), frontier exploration
+//! ([`frontier`]), room segmentation ([`segment`]), the planner's occluders from sensed data ([`sensed`]). So does the Panda's
 //! kinematic model, read from its URDF once ([`panda`]), and the camera's geometry and
 //! detections ([`camera`]).
 //!
@@ -23,6 +23,7 @@
 //! - items: label and position, from inspection views only, never an id.
 
 pub mod camera;
+pub mod frontier;
 pub mod grid;
 pub mod map;
 pub mod panda;
@@ -35,5 +36,6 @@ pub mod solid;
 pub mod spec;
 
 pub use robot::{
-    ActionError, ExplorationReport, ExploreOutcome, NavError, Robot, Travel, OPEN_REACH_M,
+    explore_to_completion, ActionError, ExplorationReport, ExploreOutcome, ExploreStep, NavError,
+    Robot, Travel, OPEN_REACH_M,
 };

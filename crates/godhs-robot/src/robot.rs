@@ -78,6 +78,10 @@ pub enum ActionError {
         /// The reach.
         reach_m: f64,
     },
+    /// This robot cannot do that at all (a real robot cannot render a view from a pose its
+    /// camera is not at).
+    #[error("{0} is not supported by this robot")]
+    Unsupported(String),
 }
 
 /// What a navigation that arrived cost.
@@ -97,6 +101,23 @@ pub enum ExploreOutcome {
     Complete,
     /// The goal guard was hit.
     GoalLimit,
+}
+
+/// What one step of exploration did.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum ExploreStep {
+    /// The robot drove towards a frontier goal (and scanned on the way).
+    Drove {
+        /// The goal.
+        goal: Point2,
+        /// Whether it got there (else something it sensed on the way stopped it).
+        arrived: bool,
+        /// What the drive cost.
+        travel: Travel,
+    },
+    /// Exploration is over; the next step starts a new one.
+    Finished(ExploreOutcome),
 }
 
 /// What exploration achieved.
@@ -136,8 +157,14 @@ pub trait Robot {
     fn joints(&self) -> [f64; 7];
     /// The occupancy map built so far (M_S).
     fn map(&self) -> &OccupancyMap;
-    /// Explores until no reachable frontier is left (Algorithm 1, lines 2-8).
-    fn explore(&mut self) -> ExplorationReport;
+    /// One step of exploration (Algorithm 1, lines 2-8): choose the next frontier goal on the
+    /// robot's own map ([`crate::frontier::Frontier`]) and drive towards it, sensing on the way.
+    fn explore_step(&mut self) -> ExploreStep;
+    /// Explores until no reachable frontier is left: [`explore_to_completion`] by default; a
+    /// simulator adds what only it knows (the reachable floor, hence coverage).
+    fn explore(&mut self) -> ExplorationReport {
+        explore_to_completion(self)
+    }
     /// Carriers recognised so far, by track id.
     fn carriers(&self) -> Vec<CarrierSighting>;
     /// Doorways and open passages recognised so far.
@@ -150,6 +177,13 @@ pub trait Robot {
     fn set_open(&mut self, track: &str, open: bool) -> Result<(), ActionError>;
     /// One inspection view from the hand camera's current pose.
     fn look(&mut self) -> Vec<Detection>;
+    /// The detections of a view from camera pose `camera`, where the robot can take one without
+    /// moving its camera there (a simulator renders it; no time passes). A real robot cannot:
+    /// the default answers [`ActionError::Unsupported`].
+    fn look_from(&mut self, camera: &CameraPose) -> Result<Vec<Detection>, ActionError> {
+        let _ = camera;
+        Err(ActionError::Unsupported("a view from a pose the camera is not at".into()))
+    }
     /// The hand camera's pose in the world.
     fn camera_pose(&self) -> CameraPose;
     /// A focused scan of tracked carrier `track` from the given camera positions.
@@ -166,4 +200,29 @@ pub trait Robot {
     fn trail(&self) -> &[Point2];
     /// The robot's log of its actions.
     fn log(&self) -> &[LogEntry];
+}
+
+/// Runs [`Robot::explore_step`] until exploration is finished, and reports what it took. The
+/// floor explored is what the map knows as free; the reachable floor and coverage, which only a
+/// simulator knows, are reported as zero.
+pub fn explore_to_completion<R: Robot + ?Sized>(robot: &mut R) -> ExplorationReport {
+    let (t0, d0) = (robot.time_s(), robot.base_path_m());
+    let mut goals = 0;
+    let outcome = loop {
+        match robot.explore_step() {
+            ExploreStep::Drove { .. } => goals += 1,
+            ExploreStep::Finished(outcome) => break outcome,
+        }
+    };
+    let map = robot.map();
+    let free = crate::map::count(&map.free_mask()) as f64 * map.geometry.cell_area_m2();
+    ExplorationReport {
+        outcome,
+        goals,
+        path_m: robot.base_path_m() - d0,
+        time_s: robot.time_s() - t0,
+        explored_free_m2: free,
+        reachable_free_m2: 0.0,
+        coverage: 0.0,
+    }
 }

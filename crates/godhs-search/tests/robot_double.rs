@@ -12,7 +12,7 @@ use godhs_robot::panda::{arm_base_in_world, camera_from_hand, PandaModel, HOME_J
 use godhs_robot::perception::{CarrierObservation, CarrierSighting, DoorSighting, LogEntry};
 use godhs_robot::referee::{Referee, TrueMap};
 use godhs_robot::spec::RobotSpec;
-use godhs_robot::{ActionError, ExplorationReport, ExploreOutcome, NavError, Robot, Travel};
+use godhs_robot::{ActionError, ExploreOutcome, ExploreStep, NavError, Robot, Travel};
 use godhs_scene::{Feature, Point2, Point3, Pose2};
 use godhs_search::trace::Event;
 use godhs_search::{search_robot, Explored, Outcome, SearchConfig, SearchReport, Strategy};
@@ -182,16 +182,9 @@ impl Robot for Double {
     fn map(&self) -> &OccupancyMap {
         &self.map
     }
-    fn explore(&mut self) -> ExplorationReport {
-        ExplorationReport {
-            outcome: ExploreOutcome::Complete,
-            goals: 0,
-            path_m: 0.0,
-            time_s: 0.0,
-            explored_free_m2: 24.0,
-            reachable_free_m2: 0.0,
-            coverage: 0.0,
-        }
+    fn explore_step(&mut self) -> ExploreStep {
+        // The room is mapped whole from the start.
+        ExploreStep::Finished(ExploreOutcome::Complete)
     }
     fn carriers(&self) -> Vec<CarrierSighting> {
         let lost = self.faults.lose_track.filter(|_| self.scans > 0);

@@ -7,7 +7,7 @@ use godhs_robot::panda::PandaModel;
 use godhs_robot::perception::{CarrierObservation, CarrierSighting, DoorSighting, LogEntry};
 use godhs_robot::referee::Referee;
 use godhs_robot::spec::RobotSpec;
-use godhs_robot::{ActionError, ExplorationReport, NavError, Robot, Travel};
+use godhs_robot::{ActionError, ExplorationReport, ExploreStep, NavError, Robot, Travel};
 use godhs_scene::{Point2, Point3, Pose2};
 
 use crate::Simulator;
@@ -40,6 +40,10 @@ impl Robot for Simulator {
         Simulator::map(self)
     }
 
+    fn explore_step(&mut self) -> ExploreStep {
+        Simulator::explore_step(self)
+    }
+
     fn explore(&mut self) -> ExplorationReport {
         Simulator::explore(self)
     }
@@ -68,6 +72,10 @@ impl Robot for Simulator {
 
     fn look(&mut self) -> Vec<Detection> {
         Simulator::look(self)
+    }
+
+    fn look_from(&mut self, camera: &CameraPose) -> Result<Vec<Detection>, ActionError> {
+        Ok(self.detect_from(camera))
     }
 
     fn camera_pose(&self) -> CameraPose {

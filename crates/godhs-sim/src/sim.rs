@@ -68,6 +68,8 @@ pub struct Simulator {
     start: Pose2,
     trail: Vec<Point2>,
     seen_items: Vec<Detection>,
+    /// The exploration under way, between `Robot::explore_step`s.
+    pub(crate) frontier: Option<godhs_robot::frontier::Frontier>,
 }
 
 impl Simulator {
@@ -107,6 +109,7 @@ impl Simulator {
             start,
             trail: vec![start.position()],
             seen_items: Vec::new(),
+            frontier: None,
         };
         if !sim.truth.is_navigable(start.position()) {
             let g = sim.truth.geometry;

@@ -70,6 +70,42 @@ fn the_flat_is_explored_and_segmented() {
 }
 
 #[test]
+fn exploring_step_by_step_is_exploring_to_completion() {
+    use godhs_robot::{ExploreStep, Robot};
+    let scene = two_rooms(true, (2.0, 1.5), FRIDGE, ORANGE);
+    let mut whole = Simulator::new(scene.clone(), SimConfig::default(), 5).unwrap();
+    let report = whole.explore();
+    let mut steps = Simulator::new(scene, SimConfig::default(), 5).unwrap();
+    let mut goals = 0;
+    let end = loop {
+        match steps.explore_step() {
+            ExploreStep::Drove { travel, .. } => {
+                assert!(travel.length_m >= 0.0 && travel.time_s >= 0.0);
+                goals += 1;
+            }
+            ExploreStep::Finished(end) => break end,
+        }
+    };
+    assert_eq!((end, goals), (report.outcome, report.goals));
+    assert_eq!(steps.log_jsonl(), whole.log_jsonl());
+    assert_eq!(steps.map().states(), whole.map().states());
+    // The robot's own view of exploration knows no reachable floor; the simulator's does.
+    let mut own =
+        Simulator::new(two_rooms(true, (2.0, 1.5), FRIDGE, ORANGE), SimConfig::default(), 5)
+            .unwrap();
+    let mine = godhs_robot::explore_to_completion(&mut own);
+    assert_eq!((mine.goals, mine.coverage, mine.reachable_free_m2), (report.goals, 0.0, 0.0));
+    // A view from a pose the camera is not at: the simulator renders it, costing nothing.
+    let cam = godhs_sim::camera::camera_looking_at(
+        Point3::new(2.0, 1.5, 1.2),
+        Point3::new(0.5, 1.5, 1.0),
+    );
+    let t = Robot::time_s(&own);
+    assert!(Robot::look_from(&mut own, &cam).unwrap().iter().any(|d| d.label == "fridge"));
+    assert_eq!(Robot::time_s(&own), t);
+}
+
+#[test]
 fn a_world_without_doors_terminates_and_stays_in_its_room() {
     let mut sim =
         Simulator::new(two_rooms(false, (2.0, 1.5), "", ""), SimConfig::default(), 0).unwrap();
