@@ -25,3 +25,30 @@ impl Engine<'_> {
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::super::double::{carrier_order, decisions, search_with, Faults, Prefer};
+    use crate::Strategy;
+
+    #[test]
+    fn flat_ranks_every_carrier_of_the_house_once_and_follows_the_ranking() {
+        for prefer in [vec!["counter", "table", "cabinet"], vec!["table", "cabinet", "counter"]] {
+            let r = search_with(Faults::default(), Strategy::Flat, "orange", &Prefer(prefer), 0);
+            let sorts = decisions(&r, "sort_carriers");
+            assert_eq!(sorts.len(), 1);
+            let mut all = sorts[0].candidates.clone();
+            all.sort();
+            assert_eq!(all, ["cabinet", "counter", "table"]);
+            // No rooms: neither InferRoom, SortRooms nor ClassifyCarrier is asked.
+            for q in ["infer_room", "sort_rooms", "classify_carrier"] {
+                assert!(decisions(&r, q).is_empty(), "{q}");
+            }
+            // In the answer's order, up to the cabinet, which holds the orange.
+            let order = carrier_order(&r);
+            assert_eq!(order, sorts[0].answer[..order.len()]);
+            assert_eq!(order.last().map(String::as_str), Some("cabinet"));
+            assert!(r.metrics.success);
+        }
+    }
+}

@@ -178,3 +178,58 @@ impl Engine<'_> {
         false
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::super::double::{carrier_order, decisions, search_with, units, Faults, Prefer};
+    use crate::trace::Event;
+    use crate::{SearchReport, Strategy};
+
+    fn godhs(prefer: Vec<&'static str>) -> SearchReport {
+        search_with(Faults::default(), Strategy::Godhs, "orange", &Prefer(prefer), 0)
+    }
+
+    fn scans(r: &SearchReport) -> Vec<String> {
+        r.trace
+            .iter()
+            .filter_map(|e| match e {
+                Event::Scan { carrier, .. } => Some(carrier.clone()),
+                _ => None,
+            })
+            .collect()
+    }
+
+    #[test]
+    fn godhs_asks_the_five_queries_in_the_papers_order_and_looks_where_they_point() {
+        let r = godhs(vec!["cabinet", "inside"]);
+        let asked: Vec<String> = r
+            .trace
+            .iter()
+            .filter_map(|e| match e {
+                Event::Decision { record, .. } => Some(record.query.clone()),
+                _ => None,
+            })
+            .collect();
+        assert_eq!(
+            asked,
+            ["infer_room", "sort_rooms", "classify_carrier", "sort_carriers", "reason_features"]
+        );
+        assert_eq!(units(&r), [("cabinet".to_owned(), "inside".to_owned())]);
+        assert_eq!(r.metrics.units[0], 1);
+    }
+
+    #[test]
+    fn godhs_searches_carriers_in_the_reasoners_order_and_scans_them_nearest_first() {
+        let likely = godhs(vec!["cabinet", "inside"]);
+        let unlikely = godhs(vec!["counter", "table", "cabinet"]);
+        assert_eq!(carrier_order(&unlikely), ["counter", "table", "cabinet"]);
+        // The focused scans do not follow the ranking: nearest first, the same either way.
+        assert_eq!(scans(&likely), scans(&unlikely));
+        // Dynamic update: after a carrier that did not hold the target, the carriers left are
+        // ranked again, and that call is a re-evaluation.
+        let sorts = decisions(&unlikely, "sort_carriers");
+        assert!(sorts.len() >= 2 && !sorts[0].reevaluation && sorts[1].reevaluation);
+        assert_eq!(sorts[1].candidates, ["table", "cabinet"]);
+        assert!(unlikely.metrics.success && unlikely.metrics.units[0] > likely.metrics.units[0]);
+    }
+}

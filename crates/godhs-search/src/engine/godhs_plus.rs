@@ -262,3 +262,42 @@ fn feature_split(feats: &[Feature], chosen: Option<&[(Feature, f64)]>) -> Vec<f6
     }
     w
 }
+
+#[cfg(test)]
+mod tests {
+    use super::super::double::{search_with, units, Faults, Prefer};
+    use crate::trace::Event;
+    use crate::Strategy;
+
+    #[test]
+    fn godhs_plus_chooses_each_look_by_its_index_and_updates_its_belief_after_a_miss() {
+        let prefer = vec!["counter", "table", "cabinet", "top"];
+        let r = search_with(Faults::default(), Strategy::GodhsPlus, "orange", &Prefer(prefer), 0);
+        let beliefs: Vec<(String, String, f64, f64, f64, f64, f64)> = r
+            .trace
+            .iter()
+            .filter_map(|e| match e {
+                Event::Belief { carrier, feature, p, miss, cost_s, index, mass, .. } => {
+                    Some((carrier.clone(), feature.clone(), *p, *miss, *cost_s, *index, *mass))
+                }
+                _ => None,
+            })
+            .collect();
+        // Every look was a belief's choice, in the same order.
+        let chosen: Vec<(String, String)> =
+            beliefs.iter().map(|b| (b.0.clone(), b.1.clone())).collect();
+        assert_eq!(units(&r), chosen);
+        for (_, _, p, miss, cost_s, index, mass) in &beliefs {
+            assert!((0.0..=1.0).contains(p) && (0.0..=1.0).contains(mass) && *cost_s > 0.0);
+            assert!((index - p * (1.0 - miss) / cost_s).abs() <= 1e-5 * index.max(1.0));
+        }
+        // After each miss the mass still in play shrinks.
+        assert!(beliefs.windows(2).all(|w| w[1].6 < w[0].6), "{beliefs:?}");
+        // Unit by unit, not carrier by carrier: the second look leaves the first carrier while
+        // it still has features to look at.
+        assert_eq!(chosen[0].0, "counter");
+        assert_ne!(chosen[1].0, "counter");
+        assert!(chosen[2..].iter().any(|(c, _)| c == "counter"));
+        assert!(r.metrics.success);
+    }
+}

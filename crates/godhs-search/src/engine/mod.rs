@@ -72,6 +72,8 @@ use rand_chacha::ChaCha8Rng;
 use crate::config::{SearchConfig, Strategy};
 
 mod coverage;
+#[cfg(test)]
+mod double;
 mod flat;
 mod godhs;
 mod godhs_plus;

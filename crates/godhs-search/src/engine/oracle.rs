@@ -39,3 +39,18 @@ impl Engine<'_> {
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::super::double::{search_with, units, Faults, Prefer};
+    use crate::Strategy;
+
+    #[test]
+    fn the_oracle_looks_first_where_the_referee_says_the_target_is() {
+        for (target, unit) in [("orange", ("cabinet", "inside")), ("cup", ("table", "top"))] {
+            let r = search_with(Faults::default(), Strategy::Oracle, target, &Prefer(vec![]), 0);
+            assert_eq!(units(&r), vec![(unit.0.to_owned(), unit.1.to_owned())], "{target}");
+            assert!(r.metrics.success && r.metrics.reasoner_calls == 0);
+        }
+    }
+}

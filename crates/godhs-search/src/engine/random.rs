@@ -36,3 +36,29 @@ impl Engine<'_> {
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::super::double::{carrier_order, search_with, units, Faults, Prefer};
+    use crate::Strategy;
+
+    fn random(seed: u64) -> crate::SearchReport {
+        search_with(Faults::default(), Strategy::Random, "orange", &Prefer(vec!["cabinet"]), seed)
+    }
+
+    #[test]
+    fn random_is_the_same_for_a_seed_and_differs_between_seeds() {
+        assert_eq!(units(&random(3)), units(&random(3)));
+        let runs: Vec<_> = (0..8).map(random).collect();
+        assert!(runs.iter().all(|r| r.metrics.success && r.metrics.reasoner_calls == 0));
+        let carrier_orders: std::collections::BTreeSet<Vec<String>> =
+            runs.iter().map(carrier_order).collect();
+        assert!(carrier_orders.len() >= 2, "{carrier_orders:?}");
+        // The cabinet's features come in more than one order too.
+        let cabinet: std::collections::BTreeSet<Vec<String>> = runs
+            .iter()
+            .map(|r| units(r).into_iter().filter(|(c, _)| c == "cabinet").map(|(_, f)| f).collect())
+            .collect();
+        assert!(cabinet.len() >= 2, "{cabinet:?}");
+    }
+}

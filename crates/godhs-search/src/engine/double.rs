@@ -1,10 +1,14 @@
-//! Every strategy against a scripted in-memory robot (a test double of `godhs_robot::Robot`:
-//! a hand-made map of one room, three carriers, an orange in the closed cabinet), so the search
-//! logic is tested without the simulator; and each robot failure the search must survive
-//! (navigation aborted, an empty scan, an open refused, a detection with NaN values, a tracker
-//! id that disappears) gives a typed outcome in the trace and the search goes on.
+//! A scripted in-memory robot for unit tests of the search (a test double of
+//! `godhs_robot::Robot`: a hand-made map of one 6 m x 4 m kitchen, three carriers, an orange in
+//! the closed cabinet and a cup on the table), a reasoner that ranks by a fixed preference, and
+//! what the tests read from a trace. Every strategy module tests its order against it; the tests
+//! here cover the robot failures a search must survive (navigation aborted, an empty scan, an
+//! open refused, a detection with NaN values, a tracker id that disappears): each gives a typed
+//! outcome in the trace and the search goes on.
 
+use godhs_reason::clean::Prepared;
 use godhs_reason::EmbeddedReasoner;
+use godhs_reason::{Decision, OrderReasoner, ReasonError, Reasoner};
 use godhs_robot::camera::{in_frustum, CameraPose, Detection, DetectionKind};
 use godhs_robot::grid::GridGeometry;
 use godhs_robot::map::OccupancyMap;
@@ -14,38 +18,39 @@ use godhs_robot::referee::{Referee, TrueMap};
 use godhs_robot::spec::RobotSpec;
 use godhs_robot::{ActionError, ExploreOutcome, ExploreStep, NavError, Robot, Travel};
 use godhs_scene::{Feature, Point2, Point3, Pose2};
-use godhs_search::trace::Event;
-use godhs_search::{search_robot, Explored, Outcome, SearchConfig, SearchReport, Strategy};
+
+use crate::trace::{DecisionRecord, Event};
+use crate::{search_robot, Explored, SearchConfig, SearchReport, Strategy};
 
 /// What the double does wrong, if anything.
 #[derive(Debug, Clone, Default)]
-struct Faults {
+pub(super) struct Faults {
     /// Navigation to a goal within 1.6 m of this point is aborted.
-    abort_near: Option<Point2>,
+    pub(super) abort_near: Option<Point2>,
     /// The focused scan of this track returns no points.
-    empty_scan: Option<&'static str>,
+    pub(super) empty_scan: Option<&'static str>,
     /// Opening anything is refused.
-    refuse_open: bool,
+    pub(super) refuse_open: bool,
     /// Every view also reports an item with NaN coordinates.
-    nan_detection: bool,
+    pub(super) nan_detection: bool,
     /// This track disappears from perception after the first scan.
-    lose_track: Option<&'static str>,
+    pub(super) lose_track: Option<&'static str>,
     /// The base starts 0.28 m from the wall, inside the sensed floor's margin (a real base ends
     /// up so after a map update brings an obstacle nearer).
-    start_at_the_margin: bool,
+    pub(super) start_at_the_margin: bool,
 }
 
 /// One 6 m x 4 m room, walls all round, seen whole.
 #[derive(Debug, Clone)]
-struct Double {
-    spec: RobotSpec,
+pub(super) struct Double {
+    pub(super) spec: RobotSpec,
     panda: PandaModel,
-    map: OccupancyMap,
-    carriers: Vec<CarrierSighting>,
+    pub(super) map: OccupancyMap,
+    pub(super) carriers: Vec<CarrierSighting>,
     /// Items: label, position, the carrier that must be open to see it.
     items: Vec<(&'static str, [f64; 3], Option<&'static str>)>,
     open: Vec<String>,
-    pose: Pose2,
+    pub(super) pose: Pose2,
     joints: [f64; 7],
     time_s: f64,
     path_m: f64,
@@ -80,7 +85,7 @@ fn sighting(
 }
 
 impl Double {
-    fn new(faults: Faults) -> Self {
+    pub(super) fn new(faults: Faults) -> Self {
         let g = GridGeometry::covering(Point2::new(-0.5, -0.5), Point2::new(6.5, 4.5), 0.05);
         let mut map = OccupancyMap::new(g);
         // Free floor row by row, then the walls.
@@ -137,7 +142,7 @@ impl Double {
     }
 
     /// The evaluator's view of the same room: the scene and the floor as the double has it.
-    fn referee(&self) -> Referee {
+    pub(super) fn referee(&self) -> Referee {
         let text = r#"{"format": "godhs-scene/1", "name": "double",
           "robot_start": {"x": 3.0, "y": 0.6, "yaw_rad": 0.0},
           "rooms": [{"id": "k", "type": "kitchen", "polygon": [[0,0],[6,0],[6,4],[0,4]]}],
@@ -206,7 +211,7 @@ impl Robot for Double {
         self.pose = goal;
         self.path_m += length_m;
         self.trail.push(goal.position());
-        self.record("navigate", time_s, length_m, String::new());
+        self.record("navigate", time_s, length_m, format!("{} {}", goal.x, goal.y));
         Ok(Travel { length_m, time_s })
     }
     fn move_arm(&mut self, q: [f64; 7]) -> Result<f64, ActionError> {
@@ -320,22 +325,117 @@ impl Robot for Double {
     }
 }
 
-fn search(faults: Faults, strategy: Strategy, target: &str) -> SearchReport {
-    let robot = Double::new(faults);
-    let explored = Explored {
-        referee: robot.referee(),
-        robot,
-        time_s: 0.0,
-        path_m: 0.0,
-        coverage: 1.0,
-        seed: 0,
-    };
-    let mut robot = explored.robot.clone();
-    let cfg = SearchConfig { strategy, ..SearchConfig::default() };
-    search_robot(&mut robot, &explored, &EmbeddedReasoner, target, &cfg).unwrap()
+/// A reasoner that ranks candidates by the first entry of `prefer` their label contains
+/// (those matching none keep their order, after the others) and selects every candidate; no
+/// probabilities, so godhs-plus weighs by rank.
+pub(super) struct Prefer(pub(super) Vec<&'static str>);
+
+impl Reasoner for Prefer {
+    fn name(&self) -> &str {
+        "prefer"
+    }
+
+    fn decide(&self, prepared: &Prepared) -> Result<Decision, ReasonError> {
+        let rank =
+            |label: &str| self.0.iter().position(|p| label.contains(p)).unwrap_or(usize::MAX);
+        let mut order: Vec<usize> = (0..prepared.query.candidates.len()).collect();
+        order.sort_by_key(|&i| rank(&prepared.query.candidates[i].label));
+        let mut ranked = prepared.clone();
+        ranked.query.candidates =
+            order.iter().map(|&i| prepared.query.candidates[i].clone()).collect();
+        ranked.keys = order.iter().map(|&i| prepared.keys[i].clone()).collect();
+        OrderReasoner.decide(&ranked)
+    }
 }
 
-fn skips(r: &SearchReport) -> Vec<String> {
+/// One search of the double.
+pub(super) fn search_with(
+    faults: Faults,
+    strategy: Strategy,
+    target: &str,
+    reasoner: &dyn Reasoner,
+    seed: u64,
+) -> SearchReport {
+    searched(faults, strategy, target, reasoner, seed).0
+}
+
+/// One search of the double, and the robot after it.
+pub(super) fn searched(
+    faults: Faults,
+    strategy: Strategy,
+    target: &str,
+    reasoner: &dyn Reasoner,
+    seed: u64,
+) -> (SearchReport, Double) {
+    let robot = Double::new(faults);
+    let explored =
+        Explored { referee: robot.referee(), robot, time_s: 0.0, path_m: 0.0, coverage: 1.0, seed };
+    let mut robot = explored.robot.clone();
+    let cfg = SearchConfig { strategy, seed, ..SearchConfig::default() };
+    let report =
+        search_robot(&mut robot, &explored, reasoner, target, &cfg).expect("the double searches");
+    (report, robot)
+}
+
+/// The goals the robot navigated to, in order.
+pub(super) fn goals(robot: &Double) -> Vec<Point2> {
+    robot
+        .log
+        .iter()
+        .filter(|e| e.action == "navigate")
+        .filter_map(|e| {
+            let (x, y) = e.detail.split_once(' ')?;
+            Some(Point2::new(x.parse().ok()?, y.parse().ok()?))
+        })
+        .collect()
+}
+
+/// One search of the double with the embedded reasoner and seed 0.
+pub(super) fn search(faults: Faults, strategy: Strategy, target: &str) -> SearchReport {
+    search_with(faults, strategy, target, &EmbeddedReasoner, 0)
+}
+
+/// The units looked at (planned or skipped), in order, each once.
+pub(super) fn units(r: &SearchReport) -> Vec<(String, String)> {
+    let mut out: Vec<(String, String)> = Vec::new();
+    for e in &r.trace {
+        let u = match e {
+            Event::Plan { carrier, feature, .. } | Event::Skip { carrier, feature, .. } => {
+                (carrier.clone(), feature.clone())
+            }
+            _ => continue,
+        };
+        if !out.contains(&u) {
+            out.push(u);
+        }
+    }
+    out
+}
+
+/// The carriers in the order their units were first looked at.
+pub(super) fn carrier_order(r: &SearchReport) -> Vec<String> {
+    let mut out: Vec<String> = Vec::new();
+    for (c, _) in units(r) {
+        if !out.contains(&c) {
+            out.push(c);
+        }
+    }
+    out
+}
+
+/// The decisions of query `query` (`sort_carriers`, ...).
+pub(super) fn decisions(r: &SearchReport, query: &str) -> Vec<DecisionRecord> {
+    r.trace
+        .iter()
+        .filter_map(|e| match e {
+            Event::Decision { record, .. } if record.query == query => Some(record.clone()),
+            _ => None,
+        })
+        .collect()
+}
+
+/// Why units or carriers were skipped.
+pub(super) fn skips(r: &SearchReport) -> Vec<String> {
     r.trace
         .iter()
         .filter_map(|e| match e {
@@ -345,113 +445,129 @@ fn skips(r: &SearchReport) -> Vec<String> {
         .collect()
 }
 
-#[test]
-fn every_strategy_finds_the_orange_in_the_cabinet_of_the_scripted_robot() {
-    for s in Strategy::ALL {
-        let r = search(Faults::default(), s, "orange");
-        assert!(
-            matches!(&r.outcome, Outcome::Found { carrier, feature, .. } if carrier == "cabinet" && feature == "inside"),
-            "{s:?}: {:?} {:?}",
-            r.outcome,
-            skips(&r)
-        );
+#[cfg(test)]
+mod tests {
+    use godhs_scene::Point2;
+
+    use super::*;
+    use crate::trace::Event;
+    use crate::Outcome;
+
+    #[test]
+    fn every_strategy_finds_the_orange_in_the_cabinet_of_the_scripted_robot() {
+        for s in Strategy::ALL {
+            let r = search(Faults::default(), s, "orange");
+            assert!(
+                matches!(&r.outcome, Outcome::Found { carrier, feature, .. } if carrier == "cabinet" && feature == "inside"),
+                "{s:?}: {:?} {:?}",
+                r.outcome,
+                skips(&r)
+            );
+        }
+        // The Oracle reads the referee and goes straight there: one unit.
+        let oracle = search(Faults::default(), Strategy::Oracle, "orange");
+        assert_eq!(oracle.metrics.units[0], 1);
     }
-    // The Oracle reads the referee and goes straight there: one unit.
-    let oracle = search(Faults::default(), Strategy::Oracle, "orange");
-    assert_eq!(oracle.metrics.units[0], 1);
-}
 
-#[test]
-fn an_aborted_navigation_is_recorded_and_the_search_goes_on() {
-    // Every goal near the cabinet is refused: the orange cannot be found, the cup still can.
-    let faults = Faults { abort_near: Some(Point2::new(0.35, 2.0)), ..Faults::default() };
-    let r = search(faults.clone(), Strategy::Coverage, "orange");
-    assert!(!r.metrics.success);
-    assert!(skips(&r).iter().any(|s| s.contains("navigation aborted")), "{:?}", skips(&r));
-    let cup = search(faults, Strategy::Coverage, "cup");
-    assert!(cup.metrics.success, "{:?}", skips(&cup));
-}
+    #[test]
+    fn an_aborted_navigation_is_recorded_and_the_search_goes_on() {
+        // Every goal near the cabinet is refused: the orange cannot be found, the cup still can.
+        let faults = Faults { abort_near: Some(Point2::new(0.35, 2.0)), ..Faults::default() };
+        let r = search(faults.clone(), Strategy::Coverage, "orange");
+        assert!(!r.metrics.success);
+        assert!(skips(&r).iter().any(|s| s.contains("navigation aborted")), "{:?}", skips(&r));
+        let cup = search(faults, Strategy::Coverage, "cup");
+        assert!(cup.metrics.success, "{:?}", skips(&cup));
+    }
 
-#[test]
-fn an_empty_scan_skips_the_carrier_with_a_typed_reason() {
-    // The table's scan comes back empty: nothing to plan its units on, each skipped with the
-    // planner's reason; the other carriers are still searched.
-    let r = search(
-        Faults { empty_scan: Some("table"), ..Faults::default() },
-        Strategy::Coverage,
-        "cup",
-    );
-    assert!(!r.metrics.success);
-    let table_skips = r
-        .trace
-        .iter()
-        .filter(|e| matches!(e, Event::Skip { carrier, .. } if carrier == "table"))
-        .count();
-    assert_eq!(table_skips, 3, "{}", godhs_search::trace::to_jsonl(&r.trace));
-    assert_eq!(r.metrics.carriers[0], 3, "every carrier was tried");
-}
+    #[test]
+    fn an_empty_scan_skips_the_carrier_with_a_typed_reason() {
+        // The table's scan comes back empty: nothing to plan its units on, each skipped with the
+        // planner's reason; the other carriers are still searched.
+        let r = search(
+            Faults { empty_scan: Some("table"), ..Faults::default() },
+            Strategy::Coverage,
+            "cup",
+        );
+        assert!(!r.metrics.success);
+        let table_skips = r
+            .trace
+            .iter()
+            .filter(|e| matches!(e, Event::Skip { carrier, .. } if carrier == "table"))
+            .count();
+        assert_eq!(table_skips, 3, "{}", crate::trace::to_jsonl(&r.trace));
+        assert_eq!(r.metrics.carriers[0], 3, "every carrier was tried");
+    }
 
-#[test]
-fn a_refused_open_leaves_the_inside_unsearched_and_says_why() {
-    let r = search(Faults { refuse_open: true, ..Faults::default() }, Strategy::Godhs, "orange");
-    assert!(!r.metrics.success);
-    assert!(skips(&r).iter().any(|s| s.contains("cannot be opened")), "{:?}", skips(&r));
-    assert!(matches!(r.outcome, Outcome::NotFound), "{:?}", r.outcome);
-}
+    #[test]
+    fn a_refused_open_leaves_the_inside_unsearched_and_says_why() {
+        let r =
+            search(Faults { refuse_open: true, ..Faults::default() }, Strategy::Godhs, "orange");
+        assert!(!r.metrics.success);
+        assert!(skips(&r).iter().any(|s| s.contains("cannot be opened")), "{:?}", skips(&r));
+        assert!(matches!(r.outcome, Outcome::NotFound), "{:?}", r.outcome);
+    }
 
-#[test]
-fn detections_with_nan_values_are_dropped_not_found() {
-    let r =
-        search(Faults { nan_detection: true, ..Faults::default() }, Strategy::Coverage, "orange");
-    // The NaN "orange" of every view is never taken for the target: the real one is found, at
-    // finite coordinates, in the cabinet.
-    let Outcome::Found { position, carrier, .. } = &r.outcome else { panic!("{:?}", r.outcome) };
-    assert!(position.iter().all(|v| v.is_finite()) && carrier == "cabinet");
-    assert!(skips(&r).iter().any(|s| s.contains("non-finite")), "{:?}", skips(&r));
-}
+    #[test]
+    fn detections_with_nan_values_are_dropped_not_found() {
+        let r = search(
+            Faults { nan_detection: true, ..Faults::default() },
+            Strategy::Coverage,
+            "orange",
+        );
+        // The NaN "orange" of every view is never taken for the target: the real one is found, at
+        // finite coordinates, in the cabinet.
+        let Outcome::Found { position, carrier, .. } = &r.outcome else {
+            panic!("{:?}", r.outcome)
+        };
+        assert!(position.iter().all(|v| v.is_finite()) && carrier == "cabinet");
+        assert!(skips(&r).iter().any(|s| s.contains("non-finite")), "{:?}", skips(&r));
+    }
 
-#[test]
-fn a_track_that_disappears_is_skipped_and_the_search_goes_on() {
-    // The cabinet is lost after the first focused scan (of another carrier, nearer the start).
-    let r = search(
-        Faults { lose_track: Some("cabinet"), ..Faults::default() },
-        Strategy::Coverage,
-        "cup",
-    );
-    assert!(r.metrics.success, "{:?}", skips(&r));
-    let lost = search(
-        Faults { lose_track: Some("cabinet"), ..Faults::default() },
-        Strategy::Coverage,
-        "orange",
-    );
-    assert!(!lost.metrics.success);
-    assert!(skips(&lost).iter().any(|s| s.contains("not tracked")), "{:?}", skips(&lost));
-}
+    #[test]
+    fn a_track_that_disappears_is_skipped_and_the_search_goes_on() {
+        // The cabinet is lost after the first focused scan (of another carrier, nearer the start).
+        let r = search(
+            Faults { lose_track: Some("cabinet"), ..Faults::default() },
+            Strategy::Coverage,
+            "cup",
+        );
+        assert!(r.metrics.success, "{:?}", skips(&r));
+        let lost = search(
+            Faults { lose_track: Some("cabinet"), ..Faults::default() },
+            Strategy::Coverage,
+            "orange",
+        );
+        assert!(!lost.metrics.success);
+        assert!(skips(&lost).iter().any(|s| s.contains("not tracked")), "{:?}", skips(&lost));
+    }
 
-#[test]
-fn the_same_script_gives_the_same_trace() {
-    let a = search(Faults::default(), Strategy::Godhs, "orange");
-    let b = search(Faults::default(), Strategy::Godhs, "orange");
-    assert_eq!(godhs_search::trace::to_jsonl(&a.trace), godhs_search::trace::to_jsonl(&b.trace));
-}
+    #[test]
+    fn the_same_script_gives_the_same_trace() {
+        let a = search(Faults::default(), Strategy::Godhs, "orange");
+        let b = search(Faults::default(), Strategy::Godhs, "orange");
+        assert_eq!(crate::trace::to_jsonl(&a.trace), crate::trace::to_jsonl(&b.trace));
+    }
 
-#[test]
-fn a_base_standing_in_the_sensed_floors_margin_still_measures_its_way_from_there() {
-    let faults = Faults { start_at_the_margin: true, ..Faults::default() };
-    let robot = Double::new(faults.clone());
-    let nav = godhs_robot::sensed::navigable(&robot.map, &robot.carriers, &robot.spec.base, &[]);
-    let g = robot.map.geometry;
-    let start = robot.pose.position();
-    let s0 = g.index(g.cell_of(start)).unwrap();
-    assert!(!nav[s0], "the start is in the margin");
-    // From its own cell alone the base could reach nothing; from the cells around it, the room.
-    let far = g.index(g.cell_of(Point2::new(1.5, 3.4))).unwrap();
-    let mut own = nav.clone();
-    own[s0] = true;
-    assert!(godhs_robot::grid::distance_field(&g, &own, &[s0])[far].is_infinite());
-    assert!(godhs_robot::sensed::field_from(&g, &nav, start)[far].is_finite());
-    // godhs-plus drops units it cannot reach: from a blocked cell it would have dropped them all.
-    let r = search(faults, Strategy::GodhsPlus, "orange");
-    assert!(r.trace.iter().any(|e| matches!(e, Event::Belief { .. })));
-    assert!(r.metrics.success, "{:?}", skips(&r));
+    #[test]
+    fn a_base_standing_in_the_sensed_floors_margin_still_measures_its_way_from_there() {
+        let faults = Faults { start_at_the_margin: true, ..Faults::default() };
+        let robot = Double::new(faults.clone());
+        let nav =
+            godhs_robot::sensed::navigable(&robot.map, &robot.carriers, &robot.spec.base, &[]);
+        let g = robot.map.geometry;
+        let start = robot.pose.position();
+        let s0 = g.index(g.cell_of(start)).unwrap();
+        assert!(!nav[s0], "the start is in the margin");
+        // From its own cell alone the base could reach nothing; from the cells around it, the room.
+        let far = g.index(g.cell_of(Point2::new(1.5, 3.4))).unwrap();
+        let mut own = nav.clone();
+        own[s0] = true;
+        assert!(godhs_robot::grid::distance_field(&g, &own, &[s0])[far].is_infinite());
+        assert!(godhs_robot::sensed::field_from(&g, &nav, start)[far].is_finite());
+        // godhs-plus drops units it cannot reach: from a blocked cell it would have dropped them all.
+        let r = search(faults, Strategy::GodhsPlus, "orange");
+        assert!(r.trace.iter().any(|e| matches!(e, Event::Belief { .. })));
+        assert!(r.metrics.success, "{:?}", skips(&r));
+    }
 }
