@@ -36,8 +36,12 @@ use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
 
 /// Item types that are fixtures, not things a person looks for (canonical forms, compared as
-/// substrings of the canonical label: `sinkwithfaucet` contains `sink`).
-pub const FIXTURES: [&str; 14] = [
+/// substrings of the canonical label: `sinkwithfaucet` contains `sink`): built in or fixed to
+/// the building, or sitting where they are installed rather than where someone left them. The
+/// one list: the search benchmark's targets and the reasoner evaluation's items both leave these
+/// out. (The last three joined from the reasoner evaluation's former list; no ProcTHOR house of
+/// either split has an item of those types, so the benchmark's episodes are unchanged.)
+pub const FIXTURES: [&str; 17] = [
     "sink",
     "faucet",
     "pillow",
@@ -52,6 +56,9 @@ pub const FIXTURES: [&str; 14] = [
     "lightswitch",
     "stoveburner",
     "towelholder",
+    "toiletpaperhanger",
+    "window",
+    "blind",
 ];
 
 /// Whether an item label is a fixture.

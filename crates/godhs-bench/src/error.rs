@@ -64,6 +64,9 @@ pub enum BenchError {
         /// Height, pixels.
         height: u32,
     },
+    /// A reasoner could not answer a query of the evaluation.
+    #[error("the reasoner failed: {0}")]
+    Reason(#[from] godhs_reason::ReasonError),
     /// PNG encoding failed.
     #[error("PNG encoding failed: {0}")]
     Png(String),

@@ -21,8 +21,11 @@ pub const MAX_CANDIDATES: usize = 64;
 pub const NON_CARRIERS: &[&str] =
     &["floor", "wall", "ceiling", "window", "door", "doorway", "doorframe", "room"];
 
-/// A plain-words form of a label, or `None` when nothing readable is left.
-pub fn normalize_label(raw: &str) -> Option<String> {
+/// The words of a label, lowercase: a ProcTHOR `Obja` prefix dropped, split at separators (any
+/// character `keep` refuses), CamelCase boundaries (`CounterTop`), the end of an acronym
+/// (`TVStand`) and letter-digit edges (`table2`). The one place labels are split, for the
+/// prompts' plain words ([`normalize_label`]) and the matcher's comparable form ([`canonical`]).
+fn label_words(raw: &str, keep: impl Fn(char) -> bool) -> Vec<String> {
     let raw = raw.trim();
     let raw = match raw.strip_prefix("Obja") {
         Some(rest) if rest.starts_with(|c: char| c.is_ascii_uppercase()) => rest,
@@ -31,37 +34,53 @@ pub fn normalize_label(raw: &str) -> Option<String> {
     let chars: Vec<char> = raw.chars().collect();
     let mut out = String::new();
     for (i, &c) in chars.iter().enumerate() {
-        if !c.is_ascii_alphanumeric() {
+        if !keep(c) {
             out.push(' ');
             continue;
         }
         if i > 0 {
             let prev = chars[i - 1];
             let next = chars.get(i + 1).copied();
-            let lower_to_upper = prev.is_ascii_lowercase() && c.is_ascii_uppercase();
-            let acronym_end = prev.is_ascii_uppercase()
-                && c.is_ascii_uppercase()
-                && next.is_some_and(|n| n.is_ascii_lowercase());
-            let digit_edge =
-                prev.is_ascii_digit() != c.is_ascii_digit() && prev.is_ascii_alphanumeric();
+            let lower_to_upper = prev.is_lowercase() && c.is_uppercase();
+            let acronym_end =
+                prev.is_uppercase() && c.is_uppercase() && next.is_some_and(|n| n.is_lowercase());
+            let digit_edge = prev.is_ascii_digit() != c.is_ascii_digit() && keep(prev);
             if lower_to_upper || acronym_end || digit_edge {
                 out.push(' ');
             }
         }
-        out.push(c.to_ascii_lowercase());
+        out.extend(c.to_lowercase());
     }
-    let words: Vec<&str> = out.split_whitespace().collect();
+    out.split_whitespace().map(str::to_owned).collect()
+}
+
+/// A plain-words form of a label, or `None` when nothing readable is left: only ASCII letters
+/// and digits, cut at [`MAX_LABEL_CHARS`].
+pub fn normalize_label(raw: &str) -> Option<String> {
     let mut joined = String::new();
-    for w in words {
+    for w in label_words(raw, |c| c.is_ascii_alphanumeric()) {
         if joined.len() + w.len() + 1 > MAX_LABEL_CHARS {
             break;
         }
         if !joined.is_empty() {
             joined.push(' ');
         }
-        joined.push_str(w);
+        joined.push_str(&w);
     }
     (!joined.is_empty()).then_some(joined)
+}
+
+/// The comparable form of a label, for matching a detector's label against the target the user
+/// typed: its words ([`label_words`], letters of any script kept) run together, a plural `s`
+/// dropped, so that case, spaces, separators, CamelCase, a ProcTHOR `Obja` prefix and the plural
+/// do not matter (`Orange`, `oranges` and `ObjaOrange` are `orange`; `CellPhone` and
+/// `cell phone` are `cellphone`).
+pub fn canonical(label: &str) -> String {
+    let mut s: String = label_words(label, char::is_alphanumeric).concat();
+    if s.len() > 3 && s.ends_with('s') && !s.ends_with("ss") {
+        s.pop();
+    }
+    s
 }
 
 /// What cleaning removed or changed, for the provenance.
@@ -257,6 +276,14 @@ mod tests {
         }
         assert_eq!(normalize_label("\u{0}\u{1}"), None);
         assert_eq!(normalize_label("фридж"), None);
+        // The comparable form comes from the same words.
+        for (a, b) in
+            [("CellPhone", "cell phone"), ("ObjaOrange", "oranges"), ("TVStand", "tv-stand")]
+        {
+            assert_eq!(canonical(a), canonical(b), "{a} {b}");
+        }
+        assert_eq!(canonical("Фридж"), "фридж");
+        assert_eq!(canonical("glass"), "glass");
         assert!(normalize_label(&"a".repeat(10_000)).is_none_or(|l| l.len() <= MAX_LABEL_CHARS));
     }
 

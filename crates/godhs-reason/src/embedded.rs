@@ -78,7 +78,7 @@
 //! - Labels lose their instance numbers before resolution (`chair-diningtable-6` is a
 //!   `chair diningtable`, whose head noun `diningtable` is a table).
 //! - P(feature | carrier): the receptacle's feature counts plus 0.5 each, over the carrier's
-//!   features; an unknown carrier gets the prior top 0.5, inside 0.3, bottom 0.15, sides 0.05.
+//!   features; an unknown carrier gets the prior [`FEATURE_PRIOR`].
 
 use std::collections::BTreeMap;
 use std::sync::LazyLock;
@@ -110,6 +110,19 @@ pub const PRIOR_SHARE: f64 = 0.5;
 pub const ROOM_SHARE: f64 = 0.8;
 /// The room type of a house-wide carrier query (the flat strategy, godhs-plus's prior).
 pub const HOUSE: &str = "house";
+/// Where things lie on a carrier the tables do not know, by feature: top 0.5, inside 0.3, bottom
+/// 0.15, sides 0.05 (a common-sense split, not fitted: most things are put on top of furniture,
+/// then in it; few under it, fewer on its sides). The one feature prior: ReasonFeatures of the
+/// embedded reasoner falls back to it, and godhs-plus splits a carrier's mass by it until
+/// ReasonFeatures is asked.
+pub const FEATURE_PRIOR: [(Feature, f64); 4] =
+    [(Feature::Top, 0.5), (Feature::Inside, 0.3), (Feature::Bottom, 0.15), (Feature::Sides, 0.05)];
+
+/// The prior share of `feature` ([`FEATURE_PRIOR`]).
+pub fn feature_prior(feature: Feature) -> f64 {
+    FEATURE_PRIOR.iter().find(|(f, _)| *f == feature).map_or(0.0, |x| x.1)
+}
+
 /// ReasonFeatures keeps the features scoring at least this share of the best.
 pub const FEATURES_KEEP: f64 = 0.5;
 
@@ -632,12 +645,7 @@ impl EmbeddedReasoner {
                     .iter()
                     .map(|c| match counts {
                         Some(m) => m.get(&c.id).copied().unwrap_or(0.0) + 0.5,
-                        None => match Feature::parse(&c.id) {
-                            Some(Feature::Top) => 0.5,
-                            Some(Feature::Inside) => 0.3,
-                            Some(Feature::Bottom) => 0.15,
-                            _ => 0.05,
-                        },
+                        None => Feature::parse(&c.id).map_or(FEATURE_PRIOR[3].1, feature_prior),
                     })
                     .collect();
                 normalise(&mut s);

@@ -1,18 +1,9 @@
 //! Matching a detector's label against the target the user typed: case, spaces, separators,
 //! CamelCase, a ProcTHOR `Obja` prefix and a plural `s` do not matter ("orange" matches
-//! "Orange", "oranges" and "ObjaOrange"; "cell phone" matches "CellPhone").
+//! "Orange", "oranges" and "ObjaOrange"; "cell phone" matches "CellPhone"). The comparable form
+//! is the reasoner's label normaliser's ([`canonical`]), so there is one.
 
-/// The comparable form of a label.
-pub fn canonical(label: &str) -> String {
-    let t = label.trim();
-    let t = t.strip_prefix("Obja").filter(|r| r.starts_with(char::is_uppercase)).unwrap_or(t);
-    let mut s: String =
-        t.chars().filter(|c| c.is_alphanumeric()).flat_map(char::to_lowercase).collect();
-    if s.len() > 3 && s.ends_with('s') && !s.ends_with("ss") {
-        s.pop();
-    }
-    s
-}
+pub use godhs_reason::clean::canonical;
 
 /// Whether a detected label names the target.
 pub fn matches(target: &str, label: &str) -> bool {

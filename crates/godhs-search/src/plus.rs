@@ -68,13 +68,8 @@
 //! - Carriers first seen during inspection views are left to the exhaustive pass that follows.
 //! - Costs are estimates made before planning; the real plan may take more or fewer views.
 
-/// Feature split of a carrier before ReasonFeatures is asked: top, inside, bottom, sides.
-pub const FEATURE_PRIOR: [(godhs_scene::Feature, f64); 4] = [
-    (godhs_scene::Feature::Top, 0.5),
-    (godhs_scene::Feature::Inside, 0.3),
-    (godhs_scene::Feature::Bottom, 0.15),
-    (godhs_scene::Feature::Sides, 0.05),
-];
+/// Feature split of a carrier before ReasonFeatures is asked: the reasoner's one feature prior.
+pub use godhs_reason::embedded::FEATURE_PRIOR;
 
 /// Weight of the room view in a carrier's prior (the rest is the house-wide SortCarriers).
 pub const ROOM_SHARE: f64 = 0.8;

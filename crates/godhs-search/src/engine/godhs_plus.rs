@@ -237,12 +237,10 @@ fn drop_where(units: &mut Vec<(String, Feature)>, p: &mut Vec<f64>, gone: impl F
 /// with ReasonFeatures' chosen features and weights, those share all but
 /// [`crate::plus::LEFT_OUT_SHARE`] of the mass by weight and the others the rest equally.
 fn feature_split(feats: &[Feature], chosen: Option<&[(Feature, f64)]>) -> Vec<f64> {
-    use crate::plus::{FEATURE_PRIOR, LEFT_OUT_SHARE};
+    use crate::plus::LEFT_OUT_SHARE;
+    use godhs_reason::embedded::feature_prior;
     let mut w: Vec<f64> = match chosen {
-        None => feats
-            .iter()
-            .map(|f| FEATURE_PRIOR.iter().find(|(g, _)| g == f).map_or(0.05, |x| x.1))
-            .collect(),
+        None => feats.iter().map(|f| feature_prior(*f)).collect(),
         Some(ch) => {
             let total: f64 = ch.iter().map(|c| c.1).sum::<f64>().max(f64::MIN_POSITIVE);
             let left = feats.iter().filter(|f| !ch.iter().any(|c| c.0 == **f)).count();
