@@ -5,10 +5,16 @@
 
 use std::fmt::Write as _;
 
-use godhs_search::Strategy;
+use godhs_reason::Reasoner;
+use godhs_robot::segment::segment_robot;
+use godhs_scene::procthor::AssetDatabase;
+use godhs_search::{search_explored, SearchConfig, Strategy};
 use godhs_sim::svg::xml;
+use rayon::prelude::*;
 
+use crate::render::render_svg;
 use crate::search::Record;
+use crate::simulated::explore;
 use crate::summary::{Group, Summary};
 
 const COLOURS: [&str; 6] = ["#1f77b4", "#ff7f0e", "#2ca02c", "#d62728", "#9467bd", "#8c564b"];
@@ -257,4 +263,43 @@ pub fn html(s: &Summary, pictures: &[Picture]) -> String {
     }
     o.push_str("</ul></body></html>\n");
     o
+}
+
+/// Pictures of the episodes [`choose`] picks for each strategy: each searched again from its
+/// explored map (house, target and seeds from its record) and drawn from its trace, houses in
+/// parallel. An episode whose house no longer loads or explores is left out.
+pub fn pictures(
+    records: &[Record],
+    strategies: &[Strategy],
+    db: Option<&AssetDatabase>,
+    reasoner: &dyn Reasoner,
+    base: &SearchConfig,
+) -> Vec<Picture> {
+    let chosen: Vec<(Strategy, &'static str, &Record)> = strategies
+        .iter()
+        .flat_map(|s| choose(records, *s).into_iter().map(move |(w, r)| (*s, w, r)))
+        .collect();
+    chosen
+        .par_iter()
+        .filter_map(|(strategy, which, rec)| {
+            let scene = rec.episode.house.load(db).ok()?;
+            let explored = explore(scene, rec.episode.explore_seed).ok()?;
+            let cfg = SearchConfig { strategy: *strategy, seed: rec.episode.seed, ..base.clone() };
+            let report = search_explored(&explored, reasoner, &rec.episode.target, &cfg).ok()?;
+            let seg = segment_robot(&explored.robot);
+            let svg = render_svg(&explored.robot, &seg, Some(&report.trace));
+            let m = &report.metrics;
+            let caption = format!(
+                "{} ({} rooms), target {}: OSR {:.1}%, {} rooms, {} carriers searched, {}",
+                rec.episode.house.describe(),
+                rec.episode.rooms,
+                rec.episode.target,
+                m.osr * 100.0,
+                m.rooms[0],
+                m.carriers[0],
+                report.outcome.name()
+            );
+            Some(Picture { strategy: *strategy, which, caption, svg })
+        })
+        .collect()
 }

@@ -8,18 +8,14 @@ use std::time::Instant;
 use anyhow::{Context, Result};
 use clap::Args;
 use godhs_bench::episodes::{read_episodes, Episode, HouseRef};
-use godhs_bench::render::render_svg;
-use godhs_bench::report::{choose, html, Picture};
+use godhs_bench::report::{html, pictures};
 use godhs_bench::search::{run, HouseJob, Message, Provenance, Record, RunOptions};
-use godhs_bench::simulated::explore;
 use godhs_bench::summary::{csv, markdown, summarize};
 use godhs_reason::spec::ReasonerSpec;
 use godhs_reason::Reasoner;
-use godhs_robot::segment::segment_robot;
 use godhs_scene::procthor::AssetDatabase;
-use godhs_search::{search_explored, SearchConfig, Strategy};
+use godhs_search::{SearchConfig, Strategy};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
-use rayon::prelude::*;
 
 use crate::{input, write_output, ReasonerArgs};
 
@@ -139,42 +135,6 @@ fn assets(a: &SearchBenchArgs, jobs: &[HouseJob]) -> Result<Option<AssetDatabase
         }
     };
     AssetDatabase::load(&path).map(Some).map_err(|e| input(format!("--assets: {e}")))
-}
-
-fn pictures(
-    records: &[Record],
-    strategies: &[Strategy],
-    db: Option<&AssetDatabase>,
-    reasoner: &dyn Reasoner,
-    base: &SearchConfig,
-) -> Vec<Picture> {
-    let chosen: Vec<(Strategy, &'static str, &Record)> = strategies
-        .iter()
-        .flat_map(|s| choose(records, *s).into_iter().map(move |(w, r)| (*s, w, r)))
-        .collect();
-    chosen
-        .par_iter()
-        .filter_map(|(strategy, which, rec)| {
-            let scene = rec.episode.house.load(db).ok()?;
-            let explored = explore(scene, rec.episode.explore_seed).ok()?;
-            let cfg = SearchConfig { strategy: *strategy, seed: rec.episode.seed, ..base.clone() };
-            let report = search_explored(&explored, reasoner, &rec.episode.target, &cfg).ok()?;
-            let seg = segment_robot(&explored.robot);
-            let svg = render_svg(&explored.robot, &seg, Some(&report.trace));
-            let m = &report.metrics;
-            let caption = format!(
-                "{} ({} rooms), target {}: OSR {:.1}%, {} rooms, {} carriers searched, {}",
-                rec.episode.house.describe(),
-                rec.episode.rooms,
-                rec.episode.target,
-                m.osr * 100.0,
-                m.rooms[0],
-                m.carriers[0],
-                report.outcome.name()
-            );
-            Some(Picture { strategy: *strategy, which, caption, svg })
-        })
-        .collect()
 }
 
 pub(crate) fn run_bench(a: &SearchBenchArgs) -> Result<ExitCode> {
