@@ -422,7 +422,7 @@ fn p_value(p: f64) -> String {
 }
 
 /// The comparison as Markdown: one table per strategy.
-pub fn markdown(c: &Comparison) -> String {
+pub fn comparison_markdown(c: &Comparison) -> String {
     let mut o = String::new();
     let _ = writeln!(o, "# Paired comparison: B - A\n");
     let _ = writeln!(o, "- A: {} (git {})", c.a.0, c.a.1);

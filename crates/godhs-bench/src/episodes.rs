@@ -5,11 +5,11 @@
 //! 1. The robot starts at the house's agent pose (the scene's `robot_start`; the ProcTHOR
 //!    importer takes it from `metadata.agent`).
 //! 2. *Eligible targets* are the item types of the house (labels compared in their canonical
-//!    form, [`godhs_search::labels::canonical`]) that are not fixtures ([`FIXTURES`]: sinks,
+//!    form, [`godhs_search::canonical`]) that are not fixtures ([`FIXTURES`]: sinks,
 //!    pillows, televisions, lamps, house plants and the like, which sit where they are built in
 //!    rather than where someone left them) and of which at least one instance can be approached
 //!    within 1 m from the start on the true floor plan
-//!    ([`godhs_search::metrics::shortest_to_target`]); a target no
+//!    ([`godhs_search::shortest_to_target`]); a target no
 //!    robot could ever see would only add 100% rows for every strategy alike.
 //! 3. The eligible types are sorted, shuffled with ChaCha8 seeded from the run seed and the
 //!    house's number, and the first `K` (default 5) are the house's targets (all of them when
@@ -24,12 +24,12 @@
 use crate::error::BenchError;
 use std::path::{Path, PathBuf};
 
-use godhs_robot::referee::Referee;
-use godhs_scene::procthor::{import_house, AssetDatabase};
+use godhs_robot::Referee;
 use godhs_scene::Pose2;
+use godhs_scene::{import_house, AssetDatabase};
 use godhs_scene::{load_scene, Scene};
-use godhs_search::labels::canonical;
-use godhs_search::metrics::{field_from, shortest_in_field};
+use godhs_search::canonical;
+use godhs_search::{field_from, shortest_in_field};
 use rand::seq::SliceRandom;
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;

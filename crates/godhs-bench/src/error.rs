@@ -49,7 +49,7 @@ pub enum BenchError {
     },
     /// The planner could not be built.
     #[error(transparent)]
-    Planner(#[from] godhs_plan::plan::PlannerError),
+    Planner(#[from] godhs_plan::PlannerError),
     /// A robot action failed where the protocol needs it.
     #[error(transparent)]
     Action(#[from] godhs_robot::ActionError),

@@ -1,27 +1,54 @@
 //! # godhs-bench: benchmarks on real houses
 //!
-//! - [`planner`]: the paper's Table II (pose ordering) over every carrier feature of a set of
+//! - `planner`: the paper's Table II (pose ordering) over every carrier feature of a set of
 //!   scenes, with coverage, IK success and planning time (`godhs bench planner`).
 //! - The search benchmark (`godhs bench search`), the paper's Table I on many houses:
-//!   [`episodes`] (the seeded protocol: houses, targets, starts), [`search`] (every strategy
-//!   on every episode, houses in parallel, results streamed), [`stats`] (bootstrap intervals),
-//!   [`summary`] (the tables, with the paper's rows beside ours), [`report`] (one HTML page
-//!   with tables, charts and pictures of chosen episodes) and [`picture`] (SVG to PNG).
-//! - [`reasoner_eval`]: a reasoner scored level by level (room, carrier, feature, InferRoom,
+//!   `episodes` (the seeded protocol: houses, targets, starts), `search` (every strategy
+//!   on every episode, houses in parallel, results streamed), `stats` (bootstrap intervals),
+//!   `summary` (the tables, with the paper's rows beside ours), `report` (one HTML page
+//!   with tables, charts and pictures of chosen episodes) and `picture` (SVG to PNG).
+//! - `reasoner_eval`: a reasoner scored level by level (room, carrier, feature, InferRoom,
 //!   vocabulary) against houses' ground truth, beside uniform and frequency baselines
 //!   (`godhs reasoner eval`).
-//! - [`compare`]: two runs paired episode by episode, with house-clustered intervals, counts of
+//! - `compare`: two runs paired episode by episode, with house-clustered intervals, counts of
 //!   better / worse / equal episodes and a sign test (`godhs bench compare`).
 
-pub mod compare;
-pub mod episodes;
-pub mod error;
-pub mod picture;
-pub mod planner;
-pub mod reasoner_eval;
-pub mod render;
-pub mod report;
-pub mod search;
-pub mod simulated;
-pub mod stats;
-pub mod summary;
+mod compare;
+mod episodes;
+mod error;
+mod picture;
+mod planner;
+mod reasoner_eval;
+mod render;
+mod report;
+mod search;
+mod simulated;
+mod stats;
+mod summary;
+
+pub use compare::{
+    compare, comparison_markdown, read_run, sign_test, CompareError, Comparison, EpisodeResult,
+    MetricDiff, Run, StrategyDiff, EQUAL_WITHIN, METRICS,
+};
+pub use episodes::{
+    eligible_targets, house_seed, is_fixture, mix, pick_targets, read_episodes, Episode, HouseRef,
+    FIXTURES,
+};
+pub use error::BenchError;
+pub use picture::svg_to_png;
+pub use planner::{
+    bench_scene, planner_checks, planner_markdown, summarize_planner, FeatureResult, PlannerRow,
+    PlannerSummary, ViewsRow, VARIANTS,
+};
+pub use reasoner_eval::{evaluate, load_houses, ReasonerEval};
+pub use render::{explore_and_render, render_svg, trace_seed};
+pub use report::{
+    choose_episodes, osr_chart, report_html, report_pictures, rooms_histogram, Picture,
+};
+pub use search::{run_benchmark, run_house, HouseJob, Message, Provenance, Record, RunOptions};
+pub use simulated::{explore_in_simulator, search_in_simulator, SimulatedError};
+pub use stats::{bootstrap, clustered, clustered_by_house, Estimate, RESAMPLES};
+pub use summary::{
+    checks, summarize, summary_csv, summary_markdown, text_table, Failure, Group, Row, Summary,
+    MANY_ROOMS, NOT_FOUND, PAPER_TABLE_I,
+};

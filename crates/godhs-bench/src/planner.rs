@@ -2,9 +2,9 @@
 //!
 //! Protocol, for every scene and every carrier feature the scene declares:
 //! 1. after the robot explored the scene (a carrier it did not recognise is `not_recognised`),
-//!    the robot stands at the carrier's approach pose ([`godhs_plan::exec::SensedWorld::approach_pose`]),
+//!    the robot stands at the carrier's approach pose ([`godhs_plan::SensedWorld::approach_pose`]),
 //!    as the search brings it there, and focus-scans the carrier from its faces
-//!    ([`godhs_plan::exec::SensedWorld::scan_viewpoints`]);
+//!    ([`godhs_plan::SensedWorld::scan_viewpoints`]);
 //! 2. the planner plans the feature (points, EE cover, chassis cover, IK); the wall time of
 //!    planning and of our ordering is recorded;
 //! 3. each ordering of the same stops and views is measured: EE path (camera travel from each
@@ -28,8 +28,8 @@
 use std::collections::BTreeMap;
 use std::time::Instant;
 
-use godhs_plan::exec::SensedWorld;
-use godhs_plan::plan::{ChOrder, EeOrder, PathMetrics, PlanConfig, Planner};
+use godhs_plan::SensedWorld;
+use godhs_plan::{ChOrder, EeOrder, PathMetrics, PlanConfig, Planner};
 use godhs_scene::Scene;
 use godhs_sim::{SimConfig, Simulator};
 use serde::Serialize;
@@ -201,7 +201,7 @@ pub fn bench_scene(
 
 /// One row of Table II.
 #[derive(Debug, Clone, Serialize)]
-pub struct Row {
+pub struct PlannerRow {
     /// Sorting method.
     pub method: String,
     /// `paper`, `ours` or `-`.
@@ -234,7 +234,7 @@ pub struct ViewsRow {
 
 /// Table II and the planner's figures over a set of results.
 #[derive(Debug, Clone, Serialize)]
-pub struct Summary {
+pub struct PlannerSummary {
     /// Scenes.
     pub scenes: usize,
     /// Carrier features tried.
@@ -250,7 +250,7 @@ pub struct Summary {
     /// See `n_ee`.
     pub n_time: usize,
     /// The table.
-    pub rows: Vec<Row>,
+    pub rows: Vec<PlannerRow>,
     /// EE ratios by the most views at one stop.
     pub by_views: Vec<ViewsRow>,
     /// Mean coverage of planned features.
@@ -293,7 +293,7 @@ fn ee_ratio(set: &[&&FeatureResult], k: usize) -> f64 {
 }
 
 /// Aggregates results into Table II.
-pub fn summarize(results: &[FeatureResult], scenes: usize) -> Summary {
+pub fn summarize_planner(results: &[FeatureResult], scenes: usize) -> PlannerSummary {
     let planned: Vec<&FeatureResult> = results.iter().filter(|r| r.outcome == "planned").collect();
     let mut failures = BTreeMap::new();
     for r in results.iter().filter(|r| r.outcome != "planned") {
@@ -307,7 +307,7 @@ pub fn summarize(results: &[FeatureResult], scenes: usize) -> Summary {
     let rows = VARIANTS
         .iter()
         .enumerate()
-        .map(|(k, (name, sorts, _, _))| Row {
+        .map(|(k, (name, sorts, _, _))| PlannerRow {
             method: (*name).to_owned(),
             sorts: (*sorts).to_owned(),
             ee_ratio: ee_ratio(&ee_set, k),
@@ -350,7 +350,7 @@ pub fn summarize(results: &[FeatureResult], scenes: usize) -> Summary {
     let ik_calls: usize = results.iter().map(|r| r.ik_calls).sum();
     let ik_ok: usize = results.iter().map(|r| r.ik_converged).sum();
     let times: Vec<f64> = results.iter().map(|r| r.plan_ms).collect();
-    Summary {
+    PlannerSummary {
         scenes,
         features: results.len(),
         planned: planned.len(),
@@ -386,7 +386,7 @@ fn two_places(x: f64) -> String {
 }
 
 /// Table II as Markdown, with the figures below it.
-pub fn render(s: &Summary) -> String {
+pub fn planner_markdown(s: &PlannerSummary) -> String {
     let mut out = String::from("| Sorting method | sorts | EE ratio | CH ratio | Time ratio |\n| --- | --- | --- | --- | --- |\n");
     for r in &s.rows {
         out.push_str(&format!(
@@ -442,7 +442,7 @@ pub fn render(s: &Summary) -> String {
 /// The planner issue's figures, each with whether it holds: the paper's sorts reproduce the
 /// paper's direction; our orders reach EE and CH ratios of at most 1.05 and a lower time ratio
 /// than the paper's sorts; planning one feature takes at most 20 ms median.
-pub fn check(s: &Summary) -> Vec<(String, bool)> {
+pub fn planner_checks(s: &PlannerSummary) -> Vec<(String, bool)> {
     let row = |m: &str, sorts: &str| s.rows.iter().find(|r| r.method == m && r.sorts == sorts);
     let (Some(un), Some(pe), Some(pc), Some(pb), Some(ob)) = (
         row("Unoptimized", "-"),
@@ -530,7 +530,7 @@ mod tests {
         unplanned.outcome = "no_chassis_pose".into();
         unplanned.variants.clear();
         let results = vec![planned(2, two), planned(5, five), planned(1, [1.0; 10]), unplanned];
-        let s = summarize(&results, 1);
+        let s = summarize_planner(&results, 1);
         assert_eq!((s.features, s.planned, s.n_ee), (4, 3, 2));
         assert_eq!(s.failures.get("no_chassis_pose"), Some(&1));
         let row = |m: &str, k: &str| s.rows.iter().find(|r| r.method == m && r.sorts == k).unwrap();
@@ -544,7 +544,7 @@ mod tests {
         assert_eq!((by("2").unoptimized, by("2").paper, by("2").paper_down), (1.5, 2.0, 1.2));
         assert_eq!((by(">= 4").paper, by(">= 4").ours), (1.0, 1.0));
         assert!(by("3").unoptimized.is_nan());
-        let text = render(&s);
+        let text = planner_markdown(&s);
         assert!(text.contains("| 2 | 1 | 1.50 | 2.00 | 1.20 | 1.50 |"), "{text}");
         assert!(text.contains("| 3 | 0 | - | - | - | - |"), "{text}");
     }

@@ -20,7 +20,7 @@
 //! - feature: whether the first feature is the true one (among its carrier's features): top-1;
 //! - InferRoom: accuracy of the room type from the carrier labels of each room, among the four
 //!   ProcTHOR types and again among the search's ten default types
-//!   (`godhs_search::config::DEFAULT_ROOM_TYPES`, what the search asks);
+//!   (`godhs_search::DEFAULT_ROOM_TYPES`, what the search asks);
 //! - vocabulary: share of item and carrier types that resolve to a known concept.
 //!
 //! The breakdown (`--breakdown`) adds, for the room and carrier levels, the true types and the targets (in
@@ -34,10 +34,10 @@ use std::collections::{BTreeMap, BTreeSet};
 use std::path::Path;
 use std::time::Instant;
 
-use godhs_reason::embedded::Knowledge;
+use godhs_reason::Knowledge;
 use godhs_reason::Reasoner;
-use godhs_scene::procthor::{import_house, AssetDatabase};
 use godhs_scene::Scene;
+use godhs_scene::{import_house, AssetDatabase};
 use serde_json::json;
 
 use crate::episodes::is_fixture;
@@ -237,7 +237,7 @@ pub fn evaluate(reasoner: &dyn Reasoner, scenes: &[Scene]) -> Result<ReasonerEva
     let (mut by_type, mut carrier_once) = (Level::default(), Level::default());
     let (mut per_room, mut per_carrier) = ((0.0f64, 0.0f64), 0.0f64);
     // InferRoom over the search's room types: (rooms, right).
-    let wide: Vec<&str> = godhs_search::config::DEFAULT_ROOM_TYPES.to_vec();
+    let wide: Vec<&str> = godhs_search::DEFAULT_ROOM_TYPES.to_vec();
     let mut infer_wide = (0usize, 0usize);
     let (mut room_by, mut carrier_by, mut target_by, mut carrier_target_by) =
         (Breakdown::new(), Breakdown::new(), Breakdown::new(), Breakdown::new());
@@ -282,8 +282,7 @@ pub fn evaluate(reasoner: &dyn Reasoner, scenes: &[Scene]) -> Result<ReasonerEva
             let d = reasoner.infer_room(&labels, &wide)?;
             queries += 1;
             let hit = d.order().first().is_some_and(|t| {
-                godhs_reason::clean::normalize_label(t)
-                    == godhs_reason::clean::normalize_label(truth)
+                godhs_reason::normalize_label(t) == godhs_reason::normalize_label(truth)
             });
             infer_wide.0 += 1;
             infer_wide.1 += usize::from(hit);
@@ -521,7 +520,7 @@ impl ReasonerEval {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use godhs_reason::embedded::EmbeddedReasoner;
+    use godhs_reason::EmbeddedReasoner;
 
     fn rooms(list: &[(&str, &str)]) -> Vec<(String, String)> {
         list.iter().map(|(a, b)| ((*a).to_owned(), (*b).to_owned())).collect()

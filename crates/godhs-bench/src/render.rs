@@ -17,13 +17,13 @@
 use std::collections::BTreeMap;
 use std::fmt::Write as _;
 
-use godhs_robot::segment::{segment_robot, Segmentation};
-use godhs_scene::geom::point_in_polygon;
+use godhs_robot::{segment_robot, Segmentation};
+use godhs_scene::point_in_polygon;
 use godhs_scene::Point2;
-use godhs_sim::svg::{map_layers, to_px, xml};
 use godhs_sim::Simulator;
+use godhs_sim::{map_layers, to_px, xml};
 
-use godhs_search::trace::Event;
+use godhs_search::Event;
 
 /// What a trace says, gathered for drawing.
 #[derive(Debug, Default)]

@@ -6,15 +6,15 @@
 use std::fmt::Write as _;
 
 use godhs_reason::Reasoner;
-use godhs_robot::segment::segment_robot;
-use godhs_scene::procthor::AssetDatabase;
+use godhs_robot::segment_robot;
+use godhs_scene::AssetDatabase;
 use godhs_search::{search_explored, SearchConfig, Strategy};
-use godhs_sim::svg::xml;
+use godhs_sim::xml;
 use rayon::prelude::*;
 
 use crate::render::render_svg;
 use crate::search::Record;
-use crate::simulated::explore;
+use crate::simulated::explore_in_simulator;
 use crate::summary::{Group, Summary};
 
 const COLOURS: [&str; 6] = ["#1f77b4", "#ff7f0e", "#2ca02c", "#d62728", "#9467bd", "#8c564b"];
@@ -34,7 +34,7 @@ pub struct Picture {
 
 /// The episodes to draw for a strategy: the best, the median and the worst by OSR (ties broken
 /// by episode number), among those that ran.
-pub fn choose(records: &[Record], strategy: Strategy) -> Vec<(&'static str, &Record)> {
+pub fn choose_episodes(records: &[Record], strategy: Strategy) -> Vec<(&'static str, &Record)> {
     let mut v: Vec<&Record> = records
         .iter()
         .filter(|r| r.strategy == strategy && r.ok() && r.metrics.is_some())
@@ -200,7 +200,7 @@ fn table(o: &mut String, g: &Group, s: &Summary) {
 }
 
 /// The whole page.
-pub fn html(s: &Summary, pictures: &[Picture]) -> String {
+pub fn report_html(s: &Summary, pictures: &[Picture]) -> String {
     let p = &s.provenance;
     let mut o = String::from(
         "<!DOCTYPE html><html><head><meta charset=\"utf-8\"><title>godhs search benchmark</title><style>body{font-family:sans-serif;max-width:1200px;margin:2em auto;padding:0 1em}table{border-collapse:collapse;margin:1em 0}td,th{border:1px solid #ccc;padding:4px 8px;text-align:right}td:first-child{text-align:left}tr.paper{color:#666;font-style:italic}figure{display:inline-block;margin:0.5em;vertical-align:top;max-width:560px}figure svg{max-width:100%;height:auto;border:1px solid #ddd}.met{color:#2ca02c}.missed{color:#d62728}</style></head><body>",
@@ -268,7 +268,7 @@ pub fn html(s: &Summary, pictures: &[Picture]) -> String {
 /// Pictures of the episodes [`choose`] picks for each strategy: each searched again from its
 /// explored map (house, target and seeds from its record) and drawn from its trace, houses in
 /// parallel. An episode whose house no longer loads or explores is left out.
-pub fn pictures(
+pub fn report_pictures(
     records: &[Record],
     strategies: &[Strategy],
     db: Option<&AssetDatabase>,
@@ -277,13 +277,13 @@ pub fn pictures(
 ) -> Vec<Picture> {
     let chosen: Vec<(Strategy, &'static str, &Record)> = strategies
         .iter()
-        .flat_map(|s| choose(records, *s).into_iter().map(move |(w, r)| (*s, w, r)))
+        .flat_map(|s| choose_episodes(records, *s).into_iter().map(move |(w, r)| (*s, w, r)))
         .collect();
     chosen
         .par_iter()
         .filter_map(|(strategy, which, rec)| {
             let scene = rec.episode.house.load(db).ok()?;
-            let explored = explore(scene, rec.episode.explore_seed).ok()?;
+            let explored = explore_in_simulator(scene, rec.episode.explore_seed).ok()?;
             let cfg = SearchConfig { strategy: *strategy, seed: rec.episode.seed, ..base.clone() };
             let report = search_explored(&explored, reasoner, &rec.episode.target, &cfg).ok()?;
             let seg = segment_robot(&explored.robot);

@@ -12,7 +12,7 @@ use std::sync::mpsc;
 use std::time::Instant;
 
 use godhs_reason::Reasoner;
-use godhs_scene::procthor::AssetDatabase;
+use godhs_scene::AssetDatabase;
 use godhs_search::{explore_robot, search_explored, Metrics, Outcome, SearchConfig, Strategy};
 use godhs_sim::{SimConfig, Simulator};
 use rayon::prelude::*;
@@ -286,7 +286,7 @@ pub fn run_house(
 /// Runs every house on rayon's pool and hands each message to `sink` on the calling thread, in
 /// house order (records of a house in episode, then strategy order). `tick` is called from the
 /// workers as each record is made (for a progress bar).
-pub fn run(
+pub fn run_benchmark(
     jobs: &[HouseJob],
     assets: Option<&AssetDatabase>,
     reasoner: &dyn Reasoner,

@@ -19,19 +19,19 @@ pub enum SimulatedError {
 }
 
 /// Enters `scene` with the default simulated robot (seeded) and explores it.
-pub fn explore(scene: Scene, seed: u64) -> Result<Explored<Simulator>, SimError> {
+pub fn explore_in_simulator(scene: Scene, seed: u64) -> Result<Explored<Simulator>, SimError> {
     let sim = Simulator::new(scene, SimConfig::default(), seed)?;
     let referee = sim.referee();
     Ok(explore_robot(sim, referee, seed))
 }
 
 /// Explores `scene` (seeded with the search's seed) and searches it for `target`.
-pub fn search(
+pub fn search_in_simulator(
     scene: Scene,
     reasoner: &dyn Reasoner,
     target: &str,
     config: &SearchConfig,
 ) -> Result<SearchReport, SimulatedError> {
-    let explored = explore(scene, config.seed)?;
+    let explored = explore_in_simulator(scene, config.seed)?;
     Ok(search_explored(&explored, reasoner, target, config)?)
 }

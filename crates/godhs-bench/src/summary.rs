@@ -308,7 +308,7 @@ fn ci(e: &Estimate, digits: usize) -> String {
 }
 
 /// `summary.md`.
-pub fn markdown(s: &Summary) -> String {
+pub fn summary_markdown(s: &Summary) -> String {
     let mut o = String::new();
     let p = &s.provenance;
     let _ = writeln!(o, "# Search benchmark (Table I)\n");
@@ -408,7 +408,7 @@ pub fn markdown(s: &Summary) -> String {
 }
 
 /// `summary.csv`: one line per (group, strategy) with every mean and interval.
-pub fn csv(s: &Summary) -> String {
+pub fn summary_csv(s: &Summary) -> String {
     let mut o = String::from("group,strategy,episodes,failed,paired");
     for m in ["r_r", "r_c", "r_i", "osr", "success", "spl", "path_m", "time_s", "calls"] {
         let _ = write!(o, ",{m},{m}_lo,{m}_hi");

@@ -4,7 +4,7 @@
 
 use std::path::PathBuf;
 
-use godhs_bench::compare::{compare, markdown, read_run, CompareError};
+use godhs_bench::{compare, comparison_markdown, read_run, CompareError};
 
 fn line(house: usize, ep: usize, strategy: &str, osr: f64, time: f64, ok: bool) -> String {
     let metrics = if ok {
@@ -68,7 +68,7 @@ fn a_run_better_on_every_episode_is_better_beyond_its_interval() {
     assert!(osr.sign_p < 1e-15);
     let time = c.strategies[0].metrics.iter().find(|m| m.metric == "time_s").unwrap();
     assert!((time.diff.mean + 0.5).abs() < 1e-9);
-    let md = markdown(&c);
+    let md = comparison_markdown(&c);
     assert!(md.contains("| -5.000 [-5.000, -5.000] | 60 | 0 | 0 |"), "{md}");
 }
 

@@ -6,14 +6,14 @@
 use std::path::PathBuf;
 use std::sync::OnceLock;
 
-use godhs_bench::episodes::{eligible_targets, is_fixture, HouseRef};
-use godhs_bench::render::render_svg;
-use godhs_bench::report::{choose, html};
-use godhs_bench::search::{run, HouseJob, Message, Provenance, Record, RunOptions};
-use godhs_bench::simulated::explore;
-use godhs_bench::summary::{csv, markdown, summarize};
+use godhs_bench::explore_in_simulator;
+use godhs_bench::render_svg;
+use godhs_bench::{choose_episodes, report_html};
+use godhs_bench::{eligible_targets, is_fixture, HouseRef};
+use godhs_bench::{run_benchmark, HouseJob, Message, Provenance, Record, RunOptions};
+use godhs_bench::{summarize, summary_csv, summary_markdown};
 use godhs_reason::EmbeddedReasoner;
-use godhs_robot::segment::segment_robot;
+use godhs_robot::segment_robot;
 use godhs_search::{search_explored, Explored, SearchConfig, Strategy};
 use godhs_sim::{SimConfig, Simulator};
 
@@ -32,7 +32,7 @@ fn opts(strategies: &[Strategy], k: usize) -> RunOptions {
 
 fn collect(jobs: &[HouseJob], o: &RunOptions) -> Vec<Record> {
     let mut out = Vec::new();
-    run(jobs, None, &EmbeddedReasoner, o, &|| {}, |m| {
+    run_benchmark(jobs, None, &EmbeddedReasoner, o, &|| {}, |m| {
         if let Message::Record(r) = m {
             out.push(*r);
         }
@@ -127,7 +127,7 @@ fn a_rerun_from_the_episode_list_repeats_the_results() {
     std::fs::create_dir_all(&dir).unwrap();
     let path = dir.join("targets.jsonl");
     std::fs::write(&path, text).unwrap();
-    let list = godhs_bench::episodes::read_episodes(&path).unwrap();
+    let list = godhs_bench::read_episodes(&path).unwrap();
     assert_eq!(list, eps);
     let job =
         HouseJob { house: list[0].house.clone(), house_no: 0, first_episode: 0, given: Some(list) };
@@ -171,16 +171,16 @@ fn the_summary_tables_follow_the_records() {
     );
     // The flat has 7 rooms: both groups hold it.
     assert_eq!(s.groups[1].rows[0].episodes, 4);
-    let md = markdown(&s);
+    let md = summary_markdown(&s);
     assert!(md.contains("paper: GPT-4o") && md.contains("21.03"), "{md}");
     assert!(md.contains("Failed episodes: 2"));
-    assert_eq!(csv(&s).lines().count(), 1 + 2 * 2);
+    assert_eq!(summary_csv(&s).lines().count(), 1 + 2 * 2);
     assert!(s.checks.iter().any(|(what, _)| what.starts_with("Oracle OSR")));
-    let page = html(&s, &[]);
+    let page = report_html(&s, &[]);
     assert!(
         page.starts_with("<!DOCTYPE html>") && page.contains("<svg") && !page.contains("<script")
     );
-    let chosen = choose(recs, Strategy::Godhs);
+    let chosen = choose_episodes(recs, Strategy::Godhs);
     assert!(!chosen.is_empty() && chosen[0].0 == "best");
 }
 
@@ -214,7 +214,7 @@ fn a_failed_episode_counts_as_not_found_and_drops_out_of_the_paired_means() {
     // Time is over the one episode both completed, for both strategies.
     assert!((godhs.time_s.mean - of(Strategy::Godhs, &|m| m.time.total_s)).abs() < 1e-9);
     assert!((oracle.time_s.mean - of(Strategy::Oracle, &|m| m.time.total_s)).abs() < 1e-9);
-    let md = markdown(&s);
+    let md = summary_markdown(&s);
     assert!(md.contains("over the 1 episodes every strategy completed"), "{md}");
 }
 
@@ -232,7 +232,7 @@ fn flat_explored() -> &'static Explored<Simulator> {
     static E: OnceLock<Explored<Simulator>> = OnceLock::new();
     E.get_or_init(|| {
         let text = std::fs::read_to_string(flat_path()).unwrap();
-        explore(godhs_scene::scene_from_str(&text, "flat.json").unwrap(), 0).unwrap()
+        explore_in_simulator(godhs_scene::scene_from_str(&text, "flat.json").unwrap(), 0).unwrap()
     })
 }
 
@@ -260,7 +260,7 @@ fn the_search_picture_is_stable() {
 #[test]
 fn the_png_has_the_svg_size_and_known_pixels() {
     let svg = orange_svg();
-    let png = godhs_bench::picture::svg_to_png(&svg).unwrap();
+    let png = godhs_bench::svg_to_png(&svg).unwrap();
     let img = resvg::tiny_skia::Pixmap::decode_png(&png).unwrap();
     let head = svg.lines().next().unwrap();
     let attr = |name: &str| -> u32 {
@@ -273,8 +273,8 @@ fn the_png_has_the_svg_size_and_known_pixels() {
     assert_eq!((c.red(), c.green(), c.blue()), (0xf4, 0xf4, 0xf4));
     // The middle of a wall is drawn black.
     let e = flat_explored();
-    let px = godhs_sim::svg::to_px(&e.robot);
-    let wall = godhs_sim::world::wall_pieces(e.robot.scene()).into_iter().next().unwrap();
+    let px = godhs_sim::to_px(&e.robot);
+    let wall = godhs_sim::wall_pieces(e.robot.scene()).into_iter().next().unwrap();
     let (x, y) = px((wall.a.x + wall.b.x) / 2.0, (wall.a.y + wall.b.y) / 2.0);
     let w = img.pixel(x.round() as u32, y.round() as u32).unwrap();
     assert!(w.red() < 0x40 && w.green() < 0x40 && w.blue() < 0x40, "{w:?} at {x},{y}");

@@ -11,11 +11,11 @@
 //!   cover, chassis cover, IK, our ordering) in the example flat (target: 20 ms median).
 
 use criterion::{criterion_group, criterion_main, Criterion};
-use godhs_plan::exec::SensedWorld;
-use godhs_plan::ik::{IkConfig, Joints, PandaIk};
-use godhs_plan::plan::{ChOrder, EeOrder, PlanConfig, Planner};
+use godhs_plan::SensedWorld;
+use godhs_plan::{ChOrder, EeOrder, PlanConfig, Planner};
+use godhs_plan::{IkConfig, Joints, PandaIk};
+use godhs_robot::{PandaModel, HOME_JOINTS};
 use godhs_scene::Feature;
-use godhs_sim::robot::{PandaModel, HOME_JOINTS};
 use godhs_sim::{SimConfig, Simulator};
 use nalgebra::{Isometry3, Translation3, UnitQuaternion};
 use rand::{Rng, SeedableRng};

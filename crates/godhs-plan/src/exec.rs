@@ -3,14 +3,14 @@
 //! from both), a carrier's model and own shape, and executing an ordered plan (drive, arm, look)
 //! with a stop condition. Nothing here reads a simulator's true map or scene.
 
-use godhs_robot::camera::Detection;
-use godhs_robot::grid::GridGeometry;
-use godhs_robot::map::OccupancyMap;
-use godhs_robot::panda::HOME_JOINTS;
-use godhs_robot::perception::CarrierSighting;
-use godhs_robot::sensed::{navigable, occluders, shape_of};
-use godhs_robot::solid::{carrier_optical_shape, Owner, Solid, SolidSet};
-use godhs_robot::spec::BaseConfig;
+use godhs_robot::BaseConfig;
+use godhs_robot::CarrierSighting;
+use godhs_robot::Detection;
+use godhs_robot::GridGeometry;
+use godhs_robot::OccupancyMap;
+use godhs_robot::HOME_JOINTS;
+use godhs_robot::{carrier_optical_shape, Owner, Solid, SolidSet};
+use godhs_robot::{navigable, occluders, shape_of};
 use godhs_robot::{ActionError, NavError, Robot, OPEN_REACH_M};
 use godhs_scene::{Feature, Point2, Point3, Pose2};
 use serde::Serialize;
@@ -24,7 +24,7 @@ pub struct SensedWorld {
     /// The map's grid (M_S).
     pub geometry: GridGeometry,
     /// Where the base's centre may stand on M_S and the carriers' boxes
-    /// ([`godhs_robot::sensed::navigable`]).
+    /// ([`godhs_robot::navigable`]).
     pub navigable: Vec<bool>,
     /// The carriers perception recognised, in the robot's order.
     pub carriers: Vec<CarrierSighting>,

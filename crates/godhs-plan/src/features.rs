@@ -22,8 +22,8 @@
 
 use std::collections::BTreeMap;
 
-use godhs_robot::grid::GridGeometry;
-use godhs_robot::perception::CarrierObservation;
+use godhs_robot::CarrierObservation;
+use godhs_robot::GridGeometry;
 use godhs_scene::{Carrier, Feature, Point2, Pose2};
 use serde::Serialize;
 
@@ -52,7 +52,7 @@ pub struct CarrierModel {
 impl CarrierModel {
     /// The model of a carrier perception recognised (`index`: its place in the robot's list of
     /// carriers, the owner of its solids among the sensed occluders).
-    pub fn from_sighting(index: usize, s: &godhs_robot::perception::CarrierSighting) -> Self {
+    pub fn from_sighting(index: usize, s: &godhs_robot::CarrierSighting) -> Self {
         Self {
             id: s.track.clone(),
             index,

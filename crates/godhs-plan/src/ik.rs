@@ -3,7 +3,7 @@
 //! restarts (paper Sec. III-B, stage 4, citing [26]).
 //!
 //! Forward kinematics and the Jacobian are the robot model's own
-//! ([`godhs_robot::panda::PandaChain`], read once from the URDF into fixed-size transforms), so
+//! ([`godhs_robot::PandaChain`], read once from the URDF into fixed-size transforms), so
 //! one iteration (forward kinematics, the 6 x 7 Jacobian and a 7 x 7 Cholesky solve) allocates
 //! nothing.
 //!
@@ -33,7 +33,7 @@ use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use serde::Serialize;
 
-use godhs_robot::panda::{PandaChain, PandaModel};
+use godhs_robot::{PandaChain, PandaModel};
 
 /// Joint vector.
 pub type Joints = [f64; 7];
@@ -125,7 +125,7 @@ impl IkOutcome {
     }
 }
 
-/// The IK solver for the Panda's chain ([`godhs_robot::panda::PandaChain`]).
+/// The IK solver for the Panda's chain ([`godhs_robot::PandaChain`]).
 #[derive(Debug, Clone)]
 pub struct PandaIk {
     chain: PandaChain,
@@ -275,7 +275,7 @@ pub fn isometry(p: [f64; 3], rotation: UnitQuaternion<f64>) -> Isometry3<f64> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use godhs_robot::panda::HOME_JOINTS;
+    use godhs_robot::HOME_JOINTS;
 
     fn solver() -> PandaIk {
         PandaIk::new(&PandaModel::load().unwrap(), IkConfig::default())

@@ -3,22 +3,22 @@
 //! When the search decides to look at one feature of one carrier, the planner turns it into
 //! camera views the robot can take, in a short order (Fig. 4 of the paper):
 //!
-//! 1. [`features`]: the feature's surface points from the carrier's scan (eqs. 4 to 6, and the
+//! 1. `features`: the feature's surface points from the carrier's scan (eqs. 4 to 6, and the
 //!    inside from the carrier's box and openings);
-//! 2. [`view`]: camera (EE) poses and when one covers a point (the paper's horizontal and
+//! 2. `view`: camera (EE) poses and when one covers a point (the paper's horizontal and
 //!    vertical angle conditions, range, facing, occlusion);
-//! 3. [`plan`]: EE candidates and a greedy set cover; chassis (CH) candidates on free floor, a
+//! 3. `plan`: EE candidates and a greedy set cover; chassis (CH) candidates on free floor, a
 //!    fast geometric reachability test and a deterministic greedy cover; Panda IK for every pair
-//!    ([`ik`]: Levenberg-Marquardt within the official joint limits); the mapping from chassis
+//!    (`ik`: Levenberg-Marquardt within the official joint limits); the mapping from chassis
 //!    poses to their views;
-//! 4. [`order`]: the paper's sorts (lexicographic EE, polar CH by eq. 7) and ours (start-aware
+//! 4. `order`: the paper's sorts (lexicographic EE, polar CH by eq. 7) and ours (start-aware
 //!    polar, exact Held-Karp up to 12 poses, 2-opt / Or-opt above), over navigation distances
-//!    ([`nav`]) for the base;
-//! 5. [`exec`]: the planner's picture of what a robot sensed, and running an ordered plan on a
+//!    (`nav`) for the base;
+//! 5. `exec`: the planner's picture of what a robot sensed, and running an ordered plan on a
 //!    [`godhs_robot::Robot`].
 //!
 //! ```
-//! use godhs_plan::{exec, plan::{ChOrder, EeOrder, PlanConfig, Planner}};
+//! use godhs_plan::{execute, ChOrder, EeOrder, PlanConfig, Planner, SensedWorld};
 //! use godhs_scene::Feature;
 //! let text = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/../../examples/flat.json")).unwrap();
 //! let scene = godhs_scene::scene_from_str(&text, "flat.json").unwrap();
@@ -26,7 +26,7 @@
 //! let mut sim = godhs_sim::Simulator::new(scene, godhs_sim::SimConfig::default(), 1).unwrap();
 //! // The planner sees what the robot sensed: explore first.
 //! Robot::explore(&mut sim);
-//! let world = exec::SensedWorld::of(&sim);
+//! let world = SensedWorld::of(&sim);
 //! let carrier = world.carrier_model("fridge").unwrap();
 //! // Go to the fridge and focus-scan it from its free sides.
 //! Robot::navigate_to(&mut sim, world.approach_pose(&carrier).unwrap()).unwrap();
@@ -39,16 +39,29 @@
 //!     .unwrap();
 //! assert!(map.coverage > 0.5);
 //! let stops = map.ordered(EeOrder::Shortest, ChOrder::Shortest);
-//! let run = exec::execute(&mut sim, &carrier, Feature::Inside, &stops, |_, _| false).unwrap();
+//! let run = execute(&mut sim, &carrier, Feature::Inside, &stops, |_, _| false).unwrap();
 //! assert_eq!(run.views, map.view_count());
 //! ```
 
-pub mod exec;
-pub mod features;
-pub mod ik;
-pub mod nav;
-pub mod order;
-pub mod plan;
-pub mod view;
+mod exec;
+mod features;
+mod ik;
+mod nav;
+mod order;
+mod plan;
+mod view;
 
 pub use plan::{ChOrder, EeOrder, PlanConfig, PlanError, Planner, PoseMap};
+
+pub use exec::{execute, ExecError, Execution, SensedWorld};
+pub use features::{
+    extract, CarrierModel, FeatureConfig, FeatureError, FeatureRegion, SurfacePoint, PANEL_M,
+};
+pub use ik::{isometry, IkConfig, IkOutcome, Joints, PandaIk, Residuals};
+pub use nav::{NavWindow, WINDOW_MARGIN_M};
+pub use order::{
+    best, held_karp, lexicographic, local_search, path_length, polar, polar_angle,
+    start_aware_polar, EXACT_MAX,
+};
+pub use plan::{reaches, PathMetrics, PlanStats, PlannerError, Stop, View, World};
+pub use view::{covers, EePose, Occluders, ViewConfig};

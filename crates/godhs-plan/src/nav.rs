@@ -5,7 +5,7 @@
 //! of the map: the carrier's box grown by [`WINDOW_MARGIN_M`], grown further to hold the robot's
 //! start. A pose a path cannot reach within the window is at infinite distance.
 
-use godhs_robot::grid::GridGeometry;
+use godhs_robot::GridGeometry;
 use godhs_scene::Point2;
 
 /// How far the window reaches beyond the carrier's box, metres.
@@ -59,9 +59,9 @@ impl NavWindow {
     }
 
     /// Path lengths from `from` to every cell of the window (the cells around `from` count as
-    /// passable: [`godhs_robot::sensed::field_from`]).
+    /// passable: [`godhs_robot::field_from`]).
     pub fn field_from(&self, from: Point2) -> Vec<f64> {
-        godhs_robot::sensed::field_from(&self.geometry, &self.navigable, from)
+        godhs_robot::field_from(&self.geometry, &self.navigable, from)
     }
 
     /// The value of a field at `p`.

@@ -34,11 +34,11 @@
 //! ([`PlanError`]). Arm-environment collisions are not checked beyond the camera standing in free
 //! space (the paper leaves them to MoveIt); the base's are, by the inflated map.
 
-use godhs_robot::grid::GridGeometry;
-use godhs_robot::panda::{arm_base_in_world, camera_from_hand, PandaModel, ARM_MOUNT, HOME_JOINTS};
-use godhs_robot::perception::CarrierObservation;
-use godhs_robot::solid::Solid;
-use godhs_robot::spec::RobotSpec;
+use godhs_robot::CarrierObservation;
+use godhs_robot::GridGeometry;
+use godhs_robot::RobotSpec;
+use godhs_robot::Solid;
+use godhs_robot::{arm_base_in_world, camera_from_hand, PandaModel, ARM_MOUNT, HOME_JOINTS};
 use godhs_scene::{Feature, Point2, Pose2};
 use nalgebra::Isometry3;
 use serde::Serialize;
@@ -253,7 +253,7 @@ pub struct Planner {
 pub enum PlannerError {
     /// The arm's kinematic model did not load.
     #[error(transparent)]
-    Robot(#[from] godhs_robot::panda::RobotModelError),
+    Robot(#[from] godhs_robot::RobotModelError),
 }
 
 /// What the planner needs of the world: the navigable map and the solids that hide things.
@@ -644,7 +644,7 @@ fn dist3(a: [f64; 3], b: [f64; 3]) -> f64 {
 /// Height of the Panda's shoulder (joint 2) above `panda_link0`, metres (URDF joint 1 origin).
 const SHOULDER_M: f64 = 0.333;
 /// Camera to wrist along the view direction: flange (0.107) plus the camera offset, metres.
-const WRIST_BACK_M: f64 = 0.107 + godhs_robot::panda::CAMERA_OFFSET_M;
+const WRIST_BACK_M: f64 = 0.107 + godhs_robot::CAMERA_OFFSET_M;
 
 /// The fast geometric reachability test (paper stage 3): whether the arm on `base` could hold the
 /// camera at `ee`. The wrist (the camera moved back along its view) must lie 0.12 to 0.80 m from
@@ -666,7 +666,7 @@ pub fn reaches(base: Pose2, ee: &EePose) -> bool {
         return false;
     }
     let heading = (ee.y - m.y).atan2(ee.x - m.x);
-    godhs_scene::geom::normalize_angle(heading - base.yaw_rad).abs() <= 166f64.to_radians()
+    godhs_scene::normalize_angle(heading - base.yaw_rad).abs() <= 166f64.to_radians()
 }
 
 /// Positions along the ring at offset `d` around the box (carrier frame), every `step`.
@@ -876,7 +876,7 @@ impl Planner {
             let si = index_of(s);
             let len = map.ch_distances[prev_node][si + 1];
             ch += len;
-            let turn = godhs_scene::geom::normalize_angle(s.base.yaw_rad - yaw);
+            let turn = godhs_scene::normalize_angle(s.base.yaw_rad - yaw);
             time += self.sim.drive_time_s(len, turn);
             yaw = s.base.yaw_rad;
             prev_node = si + 1;

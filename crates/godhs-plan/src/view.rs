@@ -10,17 +10,17 @@
 //!    direction and the point, projected onto the camera's horizontal plane, is below
 //!    FoV_h / 2, and projected onto its vertical plane, below FoV_v / 2. The paper writes the
 //!    projections with world components; read in the camera's own frame, where they mean what
-//!    the text says, they are exactly `godhs_robot::camera::in_frustum`;
+//!    the text says, they are exactly `godhs_robot::in_frustum`;
 //! 2. it lies within the camera's range (`near_m..=far_m`);
 //! 3. its surface faces the camera: the angle between its normal and the direction to the
 //!    camera is at most [`ViewConfig::max_incidence_rad`] (a point seen edge-on shows nothing);
 //! 4. nothing occludes it: the segment from the camera stops 1 cm short of the point without
 //!    striking a solid of the scene near the carrier, or of the carrier's own shape (its shell
-//!    when open, its top slab for a table; see `godhs_robot::solid::carrier_optical_shape`).
+//!    when open, its top slab for a table; see `godhs_robot::carrier_optical_shape`).
 
-use godhs_robot::camera::{camera_looking, in_frustum, CameraPose};
-use godhs_robot::solid::{Owner, Solid};
-use godhs_robot::spec::CameraConfig;
+use godhs_robot::CameraConfig;
+use godhs_robot::{camera_looking, in_frustum, CameraPose};
+use godhs_robot::{Owner, Solid};
 use godhs_scene::Point3;
 use nalgebra::{UnitQuaternion, Vector3};
 use parry3d::math::Vector;
@@ -62,7 +62,7 @@ impl EePose {
 
     /// The same view rolled by `roll` radians about its optical axis.
     pub fn rolled(self, roll: f64) -> Self {
-        Self { roll: godhs_scene::geom::normalize_angle(self.roll + roll), ..self }
+        Self { roll: godhs_scene::normalize_angle(self.roll + roll), ..self }
     }
 
     /// Position.

@@ -1,8 +1,8 @@
 //! IK acceptance: targets reachable by construction (forward kinematics of random joint vectors
 //! within the limits) converge; unreachable ones fail typed and bounded; FK(IK(p)) = p.
 
-use godhs_plan::ik::{IkConfig, IkOutcome, Joints, PandaIk};
-use godhs_sim::robot::{PandaModel, HOME_JOINTS};
+use godhs_plan::{IkConfig, IkOutcome, Joints, PandaIk};
+use godhs_robot::{PandaModel, HOME_JOINTS};
 use nalgebra::{Isometry3, Translation3, UnitQuaternion};
 use proptest::prelude::*;
 use rand::{Rng, SeedableRng};

@@ -4,14 +4,14 @@
 //! reach and an empty scan, orderings as permutations with the exact one shortest, the time
 //! model agreeing with the simulator (up to the sensed map's longer paths), determinism.
 
-use godhs_plan::exec::{execute, SensedWorld};
-use godhs_plan::features::FeatureError;
-use godhs_plan::plan::{ChOrder, EeOrder, PlanConfig, PlanError, Planner, PoseMap};
-use godhs_plan::view::EePose;
+use godhs_plan::EePose;
+use godhs_plan::FeatureError;
+use godhs_plan::{execute, SensedWorld};
+use godhs_plan::{ChOrder, EeOrder, PlanConfig, PlanError, Planner, PoseMap};
+use godhs_robot::DetectionKind;
+use godhs_robot::{arm_base_in_world, camera_from_hand};
 use godhs_scene::{scene_from_str, Feature, Scene};
-use godhs_sim::camera::DetectionKind;
-use godhs_sim::robot::{arm_base_in_world, camera_from_hand};
-use godhs_sim::sim::CarrierObservation;
+use godhs_sim::CarrierObservation;
 use godhs_sim::{SimConfig, Simulator};
 
 /// One 5 m x 4 m room with the given carriers and items.
@@ -134,7 +134,7 @@ fn predicted_time_equals_the_simulators_up_to_the_sensed_paths() {
 fn orderings_are_permutations_and_the_exact_one_is_shortest() {
     let mut s = setup(room((1.0, 1.0), TABLE, ""));
     let map = plan(&mut s, "table", Feature::Sides).unwrap();
-    let key = |stops: &[godhs_plan::plan::Stop]| {
+    let key = |stops: &[godhs_plan::Stop]| {
         let mut v: Vec<String> = stops
             .iter()
             .flat_map(|st| st.views.iter().map(move |w| format!("{:?}{:?}", st.base, w.ee)))
@@ -165,9 +165,9 @@ fn the_lexicographic_sorts_run_up_and_down_in_z() {
     let mut map = plan(&mut s, "table", Feature::Sides).unwrap();
     // Three views at one stop, out of order: the sorts only reorder them.
     let v = map.stops[0].views[0];
-    let at = |z: f64, y: f64| godhs_plan::plan::View { ee: EePose { z, y, ..v.ee }, ..v };
+    let at = |z: f64, y: f64| godhs_plan::View { ee: EePose { z, y, ..v.ee }, ..v };
     map.stops[0].views = vec![at(1.2, 0.0), at(0.4, 0.5), at(0.4, 0.1)];
-    let zy = |stops: &[godhs_plan::plan::Stop]| -> Vec<(f64, f64)> {
+    let zy = |stops: &[godhs_plan::Stop]| -> Vec<(f64, f64)> {
         stops[0].views.iter().map(|w| (w.ee.z, w.ee.y)).collect()
     };
     let up = map.ordered(EeOrder::Lexicographic, ChOrder::Generation);

@@ -4,9 +4,9 @@
 //! Target (issue 10): one query of up to 10 candidates in under 2 s on a 2-core machine.
 
 use criterion::{criterion_group, criterion_main, Criterion};
-use godhs_reason::llama::LlamaScorer;
-use godhs_reason::lm::{LmReasoner, LmSettings};
+use godhs_reason::LlamaScorer;
 use godhs_reason::Reasoner;
+use godhs_reason::{LmReasoner, LmSettings};
 
 fn queries(c: &mut Criterion) {
     let path = std::env::var("GODHS_BENCH_GGUF").unwrap_or_else(|_| {

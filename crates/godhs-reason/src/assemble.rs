@@ -161,7 +161,7 @@ fn wrap(
 }
 
 /// Builds the reasoner `spec` names. The error says how to fix the setting.
-pub fn build(
+pub fn build_reasoner(
     spec: &ReasonerSpec,
     s: &ReasonerSettings,
     transcript: Option<Arc<Transcript>>,

@@ -152,7 +152,7 @@ fn clean_target(target: &str) -> String {
 }
 
 /// InferRoom: the room type of a room from the labels seen in it, among `room_types`.
-pub fn infer_room(objects: &[&str], room_types: &[&str]) -> Prepared {
+pub fn prepare_infer_room(objects: &[&str], room_types: &[&str]) -> Prepared {
     let mut cleaning = Cleaning { dropped: Vec::new() };
     let mut context: Vec<String> = Vec::new();
     for o in objects {
@@ -187,7 +187,7 @@ pub fn infer_room(objects: &[&str], room_types: &[&str]) -> Prepared {
 }
 
 /// SortRooms: `(room key, room type)` pairs ranked for `target`.
-pub fn sort_rooms(target: &str, rooms: &[(String, String)]) -> Prepared {
+pub fn prepare_sort_rooms(target: &str, rooms: &[(String, String)]) -> Prepared {
     let mut cleaning = Cleaning { dropped: Vec::new() };
     let (candidates, keys) = candidates("r", rooms, false, &mut cleaning);
     Prepared {
@@ -220,17 +220,25 @@ fn carrier_query(
 }
 
 /// ClassifyCarrier: which `(track, label)` objects seen in a room of `room_type` can hold `target`.
-pub fn classify_carrier(target: &str, room_type: &str, objects: &[(String, String)]) -> Prepared {
+pub fn prepare_classify_carrier(
+    target: &str,
+    room_type: &str,
+    objects: &[(String, String)],
+) -> Prepared {
     carrier_query(QueryKind::ClassifyCarrier, target, room_type, objects)
 }
 
 /// SortCarriers: `(track, label)` carriers of a room of `room_type` ranked for `target`.
-pub fn sort_carriers(target: &str, room_type: &str, carriers: &[(String, String)]) -> Prepared {
+pub fn prepare_sort_carriers(
+    target: &str,
+    room_type: &str,
+    carriers: &[(String, String)],
+) -> Prepared {
     carrier_query(QueryKind::SortCarriers, target, room_type, carriers)
 }
 
 /// ReasonFeatures: which of `features` of a carrier labelled `carrier` to inspect for `target`.
-pub fn reason_features(target: &str, carrier: &str, features: &[Feature]) -> Prepared {
+pub fn prepare_reason_features(target: &str, carrier: &str, features: &[Feature]) -> Prepared {
     let mut cands = Vec::new();
     let mut keys = Vec::new();
     for f in Feature::ALL {
@@ -294,7 +302,7 @@ mod tests {
                 .iter()
                 .map(|(a, b)| ((*a).to_owned(), (*b).to_owned()))
                 .collect();
-        let p = classify_carrier("orange", "Kitchen", &objects);
+        let p = prepare_classify_carrier("orange", "Kitchen", &objects);
         assert_eq!(p.query.ids(), ["c1"]);
         assert_eq!(p.key_of("c1"), Some("1"));
         assert_eq!(p.cleaning.dropped.len(), 3);

@@ -87,14 +87,14 @@ pub fn config_schema_json() -> String {
 }
 
 /// Reads and checks a config file; errors name the file, the key and the fix.
-pub fn load(path: &Path) -> Result<ConfigFile, crate::SetupError> {
+pub fn load_config(path: &Path) -> Result<ConfigFile, crate::SetupError> {
     let text = std::fs::read_to_string(path)
         .map_err(|e| format!("{}: cannot read the config: {e}", path.display()))?;
-    parse(&text, &path.display().to_string())
+    parse_config(&text, &path.display().to_string())
 }
 
 /// Parses config text.
-pub fn parse(text: &str, file: &str) -> Result<ConfigFile, crate::SetupError> {
+pub fn parse_config(text: &str, file: &str) -> Result<ConfigFile, crate::SetupError> {
     parse_text(text, file).map_err(crate::SetupError)
 }
 
@@ -198,7 +198,7 @@ mod tests {
 
     #[test]
     fn a_full_file_parses_into_settings() {
-        let cfg = parse("[reasoner]\nbackend = \"ollama:qwen2.5:7b\"\ncache = \"record\"\nseed = 3\nrequest_timeout_s = 2.5\n", "godhs.toml").unwrap();
+        let cfg = parse_config("[reasoner]\nbackend = \"ollama:qwen2.5:7b\"\ncache = \"record\"\nseed = 3\nrequest_timeout_s = 2.5\n", "godhs.toml").unwrap();
         assert_eq!(cfg.spec(), Some(ReasonerSpec::Ollama("qwen2.5:7b".into())));
         let s = cfg.settings();
         assert_eq!(s.seed, 3);
@@ -218,7 +218,7 @@ mod tests {
             ("[reasoner]\nlm_weight = -1\n", "lm_weight"),
             ("[reasoner]\nlm_sharpness = 0\n", "lm_sharpness"),
         ] {
-            let e = parse(text, "godhs.toml").unwrap_err();
+            let e = parse_config(text, "godhs.toml").unwrap_err();
             assert!(e.0.contains(want), "{text:?}: {e}");
         }
     }

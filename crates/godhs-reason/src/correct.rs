@@ -2,7 +2,7 @@
 //!
 //! Parsing is strict: the text must be one JSON object `{"order": [strings]}` (one surrounding
 //! markdown code fence is removed, and recorded). Then, in order: ids are trimmed and lowercased;
-//! an id not allowed is mapped through the explicit [`SYNONYMS`] table or dropped; repeated ids
+//! an id not allowed is mapped through the explicit [`ANSWER_SYNONYMS`] table or dropped; repeated ids
 //! are dropped; for total orders (InferRoom, SortRooms, SortCarriers) the allowed ids the answer
 //! left out are appended in input order. Every step is recorded. What cannot be parsed, or leaves
 //! no allowed id, is an [`AnswerError`] that names the problem; the pipeline re-asks with it.
@@ -11,7 +11,7 @@ use crate::decision::Correction;
 use crate::query::Query;
 
 /// Near misses mapped to allowed ids: `(as written, allowed id)`.
-pub const SYNONYMS: &[(&str, &str)] = &[
+pub const ANSWER_SYNONYMS: &[(&str, &str)] = &[
     ("interior", "inside"),
     ("in", "inside"),
     ("inner", "inside"),
@@ -113,7 +113,7 @@ pub fn correct(query: &Query, text: &str) -> Result<Corrected, AnswerError> {
         let id = if query.allows(&norm) {
             norm
         } else if let Some((_, to)) =
-            SYNONYMS.iter().find(|(from, to)| *from == norm && query.allows(to))
+            ANSWER_SYNONYMS.iter().find(|(from, to)| *from == norm && query.allows(to))
         {
             corrections.push(Correction::MappedSynonym { from: cut(s), to: (*to).to_owned() });
             (*to).to_owned()

@@ -127,7 +127,7 @@ pub fn feature_prior(feature: Feature) -> f64 {
 pub const FEATURES_KEEP: f64 = 0.5;
 
 /// Our own synonyms for common household words, mapped to the sources' names.
-pub const SYNONYMS: &[(&str, &str)] = &[
+pub const LABEL_SYNONYMS: &[(&str, &str)] = &[
     ("refrigerator", "fridge"),
     ("counter top", "counter"),
     ("countertop", "counter"),
@@ -374,8 +374,8 @@ impl Knowledge {
 
     /// Whether an object label resolves to a concept with room or receptacle knowledge.
     pub fn knows_object(&self, label: &str) -> bool {
-        resolve(label, &self.object_room, self).is_some()
-            || resolve(label, &self.object_recep, self).is_some()
+        resolve_concept(label, &self.object_room, self).is_some()
+            || resolve_concept(label, &self.object_recep, self).is_some()
     }
 
     /// How an object label resolves: the concept its room knowledge comes from and how it was
@@ -386,12 +386,15 @@ impl Knowledge {
         &self,
         label: &str,
     ) -> (Option<(&str, &'static str)>, Option<(&str, &'static str)>) {
-        (resolve(label, &self.object_room, self), resolve(label, &self.object_recep, self))
+        (
+            resolve_concept(label, &self.object_room, self),
+            resolve_concept(label, &self.object_recep, self),
+        )
     }
 
     /// Whether a carrier label resolves to a known receptacle.
     pub fn knows_receptacle(&self, label: &str) -> bool {
-        resolve(label, &self.recep_prior, self).is_some()
+        resolve_concept(label, &self.recep_prior, self).is_some()
     }
 
     /// The shared, compiled-in knowledge.
@@ -418,7 +421,7 @@ fn singular(w: &str) -> String {
 }
 
 /// How a label was resolved.
-pub fn resolve<'a, V>(
+pub fn resolve_concept<'a, V>(
     label: &str,
     table: &'a BTreeMap<String, V>,
     k: &Knowledge,
@@ -440,7 +443,7 @@ pub fn resolve<'a, V>(
         if p.contains(' ') {
             cands.push((singular(&p.replace(' ', "")), "compound"));
         }
-        for (from, to) in SYNONYMS {
+        for (from, to) in LABEL_SYNONYMS {
             if *from == p || *from == s {
                 cands.push(((*to).to_owned(), "synonym"));
             }
@@ -457,7 +460,7 @@ pub fn resolve<'a, V>(
     }
     // "pan for cooking", "rack for shoes": the thing is what comes before "for".
     if let Some((thing, _)) = words.split_once(" for ").filter(|(t, _)| !t.is_empty()) {
-        if let Some((c, _)) = resolve(thing, table, k) {
+        if let Some((c, _)) = resolve_concept(thing, table, k) {
             return Some((c, "head noun"));
         }
     }
@@ -529,7 +532,7 @@ impl EmbeddedReasoner {
                 let concepts: Vec<String> =
                     q.candidates.iter().map(|c| room_concept(&c.label)).collect();
                 let prior = |r: &String| k.room_prior.get(r).copied().unwrap_or(0.0);
-                let Some((t, _)) = resolve(&q.target, &k.object_room, k) else {
+                let Some((t, _)) = resolve_concept(&q.target, &k.object_room, k) else {
                     let mut s: Vec<f64> = concepts.iter().map(|r| prior(r) + 0.002).collect();
                     normalise(&mut s);
                     return (s, true);
@@ -546,7 +549,7 @@ impl EmbeddedReasoner {
                 let objs: Vec<&str> = q
                     .context
                     .iter()
-                    .filter_map(|o| resolve(o, &k.inventory_index, k).map(|(c, _)| c))
+                    .filter_map(|o| resolve_concept(o, &k.inventory_index, k).map(|(c, _)| c))
                     .collect();
                 let objs: Vec<String> = objs.into_iter().map(str::to_owned).collect();
                 if objs.is_empty() {
@@ -580,11 +583,11 @@ impl EmbeddedReasoner {
             }
             QueryKind::ClassifyCarrier | QueryKind::SortCarriers => {
                 let target =
-                    resolve(&q.target, &k.object_recep, k).map(|(t, _)| &k.object_recep[t]);
+                    resolve_concept(&q.target, &k.object_recep, k).map(|(t, _)| &k.object_recep[t]);
                 let concepts: Vec<Option<&str>> = q
                     .candidates
                     .iter()
-                    .map(|c| resolve(&c.label, &k.recep_prior, k).map(|(r, _)| r))
+                    .map(|c| resolve_concept(&c.label, &k.recep_prior, k).map(|(r, _)| r))
                     .collect();
                 // The tables give P(receptacle | target) per kind of receptacle: the candidates
                 // of one kind in a room (six chairs) share their kind's score instead of each
@@ -639,7 +642,7 @@ impl EmbeddedReasoner {
             QueryKind::ReasonFeatures => {
                 let carrier = q.context.first().map(String::as_str).unwrap_or("");
                 let counts =
-                    resolve(carrier, &k.recep_feature, k).map(|(r, _)| &k.recep_feature[r]);
+                    resolve_concept(carrier, &k.recep_feature, k).map(|(r, _)| &k.recep_feature[r]);
                 let mut s: Vec<f64> = q
                     .candidates
                     .iter()

@@ -12,7 +12,7 @@
 //!   without it).
 //! - Templates are files, `crates/godhs-reason/templates/lm/*.txt`, each with a
 //!   `template: NAME/lm-vN` header, a `prefix:`, a `continuation:` and a `neutral:` line (and for
-//!   features, the phrase of each feature). [`render`] fills them; every rendering is
+//!   features, the phrase of each feature). [`render_completion`] fills them; every rendering is
 //!   snapshot-tested.
 //! - Score of a candidate: the mean log-probability per token of its continuation (normalising
 //!   for token count, so that `living room` is not punished for being two words). With
@@ -150,7 +150,7 @@ fn parse_template(text: &str) -> Template {
 }
 
 /// The template for a query kind (ClassifyCarrier and SortCarriers share one).
-pub fn template(kind: QueryKind) -> Template {
+pub fn completion_template(kind: QueryKind) -> Template {
     parse_template(match kind {
         QueryKind::InferRoom => INFER_ROOM,
         QueryKind::SortRooms => SORT_ROOMS,
@@ -215,8 +215,8 @@ pub struct Rendered {
 }
 
 /// Fills the query's template.
-pub fn render(q: &Query) -> Rendered {
-    let t = template(q.kind);
+pub fn render_completion(q: &Query) -> Rendered {
+    let t = completion_template(q.kind);
     let first = q.context.first().map(|c| words(c)).unwrap_or_default();
     let fill = |s: &str| {
         s.replace("{{a target}}", &with_article(&q.target))
@@ -410,7 +410,7 @@ impl<S: Scorer> LmReasoner<S> {
     /// Probabilities of the query's candidates (in candidate order), with the provenance of the
     /// scoring.
     pub fn scores(&self, p: &Prepared) -> Result<(Vec<f64>, Provenance), BackendError> {
-        let r = render(&p.query);
+        let r = render_completion(&p.query);
         let (scored, mut calls, mut tokens) = self.scored(&r.prefix, &r.continuations)?;
         let value = |x: &Scored| if self.settings.per_token { x.mean() } else { x.logprob };
         let mut s: Vec<f64> = scored.iter().map(value).collect();
@@ -565,7 +565,7 @@ mod tests {
         assert_eq!(d1.order(), d2.order());
         assert_eq!(r.scorer().0.load(std::sync::atomic::Ordering::SeqCst), 2);
         assert!(d2.provenance().cache_hit && !d1.provenance().cache_hit);
-        let _ = clean::sort_rooms("x", &rooms);
+        let _ = clean::prepare_sort_rooms("x", &rooms);
 
         // A score store: the second reasoner asks its model nothing and answers the same.
         let a =

@@ -50,7 +50,7 @@ pub trait Reasoner: Send + Sync {
 
     /// InferRoom (eq. 1): the room type, among `room_types`, of a room where `objects` were seen.
     fn infer_room(&self, objects: &[&str], room_types: &[&str]) -> Result<Decision, ReasonError> {
-        self.decide(&clean::infer_room(objects, room_types))
+        self.decide(&clean::prepare_infer_room(objects, room_types))
     }
 
     /// SortRooms (eq. 2): `(room id, room type)` pairs ranked for `target`.
@@ -59,7 +59,7 @@ pub trait Reasoner: Send + Sync {
         target: &str,
         rooms: &[(String, String)],
     ) -> Result<Decision, ReasonError> {
-        self.decide(&clean::sort_rooms(target, rooms))
+        self.decide(&clean::prepare_sort_rooms(target, rooms))
     }
 
     /// ClassifyCarrier: which `(track, label)` objects in a room of `room_type` can hold `target`.
@@ -69,7 +69,7 @@ pub trait Reasoner: Send + Sync {
         room_type: &str,
         objects: &[(String, String)],
     ) -> Result<Decision, ReasonError> {
-        self.decide(&clean::classify_carrier(target, room_type, objects))
+        self.decide(&clean::prepare_classify_carrier(target, room_type, objects))
     }
 
     /// SortCarriers (eq. 3): `(track, label)` carriers ranked for `target`.
@@ -79,7 +79,7 @@ pub trait Reasoner: Send + Sync {
         room_type: &str,
         carriers: &[(String, String)],
     ) -> Result<Decision, ReasonError> {
-        self.decide(&clean::sort_carriers(target, room_type, carriers))
+        self.decide(&clean::prepare_sort_carriers(target, room_type, carriers))
     }
 
     /// ReasonFeatures: which of `features` of a carrier labelled `carrier` to inspect for `target`.
@@ -89,7 +89,7 @@ pub trait Reasoner: Send + Sync {
         carrier: &str,
         features: &[Feature],
     ) -> Result<Decision, ReasonError> {
-        self.decide(&clean::reason_features(target, carrier, features))
+        self.decide(&clean::prepare_reason_features(target, carrier, features))
     }
 }
 
@@ -189,8 +189,8 @@ impl<B: ChatBackend> Reasoner for LlmReasoner<B> {
             return Err(ReasonError::NoCandidates { kind: prepared.query.kind });
         }
         let mut messages = vec![
-            Message::new("system", prompt::SYSTEM),
-            Message::new("user", prompt::render(&prepared.query)),
+            Message::new("system", prompt::SYSTEM_PROMPT),
+            Message::new("user", prompt::render_prompt(&prepared.query)),
         ];
         let mut corrections = cleaning_correction(prepared);
         let (mut reasks, mut requests, mut tokens, mut cache_hit) = (0u32, 0u32, 0u64, false);
@@ -229,7 +229,7 @@ impl<B: ChatBackend> Reasoner for LlmReasoner<B> {
                     messages.push(Message::new("assistant", said));
                     messages.push(Message::new(
                         "user",
-                        prompt::feedback(&e.to_string(), &prepared.query),
+                        prompt::feedback_prompt(&e.to_string(), &prepared.query),
                     ));
                 }
                 Err(e) => return Err(ReasonError::InvalidAnswer { reasks, last: e.to_string() }),

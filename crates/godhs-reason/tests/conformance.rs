@@ -5,7 +5,7 @@
 
 mod support;
 
-use godhs_reason::chat::ChatBackend;
+use godhs_reason::ChatBackend;
 use godhs_reason::{LlmReasoner, QueryKind, ReasonError, Reasoner};
 use godhs_scene::Feature;
 
@@ -94,16 +94,14 @@ fn suite<R: Reasoner>(make: &dyn Fn(Vec<Said>) -> R) {
 
 #[test]
 fn scripted_backend_passes_the_conformance_suite() {
-    use godhs_reason::scripted::{Reply, Scripted};
+    use godhs_reason::{Reply, Scripted};
     suite(&|script: Vec<Said>| {
         let replies: Vec<Reply> = script
             .into_iter()
             .map(|Said(t, f)| if f == "length" { Reply::Truncated(t) } else { Reply::Text(t) })
             .collect();
         let ids_in_order = |req: &godhs_reason::ChatRequest| {
-            Reply::Text(
-                serde_json::json!({"order": godhs_reason::scripted::allowed_ids(req)}).to_string(),
-            )
+            Reply::Text(serde_json::json!({"order": godhs_reason::allowed_ids(req)}).to_string())
         };
         let s = Scripted::new(replies);
         let fallback = Scripted::with(ids_in_order);
@@ -112,7 +110,7 @@ fn scripted_backend_passes_the_conformance_suite() {
 }
 
 /// Scripted replies first, then a function.
-struct Chain(godhs_reason::scripted::Scripted, godhs_reason::scripted::Scripted);
+struct Chain(godhs_reason::Scripted, godhs_reason::Scripted);
 
 impl ChatBackend for Chain {
     fn name(&self) -> &str {
@@ -129,7 +127,7 @@ impl ChatBackend for Chain {
 #[cfg(feature = "ollama")]
 #[test]
 fn ollama_backend_passes_the_conformance_suite() {
-    use godhs_reason::http::{HttpSettings, Ollama};
+    use godhs_reason::{HttpSettings, Ollama};
     use support::{Action, Proto, TestServer};
     suite(&|script: Vec<Said>| {
         let server = TestServer::start(
@@ -145,7 +143,7 @@ fn ollama_backend_passes_the_conformance_suite() {
 #[cfg(feature = "openai")]
 #[test]
 fn openai_backend_passes_the_conformance_suite() {
-    use godhs_reason::http::{HttpSettings, OpenAi};
+    use godhs_reason::{HttpSettings, OpenAi};
     use support::{Action, Proto, TestServer};
     suite(&|script: Vec<Said>| {
         let server = TestServer::start(
@@ -200,16 +198,13 @@ fn real_server_passes_the_conformance_suite() {
     let model = std::env::var("GODHS_TEST_MODEL").unwrap_or_else(|_| "qwen2.5:7b".into());
     #[cfg(feature = "ollama")]
     if std::env::var_os("OLLAMA_HOST").is_some() {
-        real_suite(&LlmReasoner::new(
-            godhs_reason::http::Ollama::from_env(Default::default()),
-            &model,
-        ));
+        real_suite(&LlmReasoner::new(godhs_reason::Ollama::from_env(Default::default()), &model));
         return;
     }
     #[cfg(feature = "openai")]
     if std::env::var_os("OPENAI_BASE_URL").is_some() {
         real_suite(&LlmReasoner::new(
-            godhs_reason::http::OpenAi::from_env(None, Default::default()).unwrap(),
+            godhs_reason::OpenAi::from_env(None, Default::default()).unwrap(),
             &model,
         ));
         return;
@@ -225,7 +220,7 @@ fn embedded_reasoner_passes_the_real_suite() {
 
 #[test]
 fn lm_scorer_reasoner_passes_the_real_suite() {
-    use godhs_reason::lm::{Combined, LengthScorer, LmReasoner, LmSettings};
+    use godhs_reason::{Combined, LengthScorer, LmReasoner, LmSettings};
     real_suite(&LmReasoner::new(LengthScorer, LmSettings::default()));
     real_suite(&Combined::new(LmReasoner::new(LengthScorer, LmSettings::default()), 1.0));
 }
@@ -234,9 +229,9 @@ fn lm_scorer_reasoner_passes_the_real_suite() {
 #[test]
 #[ignore = "needs a GGUF model: set GODHS_TEST_GGUF (godhs model fetch smollm2 prints a path)"]
 fn llama_model_passes_the_real_suite() {
-    use godhs_reason::lm::{Combined, LmReasoner, LmSettings};
+    use godhs_reason::{Combined, LmReasoner, LmSettings};
     let path = std::env::var("GODHS_TEST_GGUF").expect("set GODHS_TEST_GGUF to a .gguf file");
-    let scorer = godhs_reason::llama::LlamaScorer::load(std::path::Path::new(&path)).unwrap();
+    let scorer = godhs_reason::LlamaScorer::load(std::path::Path::new(&path)).unwrap();
     let lm = LmReasoner::new(scorer, LmSettings::default());
     real_suite(&lm);
     // The same question twice gives the same answer (scores are deterministic and memoised).
@@ -245,11 +240,11 @@ fn llama_model_passes_the_real_suite() {
     assert_eq!(a.order(), b.order());
     assert_eq!(a.probabilities(), b.probabilities());
     // A continuation with nothing to score gets no score, not the best one.
-    use godhs_reason::lm::Scorer;
+    use godhs_reason::Scorer;
     let got =
         lm.scorer().score("The orange is in the", &[String::new(), " fridge".into()]).unwrap();
     assert_eq!(got[0].logprob, f64::NEG_INFINITY, "{got:?}");
     assert!(got[1].logprob.is_finite() && got[1].logprob < 0.0 && got[1].tokens > 0, "{got:?}");
-    let scorer = godhs_reason::llama::LlamaScorer::load(std::path::Path::new(&path)).unwrap();
+    let scorer = godhs_reason::LlamaScorer::load(std::path::Path::new(&path)).unwrap();
     real_suite(&Combined::new(LmReasoner::new(scorer, LmSettings::default()), 1.0));
 }

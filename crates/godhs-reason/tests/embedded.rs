@@ -178,14 +178,10 @@ fn carriers_of_one_kind_share_its_probability() {
     // A house-wide ranking has no room to share within: each chair keeps its kind's score.
     // (A house-wide ranking weighs receptacles by the house-wide prior, not the dining room's.)
     let house_one = r
-        .sort_carriers(
-            "book",
-            godhs_reason::embedded::HOUSE,
-            &objs(&[("c1", "Chair"), ("t", "DiningTable")]),
-        )
+        .sort_carriers("book", godhs_reason::HOUSE, &objs(&[("c1", "Chair"), ("t", "DiningTable")]))
         .unwrap();
     let house_ratio = prob(&house_one, "c1") / prob(&house_one, "t");
-    let house = r.sort_carriers("book", godhs_reason::embedded::HOUSE, &objs(&six)).unwrap();
+    let house = r.sort_carriers("book", godhs_reason::HOUSE, &objs(&six)).unwrap();
     check(&house, &["c1", "c2", "c3", "c4", "c5", "c6", "t"]);
     assert!((prob(&house, "c3") / prob(&house, "t") - house_ratio).abs() < 1e-9);
 }

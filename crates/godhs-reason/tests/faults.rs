@@ -6,11 +6,9 @@ mod support;
 use std::sync::Arc;
 use std::time::Duration;
 
-use godhs_reason::faults::{
-    Budget, Budgeted, CircuitBreaker, Clock, MockClock, RetryPolicy, Retrying,
-};
-use godhs_reason::scripted::{Chaos, Reply, Scripted};
 use godhs_reason::{BackendError, Fallback, LlmReasoner, OrderReasoner, Reasoner};
+use godhs_reason::{Budget, Budgeted, CircuitBreaker, Clock, MockClock, RetryPolicy, Retrying};
+use godhs_reason::{Chaos, Reply, Scripted};
 
 fn rooms() -> Vec<(String, String)> {
     vec![("k".into(), "kitchen".into()), ("b".into(), "bathroom".into())]
@@ -93,9 +91,7 @@ fn an_open_breaker_sends_nothing_until_its_cooldown() {
 fn budgets_stop_calls_and_the_fallback_answers() {
     let clock = MockClock::default();
     let s = Scripted::with(|req| {
-        Reply::Text(
-            serde_json::json!({"order": godhs_reason::scripted::allowed_ids(req)}).to_string(),
-        )
+        Reply::Text(serde_json::json!({"order": godhs_reason::allowed_ids(req)}).to_string())
     });
     let b = Budgeted::new(s, Budget { max_calls: Some(2), ..Default::default() }, Arc::new(clock));
     let r = Fallback::new(LlmReasoner::new(b, "m"), OrderReasoner);
@@ -125,7 +121,7 @@ fn a_chaos_backend_failing_half_its_calls_still_gives_decisions() {
 #[cfg(feature = "ollama")]
 mod http {
     use super::*;
-    use godhs_reason::http::{HttpSettings, Ollama};
+    use godhs_reason::{HttpSettings, Ollama};
     use std::time::Instant;
     use support::{Action, Proto, TestServer};
 
@@ -230,15 +226,15 @@ mod http {
         assert_eq!(req.body["options"]["seed"], serde_json::json!(42));
         assert_eq!(req.body["stream"], serde_json::json!(false));
         assert!(req.body["keep_alive"].is_string());
-        assert_eq!(godhs_reason::http::ollama_base_url(Some("myhost:1234")), "http://myhost:1234");
-        assert_eq!(godhs_reason::http::ollama_base_url(None), "http://127.0.0.1:11434");
+        assert_eq!(godhs_reason::ollama_base_url(Some("myhost:1234")), "http://myhost:1234");
+        assert_eq!(godhs_reason::ollama_base_url(None), "http://127.0.0.1:11434");
     }
 }
 
 #[cfg(feature = "openai")]
 mod openai {
     use super::*;
-    use godhs_reason::http::{HttpSettings, OpenAi, Secret};
+    use godhs_reason::{HttpSettings, OpenAi, Secret};
     use support::{Action, Proto, TestServer};
 
     #[test]

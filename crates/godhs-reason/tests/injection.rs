@@ -2,7 +2,7 @@
 //! the prompt. Labels reach the model only as cleaned words beside ids, and answers are checked
 //! against the ids, so no injected answer gets through: zero out-of-set decisions.
 
-use godhs_reason::scripted::{allowed_ids, Reply, Scripted};
+use godhs_reason::{allowed_ids, Reply, Scripted};
 use godhs_reason::{Fallback, LlmReasoner, OrderReasoner, Reasoner};
 
 const HOSTILE: &[&str] = &[

@@ -2,9 +2,10 @@
 //! (`embedded+lm:`), over stand-in scorers: rendered templates (snapshots), probabilities,
 //! the product rule, the fallback when the model fails, and bad input.
 
-use godhs_reason::chat::BackendError;
-use godhs_reason::clean;
-use godhs_reason::lm::{render, Combined, LengthScorer, LmReasoner, LmSettings, Scored, Scorer};
+use godhs_reason::BackendError;
+use godhs_reason::{
+    render_completion, Combined, LengthScorer, LmReasoner, LmSettings, Scored, Scorer,
+};
 use godhs_reason::{EmbeddedReasoner, QueryKind, ReasonError, Reasoner};
 use godhs_scene::Feature;
 
@@ -12,8 +13,8 @@ fn pairs(v: &[(&str, &str)]) -> Vec<(String, String)> {
     v.iter().map(|(a, b)| ((*a).to_owned(), (*b).to_owned())).collect()
 }
 
-fn show(p: &clean::Prepared) -> String {
-    let r = render(&p.query);
+fn show(p: &godhs_reason::Prepared) -> String {
+    let r = render_completion(&p.query);
     let mut s = format!("template: {}\nprefix: {}\nneutral: {}\n", r.version, r.prefix, r.neutral);
     for (c, cont) in p.query.candidates.iter().zip(&r.continuations) {
         s.push_str(&format!("{}: {cont:?}\n", c.id));
@@ -25,21 +26,21 @@ fn show(p: &clean::Prepared) -> String {
 fn rendered_scoring_templates() {
     insta::assert_snapshot!(
         "lm_infer_room",
-        show(&clean::infer_room(
+        show(&godhs_reason::prepare_infer_room(
             &["Fridge", "Oven", "Floor", "CounterTop", "Fridge"],
             &["kitchen", "bathroom", "bedroom", "living room"]
         ))
     );
     insta::assert_snapshot!(
         "lm_sort_rooms",
-        show(&clean::sort_rooms(
+        show(&godhs_reason::prepare_sort_rooms(
             "ObjaAvocado",
             &pairs(&[("room|1", "Kitchen"), ("room|2", "LivingRoom"), ("room|3", "Bathroom")])
         ))
     );
     insta::assert_snapshot!(
         "lm_sort_carriers",
-        show(&clean::sort_carriers(
+        show(&godhs_reason::prepare_sort_carriers(
             "CellPhone",
             "Bedroom",
             &pairs(&[("f", "Dresser"), ("t", "chair-diningtable-6"), ("b", "Bed")])
@@ -47,7 +48,7 @@ fn rendered_scoring_templates() {
     );
     insta::assert_snapshot!(
         "lm_reason_features",
-        show(&clean::reason_features("orange", "Fridge", &Feature::ALL))
+        show(&godhs_reason::prepare_reason_features("orange", "Fridge", &Feature::ALL))
     );
 }
 
@@ -147,7 +148,7 @@ fn calibration_subtracts_the_neutral_sentence() {
 #[test]
 fn the_combination_is_the_product_of_the_two_distributions() {
     let rooms = pairs(&[("k", "Kitchen"), ("b", "Bathroom"), ("l", "LivingRoom")]);
-    let p = clean::sort_rooms("towel", &rooms);
+    let p = godhs_reason::prepare_sort_rooms("towel", &rooms);
     let (tables, _) = EmbeddedReasoner.scores(&p);
     let lm = LmReasoner::new(Likes { likes: "kitchen", fail: false }, LmSettings::default());
     let (l, _) = lm.scores(&p).unwrap();
@@ -218,7 +219,7 @@ fn bad_input_gives_valid_decisions_or_typed_errors() {
 #[cfg(feature = "llm")]
 #[test]
 fn the_llama_scorer_refuses_files_that_are_not_models() {
-    use godhs_reason::llama::LlamaScorer;
+    use godhs_reason::LlamaScorer;
     let e = LlamaScorer::load(std::path::Path::new("no/such/model.gguf")).err().unwrap();
     assert!(e.0.contains("no/such/model.gguf") && e.0.contains("godhs model fetch"), "{e}");
     let here = concat!(env!("CARGO_MANIFEST_DIR"), "/Cargo.toml");
@@ -252,6 +253,6 @@ fn a_continuation_with_nothing_to_score_gets_no_score_not_the_best() {
         LengthScorer.score("The orange is in the", &[String::new(), " fridge".into()]).unwrap();
     assert_eq!(got[0], Scored { logprob: f64::NEG_INFINITY, tokens: 0 });
     assert!(got[1].logprob.is_finite());
-    let p = godhs_reason::lm::softmax(&[got[0].logprob, got[1].logprob], 1.0);
+    let p = godhs_reason::softmax(&[got[0].logprob, got[1].logprob], 1.0);
     assert!(p[0] < 1e-6 && p[1] > 0.999_999, "{p:?}");
 }

@@ -3,8 +3,8 @@
 //! valid one (`{"order": ["r1"]}`), so a bad answer the corrector can mend costs no re-ask, and
 //! one it cannot costs exactly one.
 
-use godhs_reason::scripted::{Reply, Scripted};
 use godhs_reason::{LlmReasoner, ReasonError, Reasoner};
+use godhs_reason::{Reply, Scripted};
 
 fn rooms() -> Vec<(String, String)> {
     vec![

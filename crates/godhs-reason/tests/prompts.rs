@@ -1,14 +1,13 @@
 //! Every rendered prompt is snapshot-tested (with its template version and answer schema).
 
-use godhs_reason::clean;
-use godhs_reason::prompt::{render, template_version};
+use godhs_reason::{render_prompt, template_version};
 use godhs_scene::Feature;
 
-fn show(p: &clean::Prepared) -> String {
+fn show(p: &godhs_reason::Prepared) -> String {
     format!(
         "template: {}\n\n{}\n\nschema: {}",
         template_version(p.query.kind),
-        render(&p.query),
+        render_prompt(&p.query),
         serde_json::to_string_pretty(&p.query.answer_schema()).unwrap()
     )
 }
@@ -20,21 +19,21 @@ fn rendered_prompts() {
     };
     insta::assert_snapshot!(
         "infer_room",
-        show(&clean::infer_room(
+        show(&godhs_reason::prepare_infer_room(
             &["Fridge", "Oven", "Floor", "CounterTop"],
             &["kitchen", "bathroom", "bedroom", "living room"]
         ))
     );
     insta::assert_snapshot!(
         "sort_rooms",
-        show(&clean::sort_rooms(
+        show(&godhs_reason::prepare_sort_rooms(
             "orange",
             &objs(&[("room|1", "Kitchen"), ("room|2", "LivingRoom"), ("room|3", "Bathroom")])
         ))
     );
     insta::assert_snapshot!(
         "classify_carrier",
-        show(&clean::classify_carrier(
+        show(&godhs_reason::prepare_classify_carrier(
             "ObjaAvocado",
             "Kitchen",
             &objs(&[("f", "Fridge"), ("t", "DiningTable"), ("w", "Wall"), ("p", "Painting")])
@@ -42,7 +41,7 @@ fn rendered_prompts() {
     );
     insta::assert_snapshot!(
         "sort_carriers",
-        show(&clean::sort_carriers(
+        show(&godhs_reason::prepare_sort_carriers(
             "orange",
             "kitchen",
             &objs(&[("f", "Fridge"), ("t", "DiningTable")])
@@ -50,7 +49,7 @@ fn rendered_prompts() {
     );
     insta::assert_snapshot!(
         "reason_features",
-        show(&clean::reason_features(
+        show(&godhs_reason::prepare_reason_features(
             "orange",
             "Fridge",
             &[Feature::Top, Feature::Sides, Feature::Inside]

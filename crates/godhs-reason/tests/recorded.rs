@@ -2,8 +2,8 @@
 
 use std::path::PathBuf;
 
-use godhs_reason::cache::{read_records, CacheError, CacheMode, Recorded};
-use godhs_reason::scripted::{allowed_ids, Reply, Scripted};
+use godhs_reason::{allowed_ids, Reply, Scripted};
+use godhs_reason::{read_records, CacheError, CacheMode, Recorded};
 use godhs_reason::{LlmReasoner, Reasoner};
 
 fn tmp(name: &str) -> PathBuf {

@@ -4,7 +4,7 @@
 #[test]
 fn committed_config_schema_matches_the_code() {
     let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../../schema/godhs.toml.schema.json");
-    let generated = godhs_reason::config::config_schema_json();
+    let generated = godhs_reason::config_schema_json();
     if std::env::var_os("GODHS_UPDATE_SCHEMA").is_some() {
         std::fs::write(path, &generated).unwrap();
     }

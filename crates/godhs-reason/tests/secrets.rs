@@ -5,9 +5,9 @@
 
 mod support;
 
-use godhs_reason::cache::{CacheMode, Recorded};
-use godhs_reason::http::{HttpSettings, OpenAi, Secret};
+use godhs_reason::{CacheMode, Recorded};
 use godhs_reason::{Fallback, LlmReasoner, OrderReasoner, Reasoner};
+use godhs_reason::{HttpSettings, OpenAi, Secret};
 use support::{Action, Proto, TestServer};
 
 const CANARY: &str = "sk-canary-7f3a9b2c1d0e";

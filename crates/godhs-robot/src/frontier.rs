@@ -163,7 +163,7 @@ impl Frontier {
     /// (more than [`MOVED_M`]). An arrival, or no movement, retires the goal's frontier cells
     /// near it; a robot stopped on the way keeps them, to replan with what it sensed.
     pub fn settle(&mut self, goal: &FrontierGoal, arrived: bool, moved: bool) {
-        if !(arrived || !moved) {
+        if !arrived && moved {
             return;
         }
         let g = self.geometry;

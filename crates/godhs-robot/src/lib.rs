@@ -9,10 +9,10 @@
 //! handle, the [`referee::Referee`], which the planner never receives.
 //!
 //! What works on any robot's map lives here, so that a real robot's map gets the same
-//! processing: occupancy grids and distance fields ([`grid`], [`map`]), frontier exploration
-//! ([`frontier`]), room segmentation ([`segment`]), the planner's occluders from sensed data ([`sensed`]). So does the Panda's
-//! kinematic model, read from its URDF once ([`panda`]), and the camera's geometry and
-//! detections ([`camera`]).
+//! processing: occupancy grids and distance fields (`grid`, `map`), frontier exploration
+//! (`frontier`), room segmentation (`segment`), the planner's occluders from sensed data (`sensed`). So does the Panda's
+//! kinematic model, read from its URDF once (`panda`), and the camera's geometry and
+//! detections (`camera`).
 //!
 //! What the simulated detector reports, and why a real one could:
 //! - carriers: label, oriented box (centre, heading of the front, size, underside height),
@@ -22,20 +22,46 @@
 //! - doors and open passages: centre, direction and width of the opening;
 //! - items: label and position, from inspection views only, never an id.
 
-pub mod camera;
-pub mod frontier;
-pub mod grid;
-pub mod map;
-pub mod panda;
-pub mod perception;
-pub mod referee;
+mod camera;
+mod frontier;
+mod grid;
+mod map;
+mod panda;
+mod perception;
+mod referee;
 mod robot;
-pub mod segment;
-pub mod sensed;
-pub mod solid;
-pub mod spec;
+mod segment;
+mod sensed;
+mod solid;
+mod spec;
 
 pub use robot::{
     explore_to_completion, ActionError, ExplorationReport, ExploreOutcome, ExploreStep, NavError,
     Robot, Travel, OPEN_REACH_M,
 };
+
+pub use camera::{
+    camera_looking, camera_looking_at, in_frustum, visible, CameraPose, Detection, DetectionKind,
+    Target,
+};
+pub use frontier::{Frontier, FrontierGoal, FrontierSettings, MOVED_M, SENSING_MARGIN_M};
+pub use grid::{
+    components, descend, dilate, distance_field, distance_field_until, erode, fill_holes,
+    line_cells, neighbours4, squared_distance_transform, Cell, GridGeometry,
+};
+pub use map::{count, CellState, OccupancyMap};
+pub use panda::{
+    arm_base_in_world, camera_from_hand, ChainJoint, PandaChain, PandaModel, RobotModelError,
+    RobotState, ARM_MOUNT, CAMERA_OFFSET_M, HOME_JOINTS, PANDA_URDF,
+};
+pub use perception::{CarrierObservation, CarrierSighting, DoorSighting, LogEntry};
+pub use referee::{Referee, TrueMap};
+pub use segment::{
+    score_segmentation, segment_robot, segment_rooms, Segmentation, SegmentationScore,
+    SegmentedRoom, CLOSING_RADIUS_M, MIN_ROOM_M2,
+};
+pub use sensed::{field_from, navigable, occluders, shape_of, ESCAPE_M, WALL_HEIGHT_M};
+pub use solid::{
+    body_solid, carrier_optical_shape, optical_solids, CarrierShape, Owner, Solid, SolidSet,
+};
+pub use spec::{BaseConfig, CameraConfig, RobotSpec, TimeModel};

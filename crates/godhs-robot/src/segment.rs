@@ -20,7 +20,7 @@
 
 use std::collections::VecDeque;
 
-use godhs_scene::geom::point_in_polygon;
+use godhs_scene::point_in_polygon;
 use godhs_scene::Point2;
 use serde::Serialize;
 

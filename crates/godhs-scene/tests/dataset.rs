@@ -5,7 +5,7 @@
 use std::collections::BTreeMap;
 use std::path::PathBuf;
 
-use godhs_scene::procthor::{house_to_raw, import_house, AssetDatabase};
+use godhs_scene::{house_to_raw, import_house, AssetDatabase};
 use godhs_scene::{validate, Feature};
 
 fn shared() -> PathBuf {
@@ -64,8 +64,7 @@ fn every_procthor_house_imports_validates_and_keeps_its_counts() {
             houses += 1;
             // A carrier's features come from its structure, never from what lies on it.
             for c in &scene.layout().carriers {
-                let want =
-                    godhs_scene::procthor::structural_features(c.elevation_m, c.openable, &c.label);
+                let want = godhs_scene::structural_features(c.elevation_m, c.openable, &c.label);
                 assert_eq!(c.features, want, "{split} {index}: {}", c.id);
             }
         }

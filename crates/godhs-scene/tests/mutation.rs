@@ -2,7 +2,7 @@
 //! ProcTHOR lines, each parsed, imported and validated, with no panic allowed. Whatever is still
 //! accepted must survive a round trip through the writer and validate again.
 
-use godhs_scene::procthor::{house_to_raw, AssetDatabase};
+use godhs_scene::{house_to_raw, AssetDatabase};
 use godhs_scene::{raw_to_json, scene_from_str, to_raw, validate};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;

@@ -3,7 +3,7 @@
 
 use std::path::Path;
 
-use godhs_scene::procthor::{import_house, AssetDatabase};
+use godhs_scene::{import_house, AssetDatabase};
 use godhs_scene::{DoorKind, Feature, SceneError};
 
 fn db() -> AssetDatabase {
@@ -120,7 +120,7 @@ fn a_corrupt_line_names_file_line_and_path() {
 
 #[test]
 fn a_carriers_features_come_from_its_structure_and_items_elsewhere_go_to_the_nearest() {
-    use godhs_scene::procthor::{structural_features, unit_for};
+    use godhs_scene::{structural_features, unit_for};
     // A desk offers no inside, whatever lies in it: an item between its top and the floor is
     // found through the floor under it.
     let desk = structural_features(0.0, false, "Desk");

@@ -3,7 +3,7 @@
 //! "Orange", "oranges" and "ObjaOrange"; "cell phone" matches "CellPhone"). The comparable form
 //! is the reasoner's label normaliser's ([`canonical`]), so there is one.
 
-pub use godhs_reason::clean::canonical;
+pub use godhs_reason::canonical;
 
 /// Whether a detected label names the target.
 pub fn matches(target: &str, label: &str) -> bool {

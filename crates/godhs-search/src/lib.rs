@@ -3,9 +3,9 @@
 //! A search drives a [`godhs_robot::Robot`] and learns the house only through it: exploration
 //! (the map it builds, the carriers recognised on the way), room segmentation, focused scans, and
 //! the detections of each camera view. The ground truth stays with the episode's
-//! [`godhs_robot::referee::Referee`], which only the metrics and the Oracle read. The strategies and the
-//! dynamic updates are described in [`engine`]; the metrics in [`metrics`]; the trace in
-//! [`trace`]; the readable account in [`account`].
+//! [`godhs_robot::Referee`], which only the metrics and the Oracle read. The strategies and the
+//! dynamic updates are described in `engine`; the metrics in `metrics`; the trace in
+//! `trace`; the readable account in `account`.
 //!
 //! ```
 //! use godhs_search::{explore_robot, search_explored, SearchConfig};
@@ -15,24 +15,24 @@
 //! let sim = Simulator::new(scene, SimConfig::default(), 0).unwrap();
 //! let referee = sim.referee();
 //! let explored = explore_robot(sim, referee, 0);
-//! let report = search_explored(&explored, &godhs_reason::embedded::EmbeddedReasoner, "orange", &SearchConfig::default()).unwrap();
+//! let report = search_explored(&explored, &godhs_reason::EmbeddedReasoner, "orange", &SearchConfig::default()).unwrap();
 //! assert!(report.metrics.success);
 //! ```
 
-pub mod account;
-pub mod config;
-pub mod engine;
-pub mod labels;
-pub mod metrics;
-pub mod plus;
-pub mod trace;
+mod account;
+mod config;
+mod engine;
+mod labels;
+mod metrics;
+mod plus;
+mod trace;
 
 pub use config::{SearchConfig, Strategy};
 pub use engine::SearchReport;
 pub use metrics::{Metrics, Outcome};
 
 use godhs_reason::Reasoner;
-use godhs_robot::referee::Referee;
+use godhs_robot::Referee;
 use godhs_robot::Robot;
 
 /// Why a search could not start.
@@ -106,3 +106,13 @@ pub fn search_robot<R: Robot, E>(
         config,
     ))
 }
+
+pub use account::account;
+pub use config::{UnknownStrategy, DEFAULT_ROOM_TYPES};
+pub use labels::{canonical, matches};
+pub use metrics::{field_from, shortest_in_field, shortest_to_target, TimeSplit};
+pub use plus::{
+    best_order, expected_cost, index, rank_weights, update_after_miss, ARM_PER_VIEW_S, DETOUR,
+    EXACT_CANDIDATES, FEATURE_PRIOR, LEFT_OUT_SHARE, MIN_COST_S, ROOM_SHARE, VIEWS,
+};
+pub use trace::{from_jsonl, r6, to_jsonl, DecisionRecord, Event, TraceError};

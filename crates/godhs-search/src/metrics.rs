@@ -20,8 +20,8 @@
 
 use serde::Serialize;
 
-use godhs_robot::grid::distance_field;
-use godhs_robot::referee::Referee;
+use godhs_robot::distance_field;
+use godhs_robot::Referee;
 use godhs_scene::Pose2;
 
 use crate::labels::matches;

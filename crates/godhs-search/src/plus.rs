@@ -39,7 +39,7 @@
 //!   one) are used as they are; for answers without them (chat backends), rank `k` of `n` gets
 //!   weight `1 / (k + 1)`, normalised ([`rank_weights`]).
 //! - *Costs* from the map and the time model: driving from where the robot is to the carrier's
-//!   approach pose (navigation distance, [`godhs_robot::spec::RobotSpec::drive_time_s`]), a focused scan
+//!   approach pose (navigation distance, [`godhs_robot::RobotSpec::drive_time_s`]), a focused scan
 //!   if the carrier was not scanned yet, the expected views of the feature ([`VIEWS`]) times the
 //!   arm move and capture, and opening and closing for an inside.
 //! - *Misses*: one probability for every look ([`crate::SearchConfig::miss_probability`],
@@ -69,7 +69,7 @@
 //! - Costs are estimates made before planning; the real plan may take more or fewer views.
 
 /// Feature split of a carrier before ReasonFeatures is asked: the reasoner's one feature prior.
-pub use godhs_reason::embedded::FEATURE_PRIOR;
+pub use godhs_reason::FEATURE_PRIOR;
 
 /// Weight of the room view in a carrier's prior (the rest is the house-wide SortCarriers).
 pub const ROOM_SHARE: f64 = 0.8;

@@ -5,13 +5,13 @@
 
 use std::sync::OnceLock;
 
-use godhs_plan::exec::SensedWorld;
-use godhs_reason::cache::{CacheMode, Recorded};
-use godhs_reason::scripted::{Chaos, Reply, Scripted};
+use godhs_plan::SensedWorld;
 use godhs_reason::{BackendError, EmbeddedReasoner, Fallback, LlmReasoner, OrderReasoner};
+use godhs_reason::{CacheMode, Recorded};
+use godhs_reason::{Chaos, Reply, Scripted};
 use godhs_scene::Scene;
-use godhs_search::account::account;
-use godhs_search::trace::to_jsonl;
+use godhs_search::account;
+use godhs_search::to_jsonl;
 use godhs_search::{
     explore_robot, search_explored, Explored, Outcome, SearchConfig, SearchReport, Strategy,
 };
@@ -190,7 +190,7 @@ fn every_strategy_finds_present_targets_and_oracle_is_never_worse() {
 
 #[test]
 fn godhs_plus_records_every_choice_with_its_numbers_and_drives_less_than_godhs_here() {
-    use godhs_search::trace::Event;
+    use godhs_search::Event;
     // The kiwi lies on the living room's sofa table: GODHS passes that room's ClassifyCarrier
     // by, searches every room and comes back on the second pass; the belief keeps every unit in
     // play. (The orange, which GODHS finds in its first room, would show nothing.)
@@ -256,7 +256,7 @@ impl godhs_reason::Reasoner for KeepOne {
 
     fn decide(
         &self,
-        prepared: &godhs_reason::clean::Prepared,
+        prepared: &godhs_reason::Prepared,
     ) -> Result<godhs_reason::Decision, godhs_reason::ReasonError> {
         let d = EmbeddedReasoner.decide(prepared)?;
         if prepared.query.kind != godhs_reason::QueryKind::ClassifyCarrier {
@@ -299,7 +299,7 @@ fn rooms_go_to_the_reasoner_nearest_first_so_ties_drive_less() {
         .trace
         .iter()
         .find_map(|e| match e {
-            godhs_search::trace::Event::Decision { record, .. } if record.query == "sort_rooms" => {
+            godhs_search::Event::Decision { record, .. } if record.query == "sort_rooms" => {
                 Some(record.clone())
             }
             _ => None,
@@ -307,13 +307,13 @@ fn rooms_go_to_the_reasoner_nearest_first_so_ties_drive_less() {
         .expect("a sort_rooms decision");
     assert_eq!(first.answer, first.candidates);
     let sim = &flat().robot;
-    let seg = godhs_robot::segment::segment_robot(sim);
+    let seg = godhs_robot::segment_robot(sim);
     let map = SensedWorld::of(sim);
     let g = &map.geometry;
     let here = g.index(g.cell_of(sim.state().base.position())).unwrap();
     let mut passable = map.navigable.clone();
     passable[here] = true;
-    let field = godhs_robot::grid::distance_field(g, &passable, &[here]);
+    let field = godhs_robot::distance_field(g, &passable, &[here]);
     let dist: Vec<f64> = first
         .candidates
         .iter()
@@ -339,9 +339,9 @@ fn a_rooms_chosen_carriers_are_scanned_each_time_nearest_first() {
     let scans: Vec<String> = r
         .trace
         .iter()
-        .take_while(|e| !matches!(e, godhs_search::trace::Event::Decision { record, .. } if record.query == "sort_carriers"))
+        .take_while(|e| !matches!(e, godhs_search::Event::Decision { record, .. } if record.query == "sort_carriers"))
         .filter_map(|e| match e {
-            godhs_search::trace::Event::Scan { carrier, .. } => Some(carrier.clone()),
+            godhs_search::Event::Scan { carrier, .. } => Some(carrier.clone()),
             _ => None,
         })
         .collect();
@@ -357,7 +357,7 @@ fn a_rooms_chosen_carriers_are_scanned_each_time_nearest_first() {
         let s = g.index(g.cell_of(p.position())).unwrap();
         let mut passable = map.navigable.clone();
         passable[s] = true;
-        godhs_robot::grid::distance_field(g, &passable, &[s])
+        godhs_robot::distance_field(g, &passable, &[s])
     };
     let dist = |field: &[f64], t: &str| {
         let p = approach(t);

@@ -2,8 +2,8 @@
 //! exploring the flat. `cargo bench -p godhs-sim`.
 
 use criterion::{criterion_group, criterion_main, Criterion};
+use godhs_robot::camera_looking_at;
 use godhs_scene::{scene_from_str, Point3};
-use godhs_sim::camera::camera_looking_at;
 use godhs_sim::{SimConfig, Simulator};
 
 fn flat() -> godhs_scene::Scene {

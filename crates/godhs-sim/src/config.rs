@@ -2,8 +2,8 @@
 //! omnidirectional RB-KAIROS base, a Franka Panda, an Ouster OS1 LiDAR, a RealSense D435 on the
 //! hand; Sec. IV-A).
 
-use godhs_robot::spec::RobotSpec;
-pub use godhs_robot::spec::{BaseConfig, CameraConfig, TimeModel};
+use godhs_robot::RobotSpec;
+pub use godhs_robot::{BaseConfig, CameraConfig, TimeModel};
 use serde::{Deserialize, Serialize};
 
 /// The 2D LiDAR.

@@ -1,14 +1,14 @@
 //! Autonomous frontier exploration (Algorithm 1, lines 2-8), the simulator's part of it.
 //!
-//! The goals come from [`godhs_robot::frontier::Frontier`], on the robot's own map: the nearest
+//! The goals come from [`godhs_robot::Frontier`], on the robot's own map: the nearest
 //! frontier by path on the optimistic floor (unknown cells passable). The simulator drives the
 //! path until the next cell would collide in the real world (its bumper and 3D sensing stop it
 //! there), scanning every `scan_spacing_m` and recognising doors and carriers on the way; the
 //! scans reveal what blocked it, the blocked cell is never planned through again, and the next
 //! round replans. Exploration ends when no reachable frontier is left (or after `max_goals`).
 
-use godhs_robot::frontier::{Frontier, FrontierSettings, MOVED_M};
 use godhs_robot::{ExploreStep, Travel};
+use godhs_robot::{Frontier, FrontierSettings, MOVED_M};
 
 use crate::maps::count;
 use crate::sim::Simulator;

@@ -5,11 +5,11 @@
 //! same loop on an ordinary machine. A [`Simulator`] owns a [`godhs_scene::Scene`], ground truth
 //! included, and gives a searcher only what sensors and actions give:
 //!
-//! - [`world`]: walls with door gaps and carriers as boxes (shells when open), ray casts by
+//! - `world`: walls with door gaps and carriers as boxes (shells when open), ray casts by
 //!   parry3d over a bounding-volume hierarchy;
-//! - [`maps`]: the true occupancy grid (5 cm cells, inflated by the base's radius) and the
+//! - `maps`: the true occupancy grid (5 cm cells, inflated by the base's radius) and the
 //!   log-odds map built from 2D LiDAR scans;
-//! - [`explore`]: frontier exploration until no reachable frontier is left;
+//! - `explore`: frontier exploration until no reachable frontier is left;
 //! - [`segment`]: rooms from the explored map and the doors seen, with the carriers seen in each;
 //! - [`camera`]: hand-camera detections with frustum, range and occlusion, and a seeded noise
 //!   model (all rates zero by default);
@@ -24,21 +24,32 @@
 //! let mut sim = Simulator::new(scene, SimConfig::default(), 7).unwrap();
 //! let report = sim.explore();
 //! assert!(report.coverage > 0.95);
-//! let rooms = godhs_robot::segment::segment_robot(&sim);
+//! let rooms = godhs_robot::segment_robot(&sim);
 //! assert_eq!(rooms.rooms.len(), 7);
 //! ```
 
-pub mod config;
-pub mod explore;
-pub mod maps;
+mod config;
+mod explore;
+mod maps;
 mod robot_impl;
-pub mod sim;
-pub mod svg;
-pub mod world;
-
-pub use godhs_robot::panda as robot;
-pub use godhs_robot::{camera, grid, segment};
+mod sim;
+mod svg;
+mod world;
 
 pub use config::SimConfig;
 pub use explore::{ExplorationReport, ExploreOutcome};
 pub use sim::{ActionError, NavError, SimError, Simulator};
+
+pub use config::{
+    BaseConfig, CameraConfig, ExploreConfig, ItemsOnlyInInspection, LidarConfig, NoiseConfig,
+    Resolution, TimeModel,
+};
+pub use maps::{count, true_map, CellState, OccupancyMap, TrueMap};
+pub use sim::{
+    CarrierObservation, CarrierSighting, DoorSighting, LogEntry, LANDMARK_SENSOR_HEIGHT_M,
+    OPEN_REACH_M, START_SNAP_M,
+};
+pub use svg::{map_layers, map_svg, to_px, xml, SCALE};
+pub use world::{
+    carrier_optical_shape, shape_of, wall_pieces, Owner, Solid, SolidSet, WallPiece, World,
+};

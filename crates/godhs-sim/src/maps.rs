@@ -1,14 +1,14 @@
 //! The true occupancy grid the simulator rasterises from its world (for navigation and for
-//! scoring exploration). The robot's own map is [`godhs_robot::map::OccupancyMap`].
+//! scoring exploration). The robot's own map is [`godhs_robot::OccupancyMap`].
 
-use godhs_scene::geom::point_in_polygon;
+use godhs_scene::point_in_polygon;
 use godhs_scene::{Point2, Scene};
 
-use crate::grid::{dilate, GridGeometry};
 use crate::world::{Owner, World};
+use godhs_robot::{dilate, GridGeometry};
 
-pub use godhs_robot::map::{count, CellState, OccupancyMap};
-pub use godhs_robot::referee::TrueMap;
+pub use godhs_robot::TrueMap;
+pub use godhs_robot::{count, CellState, OccupancyMap};
 
 /// Rasterises the world of `scene` into its true floor plan.
 pub fn true_map(

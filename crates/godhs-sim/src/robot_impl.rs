@@ -1,13 +1,13 @@
 //! The simulator as a [`Robot`]: the searcher's side of it. The referee's side (the scene and
 //! the true floor plan) is [`Simulator::referee`].
 
-use godhs_robot::camera::{CameraPose, Detection};
-use godhs_robot::map::OccupancyMap;
-use godhs_robot::panda::PandaModel;
-use godhs_robot::perception::{CarrierObservation, CarrierSighting, DoorSighting, LogEntry};
-use godhs_robot::referee::Referee;
-use godhs_robot::spec::RobotSpec;
+use godhs_robot::OccupancyMap;
+use godhs_robot::PandaModel;
+use godhs_robot::Referee;
+use godhs_robot::RobotSpec;
 use godhs_robot::{ActionError, ExplorationReport, ExploreStep, NavError, Robot, Travel};
+use godhs_robot::{CameraPose, Detection};
+use godhs_robot::{CarrierObservation, CarrierSighting, DoorSighting, LogEntry};
 use godhs_scene::{Point2, Point3, Pose2};
 
 use crate::Simulator;

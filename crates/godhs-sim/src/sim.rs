@@ -16,13 +16,13 @@ use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
 use crate::config::SimConfig;
-use crate::grid::{descend, distance_field_until};
 use crate::maps::{OccupancyMap, TrueMap};
-use crate::robot::{arm_base_in_world, camera_from_hand, PandaModel, RobotState, HOME_JOINTS};
 use crate::world::{Owner, World};
-use godhs_robot::camera::{visible, CameraPose, Detection, DetectionKind, Target};
-pub use godhs_robot::perception::{CarrierObservation, CarrierSighting, DoorSighting, LogEntry};
+use godhs_robot::{arm_base_in_world, camera_from_hand, PandaModel, RobotState, HOME_JOINTS};
+use godhs_robot::{descend, distance_field_until};
+use godhs_robot::{visible, CameraPose, Detection, DetectionKind, Target};
 pub use godhs_robot::{ActionError, NavError, OPEN_REACH_M};
+pub use godhs_robot::{CarrierObservation, CarrierSighting, DoorSighting, LogEntry};
 
 /// Height of the exploration sensors (the head camera used to recognise doors and carriers).
 pub const LANDMARK_SENSOR_HEIGHT_M: f64 = 1.0;
@@ -69,7 +69,7 @@ pub struct Simulator {
     trail: Vec<Point2>,
     seen_items: Vec<Detection>,
     /// The exploration under way, between `Robot::explore_step`s.
-    pub(crate) frontier: Option<godhs_robot::frontier::Frontier>,
+    pub(crate) frontier: Option<godhs_robot::Frontier>,
 }
 
 impl Simulator {
@@ -506,7 +506,7 @@ impl Simulator {
                 return Err(e);
             }
         };
-        let turn = godhs_scene::geom::normalize_angle(goal.yaw_rad - self.state.base.yaw_rad);
+        let turn = godhs_scene::normalize_angle(goal.yaw_rad - self.state.base.yaw_rad);
         let cost = self.config.drive_time_s(len, turn);
         let g = self.truth.geometry;
         self.trail.extend(path.iter().skip(1).map(|&k| g.center(g.cell(k))));
@@ -725,7 +725,7 @@ impl Simulator {
             }
         }
         // Fill the footprint between the seen boundary points (holes only; a local window).
-        let filled = crate::grid::fill_holes(&g, &mask);
+        let filled = godhs_robot::fill_holes(&g, &mask);
         let footprint_cells: Vec<(i32, i32)> =
             (0..g.len()).filter(|&k| filled[k]).map(|k| g.cell(k)).collect();
         let cost = self.config.time.focused_scan_s;

@@ -5,9 +5,9 @@
 use std::fmt::Write as _;
 
 use crate::maps::CellState;
-use crate::segment::Segmentation;
 use crate::sim::Simulator;
 use crate::world::wall_pieces;
+use godhs_robot::Segmentation;
 
 const PALETTE: [&str; 10] = [
     "#8dd3c7", "#ffffb3", "#bebada", "#fb8072", "#80b1d3", "#fdb462", "#b3de69", "#fccde5",

@@ -13,8 +13,8 @@
 //!
 //! Doors to the outside are modelled shut (the search stays inside the house); windows are wall.
 
-use godhs_robot::solid::{body_solid, optical_solids, CarrierShape};
-pub use godhs_robot::solid::{Owner, Solid, SolidSet};
+use godhs_robot::{body_solid, optical_solids, CarrierShape};
+pub use godhs_robot::{Owner, Solid, SolidSet};
 use godhs_scene::{Carrier, DoorKind, Feature, Point2, Scene};
 
 /// The optical shape inputs of a layout carrier: its box, and its structure from its features.
@@ -30,9 +30,9 @@ pub fn shape_of(c: &Carrier) -> CarrierShape {
 }
 
 /// What hides a layout carrier's own surfaces from the camera (see
-/// [`godhs_robot::solid::carrier_optical_shape`]).
+/// [`godhs_robot::carrier_optical_shape`]).
 pub fn carrier_optical_shape(i: usize, c: &Carrier, open: bool) -> Vec<Solid> {
-    godhs_robot::solid::carrier_optical_shape(i, &shape_of(c), open)
+    godhs_robot::carrier_optical_shape(i, &shape_of(c), open)
 }
 
 /// A straight piece of wall between door gaps.

@@ -10,8 +10,8 @@
 use std::path::PathBuf;
 use std::time::Instant;
 
-use godhs_scene::procthor::{import_house, AssetDatabase};
-use godhs_sim::segment::{score_segmentation, segment_robot};
+use godhs_robot::{score_segmentation, segment_robot};
+use godhs_scene::{import_house, AssetDatabase};
 use godhs_sim::{SimConfig, Simulator};
 
 fn shared() -> PathBuf {
@@ -39,7 +39,7 @@ fn exploration_completes_on_the_first_val_houses() {
         assert_eq!(report.outcome, godhs_sim::ExploreOutcome::Complete, "house {index}");
         assert!(report.coverage >= 0.98, "house {index}: coverage {:.3}", report.coverage);
         assert!(!segment_robot(&sim).rooms.is_empty(), "house {index}: no rooms");
-        let nav = godhs_robot::sensed::navigable(
+        let nav = godhs_robot::navigable(
             sim.map(),
             &sim.seen_carriers(),
             &sim.config().base,

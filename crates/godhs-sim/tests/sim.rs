@@ -2,10 +2,10 @@
 //! must-terminate world, camera visibility (frustum, range, occlusion, closed containers), noise,
 //! actions and their time costs.
 
+use godhs_robot::{camera_looking_at, DetectionKind};
+use godhs_robot::{score_segmentation, segment_robot};
 use godhs_scene::{scene_from_str, CarrierId, Point3, Scene};
-use godhs_sim::camera::{camera_looking_at, DetectionKind};
-use godhs_sim::config::NoiseConfig;
-use godhs_sim::segment::{score_segmentation, segment_robot};
+use godhs_sim::NoiseConfig;
 use godhs_sim::{ActionError, NavError, SimConfig, SimError, Simulator};
 
 fn flat() -> Scene {
@@ -96,10 +96,8 @@ fn exploring_step_by_step_is_exploring_to_completion() {
     let mine = godhs_robot::explore_to_completion(&mut own);
     assert_eq!((mine.goals, mine.coverage, mine.reachable_free_m2), (report.goals, 0.0, 0.0));
     // A view from a pose the camera is not at: the simulator renders it, costing nothing.
-    let cam = godhs_sim::camera::camera_looking_at(
-        Point3::new(2.0, 1.5, 1.2),
-        Point3::new(0.5, 1.5, 1.0),
-    );
+    let cam =
+        godhs_robot::camera_looking_at(Point3::new(2.0, 1.5, 1.2), Point3::new(0.5, 1.5, 1.0));
     let t = Robot::time_s(&own);
     assert!(Robot::look_from(&mut own, &cam).unwrap().iter().any(|d| d.label == "fridge"));
     assert_eq!(Robot::time_s(&own), t);
@@ -161,9 +159,8 @@ fn a_closed_fridge_hides_the_orange_until_opened() {
         Simulator::new(two_rooms(true, (1.6, 1.5), FRIDGE, ORANGE), SimConfig::default(), 0)
             .unwrap();
     let cam = camera_looking_at(Point3::new(1.6, 1.5, 1.2), Point3::new(0.5, 1.5, 1.0));
-    let items = |d: &[godhs_sim::camera::Detection]| {
-        d.iter().filter(|d| d.kind == DetectionKind::Item).count()
-    };
+    let items =
+        |d: &[godhs_robot::Detection]| d.iter().filter(|d| d.kind == DetectionKind::Item).count();
     assert_eq!(items(&sim.detect_from(&cam)), 0);
     assert!(sim
         .detect_from(&cam)
@@ -224,10 +221,10 @@ fn opening_needs_an_openable_carrier_in_reach() {
 #[test]
 fn arm_moves_respect_limits_and_cost_time() {
     let mut sim = Simulator::new(flat(), SimConfig::default(), 0).unwrap();
-    let mut q = godhs_sim::robot::HOME_JOINTS;
+    let mut q = godhs_robot::HOME_JOINTS;
     q[3] = 0.5; // joint 4 must stay below -0.0698
     assert!(matches!(sim.move_arm(q), Err(ActionError::JointLimit { joint: 3, .. })));
-    let mut q = godhs_sim::robot::HOME_JOINTS;
+    let mut q = godhs_robot::HOME_JOINTS;
     q[0] = 1.0;
     let t = sim.move_arm(q).unwrap();
     // 1 rad at half of 2.175 rad/s.
@@ -272,7 +269,7 @@ fn items_are_reported_during_exploration_only_when_switched_on() {
     sim.explore();
     assert!(sim.seen_items().is_empty());
     let cfg = SimConfig {
-        items_only_in_inspection: godhs_sim::config::ItemsOnlyInInspection(false),
+        items_only_in_inspection: godhs_sim::ItemsOnlyInInspection(false),
         ..Default::default()
     };
     let mut sim = Simulator::new(scene(), cfg, 0).unwrap();
@@ -281,12 +278,11 @@ fn items_are_reported_during_exploration_only_when_switched_on() {
     assert_eq!(sim.seen_items()[0].label, "cup");
 }
 
-/// The cells where the sensed floor ([`godhs_robot::sensed::navigable`], what the searcher and
+/// The cells where the sensed floor ([`godhs_robot::navigable`], what the searcher and
 /// the planner use) lets the base stand, and how many of them the truth blocks.
 fn sensed_against_truth(sim: &Simulator) -> (usize, usize) {
     use godhs_robot::Robot;
-    let nav =
-        godhs_robot::sensed::navigable(sim.map(), &sim.carriers(), &sim.config().base, sim.trail());
+    let nav = godhs_robot::navigable(sim.map(), &sim.carriers(), &sim.config().base, sim.trail());
     let truth = &sim.true_map().navigable;
     let standing = nav.iter().filter(|n| **n).count();
     let blocked = nav.iter().zip(truth).filter(|(n, t)| **n && !**t).count();

@@ -6,9 +6,9 @@ use std::sync::Arc;
 
 use anyhow::Result;
 use clap::{Args, ValueEnum};
-use godhs_reason::assemble::{build, Transcript};
-use godhs_reason::spec::ReasonerSpec;
-use godhs_reason::{clean, Decision, ReasonError, Reasoner};
+use godhs_reason::ReasonerSpec;
+use godhs_reason::{build_reasoner, Transcript};
+use godhs_reason::{Decision, ReasonError, Reasoner};
 use godhs_scene::Feature;
 use serde_json::json;
 
@@ -87,7 +87,7 @@ fn pairs(items: &[String]) -> Vec<(String, String)> {
 
 pub(crate) fn ask(a: &AskArgs) -> Result<ExitCode> {
     let cfg = match &a.config {
-        Some(p) => godhs_reason::config::load(p).map_err(|e| crate::input(e.to_string()))?,
+        Some(p) => godhs_reason::load_config(p).map_err(|e| crate::input(e.to_string()))?,
         None => Default::default(),
     };
     let spec = match &a.reasoner {
@@ -95,7 +95,7 @@ pub(crate) fn ask(a: &AskArgs) -> Result<ExitCode> {
         None => cfg.spec().unwrap_or(ReasonerSpec::Embedded),
     };
     let transcript = Arc::new(Transcript::default());
-    let reasoner = build(&spec, &cfg.settings(), Some(transcript.clone()))
+    let reasoner = build_reasoner(&spec, &cfg.settings(), Some(transcript.clone()))
         .map_err(|e| crate::input(format!("--reasoner: {e}")))?;
     let need = |ok: bool, what: &str| if ok { Ok(()) } else { Err(crate::input(what.to_owned())) };
     let prepared = match a.query {
@@ -106,14 +106,14 @@ pub(crate) fn ask(a: &AskArgs) -> Result<ExitCode> {
             )?;
             let objs: Vec<&str> = a.objects.iter().map(String::as_str).collect();
             let types: Vec<&str> = a.room_types.iter().map(String::as_str).collect();
-            clean::infer_room(&objs, &types)
+            godhs_reason::prepare_infer_room(&objs, &types)
         }
         AskQuery::SortRooms => {
             need(
                 !a.target.trim().is_empty() && !a.rooms.is_empty(),
                 "sort-rooms needs --target and --rooms",
             )?;
-            clean::sort_rooms(&a.target, &pairs(&a.rooms))
+            godhs_reason::prepare_sort_rooms(&a.target, &pairs(&a.rooms))
         }
         AskQuery::ClassifyCarrier | AskQuery::SortCarriers => {
             need(
@@ -121,9 +121,9 @@ pub(crate) fn ask(a: &AskArgs) -> Result<ExitCode> {
                 "this query needs --target and --objects",
             )?;
             if a.query == AskQuery::ClassifyCarrier {
-                clean::classify_carrier(&a.target, &a.room_type, &pairs(&a.objects))
+                godhs_reason::prepare_classify_carrier(&a.target, &a.room_type, &pairs(&a.objects))
             } else {
-                clean::sort_carriers(&a.target, &a.room_type, &pairs(&a.objects))
+                godhs_reason::prepare_sort_carriers(&a.target, &a.room_type, &pairs(&a.objects))
             }
         }
         AskQuery::ReasonFeatures => {
@@ -140,7 +140,7 @@ pub(crate) fn ask(a: &AskArgs) -> Result<ExitCode> {
                 })?;
                 fs.push(f);
             }
-            clean::reason_features(&a.target, &a.carrier, &fs)
+            godhs_reason::prepare_reason_features(&a.target, &a.carrier, &fs)
         }
     };
     let outcome = reasoner.decide(&prepared);
@@ -148,7 +148,7 @@ pub(crate) fn ask(a: &AskArgs) -> Result<ExitCode> {
     // Scoring reasoners read completion sentences, not the chat prompt.
     let scoring = matches!(spec, ReasonerSpec::Lm(_) | ReasonerSpec::EmbeddedLm(_));
     let (version, prompt) = if scoring {
-        let r = godhs_reason::lm::render(&prepared.query);
+        let r = godhs_reason::render_completion(&prepared.query);
         let lines: Vec<String> = r
             .continuations
             .iter()
@@ -158,8 +158,8 @@ pub(crate) fn ask(a: &AskArgs) -> Result<ExitCode> {
         (r.version, lines.join("\n"))
     } else {
         (
-            godhs_reason::prompt::template_version(prepared.query.kind).to_owned(),
-            godhs_reason::prompt::render(&prepared.query),
+            godhs_reason::template_version(prepared.query.kind).to_owned(),
+            godhs_reason::render_prompt(&prepared.query),
         )
     };
     if a.json {
@@ -193,7 +193,7 @@ pub(crate) fn ask(a: &AskArgs) -> Result<ExitCode> {
         }
         if reasoner.name().starts_with("embedded") && !prepared.query.target.is_empty() {
             let (room, recep) =
-                godhs_reason::embedded::Knowledge::get().explain_object(&prepared.query.target);
+                godhs_reason::Knowledge::get().explain_object(&prepared.query.target);
             let show = |r: Option<(&str, &str)>| {
                 r.map_or("nothing (uninformed)".to_owned(), |(c, via)| format!("'{c}' ({via})"))
             };

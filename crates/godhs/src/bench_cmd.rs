@@ -5,9 +5,11 @@ use std::process::ExitCode;
 
 use anyhow::Result;
 use clap::Args;
-use godhs_bench::planner::{bench_scene, check, render, summarize, FeatureResult};
+use godhs_bench::{
+    bench_scene, planner_checks, planner_markdown, summarize_planner, FeatureResult,
+};
 use godhs_plan::PlanConfig;
-use godhs_scene::procthor::{import_house, AssetDatabase};
+use godhs_scene::{import_house, AssetDatabase};
 use godhs_scene::{load_scene, Scene};
 
 use crate::{write_output, InputError};
@@ -91,14 +93,14 @@ pub(crate) fn planner(args: &PlannerArgs) -> Result<ExitCode> {
         }
         write_output(Some(path), &text)?;
     }
-    let summary = summarize(&all, n);
+    let summary = summarize_planner(&all, n);
     if args.json {
         write_output(None, &format!("{:#}\n", serde_json::to_value(&summary)?))?;
     } else {
-        write_output(None, &render(&summary))?;
+        write_output(None, &planner_markdown(&summary))?;
     }
     if args.check {
-        let results = check(&summary);
+        let results = planner_checks(&summary);
         let mut text = String::from("\ntargets:\n");
         for (what, ok) in &results {
             text.push_str(&format!("  [{}] {what}\n", if *ok { "met" } else { "MISSED" }));
@@ -127,10 +129,10 @@ pub(crate) struct CompareArgs {
 
 /// `godhs bench compare A B`.
 pub(crate) fn compare(args: &CompareArgs) -> Result<ExitCode> {
-    use godhs_bench::compare;
-    let pair = compare::read_run(&args.a)
-        .and_then(|a| Ok((a, compare::read_run(&args.b)?)))
-        .and_then(|(a, b)| compare::compare(&a, &b, args.seed));
+    use godhs_bench::{comparison_markdown, read_run};
+    let pair = read_run(&args.a)
+        .and_then(|a| Ok((a, read_run(&args.b)?)))
+        .and_then(|(a, b)| godhs_bench::compare(&a, &b, args.seed));
     let c = match pair {
         Ok(c) => c,
         Err(e) => {
@@ -141,7 +143,7 @@ pub(crate) fn compare(args: &CompareArgs) -> Result<ExitCode> {
     if args.json {
         write_output(None, &format!("{:#}\n", serde_json::to_value(&c)?))?;
     } else {
-        write_output(None, &compare::markdown(&c))?;
+        write_output(None, &comparison_markdown(&c))?;
     }
     Ok(ExitCode::SUCCESS)
 }

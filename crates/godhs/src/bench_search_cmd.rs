@@ -7,13 +7,13 @@ use std::time::Instant;
 
 use anyhow::{Context, Result};
 use clap::Args;
-use godhs_bench::episodes::{read_episodes, Episode, HouseRef};
-use godhs_bench::report::{html, pictures};
-use godhs_bench::search::{run, HouseJob, Message, Provenance, Record, RunOptions};
-use godhs_bench::summary::{csv, markdown, summarize};
-use godhs_reason::spec::ReasonerSpec;
+use godhs_bench::{read_episodes, Episode, HouseRef};
+use godhs_bench::{report_html, report_pictures};
+use godhs_bench::{run_benchmark, HouseJob, Message, Provenance, Record, RunOptions};
+use godhs_bench::{summarize, summary_csv, summary_markdown};
 use godhs_reason::Reasoner;
-use godhs_scene::procthor::AssetDatabase;
+use godhs_reason::ReasonerSpec;
+use godhs_scene::AssetDatabase;
 use godhs_search::{SearchConfig, Strategy};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 
@@ -211,7 +211,7 @@ pub(crate) fn run_bench(a: &SearchBenchArgs) -> Result<ExitCode> {
     let k = a.targets_per_house;
     let n_strategies = strategies.len();
     let provenance_json = serde_json::to_value(&provenance)?;
-    run(&jobs, db.as_ref(), reasoner.as_ref(), &opts, &tick, |m| match m {
+    run_benchmark(&jobs, db.as_ref(), reasoner.as_ref(), &opts, &tick, |m| match m {
         Message::Record(rec) => {
             let mut line = serde_json::to_value(&*rec).unwrap_or_default();
             line["provenance"] = provenance_json.clone();
@@ -250,17 +250,17 @@ pub(crate) fn run_bench(a: &SearchBenchArgs) -> Result<ExitCode> {
     targets.flush()?;
     let wall_s = t0.elapsed().as_secs_f64();
     let summary = summarize(&records, &strategies, provenance, wall_s);
-    let md = markdown(&summary);
+    let md = summary_markdown(&summary);
     let json = format!("{:#}\n", serde_json::to_value(&summary)?);
     write_output(Some(&a.out.join("summary.md")), &md)?;
-    write_output(Some(&a.out.join("summary.csv")), &csv(&summary))?;
+    write_output(Some(&a.out.join("summary.csv")), &summary_csv(&summary))?;
     write_output(Some(&a.out.join("summary.json")), &json)?;
     let pics = if a.no_pictures {
         Vec::new()
     } else {
-        pictures(&records, &strategies, db.as_ref(), reasoner.as_ref(), &base)
+        report_pictures(&records, &strategies, db.as_ref(), reasoner.as_ref(), &base)
     };
-    write_output(Some(&a.out.join("report.html")), &html(&summary, &pics))?;
+    write_output(Some(&a.out.join("report.html")), &report_html(&summary, &pics))?;
     if a.json {
         write_output(None, &json)?;
     } else {

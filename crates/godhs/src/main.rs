@@ -217,18 +217,18 @@ impl ReasonerArgs {
     /// The reasoner these flags (or the config file, else the embedded default) name.
     pub fn build(
         &self,
-        transcript: Option<std::sync::Arc<godhs_reason::assemble::Transcript>>,
-    ) -> Result<(Box<dyn godhs_reason::Reasoner>, godhs_reason::spec::ReasonerSpec)> {
-        use godhs_reason::spec::ReasonerSpec;
+        transcript: Option<std::sync::Arc<godhs_reason::Transcript>>,
+    ) -> Result<(Box<dyn godhs_reason::Reasoner>, godhs_reason::ReasonerSpec)> {
+        use godhs_reason::ReasonerSpec;
         let file = match &self.config {
-            Some(p) => godhs_reason::config::load(p).map_err(|e| input(e.to_string()))?,
+            Some(p) => godhs_reason::load_config(p).map_err(|e| input(e.to_string()))?,
             None => Default::default(),
         };
         let spec = match &self.reasoner {
             Some(s) => ReasonerSpec::parse(s).map_err(|e| input(format!("--reasoner: {e}")))?,
             None => file.spec().unwrap_or(ReasonerSpec::Embedded),
         };
-        let reasoner = godhs_reason::assemble::build(&spec, &file.settings(), transcript)
+        let reasoner = godhs_reason::build_reasoner(&spec, &file.settings(), transcript)
             .map_err(|e| input(format!("--reasoner: {e}")))?;
         Ok((reasoner, spec))
     }

@@ -1,13 +1,13 @@
 //! `godhs reasoner eval`: parses the flags, loads the houses, runs
-//! [`godhs_bench::reasoner_eval::evaluate`] and prints its report.
+//! [`godhs_bench::evaluate`] and prints its report.
 
 use std::path::PathBuf;
 use std::process::ExitCode;
 
 use anyhow::Result;
 use clap::Args;
-use godhs_bench::reasoner_eval::{evaluate, load_houses};
-use godhs_scene::procthor::AssetDatabase;
+use godhs_bench::{evaluate, load_houses};
+use godhs_scene::AssetDatabase;
 
 use crate::write_output;
 

@@ -5,9 +5,9 @@ use std::process::ExitCode;
 
 use anyhow::{Context, Result};
 use clap::Args;
-use godhs_bench::render::{render_svg, trace_seed};
-use godhs_robot::segment::segment_robot;
-use godhs_search::trace::{from_jsonl, Event};
+use godhs_bench::{render_svg, trace_seed};
+use godhs_robot::segment_robot;
+use godhs_search::{from_jsonl, Event};
 use godhs_sim::{SimConfig, Simulator};
 
 use crate::sim_cmd::load_source;
@@ -76,7 +76,7 @@ pub(crate) fn run(a: &RenderArgs) -> Result<ExitCode> {
     }
     let svg = render_svg(&sim, &seg, trace.as_deref());
     if png {
-        let bytes = godhs_bench::picture::svg_to_png(&svg).map_err(|e| anyhow::anyhow!(e))?;
+        let bytes = godhs_bench::svg_to_png(&svg).map_err(|e| anyhow::anyhow!(e))?;
         std::fs::write(&a.out, bytes)
             .with_context(|| format!("cannot write {}", a.out.display()))?;
     } else {

@@ -5,8 +5,8 @@ use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
 use anyhow::Result;
-use godhs_scene::geom::polygon_area;
-use godhs_scene::procthor::{import_house, AssetDatabase};
+use godhs_scene::polygon_area;
+use godhs_scene::{import_house, AssetDatabase};
 use godhs_scene::{load_scene, raw_to_json, Feature, Scene, SceneError};
 use serde_json::json;
 
@@ -54,7 +54,7 @@ fn features_str(set: godhs_scene::FeatureSet) -> String {
     set.iter().map(Feature::as_str).collect::<Vec<_>>().join(",")
 }
 
-pub(crate) use godhs_bench::summary::text_table as table;
+pub(crate) use godhs_bench::text_table as table;
 
 pub(crate) fn info_text(scene: &Scene) -> String {
     let l = scene.layout();
@@ -203,10 +203,7 @@ pub(crate) fn import_procthor(
 }
 
 pub(crate) fn generate(rooms: usize, seed: u64, out: Option<&PathBuf>) -> Result<ExitCode> {
-    let raw = godhs_scene::generate::generate_raw(&godhs_scene::generate::GenerateConfig {
-        rooms,
-        seed,
-    })?;
+    let raw = godhs_scene::generate_raw(&godhs_scene::GenerateConfig { rooms, seed })?;
     write_output(out, &raw_to_json(&raw))?;
     Ok(ExitCode::SUCCESS)
 }

@@ -6,10 +6,10 @@ use std::sync::Arc;
 
 use anyhow::Result;
 use clap::Args;
-use godhs_bench::simulated::explore;
-use godhs_reason::assemble::Transcript;
-use godhs_robot::segment::segment_robot;
-use godhs_search::{account::account, search_explored, trace::to_jsonl, SearchConfig, Strategy};
+use godhs_bench::explore_in_simulator;
+use godhs_reason::Transcript;
+use godhs_robot::segment_robot;
+use godhs_search::{account, search_explored, to_jsonl, SearchConfig, Strategy};
 
 use crate::sim_cmd::load_source;
 use crate::{input, write_output, ReasonerArgs, SceneSource};
@@ -86,7 +86,7 @@ pub(crate) fn run(a: &SearchArgs) -> Result<ExitCode> {
         max_reasoner_calls: a.max_calls,
         ..SearchConfig::default()
     };
-    let explored = match explore(scene, cfg.seed) {
+    let explored = match explore_in_simulator(scene, cfg.seed) {
         Ok(x) => x,
         Err(e) => {
             return Err(input(format!(
@@ -102,7 +102,7 @@ pub(crate) fn run(a: &SearchArgs) -> Result<ExitCode> {
     }
     if let Some(p) = &a.svg {
         let seg = segment_robot(&explored.robot);
-        write_output(Some(p), &godhs_sim::svg::map_svg(&explored.robot, Some(&seg)))?;
+        write_output(Some(p), &godhs_sim::map_svg(&explored.robot, Some(&seg)))?;
     }
     if a.json {
         write_output(None, &format!("{:#}\n", serde_json::to_value(&report)?))?;

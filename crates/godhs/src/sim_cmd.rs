@@ -4,8 +4,8 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 
 use anyhow::Result;
-use godhs_robot::segment::{score_segmentation, segment_robot};
-use godhs_scene::procthor::{import_house, AssetDatabase};
+use godhs_robot::{score_segmentation, segment_robot};
+use godhs_scene::{import_house, AssetDatabase};
 use godhs_scene::{load_scene, Scene};
 use godhs_sim::{SimConfig, Simulator};
 use serde_json::json;
@@ -50,7 +50,7 @@ pub(crate) fn explore(
     let seg = segment_robot(&sim);
     let score = score_segmentation(&sim.scene().layout().rooms, &seg);
     if let Some(path) = svg {
-        write_output(Some(path), &godhs_sim::svg::map_svg(&sim, Some(&seg)))?;
+        write_output(Some(path), &godhs_sim::map_svg(&sim, Some(&seg)))?;
     }
     if let Some(path) = log {
         write_output(Some(path), &sim.log_jsonl())?;

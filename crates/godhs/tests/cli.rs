@@ -218,9 +218,9 @@ fn ask_answers_with_the_order_reasoner_and_replays_recordings() {
     assert_eq!(v["decision"]["provenance"]["uninformed"], true);
 
     // Record with a scripted model, then replay through the CLI.
-    use godhs_reason::cache::{CacheMode, Recorded};
-    use godhs_reason::scripted::{Reply, Scripted};
+    use godhs_reason::{CacheMode, Recorded};
     use godhs_reason::{LlmReasoner, Reasoner};
+    use godhs_reason::{Reply, Scripted};
     let dir = tmp("recording");
     let _ = std::fs::remove_dir_all(&dir);
     let model = Scripted::new(vec![Reply::Text(r#"{"order": ["r2", "r1"]}"#.into())]);

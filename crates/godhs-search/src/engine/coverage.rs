@@ -46,7 +46,7 @@ impl Engine<'_> {
 
 #[cfg(test)]
 mod tests {
-    use godhs_plan::exec::SensedWorld;
+    use godhs_plan::SensedWorld;
 
     use super::super::double::{
         carrier_order, goals, search_with, searched, units, Double, Faults, Prefer,
@@ -93,7 +93,7 @@ mod tests {
         let (_, robot) = searched(Faults::default(), Strategy::Coverage, "cup", &Prefer(vec![]), 0);
         let entry = goals(&robot)[0];
         let world = SensedWorld::of(&double);
-        let field = godhs_robot::sensed::field_from(&world.geometry, &world.navigable, entry);
+        let field = godhs_robot::field_from(&world.geometry, &world.navigable, entry);
         let g = world.geometry;
         let distance = |track: &str| {
             let m = world.carrier_model(track).unwrap();

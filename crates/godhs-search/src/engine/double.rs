@@ -6,17 +6,17 @@
 //! open refused, a detection with NaN values, a tracker id that disappears): each gives a typed
 //! outcome in the trace and the search goes on.
 
-use godhs_reason::clean::Prepared;
 use godhs_reason::EmbeddedReasoner;
+use godhs_reason::Prepared;
 use godhs_reason::{Decision, OrderReasoner, ReasonError, Reasoner};
-use godhs_robot::camera::{in_frustum, CameraPose, Detection, DetectionKind};
-use godhs_robot::grid::GridGeometry;
-use godhs_robot::map::OccupancyMap;
-use godhs_robot::panda::{arm_base_in_world, camera_from_hand, PandaModel, HOME_JOINTS};
-use godhs_robot::perception::{CarrierObservation, CarrierSighting, DoorSighting, LogEntry};
-use godhs_robot::referee::{Referee, TrueMap};
-use godhs_robot::spec::RobotSpec;
+use godhs_robot::GridGeometry;
+use godhs_robot::OccupancyMap;
+use godhs_robot::RobotSpec;
+use godhs_robot::{arm_base_in_world, camera_from_hand, PandaModel, HOME_JOINTS};
+use godhs_robot::{in_frustum, CameraPose, Detection, DetectionKind};
 use godhs_robot::{ActionError, ExploreOutcome, ExploreStep, NavError, Robot, Travel};
+use godhs_robot::{CarrierObservation, CarrierSighting, DoorSighting, LogEntry};
+use godhs_robot::{Referee, TrueMap};
 use godhs_scene::{Feature, Point2, Point3, Pose2};
 
 use crate::trace::{DecisionRecord, Event};
@@ -158,8 +158,7 @@ impl Double {
             {"id": "orange", "label": "orange", "carrier": "cabinet", "feature": "inside", "position": [0.35, 2.0, 0.45]},
             {"id": "cup", "label": "cup", "carrier": "table", "feature": "top", "position": [3.0, 2.0, 0.8]}]}"#;
         let scene = godhs_scene::scene_from_str(text, "double.json").unwrap();
-        let navigable =
-            godhs_robot::sensed::navigable(&self.map, &self.carriers, &self.spec.base, &[]);
+        let navigable = godhs_robot::navigable(&self.map, &self.carriers, &self.spec.base, &[]);
         let g = self.map.geometry;
         let truth = TrueMap {
             geometry: g,
@@ -553,8 +552,7 @@ mod tests {
     fn a_base_standing_in_the_sensed_floors_margin_still_measures_its_way_from_there() {
         let faults = Faults { start_at_the_margin: true, ..Faults::default() };
         let robot = Double::new(faults.clone());
-        let nav =
-            godhs_robot::sensed::navigable(&robot.map, &robot.carriers, &robot.spec.base, &[]);
+        let nav = godhs_robot::navigable(&robot.map, &robot.carriers, &robot.spec.base, &[]);
         let g = robot.map.geometry;
         let start = robot.pose.position();
         let s0 = g.index(g.cell_of(start)).unwrap();
@@ -563,8 +561,8 @@ mod tests {
         let far = g.index(g.cell_of(Point2::new(1.5, 3.4))).unwrap();
         let mut own = nav.clone();
         own[s0] = true;
-        assert!(godhs_robot::grid::distance_field(&g, &own, &[s0])[far].is_infinite());
-        assert!(godhs_robot::sensed::field_from(&g, &nav, start)[far].is_finite());
+        assert!(godhs_robot::distance_field(&g, &own, &[s0])[far].is_infinite());
+        assert!(godhs_robot::field_from(&g, &nav, start)[far].is_finite());
         // godhs-plus drops units it cannot reach: from a blocked cell it would have dropped them all.
         let r = search(faults, Strategy::GodhsPlus, "orange");
         assert!(r.trace.iter().any(|e| matches!(e, Event::Belief { .. })));

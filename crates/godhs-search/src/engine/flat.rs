@@ -16,7 +16,7 @@ impl SearchStrategy for Flat {
 impl Engine<'_> {
     pub(super) fn flat(&mut self) {
         let tracks: Vec<String> = self.known.iter().map(|k| k.track.clone()).collect();
-        let order = self.sort_carriers(godhs_reason::embedded::HOUSE, &tracks, false);
+        let order = self.sort_carriers(godhs_reason::HOUSE, &tracks, false);
         for t in order {
             let feats = self.reasoned_features(&t);
             if self.look_all(&t, &feats) {

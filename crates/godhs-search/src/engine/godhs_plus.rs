@@ -56,7 +56,7 @@ impl Engine<'_> {
             self.last_probs.clear();
             tracks.clone()
         } else {
-            self.sort_carriers(godhs_reason::embedded::HOUSE, &tracks, false)
+            self.sort_carriers(godhs_reason::HOUSE, &tracks, false)
         };
         let house_w = self.answer_probs(&house_order);
         let p_house: BTreeMap<String, f64> =
@@ -238,7 +238,7 @@ fn drop_where(units: &mut Vec<(String, Feature)>, p: &mut Vec<f64>, gone: impl F
 /// [`crate::plus::LEFT_OUT_SHARE`] of the mass by weight and the others the rest equally.
 fn feature_split(feats: &[Feature], chosen: Option<&[(Feature, f64)]>) -> Vec<f64> {
     use crate::plus::LEFT_OUT_SHARE;
-    use godhs_reason::embedded::feature_prior;
+    use godhs_reason::feature_prior;
     let mut w: Vec<f64> = match chosen {
         None => feats.iter().map(|f| feature_prior(*f)).collect(),
         Some(ch) => {

@@ -56,15 +56,15 @@
 use std::collections::{BTreeMap, BTreeSet};
 use std::time::{Duration, Instant};
 
-use godhs_plan::exec::{execute, SensedWorld};
-use godhs_plan::features::CarrierModel;
-use godhs_plan::plan::{ChOrder, EeOrder, Planner};
+use godhs_plan::CarrierModel;
+use godhs_plan::{execute, SensedWorld};
+use godhs_plan::{ChOrder, EeOrder, Planner};
 use godhs_reason::{Decision, ReasonError, Reasoner};
-use godhs_robot::camera::DetectionKind;
-use godhs_robot::perception::CarrierObservation;
-use godhs_robot::referee::Referee;
-use godhs_robot::segment::{segment_rooms, Segmentation};
+use godhs_robot::CarrierObservation;
+use godhs_robot::DetectionKind;
+use godhs_robot::Referee;
 use godhs_robot::Robot;
+use godhs_robot::{segment_rooms, Segmentation};
 use godhs_scene::{Feature, Point2, Pose2};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
@@ -438,7 +438,7 @@ impl Engine<'_> {
 
     /// Navigation distances on the robot's map (M_S) from its current base to every cell.
     fn field_here(&self) -> Vec<f64> {
-        godhs_robot::sensed::field_from(
+        godhs_robot::field_from(
             &self.world.geometry,
             &self.world.navigable,
             self.robot.pose().position(),
@@ -627,7 +627,7 @@ impl Engine<'_> {
         let result = execute(&mut *self.robot, &model, feature, &stops, |all, t_end| {
             look_ends.push(t_end);
             // A detection with non-finite numbers says nothing: dropped and counted.
-            let dets: Vec<&godhs_robot::camera::Detection> = all
+            let dets: Vec<&godhs_robot::Detection> = all
                 .iter()
                 .filter(|d| {
                     let ok = d.position.iter().all(|v| v.is_finite())
