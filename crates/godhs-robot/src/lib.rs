@@ -23,6 +23,7 @@
 //! - items: label and position, from inspection views only, never an id.
 
 mod camera;
+mod collision;
 mod frontier;
 mod grid;
 mod map;
@@ -43,6 +44,10 @@ pub use robot::{
 pub use camera::{
     camera_looking, camera_looking_at, in_frustum, visible, CameraPose, Detection, DetectionKind,
     Target,
+};
+pub use collision::{
+    ArmCollisionModel, Collision, CollisionModelError, LinkCapsule, WorldCapsule, AXIS_TOLERANCE,
+    CAPSULES_FORMAT, DEFAULT_MARGIN_M, LINKS, PANDA_CAPSULES, SELF_APART,
 };
 pub use frontier::{Frontier, FrontierGoal, FrontierSettings, MOVED_M, SENSING_MARGIN_M};
 pub use grid::{

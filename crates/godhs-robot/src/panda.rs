@@ -199,6 +199,19 @@ impl PandaChain {
         t * self.tool
     }
 
+    /// The frames of `panda_link0` .. `panda_link7` and `panda_hand` (index 8) in the
+    /// `panda_link0` frame.
+    pub fn link_frames(&self, q: &[f64; 7]) -> [Isometry3<f64>; 9] {
+        let mut out = [Isometry3::identity(); 9];
+        let mut t = Isometry3::identity();
+        for k in 0..7 {
+            t = t * self.pre[k] * UnitQuaternion::from_axis_angle(&self.axes[k], q[k]);
+            out[k + 1] = t;
+        }
+        out[8] = t * self.tool;
+        out
+    }
+
     /// Hand pose and the Jacobian with its angular rows weighted by `w` (1: the geometric
     /// Jacobian; linear rows, then angular).
     pub fn forward_jacobian(&self, q: &[f64; 7], w: f64) -> (Isometry3<f64>, SMatrix<f64, 6, 7>) {
