@@ -28,6 +28,8 @@
 use std::collections::BTreeMap;
 use std::time::Instant;
 
+use godhs_plan::CollisionCounts;
+use godhs_plan::PlanError;
 use godhs_plan::SensedWorld;
 use godhs_plan::{ChOrder, EeOrder, PathMetrics, PlanConfig, Planner};
 use godhs_scene::Scene;
@@ -78,8 +80,12 @@ pub struct FeatureResult {
     pub max_views_per_stop: usize,
     /// IK problems solved and converged.
     pub ik_calls: usize,
-    /// Of which converged.
+    /// Of which converged to a configuration free of collisions.
     pub ik_converged: usize,
+    /// Converged IK solutions refused because the arm would collide.
+    pub ik_collisions: usize,
+    /// Those refusals by what the arm would hit (planned features only).
+    pub collisions: CollisionCounts,
     /// Wall time of planning plus our ordering, milliseconds.
     pub plan_ms: f64,
     /// Shortest EE path, metres.
@@ -121,6 +127,8 @@ pub fn bench_scene(
             max_views_per_stop: 0,
             ik_calls: 0,
             ik_converged: 0,
+            ik_collisions: 0,
+            collisions: CollisionCounts::default(),
             plan_ms: 0.0,
             shortest_ee_m: 0.0,
             shortest_ch_m: 0.0,
@@ -166,6 +174,9 @@ pub fn bench_scene(
                         .unwrap_or_else(|| "error".into());
                     let mut r = blank(f.to_string(), &kind, Some(e.to_string()));
                     r.plan_ms = plan_ms;
+                    if let PlanError::NothingReachable { collided, .. } = &e {
+                        r.ik_collisions = *collided;
+                    }
                     out.push(r);
                     continue;
                 }
@@ -189,6 +200,8 @@ pub fn bench_scene(
                 max_views_per_stop: map.stops.iter().map(|s| s.views.len()).max().unwrap_or(0),
                 ik_calls: map.stats.ik_calls,
                 ik_converged: map.stats.ik_converged,
+                ik_collisions: map.stats.ik_collisions,
+                collisions: map.stats.collisions,
                 plan_ms,
                 shortest_ee_m: map.shortest_ee_path_m(),
                 shortest_ch_m: map.shortest_ch_path_m(),
@@ -257,8 +270,19 @@ pub struct PlannerSummary {
     pub coverage_mean: f64,
     /// Share of planned features meeting the coverage target.
     pub coverage_met_share: f64,
-    /// IK converged over IK problems, all features.
+    /// IK converged (clear of collisions) over IK problems, all features.
     pub ik_success: f64,
+    /// Whether arm configurations were checked for collisions.
+    pub arm_collisions: bool,
+    /// Converged IK solutions refused for collisions, over all converged solutions (kept or
+    /// refused), all features.
+    pub ik_collision_share: f64,
+    /// The refusals of planned features by what the arm would hit.
+    pub collisions: CollisionCounts,
+    /// Features with no view at all (`nothing_reachable`) that had IK solutions refused for
+    /// collisions: views lost to collisions (whether any would have been kept without the
+    /// check is what a run with `--no-arm-collisions` tells).
+    pub lost_to_collisions: usize,
     /// Median planning time per feature (planned or not), milliseconds.
     pub plan_ms_median: f64,
     /// 90th percentile of it.
@@ -293,7 +317,11 @@ fn ee_ratio(set: &[&&FeatureResult], k: usize) -> f64 {
 }
 
 /// Aggregates results into Table II.
-pub fn summarize_planner(results: &[FeatureResult], scenes: usize) -> PlannerSummary {
+pub fn summarize_planner(
+    results: &[FeatureResult],
+    scenes: usize,
+    arm_collisions: bool,
+) -> PlannerSummary {
     let planned: Vec<&FeatureResult> = results.iter().filter(|r| r.outcome == "planned").collect();
     let mut failures = BTreeMap::new();
     for r in results.iter().filter(|r| r.outcome != "planned") {
@@ -349,6 +377,11 @@ pub fn summarize_planner(results: &[FeatureResult], scenes: usize) -> PlannerSum
         .collect();
     let ik_calls: usize = results.iter().map(|r| r.ik_calls).sum();
     let ik_ok: usize = results.iter().map(|r| r.ik_converged).sum();
+    let ik_refused: usize = results.iter().map(|r| r.ik_collisions).sum();
+    let mut collisions = CollisionCounts::default();
+    for r in results {
+        collisions.merge(&r.collisions);
+    }
     let times: Vec<f64> = results.iter().map(|r| r.plan_ms).collect();
     PlannerSummary {
         scenes,
@@ -364,6 +397,13 @@ pub fn summarize_planner(results: &[FeatureResult], scenes: usize) -> PlannerSum
         coverage_met_share: planned.iter().filter(|r| r.coverage_met).count() as f64
             / planned.len().max(1) as f64,
         ik_success: ik_ok as f64 / ik_calls.max(1) as f64,
+        arm_collisions,
+        ik_collision_share: ik_refused as f64 / (ik_ok + ik_refused).max(1) as f64,
+        collisions,
+        lost_to_collisions: results
+            .iter()
+            .filter(|r| r.outcome == "nothing_reachable" && r.ik_collisions > 0)
+            .count(),
         plan_ms_median: quantile(&times, 0.5),
         plan_ms_p90: quantile(&times, 0.9),
         plan_ms_max: times.iter().copied().fold(0.0, f64::max),
@@ -436,6 +476,20 @@ pub fn planner_markdown(s: &PlannerSummary) -> String {
         s.plan_ms_p90,
         s.plan_ms_max
     ));
+    if s.arm_collisions {
+        let c = &s.collisions;
+        out.push_str(&format!(
+            "arm collisions: {:.1}% of converged IK solutions refused (planned features: world {}, base {}, floor {}, self {}); {} features lost every view to them\n",
+            100.0 * s.ik_collision_share,
+            c.world,
+            c.base,
+            c.floor,
+            c.self_collision,
+            s.lost_to_collisions
+        ));
+    } else {
+        out.push_str("arm collisions: not checked (--no-arm-collisions)\n");
+    }
     out
 }
 
@@ -503,6 +557,8 @@ mod tests {
             max_views_per_stop: views,
             ik_calls: 4,
             ik_converged: 2,
+            ik_collisions: 1,
+            collisions: CollisionCounts { world: 1, ..CollisionCounts::default() },
             plan_ms: 1.0,
             shortest_ee_m: 1.0,
             shortest_ch_m: 1.0,
@@ -530,7 +586,7 @@ mod tests {
         unplanned.outcome = "no_chassis_pose".into();
         unplanned.variants.clear();
         let results = vec![planned(2, two), planned(5, five), planned(1, [1.0; 10]), unplanned];
-        let s = summarize_planner(&results, 1);
+        let s = summarize_planner(&results, 1, true);
         assert_eq!((s.features, s.planned, s.n_ee), (4, 3, 2));
         assert_eq!(s.failures.get("no_chassis_pose"), Some(&1));
         let row = |m: &str, k: &str| s.rows.iter().find(|r| r.method == m && r.sorts == k).unwrap();

@@ -224,11 +224,24 @@ impl PandaIk {
     /// Solves for a hand pose in the arm-base frame, trying `seeds` first, then seeded random
     /// restarts.
     pub fn solve(&self, target: &Isometry3<f64>, seeds: &[Joints]) -> IkOutcome {
+        self.solve_accepting(target, seeds, |_| true).0
+    }
+
+    /// Like [`Self::solve`], but a converged solution that `accept` refuses (one that collides,
+    /// say) does not end the search: the next seed or restart is tried. Also returns how many
+    /// converged solutions were refused.
+    pub fn solve_accepting(
+        &self,
+        target: &Isometry3<f64>,
+        seeds: &[Joints],
+        mut accept: impl FnMut(&Joints) -> bool,
+    ) -> (IkOutcome, usize) {
+        let mut refused = 0;
         let finite = target.translation.vector.iter().all(|v| v.is_finite())
             && target.rotation.coords.iter().all(|v| v.is_finite());
         if !finite {
             let nan = Residuals { position_m: f64::INFINITY, rotation_rad: f64::INFINITY };
-            return IkOutcome::NotConverged { best: nan, attempts: 0, iterations: 0 };
+            return (IkOutcome::NotConverged { best: nan, attempts: 0, iterations: 0 }, 0);
         }
         let mut rng = ChaCha8Rng::seed_from_u64(self.config.seed);
         let mut best: Option<(f64, Residuals)> = None;
@@ -248,12 +261,17 @@ impl PandaIk {
             let (q, res, cost, it) = self.attempt(target, seed);
             iterations += it;
             if self.within(&res) {
-                return IkOutcome::Converged {
-                    joints: q,
-                    residuals: res,
-                    attempts: n + 1,
-                    iterations,
-                };
+                if accept(&q) {
+                    let out = IkOutcome::Converged {
+                        joints: q,
+                        residuals: res,
+                        attempts: n + 1,
+                        iterations,
+                    };
+                    return (out, refused);
+                }
+                refused += 1;
+                continue;
             }
             if best.is_none_or(|(c, _)| cost < c) {
                 best = Some((cost, res));
@@ -263,7 +281,7 @@ impl PandaIk {
             Residuals { position_m: f64::INFINITY, rotation_rad: f64::INFINITY },
             |(_, r)| r,
         );
-        IkOutcome::NotConverged { best, attempts: total, iterations }
+        (IkOutcome::NotConverged { best, attempts: total, iterations }, refused)
     }
 }
 

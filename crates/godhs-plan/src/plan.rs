@@ -24,21 +24,29 @@
 //! 6. **IK** (Levenberg-Marquardt, [`crate::ik`]) for every pair of a selected chassis pose and an
 //!    EE pose it reaches; an EE pose is assigned to the first chassis pose (in greedy order) with
 //!    a converged solution. The camera's field of view is symmetric, so a view rolled by pi
-//!    covers the same points: IK tries roll 0, then pi. EE poses that no pair solves are dropped
+//!    covers the same points: IK tries roll 0, then pi. A view that none of the picked chassis
+//!    poses solves is tried from the nearest [`PlanConfig::extra_chassis_tries`] other chassis
+//!    candidates that reach it (added to the stops when one does). EE poses still unsolved are dropped
 //!    and steps 4 to 6 repeat once more without them (at most [`PlanConfig::rounds`] rounds), so
 //!    the coverage lost to failed IK is won back where other views can.
 //! 7. **Ordering** ([`PoseMap::ordered`]) of the stops and of the views at each stop.
 //!
 //! The outcome says what was achieved: coverage of the feature's points, whether the target was
 //! met, and counts for every stage. Typed errors cover what cannot be planned at all
-//! ([`PlanError`]). Arm-environment collisions are not checked beyond the camera standing in free
-//! space (the paper leaves them to MoveIt); the base's are, by the inflated map.
+//! ([`PlanError`]). Every kept view's arm configuration keeps the robot's collision margin from
+//! the solids within the arm's reach (the carrier open for the inside, its doors standing open
+//! at 90 degrees: [`godhs_robot::open_door_solids`]), the
+//! floor, the base and itself ([`godhs_robot::ArmCollisionModel`]; the paper leaves this to
+//! MoveIt): a colliding IK solution sends IK on to its other seeds and restarts before the pair
+//! is dropped. The base's collisions are checked by the inflated map. The arm's motions between
+//! views are not checked yet.
 
 use godhs_robot::CarrierObservation;
 use godhs_robot::GridGeometry;
 use godhs_robot::RobotSpec;
 use godhs_robot::Solid;
 use godhs_robot::{arm_base_in_world, camera_from_hand, PandaModel, ARM_MOUNT, HOME_JOINTS};
+use godhs_robot::{ArmCollisionModel, Collision, CollisionModelError, Owner, PandaChain};
 use godhs_scene::{Feature, Point2, Pose2};
 use nalgebra::Isometry3;
 use serde::Serialize;
@@ -69,8 +77,17 @@ pub struct PlanConfig {
     pub chassis_step_m: f64,
     /// Spacing of camera positions along a ring, metres.
     pub ring_step_m: f64,
-    /// Set-cover / chassis / IK rounds.
+    /// Set-cover / chassis / IK rounds (8: with collisions checked more chosen views fail, and
+    /// each round replaces them; 3 sufficed before).
     pub rounds: usize,
+    /// Whether a view's arm configuration must keep the robot's collision margin from the
+    /// world's solids, the floor, the base and itself ([`godhs_robot::ArmCollisionModel`]); off
+    /// only to measure what the check costs.
+    pub arm_collisions: bool,
+    /// Chassis poses beyond the greedy cover's tried for a view that none of those solves (the
+    /// nearest by drive that reach it geometrically), before the view is dropped: a view
+    /// refused for collisions from one side is often clear from another.
+    pub extra_chassis_tries: usize,
 }
 
 impl Default for PlanConfig {
@@ -84,8 +101,19 @@ impl Default for PlanConfig {
             chassis_max_m: 1.0,
             chassis_step_m: 0.15,
             ring_step_m: 0.35,
-            rounds: 3,
+            rounds: 8,
+            arm_collisions: true,
+            extra_chassis_tries: 3,
         }
+    }
+}
+
+impl PlanConfig {
+    /// The planner as it was before whole-arm collision checking (December 18, 2026): no arm
+    /// collision checks, 3 rounds, no chassis tries beyond the greedy cover's. For before and
+    /// after figures only: its views may drive the arm into the furniture.
+    pub fn without_arm_collisions() -> Self {
+        Self { arm_collisions: false, rounds: 3, extra_chassis_tries: 0, ..Self::default() }
     }
 }
 
@@ -107,7 +135,7 @@ pub enum PlanError {
     },
     /// No camera pose that sees the feature is reachable by the arm from any free floor (for
     /// example, a feature too low for the arm: the paper's failure mode (i)).
-    #[error("carrier {carrier}: no reachable camera pose sees its {feature} (points at z {z_min:.2}..{z_max:.2} m; {candidates} candidate views, {ik_failed} failed IK)")]
+    #[error("carrier {carrier}: no reachable camera pose sees its {feature} (points at z {z_min:.2}..{z_max:.2} m; {candidates} candidate views, {ik_failed} failed IK, {collided} IK solutions refused for collisions)")]
     NothingReachable {
         /// The carrier.
         carrier: String,
@@ -121,6 +149,8 @@ pub enum PlanError {
         candidates: usize,
         /// Views whose IK failed from every chassis pose tried.
         ik_failed: usize,
+        /// Converged IK solutions refused because the arm would collide.
+        collided: usize,
     },
 }
 
@@ -159,12 +189,50 @@ pub struct PlanStats {
     pub chassis_selected: usize,
     /// IK problems solved (pairs times rolls tried).
     pub ik_calls: usize,
-    /// Of which converged.
+    /// Of which converged to a configuration free of collisions.
     pub ik_converged: usize,
+    /// Converged IK solutions refused because the arm would collide (each problem tries its
+    /// other seeds and restarts after a refusal).
+    pub ik_collisions: usize,
+    /// Those refusals by what the arm would hit.
+    pub collisions: CollisionCounts,
     /// Chosen views dropped because no pair solved.
     pub ee_dropped: usize,
     /// Rounds run.
     pub rounds: usize,
+}
+
+/// Refused IK solutions by what the arm would hit.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize)]
+pub struct CollisionCounts {
+    /// A wall or carrier (doors included).
+    pub world: usize,
+    /// The floor.
+    pub floor: usize,
+    /// The robot's base.
+    pub base: usize,
+    /// The arm itself.
+    pub self_collision: usize,
+}
+
+impl CollisionCounts {
+    /// Counts one refusal.
+    pub fn add(&mut self, c: &Collision) {
+        match c {
+            Collision::World { .. } => self.world += 1,
+            Collision::Floor { .. } => self.floor += 1,
+            Collision::Base { .. } => self.base += 1,
+            Collision::SelfCollision { .. } => self.self_collision += 1,
+        }
+    }
+
+    /// Adds another count.
+    pub fn merge(&mut self, o: &Self) {
+        self.world += o.world;
+        self.floor += o.floor;
+        self.base += o.base;
+        self.self_collision += o.self_collision;
+    }
 }
 
 /// The planner's unordered result: stops in generation order (greedy selection), each with its
@@ -237,12 +305,33 @@ pub struct PathMetrics {
     pub time_s: f64,
 }
 
+/// The carrier's doors, standing open, when `feature` is its inside and it opens.
+fn open_doors(carrier: &CarrierModel, feature: Feature) -> Vec<Solid> {
+    if feature != Feature::Inside || !carrier.openable {
+        return Vec::new();
+    }
+    let shape = godhs_robot::CarrierShape {
+        pose: carrier.pose,
+        size_m: carrier.size_m,
+        elevation_m: carrier.elevation_m,
+        openable: true,
+        inside: true,
+        bottom: false,
+    };
+    godhs_robot::open_door_solids(carrier.index, &shape)
+}
+
+/// How far the arm reaches from its mount, metres (the Panda: 0.855 m; rounded up).
+const ARM_REACH_M: f64 = 0.9;
+
 /// The robot-dependent parts of planning, built once.
 #[derive(Debug, Clone)]
 pub struct Planner {
     /// Settings.
     pub config: PlanConfig,
     ik: PandaIk,
+    chain: PandaChain,
+    collision: ArmCollisionModel,
     speeds: Vec<f64>,
     sim: RobotSpec,
     hand_from_camera: Isometry3<f64>,
@@ -254,6 +343,9 @@ pub enum PlannerError {
     /// The arm's kinematic model did not load.
     #[error(transparent)]
     Robot(#[from] godhs_robot::RobotModelError),
+    /// The arm's collision model did not load.
+    #[error(transparent)]
+    Collision(#[from] CollisionModelError),
 }
 
 /// What the planner needs of the world: the navigable map and the solids that hide things.
@@ -268,21 +360,31 @@ pub struct World<'a> {
 }
 
 impl Planner {
-    /// A planner for the robot of `sim` (its camera, time model) with the compiled-in Panda
-    /// model and `config`.
+    /// A planner for the robot of `sim` (its camera, base, time model) with the compiled-in
+    /// Panda model and collision capsules (default margin) and `config`.
     pub fn new(sim: &RobotSpec, config: PlanConfig) -> Result<Self, PlannerError> {
-        Ok(Self::for_arm(sim, &PandaModel::load()?, config))
+        let model = PandaModel::load()?;
+        let collision = ArmCollisionModel::load(model.chain(), &sim.base)?;
+        Ok(Self::for_arm(sim, &model, &collision, config))
     }
 
-    /// A planner for a robot described by `sim` whose arm is `model` (a robot's own
-    /// [`godhs_robot::Robot::panda`]: no URDF is read again).
-    pub fn for_arm(sim: &RobotSpec, model: &PandaModel, config: PlanConfig) -> Self {
+    /// A planner for a robot described by `sim` whose arm is `model` with the collision model
+    /// `collision` (a robot's own [`godhs_robot::Robot::panda`] and
+    /// [`godhs_robot::Robot::arm_collision`]: nothing is read again).
+    pub fn for_arm(
+        sim: &RobotSpec,
+        model: &PandaModel,
+        collision: &ArmCollisionModel,
+        config: PlanConfig,
+    ) -> Self {
         let ik = PandaIk::new(model, config.ik);
         let mut config = config;
         config.view.camera = sim.camera;
         Self {
             config,
             ik,
+            chain: model.chain().clone(),
+            collision: collision.clone(),
             speeds: model.max_speeds(),
             sim: *sim,
             hand_from_camera: camera_from_hand(Isometry3::identity()).inverse(),
@@ -342,6 +444,27 @@ impl Planner {
             });
         }
         let reach_margin = 1.5;
+        // What the arm must keep clear of: every solid within its reach of a chassis pose, the
+        // carrier as it will be when looked at (its doors open for the inside).
+        let arm_reach = reach_margin + cfg.chassis_max_m + ARM_REACH_M;
+        let obstacles: Vec<Solid> = if cfg.arm_collisions {
+            world
+                .solids
+                .iter()
+                .filter(|s| s.owner != Owner::Carrier(carrier.index))
+                .filter(|s| {
+                    (s.aabb.maxs.x as f64) >= bmin[0] - arm_reach
+                        && (s.aabb.mins.x as f64) <= bmax[0] + arm_reach
+                        && (s.aabb.maxs.y as f64) >= bmin[1] - arm_reach
+                        && (s.aabb.mins.y as f64) <= bmax[1] + arm_reach
+                })
+                .cloned()
+                .chain(own_shape.iter().cloned())
+                .chain(open_doors(carrier, feature))
+                .collect()
+        } else {
+            Vec::new()
+        };
         let occluders = Occluders::near(
             world.solids,
             [bmin[0] - reach_margin, bmin[1] - reach_margin],
@@ -421,10 +544,16 @@ impl Planner {
             let mut any_failed = false;
             for &e in &chosen {
                 let mut done = false;
-                for &ci in &picked {
-                    if !cands[e].reached_by.contains(&ci) {
-                        continue;
-                    }
+                // The picked chassis poses that reach the view, then the nearest others that do.
+                let mut tries: Vec<usize> =
+                    picked.iter().copied().filter(|ci| cands[e].reached_by.contains(ci)).collect();
+                let mut others: Vec<usize> =
+                    cands[e].reached_by.iter().copied().filter(|ci| !picked.contains(ci)).collect();
+                others.sort_by(|a, b| {
+                    chassis[*a].drive_m.total_cmp(&chassis[*b].drive_m).then(a.cmp(b))
+                });
+                tries.extend(others.into_iter().take(cfg.extra_chassis_tries));
+                for ci in tries {
                     let base = chassis[ci].pose;
                     let seed = assigned
                         .iter()
@@ -434,13 +563,20 @@ impl Planner {
                     for roll in [0.0, std::f64::consts::PI] {
                         let ee = cands[e].ee.rolled(roll);
                         stats.ik_calls += 1;
-                        if let IkOutcome::Converged { joints, .. } = self.solve(base, &ee, seed) {
+                        let (out, collided) =
+                            self.solve_clear(base, &ee, seed, &obstacles, &mut stats.collisions);
+                        stats.ik_collisions += collided;
+                        if let IkOutcome::Converged { joints, .. } = out {
                             stats.ik_converged += 1;
                             let gained = gain(&cands[e].bits, &covered);
                             if gained > 0 {
                                 or_into(&mut covered, &cands[e].bits);
                                 if !stop_order.contains(&ci) {
                                     stop_order.push(ci);
+                                }
+                                if !picked.contains(&ci) {
+                                    picked.push(ci);
+                                    stats.chassis_selected += 1;
                                 }
                                 assigned.push((ci, View { ee, joints, covers: gained }));
                             }
@@ -473,6 +609,7 @@ impl Planner {
                 z_max,
                 candidates: cands.len(),
                 ik_failed,
+                collided: stats.ik_collisions,
             });
         }
         let stops: Vec<Stop> = stop_order
@@ -504,7 +641,7 @@ impl Planner {
         })
     }
 
-    /// IK for a camera pose from a base pose.
+    /// IK for a camera pose from a base pose (no collision check).
     pub fn solve(&self, base: Pose2, ee: &EePose, seed: Joints) -> IkOutcome {
         let target = arm_base_in_world(base).inverse() * ee.camera() * self.hand_from_camera;
         if seed == HOME_JOINTS {
@@ -512,6 +649,41 @@ impl Planner {
         } else {
             self.ik.solve(&target, &[seed, HOME_JOINTS])
         }
+    }
+
+    /// IK for a camera pose from a base pose whose solution keeps the arm clear of `obstacles`,
+    /// the floor, the base and itself (when [`PlanConfig::arm_collisions`] holds): a colliding
+    /// solution sends IK on to its other seeds and restarts. Also returns how many converged
+    /// solutions collided.
+    pub fn solve_clear(
+        &self,
+        base: Pose2,
+        ee: &EePose,
+        seed: Joints,
+        obstacles: &[Solid],
+        kinds: &mut CollisionCounts,
+    ) -> (IkOutcome, usize) {
+        if !self.config.arm_collisions {
+            return (self.solve(base, ee, seed), 0);
+        }
+        let target = arm_base_in_world(base).inverse() * ee.camera() * self.hand_from_camera;
+        let clear = |q: &Joints| match self.collision.collision(&self.chain, base, q, obstacles) {
+            None => true,
+            Some(c) => {
+                kinds.add(&c);
+                false
+            }
+        };
+        if seed == HOME_JOINTS {
+            self.ik.solve_accepting(&target, &[HOME_JOINTS], clear)
+        } else {
+            self.ik.solve_accepting(&target, &[seed, HOME_JOINTS], clear)
+        }
+    }
+
+    /// The arm's collision model.
+    pub fn collision_model(&self) -> &ArmCollisionModel {
+        &self.collision
     }
 
     fn chassis_candidates(

@@ -2,7 +2,8 @@
 //! orange inside a fridge, a carrier whose way from the start leaves the planner's window, typed
 //! outcomes for a boxed-in carrier, a feature out of the arm's
 //! reach and an empty scan, orderings as permutations with the exact one shortest, the time
-//! model agreeing with the simulator (up to the sensed map's longer paths), determinism.
+//! model agreeing with the simulator (up to the sensed map's longer paths), determinism; every
+//! kept view's arm clear of the world, and the open fridge door blocking views through it.
 
 use godhs_plan::EePose;
 use godhs_plan::FeatureError;
@@ -83,7 +84,7 @@ fn an_open_table_top_is_covered_by_views_the_arm_reaches() {
 fn the_inside_views_find_the_orange_in_the_fridge() {
     let mut s = setup(room((3.0, 2.0), FRIDGE, ORANGE));
     let map = plan(&mut s, "fridge", Feature::Inside).unwrap();
-    assert!(map.coverage > 0.8, "{}", map.coverage);
+    assert!(map.coverage > 0.8, "{} {:?}", map.coverage, map.stats);
     let stops = map.ordered(EeOrder::Shortest, ChOrder::Shortest);
     let model = s.world.carrier_model("fridge").unwrap();
     let mut seen = false;
@@ -301,4 +302,59 @@ fn the_same_inputs_give_the_same_plan() {
     let a = plan(&mut setup(room((1.0, 1.0), TABLE, "")), "table", Feature::Sides).unwrap();
     let b = plan(&mut setup(room((1.0, 1.0), TABLE, "")), "table", Feature::Sides).unwrap();
     assert_eq!(serde_json::to_string(&a).unwrap(), serde_json::to_string(&b).unwrap());
+}
+
+#[test]
+fn every_view_keeps_the_arm_clear_and_the_open_fridge_door_blocks_views_through_it() {
+    let mut s = setup(room((2.5, 2.0), FRIDGE, ORANGE));
+    let model = s.world.carrier_model("fridge").unwrap();
+    // What the arm must keep clear of: the sensed solids and the fridge with its door open.
+    let mut obstacles: Vec<godhs_robot::Solid> = s
+        .world
+        .world()
+        .solids
+        .iter()
+        .filter(|o| o.owner != godhs_robot::Owner::Carrier(model.index))
+        .cloned()
+        .collect();
+    obstacles.extend(s.world.own_shape(&model, Feature::Inside));
+    let shape = godhs_robot::CarrierShape {
+        pose: model.pose,
+        size_m: model.size_m,
+        elevation_m: model.elevation_m,
+        openable: true,
+        inside: true,
+        bottom: false,
+    };
+    let doors = godhs_robot::open_door_solids(model.index, &shape);
+    assert_eq!(doors.len(), 2, "a 0.8 m fridge has two doors");
+    obstacles.extend(doors);
+    let chain = s.sim.panda().chain().clone();
+    let collisions = |planner: &Planner, map: &PoseMap| -> Vec<String> {
+        map.stops
+            .iter()
+            .flat_map(|stop| stop.views.iter().map(move |v| (stop.base, v.joints)))
+            .filter_map(|(base, q)| {
+                planner.collision_model().collision(&chain, base, &q, &obstacles)
+            })
+            .map(|c| c.to_string())
+            .collect()
+    };
+    let checked = plan(&mut s, "fridge", Feature::Inside).unwrap();
+    assert!(checked.stats.ik_collisions > 0, "{:?}", checked.stats);
+    assert_eq!(collisions(&s.planner, &checked), Vec::<String>::new());
+    // Without the check, some kept views put the arm through the door or the fridge.
+    let unchecked_planner = Planner::new(
+        &s.sim.config().spec(),
+        PlanConfig { arm_collisions: false, ..PlanConfig::default() },
+    )
+    .unwrap();
+    let obs = s.sim.focused_scan(&"fridge".into(), Some(&s.world.scan_viewpoints(&model))).unwrap();
+    let start = s.world.approach_pose(&model).unwrap();
+    let shape = s.world.own_shape(&model, Feature::Inside);
+    let unchecked = unchecked_planner
+        .plan(s.world.world(), &model, shape, &obs, Feature::Inside, start)
+        .unwrap();
+    let hits = collisions(&unchecked_planner, &unchecked);
+    assert!(hits.iter().any(|h| h.contains("carrier")), "{hits:?}");
 }

@@ -67,6 +67,7 @@ pub use segment::{
 };
 pub use sensed::{field_from, navigable, occluders, shape_of, ESCAPE_M, WALL_HEIGHT_M};
 pub use solid::{
-    body_solid, carrier_optical_shape, optical_solids, CarrierShape, Owner, Solid, SolidSet,
+    body_solid, carrier_optical_shape, open_door_solids, optical_solids, CarrierShape, Owner,
+    Solid, SolidSet, SINGLE_DOOR_MAX_M,
 };
 pub use spec::{BaseConfig, CameraConfig, RobotSpec, TimeModel};

@@ -7,6 +7,7 @@ use godhs_scene::{Point2, Point3, Pose2};
 use serde::Serialize;
 
 use crate::camera::{CameraPose, Detection};
+use crate::collision::ArmCollisionModel;
 use crate::map::OccupancyMap;
 use crate::panda::PandaModel;
 use crate::perception::{CarrierObservation, CarrierSighting, DoorSighting, LogEntry};
@@ -151,6 +152,9 @@ pub trait Robot {
     fn spec(&self) -> RobotSpec;
     /// The arm's kinematic model.
     fn panda(&self) -> &PandaModel;
+    /// The arm's collision model: its links' volumes, the base's box and the clearance the
+    /// robot keeps.
+    fn arm_collision(&self) -> &ArmCollisionModel;
     /// The base's pose on its map.
     fn pose(&self) -> Pose2;
     /// The arm's joint angles, radians.

@@ -198,6 +198,33 @@ fn shell(i: usize, c: &CarrierShape, with_top: bool) -> Vec<Solid> {
     v
 }
 
+/// Widest door of a carrier's front, metres: a wider front has two doors, hinged at its two
+/// edges (a French-door fridge, a wardrobe), a narrower one a single door hinged at its left
+/// edge as seen from the front (local +y).
+pub const SINGLE_DOOR_MAX_M: f64 = 0.6;
+
+/// The doors of an openable carrier standing open at 90 degrees: panels as tall as its front,
+/// at the hinge edge, reaching forward by the door's width. What the arm must keep clear of when
+/// it looks inside. (Drawers are not modelled: an openable carrier's front opens as doors. The
+/// camera's view is not blocked by them: the optical shape of an open carrier has no doors.)
+pub fn open_door_solids(i: usize, c: &CarrierShape) -> Vec<Solid> {
+    if !c.openable {
+        return Vec::new();
+    }
+    let (hx, hy) = (c.size_m[0] / 2.0, c.size_m[1] / 2.0);
+    let (z0, z1) = (c.elevation_m, c.top_z_m());
+    let t = PANEL_M.min(hy);
+    let width = c.size_m[1];
+    if width <= SINGLE_DOOR_MAX_M {
+        return vec![local_box(i, c, [hx, hy - t, z0], [hx + width, hy, z1])];
+    }
+    let half = width / 2.0;
+    vec![
+        local_box(i, c, [hx, hy - t, z0], [hx + half, hy, z1]),
+        local_box(i, c, [hx, -hy, z0], [hx + half, -hy + t, z1]),
+    ]
+}
+
 /// What hides a carrier's own surfaces from the camera, as the solids of its optical shape
 /// (open or closed), without the lowering of the top to resting items. The planner uses it to
 /// decide which of a carrier's own points a camera pose can see.

@@ -28,6 +28,10 @@ impl Robot for Simulator {
         Simulator::panda(self)
     }
 
+    fn arm_collision(&self) -> &godhs_robot::ArmCollisionModel {
+        Simulator::arm_collision(self)
+    }
+
     fn pose(&self) -> Pose2 {
         self.state().base
     }

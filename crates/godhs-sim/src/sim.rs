@@ -57,6 +57,7 @@ pub struct Simulator {
     truth: TrueMap,
     map: OccupancyMap,
     panda: PandaModel,
+    collision: godhs_robot::ArmCollisionModel,
     state: RobotState,
     time_s: f64,
     log: Vec<LogEntry>,
@@ -86,6 +87,8 @@ impl Simulator {
         );
         let map = OccupancyMap::new(truth.geometry);
         let panda = PandaModel::load().map_err(|e| SimError::Robot(e.to_string()))?;
+        let collision = godhs_robot::ArmCollisionModel::load(panda.chain(), &config.base)
+            .map_err(|e| SimError::Robot(e.to_string()))?;
         let start = scene.layout().robot_start;
         let mut item_labels: Vec<String> =
             scene.ground_truth().items.iter().map(|i| i.label.clone()).collect();
@@ -99,6 +102,7 @@ impl Simulator {
             truth,
             map,
             panda,
+            collision,
             time_s: 0.0,
             log: Vec::new(),
             rng: ChaCha8Rng::seed_from_u64(seed),
@@ -225,7 +229,13 @@ impl Simulator {
         &self.world
     }
 
-    /// The arm model.
+    /// The arm's collision model (the compiled-in capsules, this base's box, the default
+    /// margin).
+    pub fn arm_collision(&self) -> &godhs_robot::ArmCollisionModel {
+        &self.collision
+    }
+
+    /// The arm's kinematic model.
     pub fn panda(&self) -> &PandaModel {
         &self.panda
     }

@@ -38,6 +38,10 @@ pub(crate) struct PlannerArgs {
     /// Check the planner's target figures after the table; exit 1 when one is missed.
     #[arg(long)]
     pub check: bool,
+    /// Plan as the planner did before whole-arm collision checking (no arm collision checks,
+    /// its rounds and chassis tries), to measure what the checks cost.
+    #[arg(long)]
+    pub no_arm_collisions: bool,
 }
 
 fn load_all(args: &PlannerArgs) -> Result<Vec<Scene>> {
@@ -78,9 +82,14 @@ pub(crate) fn planner(args: &PlannerArgs) -> Result<ExitCode> {
     let scenes = load_all(args)?;
     let n = scenes.len();
     let mut all: Vec<FeatureResult> = Vec::new();
+    let config = if args.no_arm_collisions {
+        PlanConfig::without_arm_collisions()
+    } else {
+        PlanConfig::default()
+    };
     for scene in scenes {
         let name = scene.name().to_owned();
-        match bench_scene(scene, PlanConfig::default(), args.seed) {
+        match bench_scene(scene, config, args.seed) {
             Ok(r) => all.extend(r),
             Err(e) => eprintln!("warning: {name} skipped: {e}"),
         }
@@ -93,7 +102,7 @@ pub(crate) fn planner(args: &PlannerArgs) -> Result<ExitCode> {
         }
         write_output(Some(path), &text)?;
     }
-    let summary = summarize_planner(&all, n);
+    let summary = summarize_planner(&all, n, config.arm_collisions);
     if args.json {
         write_output(None, &format!("{:#}\n", serde_json::to_value(&summary)?))?;
     } else {

@@ -9,6 +9,7 @@
 use godhs_reason::EmbeddedReasoner;
 use godhs_reason::Prepared;
 use godhs_reason::{Decision, OrderReasoner, ReasonError, Reasoner};
+use godhs_robot::ArmCollisionModel;
 use godhs_robot::GridGeometry;
 use godhs_robot::OccupancyMap;
 use godhs_robot::RobotSpec;
@@ -45,6 +46,7 @@ pub(super) struct Faults {
 pub(super) struct Double {
     pub(super) spec: RobotSpec,
     panda: PandaModel,
+    collision: ArmCollisionModel,
     pub(super) map: OccupancyMap,
     pub(super) carriers: Vec<CarrierSighting>,
     /// Items: label, position, the carrier that must be open to see it.
@@ -105,9 +107,12 @@ impl Double {
             })
             .collect();
         map.observe_obstacles(&walls);
+        let panda = PandaModel::load().unwrap();
+        let spec = RobotSpec::default();
         Self {
-            spec: RobotSpec::default(),
-            panda: PandaModel::load().unwrap(),
+            collision: ArmCollisionModel::load(panda.chain(), &spec.base).unwrap(),
+            spec,
+            panda,
             map,
             carriers: vec![
                 sighting("cabinet", "cabinet", [0.35, 2.0, 0.0], [0.6, 0.8, 0.9], true),
@@ -176,6 +181,9 @@ impl Robot for Double {
     }
     fn panda(&self) -> &PandaModel {
         &self.panda
+    }
+    fn arm_collision(&self) -> &ArmCollisionModel {
+        &self.collision
     }
     fn pose(&self) -> Pose2 {
         self.pose

@@ -169,7 +169,7 @@ pub(crate) fn run(
     target: &str,
     cfg: &SearchConfig,
 ) -> SearchReport {
-    let planner = Planner::for_arm(&robot.spec(), robot.panda(), cfg.plan);
+    let planner = Planner::for_arm(&robot.spec(), robot.panda(), robot.arm_collision(), cfg.plan);
     let world = SensedWorld::of(&*robot);
     // Rooms on the same sensed floor the planner uses (computed once).
     let seg = segment_rooms(robot.map(), &world.navigable, &world.carriers, &robot.doors());
