@@ -12,6 +12,7 @@ use godhs_robot::HOME_JOINTS;
 use godhs_robot::{carrier_optical_shape, Owner, Solid, SolidSet};
 use godhs_robot::{navigable, occluders, shape_of};
 use godhs_robot::{ActionError, NavError, Robot, OPEN_REACH_M};
+use godhs_robot::{ArmCollisionModel, PandaChain};
 use godhs_scene::{Feature, Point2, Point3, Pose2};
 use serde::Serialize;
 
@@ -168,19 +169,53 @@ pub struct Execution {
     pub time_s: f64,
     /// Base travel, metres.
     pub base_m: f64,
+    /// Arm motions between two views that went through home because the straight one would
+    /// have collided.
+    pub detours: usize,
+    /// Views left out because no checked motion led there.
+    pub views_dropped: usize,
 }
 
+/// What the arm's motions are checked against: the robot's collision model and kinematic
+/// chain, and the obstacles of the feature being looked at ([`crate::Planner::arm_obstacles`]).
+#[derive(Debug, Clone, Copy)]
+pub struct ArmGuard<'a> {
+    /// The collision model.
+    pub model: &'a ArmCollisionModel,
+    /// The arm's chain.
+    pub chain: &'a PandaChain,
+    /// The obstacles.
+    pub solids: &'a [Solid],
+}
+
+impl ArmGuard<'_> {
+    fn clear(&self, base: Pose2, from: &Joints, to: &Joints) -> bool {
+        self.model.motion_collision(self.chain, base, from, to, self.solids).is_none()
+    }
+}
+
+type Joints = [f64; 7];
+
 /// Executes `stops` in order on `robot`: for each stop, tuck the arm home, drive there, then
-/// move the arm to each view and look; `stop_when` sees every view's detections and the robot's
-/// clock after the view, and ends the execution when it returns true. For the inside of an
+/// move the arm to each view and look; `stop_when` sees every view's detections, the robot's
+/// clock after the view and which view it was (`(stop, view)` indices into `stops`), and ends
+/// the execution when it returns true. For the inside of an
 /// openable carrier, the carrier is opened at the first stop within reach of its front, before
-/// any view.
+/// any view, and closed again at the end, with the arm home (also when `stop_when` ended it).
+///
+/// With a `guard`, every arm motion is checked along its joint-space path
+/// ([`ArmCollisionModel::motion_collision`]) before it is sent: a blocked motion between two
+/// views is replaced by the detour through home when both legs are clear, else the view is
+/// dropped; the arm goes back home from a stop straight when that is clear, else by the way it
+/// came (each leg already checked). Without one, motions are sent as planned (for robots that
+/// check them themselves, and to measure what checking costs).
 pub fn execute<R: Robot + ?Sized>(
     robot: &mut R,
     carrier: &CarrierModel,
     feature: Feature,
     stops: &[Stop],
-    mut stop_when: impl FnMut(&[Detection], f64) -> bool,
+    guard: Option<ArmGuard<'_>>,
+    mut stop_when: impl FnMut(&[Detection], f64, (usize, usize)) -> bool,
 ) -> Result<Execution, ExecError> {
     let t0 = robot.time_s();
     let b0 = robot.base_path_m();
@@ -189,13 +224,23 @@ pub fn execute<R: Robot + ?Sized>(
     if needs_open && !stops.iter().any(|s| s.base.position().distance(front) <= OPEN_REACH_M) {
         return Err(ExecError::CannotOpen(carrier.id.clone()));
     }
-    let mut views = 0;
+    let (mut views, mut detours, mut dropped) = (0, 0, 0);
     let mut opened = false;
-    for s in stops {
-        if robot.joints() != HOME_JOINTS {
-            robot.move_arm(HOME_JOINTS)?;
-        }
+    // The configurations the arm went through since it left home at this stop.
+    let mut way: Vec<Joints> = Vec::new();
+    let done = |robot: &R, views, stopped_early, detours, dropped| Execution {
+        views,
+        stopped_early,
+        time_s: robot.time_s() - t0,
+        base_m: robot.base_path_m() - b0,
+        detours,
+        views_dropped: dropped,
+    };
+    let mut base = robot.pose();
+    for (si, s) in stops.iter().enumerate() {
+        go_home(robot, guard, base, &mut way)?;
         robot.navigate_to(s.base)?;
+        base = s.base;
         if needs_open && !opened {
             if s.base.position().distance(front) > OPEN_REACH_M {
                 continue;
@@ -203,27 +248,72 @@ pub fn execute<R: Robot + ?Sized>(
             robot.set_open(&carrier.id, true)?;
             opened = true;
         }
-        for v in &s.views {
+        for (vi, v) in s.views.iter().enumerate() {
+            let here = robot.joints();
+            match guard {
+                Some(g) if !g.clear(s.base, &here, &v.joints) => {
+                    let via_home = here != HOME_JOINTS
+                        && g.clear(s.base, &here, &HOME_JOINTS)
+                        && g.clear(s.base, &HOME_JOINTS, &v.joints);
+                    if !via_home {
+                        dropped += 1;
+                        continue;
+                    }
+                    robot.move_arm(HOME_JOINTS)?;
+                    way.clear();
+                    detours += 1;
+                }
+                _ => {}
+            }
             robot.move_arm(v.joints)?;
+            way.push(v.joints);
             let dets = robot.look();
             views += 1;
-            if stop_when(&dets, robot.time_s()) {
-                return Ok(Execution {
-                    views,
-                    stopped_early: true,
-                    time_s: robot.time_s() - t0,
-                    base_m: robot.base_path_m() - b0,
-                });
+            if stop_when(&dets, robot.time_s(), (si, vi)) {
+                finish(robot, guard, base, &mut way, opened.then_some(carrier))?;
+                return Ok(done(robot, views, true, detours, dropped));
             }
         }
     }
-    if robot.joints() != HOME_JOINTS {
-        robot.move_arm(HOME_JOINTS)?;
+    finish(robot, guard, base, &mut way, opened.then_some(carrier))?;
+    Ok(done(robot, views, false, detours, dropped))
+}
+
+/// Ends an execution: the arm home, and the carrier closed again if it was opened.
+fn finish<R: Robot + ?Sized>(
+    robot: &mut R,
+    guard: Option<ArmGuard<'_>>,
+    base: Pose2,
+    way: &mut Vec<Joints>,
+    opened: Option<&CarrierModel>,
+) -> Result<(), ExecError> {
+    go_home(robot, guard, base, way)?;
+    if let Some(c) = opened {
+        robot.set_open(&c.id, false)?;
     }
-    Ok(Execution {
-        views,
-        stopped_early: false,
-        time_s: robot.time_s() - t0,
-        base_m: robot.base_path_m() - b0,
-    })
+    Ok(())
+}
+
+/// Brings the arm home: straight when that is clear (or nothing is checked), else back along
+/// `way`, the configurations it went through since it left home (each leg checked going out).
+fn go_home<R: Robot + ?Sized>(
+    robot: &mut R,
+    guard: Option<ArmGuard<'_>>,
+    base: Pose2,
+    way: &mut Vec<Joints>,
+) -> Result<(), ExecError> {
+    if robot.joints() == HOME_JOINTS {
+        way.clear();
+        return Ok(());
+    }
+    let straight = guard.is_none_or(|g| g.clear(base, &robot.joints(), &HOME_JOINTS));
+    if !straight {
+        way.pop();
+        while let Some(q) = way.pop() {
+            robot.move_arm(q)?;
+        }
+    }
+    robot.move_arm(HOME_JOINTS)?;
+    way.clear();
+    Ok(())
 }

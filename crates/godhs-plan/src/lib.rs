@@ -39,7 +39,7 @@
 //!     .unwrap();
 //! assert!(map.coverage > 0.5);
 //! let stops = map.ordered(EeOrder::Shortest, ChOrder::Shortest);
-//! let run = execute(&mut sim, &carrier, Feature::Inside, &stops, |_, _| false).unwrap();
+//! let run = execute(&mut sim, &carrier, Feature::Inside, &stops, None, |_, _, _| false).unwrap();
 //! assert_eq!(run.views, map.view_count());
 //! ```
 
@@ -53,7 +53,7 @@ mod view;
 
 pub use plan::{ChOrder, EeOrder, PlanConfig, PlanError, Planner, PoseMap};
 
-pub use exec::{execute, ExecError, Execution, SensedWorld};
+pub use exec::{execute, ArmGuard, ExecError, Execution, SensedWorld};
 pub use features::{
     extract, CarrierModel, FeatureConfig, FeatureError, FeatureRegion, SurfacePoint, PANEL_M,
 };

@@ -213,6 +213,8 @@ pub struct CollisionCounts {
     pub base: usize,
     /// The arm itself.
     pub self_collision: usize,
+    /// A configuration that is not a finite number.
+    pub invalid: usize,
 }
 
 impl CollisionCounts {
@@ -223,6 +225,7 @@ impl CollisionCounts {
             Collision::Floor { .. } => self.floor += 1,
             Collision::Base { .. } => self.base += 1,
             Collision::SelfCollision { .. } => self.self_collision += 1,
+            Collision::NotFinite => self.invalid += 1,
         }
     }
 
@@ -232,6 +235,7 @@ impl CollisionCounts {
         self.floor += o.floor;
         self.base += o.base;
         self.self_collision += o.self_collision;
+        self.invalid += o.invalid;
     }
 }
 
@@ -320,6 +324,9 @@ fn open_doors(carrier: &CarrierModel, feature: Feature) -> Vec<Solid> {
     };
     godhs_robot::open_door_solids(carrier.index, &shape)
 }
+
+/// Margin round a carrier's box within which occluders and arm obstacles are gathered, metres.
+const WINDOW_REACH_M: f64 = 1.5;
 
 /// How far the arm reaches from its mount, metres (the Panda: 0.855 m; rounded up).
 const ARM_REACH_M: f64 = 0.9;
@@ -443,25 +450,21 @@ impl Planner {
                 max_m: cfg.chassis_max_m,
             });
         }
-        let reach_margin = 1.5;
-        // What the arm must keep clear of: every solid within its reach of a chassis pose, the
-        // carrier as it will be when looked at (its doors open for the inside).
-        let arm_reach = reach_margin + cfg.chassis_max_m + ARM_REACH_M;
+        let reach_margin = WINDOW_REACH_M;
         let obstacles: Vec<Solid> = if cfg.arm_collisions {
-            world
-                .solids
-                .iter()
-                .filter(|s| s.owner != Owner::Carrier(carrier.index))
-                .filter(|s| {
-                    (s.aabb.maxs.x as f64) >= bmin[0] - arm_reach
-                        && (s.aabb.mins.x as f64) <= bmax[0] + arm_reach
-                        && (s.aabb.maxs.y as f64) >= bmin[1] - arm_reach
-                        && (s.aabb.mins.y as f64) <= bmax[1] + arm_reach
-                })
-                .cloned()
-                .chain(own_shape.iter().cloned())
-                .chain(open_doors(carrier, feature))
-                .collect()
+            let obstacles = self.arm_obstacles(world, carrier, &own_shape, feature);
+            // The arm is at home at every stop (the base drives with it there): a chassis pose
+            // where home does not keep the margin is no stop.
+            chassis.retain(|c| {
+                self.collision.collision(&self.chain, c.pose, &HOME_JOINTS, &obstacles).is_none()
+            });
+            if chassis.is_empty() {
+                return Err(PlanError::NoChassisPose {
+                    carrier: carrier.id.clone(),
+                    max_m: cfg.chassis_max_m,
+                });
+            }
+            obstacles
         } else {
             Vec::new()
         };
@@ -684,6 +687,39 @@ impl Planner {
     /// The arm's collision model.
     pub fn collision_model(&self) -> &ArmCollisionModel {
         &self.collision
+    }
+
+    /// The arm's kinematic chain.
+    pub fn chain(&self) -> &PandaChain {
+        &self.chain
+    }
+
+    /// What the arm must keep clear of when it looks at `feature` of `carrier`: every solid of
+    /// `world` within its reach of a chassis pose (the carrier's own excluded), the carrier as
+    /// it will be (`own_shape`: open for the inside), and its doors standing open when it opens.
+    pub fn arm_obstacles(
+        &self,
+        world: World<'_>,
+        carrier: &CarrierModel,
+        own_shape: &[Solid],
+        feature: Feature,
+    ) -> Vec<Solid> {
+        let (bmin, bmax) = box_bounds(carrier);
+        let reach = WINDOW_REACH_M + self.config.chassis_max_m + ARM_REACH_M;
+        world
+            .solids
+            .iter()
+            .filter(|s| s.owner != Owner::Carrier(carrier.index))
+            .filter(|s| {
+                (s.aabb.maxs.x as f64) >= bmin[0] - reach
+                    && (s.aabb.mins.x as f64) <= bmax[0] + reach
+                    && (s.aabb.maxs.y as f64) >= bmin[1] - reach
+                    && (s.aabb.mins.y as f64) <= bmax[1] + reach
+            })
+            .cloned()
+            .chain(own_shape.iter().cloned())
+            .chain(open_doors(carrier, feature))
+            .collect()
     }
 
     fn chassis_candidates(

@@ -88,7 +88,14 @@ fn the_inside_views_find_the_orange_in_the_fridge() {
     let stops = map.ordered(EeOrder::Shortest, ChOrder::Shortest);
     let model = s.world.carrier_model("fridge").unwrap();
     let mut seen = false;
-    let run = execute(&mut s.sim, &model, Feature::Inside, &stops, |dets, _| {
+    let shape = s.world.own_shape(&model, Feature::Inside);
+    let obstacles = s.planner.arm_obstacles(s.world.world(), &model, &shape, Feature::Inside);
+    let guard = godhs_plan::ArmGuard {
+        model: s.planner.collision_model(),
+        chain: s.planner.chain(),
+        solids: &obstacles,
+    };
+    let run = execute(&mut s.sim, &model, Feature::Inside, &stops, Some(guard), |dets, _, _| {
         seen = dets.iter().any(|d| d.kind == DetectionKind::Item && d.label == "orange");
         seen
     })
@@ -109,7 +116,7 @@ fn predicted_time_equals_the_simulators_up_to_the_sensed_paths() {
         let predicted = s.planner.metrics(&map, &stops);
         let mut sim = s.sim.clone();
         sim.navigate_to(map.start).unwrap();
-        let run = execute(&mut sim, &model, Feature::Sides, &stops, |_, _| false).unwrap();
+        let run = execute(&mut sim, &model, Feature::Sides, &stops, None, |_, _, _| false).unwrap();
         // The planner measures paths on the robot's map, the simulator drives on the true
         // floor, which holds all of the sensed floor: its paths are no longer (to a tenth of a
         // millimetre: Dijkstra's queue keys are rounded to micrometres).
@@ -357,4 +364,48 @@ fn every_view_keeps_the_arm_clear_and_the_open_fridge_door_blocks_views_through_
         .unwrap();
     let hits = collisions(&unchecked_planner, &unchecked);
     assert!(hits.iter().any(|h| h.contains("carrier")), "{hits:?}");
+}
+
+#[test]
+fn a_blocked_arm_motion_goes_through_home_and_an_unreachable_view_is_dropped() {
+    use godhs_plan::{ArmGuard, Stop, View};
+    use godhs_robot::HOME_JOINTS;
+    use godhs_scene::Pose2;
+    // The base faces the fridge 0.75 m in front of its centre.
+    let mut s = setup(room((1.6, 2.0), FRIDGE, ""));
+    let base = Pose2::new(1.6, 2.0, std::f64::consts::PI);
+    let reach = |q1: f64| [q1, 0.6, 0.0, -0.7, 0.0, 1.3, 0.785];
+    let view = |q: [f64; 7]| View {
+        ee: godhs_plan::EePose::looking_at([0.0; 3], [1.0, 0.0, 0.0]),
+        joints: q,
+        covers: 1,
+    };
+    let model = s.world.carrier_model("fridge").unwrap();
+    let chain = s.sim.panda().chain().clone();
+    let solids = s.sim.world().arm_solids().to_vec();
+    let guard = ArmGuard { model: s.planner.collision_model(), chain: &chain, solids: &solids };
+    let m = s.planner.collision_model();
+    let clear =
+        |a: &[f64; 7], b: &[f64; 7]| m.motion_collision(&chain, base, a, b, &solids).is_none();
+    // Out to the left is clear by way of home; left to right straight sweeps through the
+    // fridge; into the fridge is never clear.
+    assert!(clear(&HOME_JOINTS, &reach(1.6)) && clear(&HOME_JOINTS, &reach(-1.6)));
+    assert!(!clear(&reach(1.6), &reach(-1.6)));
+    assert!(m.collision(&chain, base, &reach(0.0), &solids).is_some());
+    let stops = [Stop { base, views: vec![view(reach(1.6)), view(reach(-1.6)), view(reach(0.0))] }];
+    let mut taken = Vec::new();
+    let run =
+        godhs_plan::execute(&mut s.sim, &model, Feature::Sides, &stops, Some(guard), |_, _, at| {
+            taken.push(at);
+            false
+        })
+        .unwrap();
+    assert_eq!(taken, [(0, 0), (0, 1)]);
+    assert_eq!((run.views, run.detours, run.views_dropped), (2, 1, 1), "{run:?}");
+    assert_eq!(s.sim.state().joints, HOME_JOINTS);
+    // Without the guard the simulator itself refuses the sweep: a typed error, nothing moved.
+    s.sim.move_arm(HOME_JOINTS).unwrap();
+    let e = godhs_plan::execute(&mut s.sim, &model, Feature::Sides, &stops, None, |_, _, _| false)
+        .unwrap_err();
+    assert!(e.to_string().contains("the arm did not move"), "{e}");
 }

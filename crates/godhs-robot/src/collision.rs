@@ -63,6 +63,15 @@ const ON_THE_BASE: usize = 2;
 /// found, metres.
 pub const AXIS_TOLERANCE: f64 = 1e-4;
 
+/// Longest distance any point of the arm moves between two configurations checked along a
+/// motion, metres.
+pub const MOTION_STEP_M: f64 = 0.01;
+
+/// A bound on the distance from any joint's axis to any point of the arm beyond it, metres:
+/// the Panda reaches 0.855 m from its base; with the hand and the capsules' radii, less than
+/// this. Turning joint `k` by `dq` moves no point of the arm farther than `ARM_RADIUS_M * dq`.
+pub const ARM_RADIUS_M: f64 = 1.2;
+
 /// How far apart in the chain two links must be for their capsules to be checked against each
 /// other (see the module docs).
 pub const SELF_APART: usize = 3;
@@ -254,6 +263,8 @@ pub enum Collision {
         /// The other.
         second: &'static str,
     },
+    /// A joint value is not a finite number: nothing can be checked, so nothing may move.
+    NotFinite,
 }
 
 impl fmt::Display for Collision {
@@ -273,6 +284,7 @@ impl fmt::Display for Collision {
                 write!(f, "{link} within {clearance_m:.3} m of the base")
             }
             Self::SelfCollision { first, second } => write!(f, "{first} touches {second}"),
+            Self::NotFinite => write!(f, "a joint value is not a finite number"),
         }
     }
 }
@@ -452,8 +464,36 @@ impl ArmCollisionModel {
         q: &[f64; 7],
         solids: &[Solid],
     ) -> Option<Collision> {
+        if !(q.iter().all(|v| v.is_finite()) && base.x.is_finite() && base.y.is_finite()) {
+            return Some(Collision::NotFinite);
+        }
         let caps = self.world_capsules(chain, base, q);
         self.collision_of(&caps, base, solids)
+    }
+
+    /// The first collision along the straight joint-space motion from `from` to `to` (both
+    /// ends included), checked at configurations close enough that no point of the arm moves
+    /// more than [`MOTION_STEP_M`] between two of them (by [`ARM_RADIUS_M`]): where every
+    /// checked configuration keeps the margin, the arm keeps at least the margin less half a
+    /// step all the way.
+    pub fn motion_collision(
+        &self,
+        chain: &PandaChain,
+        base: Pose2,
+        from: &[f64; 7],
+        to: &[f64; 7],
+        solids: &[Solid],
+    ) -> Option<Collision> {
+        let swept: f64 = (0..7).map(|k| (to[k] - from[k]).abs()).sum::<f64>() * ARM_RADIUS_M;
+        if !swept.is_finite() {
+            return Some(Collision::NotFinite);
+        }
+        let steps = (swept / MOTION_STEP_M).ceil().max(1.0) as usize;
+        (0..=steps).find_map(|i| {
+            let t = i as f64 / steps as f64;
+            let q: [f64; 7] = std::array::from_fn(|k| from[k] + t * (to[k] - from[k]));
+            self.collision(chain, base, &q, solids)
+        })
     }
 
     /// [`Self::collision`] for capsules already placed.
@@ -713,6 +753,54 @@ mod tests {
                 }
             }
         }
+    }
+
+    #[test]
+    fn no_point_of_the_arm_is_farther_from_a_joint_axis_than_the_bound() {
+        let (chain, m) = model();
+        let (lo, hi) = chain.limits();
+        let mut rng = ChaCha8Rng::seed_from_u64(3);
+        for _ in 0..500 {
+            let q: [f64; 7] = std::array::from_fn(|k| rng.random_range(lo[k]..hi[k]));
+            let frames = chain.link_frames(&q);
+            let caps = m.world_capsules(&chain, origin(), &q);
+            let arm = arm_base_in_world(origin());
+            // Joint k turns link k+1 about the z axis of link k+1's frame.
+            for k in 0..7 {
+                let f = arm * frames[k + 1];
+                let (o, z) = (f.translation.vector, f.rotation * nalgebra::Vector3::z());
+                for c in caps.iter().filter(|c| c.link > k) {
+                    for p in [c.a, c.b] {
+                        let d = nalgebra::Vector3::from(p) - o;
+                        let r = (d - z * d.dot(&z)).norm() + c.radius_m;
+                        assert!(r <= ARM_RADIUS_M, "joint {k}: {r}");
+                    }
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn a_motion_through_a_box_is_found_though_both_ends_are_clear() {
+        let (chain, m) = model();
+        // Joint 1 swings the arm at home from one side to the other; a post stands in front of
+        // the base in between, where the hand passes.
+        let left = [1.2, -0.785, 0.0, -2.356, 0.0, 1.571, 0.785];
+        let right = [-1.2, -0.785, 0.0, -2.356, 0.0, 1.571, 0.785];
+        let post = Solid::new(Owner::Carrier(0), [0.5, 0.0, 1.5], [0.03, 0.03, 0.5], 0.0);
+        let solids = [post];
+        assert_eq!(m.collision(&chain, origin(), &left, &solids), None);
+        assert_eq!(m.collision(&chain, origin(), &right, &solids), None);
+        let c = m.motion_collision(&chain, origin(), &left, &right, &solids);
+        assert!(matches!(c, Some(Collision::World { owner: Owner::Carrier(0), .. })), "{c:?}");
+        // Without the post the motion is free; a NaN joint is refused.
+        assert_eq!(m.motion_collision(&chain, origin(), &left, &right, &[]), None);
+        let mut bad = right;
+        bad[2] = f64::NAN;
+        assert_eq!(
+            m.motion_collision(&chain, origin(), &left, &bad, &[]),
+            Some(Collision::NotFinite)
+        );
     }
 
     /// Exact distance from point `p` to an oriented box.

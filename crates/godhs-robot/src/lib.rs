@@ -46,8 +46,9 @@ pub use camera::{
     Target,
 };
 pub use collision::{
-    ArmCollisionModel, Collision, CollisionModelError, LinkCapsule, WorldCapsule, AXIS_TOLERANCE,
-    CAPSULES_FORMAT, DEFAULT_MARGIN_M, LINKS, PANDA_CAPSULES, SELF_APART,
+    ArmCollisionModel, Collision, CollisionModelError, LinkCapsule, WorldCapsule, ARM_RADIUS_M,
+    AXIS_TOLERANCE, CAPSULES_FORMAT, DEFAULT_MARGIN_M, LINKS, MOTION_STEP_M, PANDA_CAPSULES,
+    SELF_APART,
 };
 pub use frontier::{Frontier, FrontierGoal, FrontierSettings, MOVED_M, SENSING_MARGIN_M};
 pub use grid::{

@@ -79,6 +79,9 @@ pub enum ActionError {
         /// The reach.
         reach_m: f64,
     },
+    /// The arm would collide on the way to the configuration or there, so it did not move.
+    #[error("the arm did not move: {0}")]
+    Collision(String),
     /// This robot cannot do that at all (a real robot cannot render a view from a pose its
     /// camera is not at).
     #[error("{0} is not supported by this robot")]

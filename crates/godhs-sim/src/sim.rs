@@ -530,8 +530,11 @@ impl Simulator {
         Ok(len)
     }
 
-    /// Moves the arm to joint configuration `q`. Time: the largest joint change over that joint's
-    /// rated speed times [`crate::config::TimeModel::arm_speed_scale`].
+    /// Moves the arm to joint configuration `q` along the straight joint-space path. Refused
+    /// (nothing moves, [`ActionError::Collision`]) when the path or `q` breaks the arm's
+    /// collision margin against the true world: walls, carriers as they stand, open doors, the
+    /// floor, the base, itself. Time: the largest joint change over that joint's rated speed
+    /// times [`crate::config::TimeModel::arm_speed_scale`].
     pub fn move_arm(&mut self, q: [f64; 7]) -> Result<f64, ActionError> {
         for (k, ((lo, hi), v)) in self.panda.limits().iter().zip(&q).enumerate() {
             if !v.is_finite() || v < lo || v > hi {
@@ -542,6 +545,19 @@ impl Simulator {
                     upper: *hi,
                 });
             }
+        }
+        // The same collision model the planner uses, against the true world: a planner bug (or
+        // a sensed map that missed something) cannot drive the arm into the furniture.
+        let chain = self.panda.chain();
+        let base = self.state.base;
+        let solids = self.world.arm_solids();
+        let hit = self
+            .collision
+            .motion_collision(chain, base, &self.state.joints, &q, solids)
+            .or_else(|| self.collision.collision(chain, base, &q, solids));
+        if let Some(c) = hit {
+            self.record("move_arm_refused", 0.0, 0.0, c.to_string());
+            return Err(ActionError::Collision(c.to_string()));
         }
         let speeds = self.panda.max_speeds();
         let cost = self.config.arm_time_s(&speeds, &self.state.joints, &q);

@@ -129,6 +129,9 @@ fn wall_solid(p: &WallPiece) -> Solid {
 pub struct World {
     body: SolidSet,
     optical: SolidSet,
+    /// What the arm must keep clear of: the walls, every carrier's full optical shape as it
+    /// stands (open or closed, not lowered to items resting on it), open doors.
+    arm: Vec<Solid>,
     walls: Vec<Solid>,
     open: Vec<bool>,
     rest_z: Vec<Option<f64>>,
@@ -158,7 +161,8 @@ impl World {
         let carriers = l.carriers.clone();
         let open = vec![false; carriers.len()];
         let optical = Self::optical_set(&walls, &carriers, &open, &rest_z);
-        Self { body: SolidSet::new(body), optical, walls, open, rest_z, carriers }
+        let arm = Self::arm_set(&walls, &carriers, &open);
+        Self { body: SolidSet::new(body), optical, arm, walls, open, rest_z, carriers }
     }
 
     fn optical_set(
@@ -172,6 +176,23 @@ impl World {
             v.extend(optical_solids(i, &shape_of(c), open[i], rest_z[i]));
         }
         SolidSet::new(v)
+    }
+
+    fn arm_set(walls: &[Solid], carriers: &[Carrier], open: &[bool]) -> Vec<Solid> {
+        let mut v = walls.to_vec();
+        for (i, c) in carriers.iter().enumerate() {
+            let shape = shape_of(c);
+            v.extend(godhs_robot::carrier_optical_shape(i, &shape, open[i]));
+            if open[i] {
+                v.extend(godhs_robot::open_door_solids(i, &shape));
+            }
+        }
+        v
+    }
+
+    /// What the arm must keep clear of.
+    pub fn arm_solids(&self) -> &[Solid] {
+        &self.arm
     }
 
     /// What the base and the LiDAR bump into.
@@ -194,6 +215,7 @@ impl World {
         if i < self.open.len() && self.open[i] != open {
             self.open[i] = open;
             self.optical = Self::optical_set(&self.walls, &self.carriers, &self.open, &self.rest_z);
+            self.arm = Self::arm_set(&self.walls, &self.carriers, &self.open);
         }
     }
 }

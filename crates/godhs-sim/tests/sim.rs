@@ -299,3 +299,35 @@ fn where_the_sensed_floor_lets_the_base_stand_the_truth_does_too() {
     // Conservative, not empty: most of the true floor is usable.
     assert!(standing as f64 >= 0.9 * truth as f64, "{standing} of {truth}");
 }
+
+#[test]
+fn the_arm_does_not_move_into_the_furniture() {
+    use godhs_robot::HOME_JOINTS;
+    use godhs_scene::Pose2;
+    // The base faces a fridge 0.75 m in front of its centre.
+    let mut sim =
+        Simulator::new(two_rooms(false, (1.6, 1.5), FRIDGE, ""), SimConfig::default(), 0).unwrap();
+    sim.navigate_to(Pose2::new(1.6, 1.5, std::f64::consts::PI)).unwrap();
+    let reach = |q1: f64| [q1, 0.6, 0.0, -0.7, 0.0, 1.3, 0.785];
+    let (t, before) = (sim.time_s(), sim.state());
+    let e = sim.move_arm(reach(0.0)).unwrap_err();
+    assert!(matches!(e, ActionError::Collision(_)), "{e}");
+    assert!(e.to_string().contains("carrier 0"), "{e}");
+    // Nothing moved, no time passed, and the refusal is in the log.
+    assert_eq!((sim.state(), sim.time_s()), (before, t));
+    assert_eq!(sim.log().last().map(|l| l.action.as_str()), Some("move_arm_refused"));
+    // Reaching out sideways is fine; swinging from one side to the other sweeps through the
+    // fridge and is refused though both ends are clear; going back home is fine.
+    let turned = |q1: f64| {
+        let mut q = HOME_JOINTS;
+        q[0] = q1;
+        q
+    };
+    assert!(sim.move_arm(turned(1.6)).is_ok());
+    assert!(sim.move_arm(reach(1.6)).is_ok());
+    let e = sim.move_arm(reach(-1.6)).unwrap_err();
+    assert!(matches!(e, ActionError::Collision(_)), "{e}");
+    assert_eq!(sim.state().joints, reach(1.6));
+    assert!(sim.move_arm(turned(1.6)).is_ok());
+    assert!(sim.move_arm(HOME_JOINTS).is_ok());
+}

@@ -57,7 +57,7 @@ use std::collections::{BTreeMap, BTreeSet};
 use std::time::{Duration, Instant};
 
 use godhs_plan::CarrierModel;
-use godhs_plan::{execute, SensedWorld};
+use godhs_plan::{execute, ArmGuard, SensedWorld};
 use godhs_plan::{ChOrder, EeOrder, Planner};
 use godhs_reason::{Decision, ReasonError, Reasoner};
 use godhs_robot::CarrierObservation;
@@ -583,6 +583,7 @@ impl Engine<'_> {
         let Some(Some(obs)) = self.scans.get(track).cloned() else { return false };
         let shape = self.world.own_shape(&model, feature);
         let t = Instant::now();
+        let obstacles = self.planner.arm_obstacles(self.world.world(), &model, &shape, feature);
         let planned =
             self.planner.plan(self.world.world(), &model, shape, &obs, feature, self.robot.pose());
         let planned = planned.map(|m| {
@@ -612,19 +613,24 @@ impl Engine<'_> {
             views: map.view_count(),
             coverage: r6(map.coverage),
         });
-        let cams: Vec<([f64; 3], [f64; 3])> = stops
+        let cams: Vec<Vec<([f64; 3], [f64; 3])>> = stops
             .iter()
-            .flat_map(|s| {
+            .map(|s| {
                 let b = [s.base.x, s.base.y, s.base.yaw_rad];
-                s.views.iter().map(move |v| (v.ee.position(), b))
+                s.views.iter().map(|v| (v.ee.position(), b)).collect()
             })
             .collect();
         let target = self.target.clone();
-        let mut seen: Vec<(usize, Option<Sighting>)> = Vec::new();
+        let mut seen: Vec<((usize, usize), usize, Option<Sighting>)> = Vec::new();
         let mut discovered: Vec<(String, String, [f64; 3])> = Vec::new();
         let mut look_ends: Vec<f64> = Vec::new();
         let mut dropped = 0usize;
-        let result = execute(&mut *self.robot, &model, feature, &stops, |all, t_end| {
+        let guard = self.cfg.plan.arm_collisions.then_some(ArmGuard {
+            model: self.planner.collision_model(),
+            chain: self.planner.chain(),
+            solids: &obstacles,
+        });
+        let result = execute(&mut *self.robot, &model, feature, &stops, guard, |all, t_end, at| {
             look_ends.push(t_end);
             // A detection with non-finite numbers says nothing: dropped and counted.
             let dets: Vec<&godhs_robot::Detection> = all
@@ -647,7 +653,7 @@ impl Engine<'_> {
                 }
             }
             let found = hit.is_some();
-            seen.push((dets.len(), hit));
+            seen.push((at, dets.len(), hit));
             found
         });
         self.add_discovered(discovered);
@@ -664,8 +670,9 @@ impl Engine<'_> {
         let reasoning = self.calls as f64 * self.cfg.reasoning_s_per_call;
         let look_times: Vec<f64> = look_ends.iter().map(|t| r6(t - self.t0 + reasoning)).collect();
         let now = self.now();
-        for (k, (n, hit)) in seen.iter().enumerate() {
-            let (cam, base) = cams.get(k).copied().unwrap_or(([0.0; 3], [0.0; 3]));
+        for (k, ((si, vi), n, hit)) in seen.iter().enumerate() {
+            let (cam, base) =
+                cams.get(*si).and_then(|v| v.get(*vi)).copied().unwrap_or(([0.0; 3], [0.0; 3]));
             if let Some(last) = self.last_cam {
                 self.ee_path += dist3(last, cam);
             }
