@@ -335,7 +335,7 @@ fn every_view_keeps_the_arm_clear_and_the_open_fridge_door_blocks_views_through_
     };
     let doors = godhs_robot::open_door_solids(model.index, &shape);
     assert_eq!(doors.len(), 2, "a 0.8 m fridge has two doors");
-    obstacles.extend(doors);
+    obstacles.extend(doors.iter().cloned());
     let chain = s.sim.panda().chain().clone();
     let collisions = |planner: &Planner, map: &PoseMap| -> Vec<String> {
         map.stops
@@ -364,6 +364,16 @@ fn every_view_keeps_the_arm_clear_and_the_open_fridge_door_blocks_views_through_
         .unwrap();
     let hits = collisions(&unchecked_planner, &unchecked);
     assert!(hits.iter().any(|h| h.contains("carrier")), "{hits:?}");
+    // The doors alone stand in the way of some of those views.
+    let through_doors = unchecked
+        .stops
+        .iter()
+        .flat_map(|stop| stop.views.iter().map(move |v| (stop.base, v.joints)))
+        .filter(|(base, q)| {
+            s.planner.collision_model().collision(&chain, *base, q, &doors).is_some()
+        })
+        .count();
+    assert!(through_doors > 0, "{hits:?}");
 }
 
 #[test]

@@ -489,10 +489,23 @@ impl ArmCollisionModel {
             return Some(Collision::NotFinite);
         }
         let steps = (swept / MOTION_STEP_M).ceil().max(1.0) as usize;
+        // Only solids within reach of the arm's capsules somewhere along the motion can be
+        // hit: those near the start's capsules, grown by the distance any point travels.
+        let start = self.world_capsules(chain, base, from);
+        let grow = swept + self.margin_m;
+        let (mut lo, mut hi) = ([f64::MAX; 3], [f64::MIN; 3]);
+        for c in &start {
+            let (a, b) = bounds(c, grow);
+            for k in 0..3 {
+                lo[k] = lo[k].min(a[k]);
+                hi[k] = hi[k].max(b[k]);
+            }
+        }
+        let near: Vec<Solid> = solids.iter().filter(|s| !apart(s, lo, hi)).cloned().collect();
         (0..=steps).find_map(|i| {
             let t = i as f64 / steps as f64;
             let q: [f64; 7] = std::array::from_fn(|k| from[k] + t * (to[k] - from[k]));
-            self.collision(chain, base, &q, solids)
+            self.collision(chain, base, &q, &near)
         })
     }
 
@@ -515,7 +528,17 @@ impl ArmCollisionModel {
             parry3d::math::Rotation::from_rotation_z(base.yaw_rad as f32),
         );
         let base_box = Cuboid::new(vector(self.base_half));
+        let (cy, sy) = (base.yaw_rad.cos().abs(), base.yaw_rad.sin().abs());
+        let [hx, hy, hz] = self.base_half;
+        let (ex, ey) = (cy * hx + sy * hy, sy * hx + cy * hy);
+        let (base_lo, base_hi) =
+            ([base.x - ex, base.y - ey, 0.0], [base.x + ex, base.y + ey, 2.0 * hz]);
         for c in caps.iter().filter(|c| c.link >= ON_THE_BASE) {
+            let (lo, hi) = bounds(c, m);
+            let apart = (0..3).any(|k| hi[k] < base_lo[k] || lo[k] > base_hi[k]);
+            if apart {
+                continue;
+            }
             let d = c.clearance_to_box(&base_pose, &base_box);
             if d < m {
                 return Some(Collision::Base { link: LINKS[c.link], clearance_m: d });
@@ -524,14 +547,7 @@ impl ArmCollisionModel {
         for c in caps {
             let (lo, hi) = bounds(c, m);
             for s in solids {
-                let b = &s.aabb;
-                let apart = (b.maxs.x as f64) < lo[0]
-                    || (b.mins.x as f64) > hi[0]
-                    || (b.maxs.y as f64) < lo[1]
-                    || (b.mins.y as f64) > hi[1]
-                    || (b.maxs.z as f64) < lo[2]
-                    || (b.mins.z as f64) > hi[2];
-                if apart {
+                if apart(s, lo, hi) {
                     continue;
                 }
                 let d = c.clearance_to_box(&s.pose, &s.shape);
@@ -558,6 +574,17 @@ impl ArmCollisionModel {
     }
 }
 
+/// Whether a solid's bounding box misses the box `lo`-`hi`.
+fn apart(s: &Solid, lo: [f64; 3], hi: [f64; 3]) -> bool {
+    let b = &s.aabb;
+    (b.maxs.x as f64) < lo[0]
+        || (b.mins.x as f64) > hi[0]
+        || (b.maxs.y as f64) < lo[1]
+        || (b.mins.y as f64) > hi[1]
+        || (b.maxs.z as f64) < lo[2]
+        || (b.mins.z as f64) > hi[2]
+}
+
 /// The capsule's bounding box grown by `m`.
 fn bounds(c: &WorldCapsule, m: f64) -> ([f64; 3], [f64; 3]) {
     let r = c.radius_m + m;
@@ -567,8 +594,12 @@ fn bounds(c: &WorldCapsule, m: f64) -> ([f64; 3], [f64; 3]) {
 }
 
 /// Whether two capsules overlap: parry3d's closed-form distance between their axes against the
-/// sum of their radii.
+/// sum of their radii (after their bounding boxes, which most pairs miss).
 fn touch(a: &WorldCapsule, b: &WorldCapsule) -> bool {
+    let ((alo, ahi), (blo, bhi)) = (bounds(a, 0.0), bounds(b, 0.0));
+    if (0..3).any(|k| ahi[k] < blo[k] || alo[k] > bhi[k]) {
+        return false;
+    }
     let d = query::distance(&Pose::IDENTITY, &a.axis(), &Pose::IDENTITY, &b.axis())
         .map_or(0.0, |d| d.distance as f64);
     d <= a.radius_m + b.radius_m

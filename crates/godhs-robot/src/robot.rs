@@ -178,7 +178,10 @@ pub trait Robot {
     fn doors(&self) -> Vec<DoorSighting>;
     /// Drives the base to `goal`.
     fn navigate_to(&mut self, goal: Pose2) -> Result<Travel, NavError>;
-    /// Moves the arm to joint configuration `q`; the time it took, seconds.
+    /// Moves the arm to joint configuration `q` along the straight joint-space path; the time
+    /// it took, seconds. A robot refuses (typed, nothing moved) a motion it cannot make safely,
+    /// [`ActionError::Collision`] for one that breaks its collision margin; callers check
+    /// motions first ([`crate::ArmCollisionModel::motion_collision`]).
     fn move_arm(&mut self, q: [f64; 7]) -> Result<f64, ActionError>;
     /// Opens (or closes) the doors or drawers of tracked carrier `track`.
     fn set_open(&mut self, track: &str, open: bool) -> Result<(), ActionError>;
