@@ -655,8 +655,9 @@ impl Planner {
     }
 
     /// IK for a camera pose from a base pose whose solution keeps the arm clear of `obstacles`,
-    /// the floor, the base and itself (when [`PlanConfig::arm_collisions`] holds): a colliding
-    /// solution sends IK on to its other seeds and restarts. Also returns how many converged
+    /// the floor, the base and itself, there and all the way from home (when
+    /// [`PlanConfig::arm_collisions`] holds): a colliding solution sends IK on to its other
+    /// seeds and restarts. Also returns how many converged
     /// solutions collided.
     pub fn solve_clear(
         &self,
@@ -670,11 +671,18 @@ impl Planner {
             return (self.solve(base, ee, seed), 0);
         }
         let target = arm_base_in_world(base).inverse() * ee.camera() * self.hand_from_camera;
-        let clear = |q: &Joints| match self.collision.collision(&self.chain, base, q, obstacles) {
-            None => true,
-            Some(c) => {
-                kinds.add(&c);
-                false
+        // Clear there, and on the way from home: the arm can always reach the view from home
+        // (the detour execution falls back on).
+        let clear = |q: &Joints| {
+            let hit = self.collision.collision(&self.chain, base, q, obstacles).or_else(|| {
+                self.collision.motion_collision(&self.chain, base, &HOME_JOINTS, q, obstacles)
+            });
+            match hit {
+                None => true,
+                Some(c) => {
+                    kinds.add(&c);
+                    false
+                }
             }
         };
         if seed == HOME_JOINTS {

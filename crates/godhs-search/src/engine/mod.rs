@@ -700,6 +700,19 @@ impl Engine<'_> {
                 return true;
             }
         }
+        if let Ok(run) = &result {
+            if run.views_dropped > 0 {
+                self.push(Event::Skip {
+                    t_s: now,
+                    carrier: track.to_owned(),
+                    feature: feature.to_string(),
+                    reason: format!(
+                        "{} of the planned views left out: no arm motion there kept the collision margin",
+                        run.views_dropped
+                    ),
+                });
+            }
+        }
         if let Err(e) = result {
             self.push(Event::Skip {
                 t_s: now,
