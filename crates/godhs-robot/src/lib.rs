@@ -11,8 +11,10 @@
 //! What works on any robot's map lives here, so that a real robot's map gets the same
 //! processing: occupancy grids and distance fields (`grid`, `map`), frontier exploration
 //! (`frontier`), room segmentation (`segment`), the planner's occluders from sensed data (`sensed`). So does the Panda's
-//! kinematic model, read from its URDF once (`panda`), and the camera's geometry and
-//! detections (`camera`).
+//! kinematic model, read from its URDF once (`panda`), the arm's collision model (its links as
+//! capsules, the base as a box, a margin: [`ArmCollisionModel`], checking configurations and
+//! joint-space motions against solids, the floor, the base and itself), and the camera's
+//! geometry and detections (`camera`).
 //!
 //! What the simulated detector reports, and why a real one could:
 //! - carriers: label, oriented box (centre, heading of the front, size, underside height),
