@@ -50,6 +50,19 @@ pub struct CarrierModel {
 }
 
 impl CarrierModel {
+    /// The shape of its box with doors or drawers as reported (for its open doors and its
+    /// optical shape; the feature flags the optical shape needs beyond these stay off).
+    pub fn shape(&self) -> godhs_robot::CarrierShape {
+        godhs_robot::CarrierShape {
+            pose: self.pose,
+            size_m: self.size_m,
+            elevation_m: self.elevation_m,
+            openable: self.openable,
+            inside: self.openable,
+            bottom: false,
+        }
+    }
+
     /// The model of a carrier perception recognised (`index`: its place in the robot's list of
     /// carriers, the owner of its solids among the sensed occluders).
     pub fn from_sighting(index: usize, s: &godhs_robot::CarrierSighting) -> Self {

@@ -46,7 +46,7 @@ use godhs_robot::GridGeometry;
 use godhs_robot::RobotSpec;
 use godhs_robot::Solid;
 use godhs_robot::{arm_base_in_world, camera_from_hand, PandaModel, ARM_MOUNT, HOME_JOINTS};
-use godhs_robot::{ArmCollisionModel, Collision, CollisionModelError, Owner, PandaChain};
+use godhs_robot::{ArmCollisionModel, Collision, CollisionModelError, PandaChain};
 use godhs_scene::{Feature, Point2, Pose2};
 use nalgebra::Isometry3;
 use serde::Serialize;
@@ -78,7 +78,9 @@ pub struct PlanConfig {
     /// Spacing of camera positions along a ring, metres.
     pub ring_step_m: f64,
     /// Set-cover / chassis / IK rounds (8: with collisions checked more chosen views fail, and
-    /// each round replaces them; 3 sufficed before).
+    /// each round replaces them; 3 sufficed before). Chosen on the test room's fridge inside
+    /// (`the_inside_views_find_the_orange_in_the_fridge`, our own scene: coverage 43.8% with 3
+    /// rounds, over 80% with 8), not on ProcTHOR houses.
     pub rounds: usize,
     /// Whether a view's arm configuration must keep the robot's collision margin from the
     /// world's solids, the floor, the base and itself ([`godhs_robot::ArmCollisionModel`]); off
@@ -86,7 +88,8 @@ pub struct PlanConfig {
     pub arm_collisions: bool,
     /// Chassis poses beyond the greedy cover's tried for a view that none of those solves (the
     /// nearest by drive that reach it geometrically), before the view is dropped: a view
-    /// refused for collisions from one side is often clear from another.
+    /// refused for collisions from one side is often clear from another. 3 is a guess, not
+    /// fitted: it did not change that test room's coverage, and no split was scored for it.
     pub extra_chassis_tries: usize,
 }
 
@@ -314,15 +317,16 @@ fn open_doors(carrier: &CarrierModel, feature: Feature) -> Vec<Solid> {
     if feature != Feature::Inside || !carrier.openable {
         return Vec::new();
     }
-    let shape = godhs_robot::CarrierShape {
-        pose: carrier.pose,
-        size_m: carrier.size_m,
-        elevation_m: carrier.elevation_m,
-        openable: true,
-        inside: true,
-        bottom: false,
-    };
-    godhs_robot::open_door_solids(carrier.index, &shape)
+    godhs_robot::open_door_solids(carrier.index, &carrier.shape())
+}
+
+/// IK's seeds for a view: the previous view's joints at this stop (when not home), then home.
+fn seeds(seed: &Joints) -> Vec<Joints> {
+    if *seed == HOME_JOINTS {
+        vec![HOME_JOINTS]
+    } else {
+        vec![*seed, HOME_JOINTS]
+    }
 }
 
 /// Margin round a carrier's box within which occluders and arm obstacles are gathered, metres.
@@ -422,6 +426,27 @@ impl Planner {
         feature: Feature,
         start: Pose2,
     ) -> Result<PoseMap, PlanError> {
+        let obstacles = if self.config.arm_collisions {
+            self.arm_obstacles(world, carrier, &own_shape, feature)
+        } else {
+            Vec::new()
+        };
+        self.plan_among(world, carrier, own_shape, &obstacles, obs, feature, start)
+    }
+
+    /// [`Self::plan`] with the arm's obstacles already gathered ([`Self::arm_obstacles`]), for a
+    /// caller that also checks the plan's motions against them.
+    #[allow(clippy::too_many_arguments)]
+    pub fn plan_among(
+        &self,
+        world: World<'_>,
+        carrier: &CarrierModel,
+        own_shape: Vec<Solid>,
+        obstacles: &[Solid],
+        obs: &CarrierObservation,
+        feature: Feature,
+        start: Pose2,
+    ) -> Result<PoseMap, PlanError> {
         let cfg = &self.config;
         let region = extract(feature, carrier, obs, world.map, &cfg.features)?;
         let (bmin, bmax) = box_bounds(carrier);
@@ -451,12 +476,11 @@ impl Planner {
             });
         }
         let reach_margin = WINDOW_REACH_M;
-        let obstacles: Vec<Solid> = if cfg.arm_collisions {
-            let obstacles = self.arm_obstacles(world, carrier, &own_shape, feature);
+        if cfg.arm_collisions {
             // The arm is at home at every stop (the base drives with it there): a chassis pose
             // where home does not keep the margin is no stop.
             chassis.retain(|c| {
-                self.collision.collision(&self.chain, c.pose, &HOME_JOINTS, &obstacles).is_none()
+                self.collision.collision(&self.chain, c.pose, &HOME_JOINTS, obstacles).is_none()
             });
             if chassis.is_empty() {
                 return Err(PlanError::NoChassisPose {
@@ -464,10 +488,7 @@ impl Planner {
                     max_m: cfg.chassis_max_m,
                 });
             }
-            obstacles
-        } else {
-            Vec::new()
-        };
+        }
         let occluders = Occluders::near(
             world.solids,
             [bmin[0] - reach_margin, bmin[1] - reach_margin],
@@ -567,7 +588,7 @@ impl Planner {
                         let ee = cands[e].ee.rolled(roll);
                         stats.ik_calls += 1;
                         let (out, collided) =
-                            self.solve_clear(base, &ee, seed, &obstacles, &mut stats.collisions);
+                            self.solve_clear(base, &ee, seed, obstacles, &mut stats.collisions);
                         stats.ik_collisions += collided;
                         if let IkOutcome::Converged { joints, .. } = out {
                             stats.ik_converged += 1;
@@ -647,11 +668,7 @@ impl Planner {
     /// IK for a camera pose from a base pose (no collision check).
     pub fn solve(&self, base: Pose2, ee: &EePose, seed: Joints) -> IkOutcome {
         let target = arm_base_in_world(base).inverse() * ee.camera() * self.hand_from_camera;
-        if seed == HOME_JOINTS {
-            self.ik.solve(&target, &[HOME_JOINTS])
-        } else {
-            self.ik.solve(&target, &[seed, HOME_JOINTS])
-        }
+        self.ik.solve(&target, &seeds(&seed))
     }
 
     /// IK for a camera pose from a base pose whose solution keeps the arm clear of `obstacles`,
@@ -685,11 +702,7 @@ impl Planner {
                 }
             }
         };
-        if seed == HOME_JOINTS {
-            self.ik.solve_accepting(&target, &[HOME_JOINTS], clear)
-        } else {
-            self.ik.solve_accepting(&target, &[seed, HOME_JOINTS], clear)
-        }
+        self.ik.solve_accepting(&target, &seeds(&seed), clear)
     }
 
     /// The arm's collision model.
@@ -714,20 +727,16 @@ impl Planner {
     ) -> Vec<Solid> {
         let (bmin, bmax) = box_bounds(carrier);
         let reach = WINDOW_REACH_M + self.config.chassis_max_m + ARM_REACH_M;
-        world
-            .solids
-            .iter()
-            .filter(|s| s.owner != Owner::Carrier(carrier.index))
-            .filter(|s| {
-                (s.aabb.maxs.x as f64) >= bmin[0] - reach
-                    && (s.aabb.mins.x as f64) <= bmax[0] + reach
-                    && (s.aabb.maxs.y as f64) >= bmin[1] - reach
-                    && (s.aabb.mins.y as f64) <= bmax[1] + reach
-            })
-            .cloned()
-            .chain(own_shape.iter().cloned())
-            .chain(open_doors(carrier, feature))
-            .collect()
+        let mut solids = Occluders::near(
+            world.solids,
+            [bmin[0] - reach, bmin[1] - reach],
+            [bmax[0] + reach, bmax[1] + reach],
+            carrier.index,
+            own_shape.to_vec(),
+        )
+        .into_solids();
+        solids.extend(open_doors(carrier, feature));
+        solids
     }
 
     fn chassis_candidates(

@@ -141,6 +141,11 @@ impl Occluders {
         Self { solids }
     }
 
+    /// The solids.
+    pub fn into_solids(self) -> Vec<Solid> {
+        self.solids
+    }
+
     /// How many solids there are.
     pub fn len(&self) -> usize {
         self.solids.len()

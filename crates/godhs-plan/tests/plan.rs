@@ -325,15 +325,7 @@ fn every_view_keeps_the_arm_clear_and_the_open_fridge_door_blocks_views_through_
         .cloned()
         .collect();
     obstacles.extend(s.world.own_shape(&model, Feature::Inside));
-    let shape = godhs_robot::CarrierShape {
-        pose: model.pose,
-        size_m: model.size_m,
-        elevation_m: model.elevation_m,
-        openable: true,
-        inside: true,
-        bottom: false,
-    };
-    let doors = godhs_robot::open_door_solids(model.index, &shape);
+    let doors = godhs_robot::open_door_solids(model.index, &model.shape());
     assert_eq!(doors.len(), 2, "a 0.8 m fridge has two doors");
     obstacles.extend(doors.iter().cloned());
     let chain = s.sim.panda().chain().clone();

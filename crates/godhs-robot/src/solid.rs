@@ -200,7 +200,8 @@ fn shell(i: usize, c: &CarrierShape, with_top: bool) -> Vec<Solid> {
 
 /// Widest door of a carrier's front, metres: a wider front has two doors, hinged at its two
 /// edges (a French-door fridge, a wardrobe), a narrower one a single door hinged at its left
-/// edge as seen from the front (local +y).
+/// edge as seen from the front (local +y). 0.6 m is the common width of one kitchen-cabinet or
+/// fridge door; not fitted to any data.
 pub const SINGLE_DOOR_MAX_M: f64 = 0.6;
 
 /// The doors of an openable carrier standing open at 90 degrees: panels as tall as its front,

@@ -584,8 +584,16 @@ impl Engine<'_> {
         let shape = self.world.own_shape(&model, feature);
         let t = Instant::now();
         let obstacles = self.planner.arm_obstacles(self.world.world(), &model, &shape, feature);
-        let planned =
-            self.planner.plan(self.world.world(), &model, shape, &obs, feature, self.robot.pose());
+        let world = self.world.world();
+        let planned = self.planner.plan_among(
+            world,
+            &model,
+            shape,
+            &obstacles,
+            &obs,
+            feature,
+            self.robot.pose(),
+        );
         let planned = planned.map(|m| {
             let stops = m.ordered(EeOrder::Shortest, ChOrder::Shortest);
             (m, stops)
