@@ -14,7 +14,8 @@ use crate::query::{Candidate, Query, QueryKind};
 /// Longest cleaned label, in characters.
 pub const MAX_LABEL_CHARS: usize = 40;
 
-/// Most candidates passed in one query (the rest are dropped, in input order).
+/// Most candidates passed in one query (the rest are dropped, in input order, and listed in the
+/// cleaning). The search ranks more carriers than this in anchored chunks (godhs-search).
 pub const MAX_CANDIDATES: usize = 64;
 
 /// Labels that name parts of the building, not carriers.

@@ -4,6 +4,7 @@
 
 use std::collections::BTreeSet;
 
+use godhs_reason::MAX_CANDIDATES;
 use godhs_scene::Feature;
 
 use super::Engine;
@@ -87,12 +88,52 @@ impl Engine<'_> {
         if tracks.len() <= 1 {
             return tracks.to_vec();
         }
+        if tracks.len() > MAX_CANDIDATES {
+            return self.sort_carriers_in_chunks(room_type, tracks, reeval);
+        }
+        self.sort_carriers_once(room_type, tracks, reeval)
+    }
+
+    fn sort_carriers_once(
+        &mut self,
+        room_type: &str,
+        tracks: &[String],
+        reeval: bool,
+    ) -> Vec<String> {
         let pairs: Vec<(String, String)> =
             tracks.iter().map(|t| (t.clone(), self.label_of(t))).collect();
         let target = self.target.clone();
         self.ask("sort_carriers", room_type, tracks, true, reeval, |r| {
             r.sort_carriers(&target, room_type, &pairs)
         })
+    }
+
+    /// SortCarriers over more carriers than one query holds ([`MAX_CANDIDATES`]): the first
+    /// chunk is ranked alone, and its likeliest carrier (the anchor) joins every later chunk, so
+    /// that a carrier's probability over the anchor's in the same answer puts every chunk on one
+    /// scale. The merged ranking orders all carriers by that ratio (ties: the earlier chunk, then
+    /// the better rank), and its probabilities (the ratios, normalised) stand as the answer's.
+    fn sort_carriers_in_chunks(
+        &mut self,
+        room_type: &str,
+        tracks: &[String],
+        reeval: bool,
+    ) -> Vec<String> {
+        let (first, rest) = tracks.split_at(MAX_CANDIDATES);
+        let order = self.sort_carriers_once(room_type, first, reeval);
+        let probs = self.answer_probs(&order);
+        let anchor = order[0].clone();
+        let mut answers = vec![(order, probs)];
+        for chunk in rest.chunks(MAX_CANDIDATES - 1) {
+            let mut asked = vec![anchor.clone()];
+            asked.extend(chunk.iter().cloned());
+            let order = self.sort_carriers_once(room_type, &asked, reeval);
+            let probs = self.answer_probs(&order);
+            answers.push((order, probs));
+        }
+        let merged = anchored_merge(&answers, &anchor);
+        self.last_probs = merged.iter().cloned().collect();
+        merged.into_iter().map(|(t, _)| t).collect()
     }
 
     /// ReasonFeatures for a carrier (only the features its structure offers).
@@ -136,5 +177,75 @@ impl Engine<'_> {
 
     pub(super) fn feature_names(features: &[Feature]) -> Vec<String> {
         features.iter().map(|f| f.to_string()).collect()
+    }
+}
+
+/// Chunked answers merged on one scale: every answer (keys in ranked order, their probabilities)
+/// holds `anchor`, and a key's score is its probability over the anchor's in the same answer.
+/// All keys, each once, by score (ties: the earlier answer, then its order), with the scores
+/// normalised to sum to 1. The anchor takes its score from the first answer.
+fn anchored_merge(answers: &[(Vec<String>, Vec<f64>)], anchor: &str) -> Vec<(String, f64)> {
+    let mut scored: Vec<(f64, usize, String)> = Vec::new();
+    for (k, (order, probs)) in answers.iter().enumerate() {
+        let at = order.iter().position(|t| t == anchor).unwrap_or(0);
+        let scale = probs.get(at).copied().unwrap_or(0.0).max(f64::MIN_POSITIVE);
+        for (t, p) in order.iter().zip(probs) {
+            if (k > 0 && t == anchor) || scored.iter().any(|s| s.2 == *t) {
+                continue;
+            }
+            scored.push((p / scale, k, t.clone()));
+        }
+    }
+    // A stable sort: within an answer its own order breaks ties.
+    scored.sort_by(|a, b| b.0.total_cmp(&a.0).then(a.1.cmp(&b.1)));
+    let total: f64 = scored.iter().map(|s| s.0).sum::<f64>().max(f64::MIN_POSITIVE);
+    scored.into_iter().map(|(s, _, t)| (t, s / total)).collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::anchored_merge;
+
+    /// Answers as a backend with true scores `score` gives them: a chunk's keys ranked by score,
+    /// probabilities the scores normalised within the chunk.
+    fn answer(keys: &[String], score: &dyn Fn(&str) -> f64) -> (Vec<String>, Vec<f64>) {
+        let mut order = keys.to_vec();
+        order.sort_by(|a, b| score(b).total_cmp(&score(a)));
+        let total: f64 = order.iter().map(|k| score(k)).sum();
+        let probs = order.iter().map(|k| score(k) / total).collect();
+        (order, probs)
+    }
+
+    #[test]
+    fn chunks_anchored_on_the_first_chunks_best_merge_into_the_whole_ranking() {
+        // 150 keys with distinct scores in a scrambled order, asked 64 then 63 (+ the anchor).
+        let keys: Vec<String> = (0..150).map(|i| format!("c{}", (i * 67) % 150)).collect();
+        let score = |k: &str| 1.0 + k[1..].parse::<f64>().unwrap().powi(2);
+        let first = answer(&keys[..64], &score);
+        let anchor = first.0[0].clone();
+        let mut answers = vec![first];
+        for chunk in keys[64..].chunks(63) {
+            let mut asked = vec![anchor.clone()];
+            asked.extend(chunk.iter().cloned());
+            answers.push(answer(&asked, &score));
+        }
+        let merged = anchored_merge(&answers, &anchor);
+        let mut whole = keys.clone();
+        whole.sort_by(|a, b| score(b).total_cmp(&score(a)));
+        assert_eq!(merged.iter().map(|(k, _)| k.clone()).collect::<Vec<_>>(), whole);
+        let total: f64 = keys.iter().map(|k| score(k)).sum();
+        for (k, p) in &merged {
+            assert!((p - score(k) / total).abs() < 1e-9, "{k}: {p}");
+        }
+    }
+
+    #[test]
+    fn an_answer_without_the_anchor_or_with_zeros_still_gives_every_key_once() {
+        let keys = |r: std::ops::Range<usize>| r.map(|i| format!("k{i}")).collect::<Vec<_>>();
+        let answers = vec![(keys(0..3), vec![0.5, 0.3, 0.2]), (keys(3..6), vec![0.0, 0.0, 0.0])];
+        let merged = anchored_merge(&answers, "k0");
+        let names: Vec<&str> = merged.iter().map(|(k, _)| k.as_str()).collect();
+        assert_eq!(names, ["k0", "k1", "k2", "k3", "k4", "k5"]);
+        assert!(merged.iter().all(|(_, p)| p.is_finite()));
     }
 }
