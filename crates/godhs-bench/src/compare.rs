@@ -26,7 +26,7 @@ use crate::stats::{clustered_by_house, Estimate};
 
 /// The metrics compared: name, whether lower is better, whether a failed episode has a value
 /// (the rates do: not found).
-pub const METRICS: [(&str, bool, bool); 9] = [
+pub const METRICS: [(&str, bool, bool); 10] = [
     ("osr", true, true),
     ("r_r", true, true),
     ("r_c", true, true),
@@ -35,6 +35,7 @@ pub const METRICS: [(&str, bool, bool); 9] = [
     ("spl", false, true),
     ("path_m", true, false),
     ("time_s", true, false),
+    ("time_without_reasoning_s", true, false),
     ("calls", true, false),
 ];
 
@@ -114,7 +115,7 @@ pub struct EpisodeResult {
     /// Whether it ran to an outcome.
     pub ok: bool,
     /// The values of [`METRICS`], in order (NaN where a failed episode has none).
-    pub values: [f64; 9],
+    pub values: [f64; METRICS.len()],
 }
 
 /// A run read from its folder.
@@ -128,7 +129,7 @@ pub struct Run {
     pub results: Vec<EpisodeResult>,
 }
 
-fn values(m: Option<&Value>) -> Option<[f64; 9]> {
+fn values(m: Option<&Value>) -> Option<[f64; METRICS.len()]> {
     let m = m?;
     let num = |v: Option<&Value>| v.and_then(Value::as_f64);
     let success = m.get("success")?.as_bool()?;
@@ -141,6 +142,8 @@ fn values(m: Option<&Value>) -> Option<[f64; 9]> {
         num(m.get("spl"))?,
         num(m.get("base_path_m"))?,
         num(m.get("time").and_then(|t| t.get("total_s")))?,
+        num(m.get("time").and_then(|t| t.get("total_s")))?
+            - num(m.get("time").and_then(|t| t.get("reasoning_s")))?,
         num(m.get("reasoner_calls"))?,
     ])
 }
@@ -186,7 +189,7 @@ pub fn read_run(path: &Path) -> Result<Run, CompareError> {
             (true, Some(vals)) => vals,
             (true, None) => return Err(bad("an `ok` record without complete `metrics`".into())),
             (false, _) => {
-                let mut vals = [f64::NAN; 9];
+                let mut vals = [f64::NAN; METRICS.len()];
                 vals[..6].copy_from_slice(&crate::summary::NOT_FOUND);
                 vals
             }

@@ -39,6 +39,8 @@ pub struct Provenance {
     pub max_reasoner_calls: usize,
     /// Wall-clock limit per search, seconds.
     pub max_wall_s: f64,
+    /// Simulated seconds charged per reasoner call (in the search time and its budget).
+    pub reasoning_s_per_call: f64,
     /// Targets per house.
     pub targets_per_house: usize,
     /// GODHS's dynamic updates (false: the paper's static order, `--no-dynamic`).
@@ -77,6 +79,7 @@ impl Provenance {
             max_time_s: cfg.max_time_s,
             max_reasoner_calls: cfg.max_reasoner_calls,
             max_wall_s: cfg.max_wall_s.unwrap_or(f64::INFINITY),
+            reasoning_s_per_call: cfg.reasoning_s_per_call,
             targets_per_house: k,
             dynamic: cfg.dynamic,
             leftovers: cfg.leftovers,

@@ -56,8 +56,11 @@ pub struct Row {
     pub spl: Estimate,
     /// Base path of the search, metres.
     pub path_m: Estimate,
-    /// Simulated search time, seconds.
+    /// Simulated search time, seconds, reasoning charged (calls times the provenance's
+    /// `reasoning_s_per_call`).
     pub time_s: Estimate,
+    /// The same without the reasoning charge: travel, arm, opening, looking and scanning.
+    pub time_without_reasoning_s: Estimate,
     /// Reasoner calls per episode.
     pub calls: Estimate,
     /// How many episodes searched 1, 2, ... rooms (index = rooms searched).
@@ -171,6 +174,7 @@ fn row(strategy: Strategy, recs: &[&Record], paired: &BTreeSet<Key>, seed: u64) 
         spl: rate(6, 5),
         path_m: pick(7, &|m| m.base_path_m),
         time_s: pick(8, &|m| m.time.total_s),
+        time_without_reasoning_s: pick(10, &|m| m.time.total_s - m.time.reasoning_s),
         calls: pick(9, &|m| m.reasoner_calls as f64),
         rooms_searched,
     }
@@ -317,6 +321,11 @@ pub fn summary_markdown(s: &Summary) -> String {
         "{} houses, {} episodes ({} targets per house), reasoner `{}` (cache {}), seed {}, git {}, {}; wall time {:.1} s.\n",
         s.houses, s.episodes, p.targets_per_house, p.reasoner, p.cache, p.seed, p.git, p.cpu, s.wall_s
     );
+    let _ = writeln!(
+        o,
+        "Search time charges {} s of simulated time per reasoner call (`--reasoning-s`); budgets per search: {} s of simulated time, {} reasoner calls; wall-clock safety limit {} s (an episode that reaches it is a failure, listed below).\n",
+        p.reasoning_s_per_call, p.max_time_s, p.max_reasoner_calls, p.max_wall_s
+    );
     let off: Vec<&str> = [(!p.dynamic, "dynamic updates"), (!p.leftovers, "leftovers")]
         .iter()
         .filter(|(o, _)| *o)
@@ -362,18 +371,19 @@ pub fn summary_markdown(s: &Summary) -> String {
         );
         let _ = writeln!(
             o,
-            "| Method | success (%) | SPL | path (m) | search time (s) | reasoner calls |"
+            "| Method | success (%) | SPL | path (m) | search time (s) | without reasoning (s) | reasoner calls |"
         );
-        let _ = writeln!(o, "|---|---:|---:|---:|---:|---:|");
+        let _ = writeln!(o, "|---|---:|---:|---:|---:|---:|---:|");
         for r in &g.rows {
             let _ = writeln!(
                 o,
-                "| {} | {} | {} | {} | {} | {} |",
+                "| {} | {} | {} | {} | {} | {} | {} |",
                 r.strategy.as_str(),
                 ci(&r.success, 1),
                 ci(&r.spl, 3),
                 ci(&r.path_m, 1),
                 ci(&r.time_s, 1),
+                ci(&r.time_without_reasoning_s, 1),
                 ci(&r.calls, 1)
             );
         }
@@ -410,7 +420,18 @@ pub fn summary_markdown(s: &Summary) -> String {
 /// `summary.csv`: one line per (group, strategy) with every mean and interval.
 pub fn summary_csv(s: &Summary) -> String {
     let mut o = String::from("group,strategy,episodes,failed,paired");
-    for m in ["r_r", "r_c", "r_i", "osr", "success", "spl", "path_m", "time_s", "calls"] {
+    for m in [
+        "r_r",
+        "r_c",
+        "r_i",
+        "osr",
+        "success",
+        "spl",
+        "path_m",
+        "time_s",
+        "time_without_reasoning_s",
+        "calls",
+    ] {
         let _ = write!(o, ",{m},{m}_lo,{m}_hi");
     }
     o.push('\n');
@@ -425,7 +446,18 @@ pub fn summary_csv(s: &Summary) -> String {
                 r.failed,
                 r.paired
             );
-            for e in [r.r_r, r.r_c, r.r_i, r.osr, r.success, r.spl, r.path_m, r.time_s, r.calls] {
+            for e in [
+                r.r_r,
+                r.r_c,
+                r.r_i,
+                r.osr,
+                r.success,
+                r.spl,
+                r.path_m,
+                r.time_s,
+                r.time_without_reasoning_s,
+                r.calls,
+            ] {
                 let _ = write!(o, ",{:.6},{:.6},{:.6}", e.mean, e.lo, e.hi);
             }
             o.push('\n');

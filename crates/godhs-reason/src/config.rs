@@ -13,6 +13,7 @@
 //! request_timeout_s = 120
 //! max_attempts = 3                # requests per question, retries included
 //! max_calls_per_episode = 500
+//! reasoning_s = 2.0               # simulated seconds charged per call in simulated searches
 //! api_key_file = "~/.config/godhs/openai.key"   # instead of OPENAI_API_KEY
 //! lm_calibrate = false            # lm: subtract the neutral sentence's score
 //! lm_per_token = true            # lm: mean log-probability per token (false: the sum)
@@ -63,6 +64,10 @@ pub struct ReasonerSection {
     pub max_attempts: Option<u32>,
     /// Most reasoner requests in one search episode.
     pub max_calls_per_episode: Option<u32>,
+    /// Simulated seconds a simulated search charges per reasoner call (0 to 600; default 2, the
+    /// latency of a 7B model on one consumer GPU as `godhs_search::CHARGED_REASONING_S` argues;
+    /// `--reasoning-s` wins).
+    pub reasoning_s: Option<f64>,
     /// File holding the API key.
     pub api_key_file: Option<PathBuf>,
     /// Language-model scorer: subtract the score under the neutral prefix.
@@ -119,6 +124,11 @@ fn parse_text(text: &str, file: &str) -> Result<ConfigFile, String> {
             if !(v.is_finite() && v > 0.0 && v <= 3600.0) {
                 return Err(format!("{file}: reasoner.{key}: {v} is not a timeout\n  fix: give seconds between 0 and 3600"));
             }
+        }
+    }
+    if let Some(v) = r.reasoning_s {
+        if !(v.is_finite() && (0.0..=600.0).contains(&v)) {
+            return Err(format!("{file}: reasoner.reasoning_s: {v} is out of range\n  fix: give seconds per call from 0 to 600 (0 charges nothing)"));
         }
     }
     if let Some(v) = r.lm_sharpness {
@@ -217,6 +227,7 @@ mod tests {
             ("[reasoner]\nmax_attempts = 0\n", "max_attempts"),
             ("[reasoner]\nlm_weight = -1\n", "lm_weight"),
             ("[reasoner]\nlm_sharpness = 0\n", "lm_sharpness"),
+            ("[reasoner]\nreasoning_s = -2\n", "reasoning_s"),
         ] {
             let e = parse_config(text, "godhs.toml").unwrap_err();
             assert!(e.0.contains(want), "{text:?}: {e}");

@@ -104,14 +104,25 @@ pub struct SearchConfig {
     pub max_wall_s: Option<f64>,
     /// Probability that a look at the unit holding the target misses it (godhs-plus's model).
     pub miss_probability: f64,
-    /// Simulated time charged per reasoner call, seconds (0 for the embedded reasoner's
-    /// microseconds; set it to a model's latency to compare search times fairly).
+    /// Simulated time charged per reasoner call, seconds (0 by default: a robot's clock counts
+    /// the real latency; the simulated commands charge [`CHARGED_REASONING_S`]).
     pub reasoning_s_per_call: f64,
     /// Room types InferRoom chooses among.
     pub room_types: Vec<String>,
     /// The planner's settings.
     pub plan: PlanConfig,
 }
+
+/// Simulated seconds a simulated search charges per reasoner call unless told otherwise
+/// (`--reasoning-s`, `reasoning_s` in `godhs.toml`): the latency of a model of the paper's class,
+/// a 7B model served by Ollama on one consumer GPU. The paper gives no figure; this is our
+/// estimate, not a measurement: a GODHS query is a prompt of a few hundred tokens (prefill at 4
+/// bits, some 1000 to 4000 tokens/s on such a card: 0.1 to 0.5 s) and a JSON ranking of 30 to
+/// 120 tokens (decoding, some 50 to 120 tokens/s: 0.3 to 2.4 s), plus the server's overhead. 2 s
+/// sits in the upper half of that range, so that a strategy that asks more is not flattered;
+/// not fitted to any result. The library's [`SearchConfig::default`] charges 0: on a robot the
+/// clock already counts the model's real latency.
+pub const CHARGED_REASONING_S: f64 = 2.0;
 
 impl Default for SearchConfig {
     fn default() -> Self {

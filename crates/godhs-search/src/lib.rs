@@ -108,7 +108,7 @@ pub fn search_robot<R: Robot, E>(
 }
 
 pub use account::account;
-pub use config::{UnknownStrategy, DEFAULT_ROOM_TYPES};
+pub use config::{UnknownStrategy, CHARGED_REASONING_S, DEFAULT_ROOM_TYPES};
 pub use labels::{canonical, matches};
 pub use metrics::{field_from, shortest_in_field, shortest_to_target, TimeSplit};
 pub use plus::{

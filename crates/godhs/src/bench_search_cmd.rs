@@ -56,9 +56,6 @@ pub(crate) struct SearchBenchArgs {
     /// Wall-clock limit per search, seconds; a search that reaches it is a failed episode.
     #[arg(long, default_value_t = 120.0)]
     pub episode_timeout_s: f64,
-    /// Simulated seconds charged per reasoner call.
-    #[arg(long, default_value_t = 0.0)]
-    pub reasoning_s: f64,
     /// GODHS keeps the paper's static order (no re-evaluation after failed looks); an ablation,
     /// written in the provenance and the summary.
     #[arg(long)]
@@ -152,11 +149,10 @@ pub(crate) fn run_bench(a: &SearchBenchArgs) -> Result<ExitCode> {
         return Err(input("--targets-per-house must be at least 1".into()));
     }
     let timeout_ok = a.episode_timeout_s.is_finite() && a.episode_timeout_s > 0.0;
-    if !timeout_ok || a.reasoning_s.is_nan() || a.reasoning_s < 0.0 || !a.reasoning_s.is_finite() {
-        return Err(input(
-            "--episode-timeout-s must be positive and --reasoning-s zero or more".into(),
-        ));
+    if !timeout_ok {
+        return Err(input("--episode-timeout-s must be positive".into()));
     }
+    let reasoning_s = a.reasoner.reasoning_s()?;
     if let Some(0) = a.threads {
         return Err(input("--threads must be at least 1".into()));
     }
@@ -171,7 +167,7 @@ pub(crate) fn run_bench(a: &SearchBenchArgs) -> Result<ExitCode> {
         let _ = rayon::ThreadPoolBuilder::new().num_threads(n).build_global();
     }
     let base = SearchConfig {
-        reasoning_s_per_call: a.reasoning_s,
+        reasoning_s_per_call: reasoning_s,
         max_wall_s: Some(a.episode_timeout_s),
         dynamic: !a.no_dynamic,
         leftovers: !a.no_leftovers,

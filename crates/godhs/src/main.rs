@@ -211,6 +211,10 @@ pub struct ReasonerArgs {
     /// A godhs.toml with reasoner settings.
     #[arg(long)]
     pub config: Option<PathBuf>,
+    /// Simulated seconds charged per reasoner call (default: the config's reasoning_s, else 2,
+    /// a 7B model's latency on one consumer GPU; 0 charges nothing).
+    #[arg(long)]
+    pub reasoning_s: Option<f64>,
 }
 
 impl ReasonerArgs {
@@ -220,10 +224,7 @@ impl ReasonerArgs {
         transcript: Option<std::sync::Arc<godhs_reason::Transcript>>,
     ) -> Result<(Box<dyn godhs_reason::Reasoner>, godhs_reason::ReasonerSpec)> {
         use godhs_reason::ReasonerSpec;
-        let file = match &self.config {
-            Some(p) => godhs_reason::load_config(p).map_err(|e| input(e.to_string()))?,
-            None => Default::default(),
-        };
+        let file = self.file()?;
         let spec = match &self.reasoner {
             Some(s) => ReasonerSpec::parse(s).map_err(|e| input(format!("--reasoner: {e}")))?,
             None => file.spec().unwrap_or(ReasonerSpec::Embedded),
@@ -231,6 +232,28 @@ impl ReasonerArgs {
         let reasoner = godhs_reason::build_reasoner(&spec, &file.settings(), transcript)
             .map_err(|e| input(format!("--reasoner: {e}")))?;
         Ok((reasoner, spec))
+    }
+
+    /// Simulated seconds charged per reasoner call: `--reasoning-s`, else the config file's
+    /// `reasoning_s`, else [`godhs_search::CHARGED_REASONING_S`].
+    pub fn reasoning_s(&self) -> Result<f64> {
+        let s = match self.reasoning_s {
+            Some(s) => s,
+            None => self.file()?.reasoner.reasoning_s.unwrap_or(godhs_search::CHARGED_REASONING_S),
+        };
+        if !(s.is_finite() && (0.0..=600.0).contains(&s)) {
+            return Err(input(format!(
+                "--reasoning-s {s} is out of range\n  fix: give simulated seconds per reasoner call from 0 to 600 (0 charges nothing)"
+            )));
+        }
+        Ok(s)
+    }
+
+    fn file(&self) -> Result<godhs_reason::ConfigFile> {
+        match &self.config {
+            Some(p) => godhs_reason::load_config(p).map_err(|e| input(e.to_string())),
+            None => Ok(Default::default()),
+        }
     }
 }
 

@@ -38,9 +38,6 @@ pub(crate) struct SearchArgs {
     /// next room's likeliest carrier).
     #[arg(long)]
     pub no_leftovers: bool,
-    /// Simulated seconds charged per reasoner call.
-    #[arg(long, default_value_t = 0.0)]
-    pub reasoning_s: f64,
     /// Budget of simulated search time, seconds.
     #[arg(long, default_value_t = 7200.0)]
     pub max_time_s: f64,
@@ -65,14 +62,10 @@ pub(crate) fn run(a: &SearchArgs) -> Result<ExitCode> {
             "--target is empty; name the object to find (for example --target orange)".into(),
         ));
     }
-    if a.max_time_s.is_nan()
-        || a.max_time_s <= 0.0
-        || a.reasoning_s.is_nan()
-        || a.reasoning_s < 0.0
-        || !a.reasoning_s.is_finite()
-    {
-        return Err(input("--max-time-s must be positive and --reasoning-s zero or more".into()));
+    if a.max_time_s.is_nan() || a.max_time_s <= 0.0 {
+        return Err(input("--max-time-s must be positive".into()));
     }
+    let reasoning_s = a.reasoner.reasoning_s()?;
     let transcript = Arc::new(Transcript::default());
     let (reasoner, _) = a.reasoner.build(Some(transcript))?;
     let scene = load_source(&a.source)?;
@@ -81,7 +74,7 @@ pub(crate) fn run(a: &SearchArgs) -> Result<ExitCode> {
         seed: a.seed,
         dynamic: !a.no_dynamic,
         leftovers: !a.no_leftovers,
-        reasoning_s_per_call: a.reasoning_s,
+        reasoning_s_per_call: reasoning_s,
         max_time_s: a.max_time_s,
         max_reasoner_calls: a.max_calls,
         ..SearchConfig::default()

@@ -329,6 +329,33 @@ fn search_finds_the_orange_in_the_fridge_and_writes_trace_and_map() {
 }
 
 #[test]
+fn search_charges_reasoning_time_by_default_and_as_told() {
+    let reasoning = |extra: &[&str]| {
+        let mut args = vec!["search", "--scene", "examples/flat.json", "--target", "orange"];
+        args.extend(extra);
+        args.push("--json");
+        let o = godhs(&args);
+        assert!(o.status.success(), "{extra:?}: {}", stderr(&o));
+        let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+        let m = &v["metrics"];
+        let calls = m["reasoner_calls"].as_f64().unwrap();
+        assert!(calls > 0.0);
+        (m["time"]["reasoning_s"].as_f64().unwrap() / calls, m["time"]["total_s"].as_f64().unwrap())
+    };
+    let (per_call, total) = reasoning(&[]);
+    assert!((per_call - 2.0).abs() < 1e-6, "{per_call}");
+    let (per_call, total_free) = reasoning(&["--reasoning-s", "0"]);
+    assert_eq!(per_call, 0.0);
+    assert!(total_free < total, "{total_free} vs {total}");
+    let cfg = tmp("reasoning.toml");
+    std::fs::write(&cfg, "[reasoner]\nreasoning_s = 0.5\n").unwrap();
+    let (per_call, _) = reasoning(&["--config", cfg.to_str().unwrap()]);
+    assert!((per_call - 0.5).abs() < 1e-6, "{per_call}");
+    let (per_call, _) = reasoning(&["--config", cfg.to_str().unwrap(), "--reasoning-s", "3"]);
+    assert!((per_call - 3.0).abs() < 1e-6, "the flag wins: {per_call}");
+}
+
+#[test]
 fn search_rejects_bad_input_with_exit_2() {
     for (args, needle) in [
         (vec!["--target", "orange", "--strategy", "bogus"], "unknown strategy"),
@@ -336,6 +363,8 @@ fn search_rejects_bad_input_with_exit_2() {
         (vec!["--target", "orange", "--reasoner", "nonsense:x"], "--reasoner"),
         (vec!["--target", "orange", "--max-time-s=-1"], "--max-time-s"),
         (vec!["--target", "orange", "--max-time-s", "soon"], "invalid value"),
+        (vec!["--target", "orange", "--reasoning-s=-1"], "--reasoning-s"),
+        (vec!["--target", "orange", "--reasoning-s", "inf"], "--reasoning-s"),
     ] {
         let mut all = vec!["search", "--scene", "examples/flat.json"];
         all.extend(args);
@@ -441,6 +470,8 @@ fn bench_search_ablations_are_written_in_the_provenance_and_the_summary() {
     let (p, table) = run(&[], "bench-ablation-none");
     assert_eq!((p["dynamic"].as_bool(), p["leftovers"].as_bool()), (Some(true), Some(true)));
     assert!(!table.contains("GODHS ablated"), "{table}");
+    assert_eq!(p["reasoning_s_per_call"].as_f64(), Some(2.0));
+    assert!(table.contains("charges 2 s of simulated time per reasoner call"), "{table}");
     let (p, table) = run(&["--no-dynamic", "--no-leftovers"], "bench-ablation-both");
     assert_eq!((p["dynamic"].as_bool(), p["leftovers"].as_bool()), (Some(false), Some(false)));
     assert!(table.contains("GODHS ablated: dynamic updates and leftovers off."), "{table}");
@@ -455,6 +486,7 @@ fn bench_search_rejects_bad_flags_with_exit_2() {
         (vec!["--strategies", "godhs"], "--houses"),
         (vec!["--houses", "examples/flat.json", "--reasoner", "nope"], "--reasoner"),
         (vec!["--episodes", "examples/flat.json"], "--episodes"),
+        (vec!["--houses", "examples/flat.json", "--reasoning-s", "NaN"], "--reasoning-s"),
     ] {
         let mut full = vec!["bench", "search", "--out"];
         let out = tmp("bench-bad");
