@@ -73,23 +73,30 @@ fn unreachable_targets_fail_typed_with_residuals() {
 }
 
 proptest! {
-    // A fixed seed: the same cases every run (tests are deterministic). Random seeds once found
-    // a reachable pose the solver misses with its default restarts (joints near their limits,
-    // see the notes of the planner issue); the 1000-target test above measures the rate.
+    // Unpinned: every run draws 256 new joint vectors. The property is what holds for every
+    // reachable target: the solver either converges to a configuration within the limits whose
+    // FK is the target, or fails typed with its best residual. That it converges is not a
+    // property but a rate, a known limit measured above: 2 of 1000 seeded reachable targets (0.2%,
+    // joints near their limits) are missed from the home seed alone, which is why the planner
+    // gives the solver several seeds.
     #![proptest_config(ProptestConfig {
-        cases: 64,
-        rng_seed: proptest::test_runner::RngSeed::Fixed(0x60d5),
+        cases: 256,
         failure_persistence: None,
         ..ProptestConfig::default()
     })]
     #[test]
-    fn fk_of_ik_is_the_target(seed in any::<u64>()) {
+    fn fk_of_ik_is_the_target_or_a_typed_failure(seed in any::<u64>()) {
         let ik = solver();
         let mut rng = ChaCha8Rng::seed_from_u64(seed);
         let q = random_joints(&ik, &mut rng);
         let target = ik.forward(&q);
-        let sol = ik.solve(&target, &[HOME_JOINTS]).joints();
-        prop_assert!(sol.is_some(), "no solution for FK({q:?})");
-        check(&ik, &target, &sol.unwrap());
+        match ik.solve(&target, &[HOME_JOINTS]) {
+            IkOutcome::Converged { joints, .. } => check(&ik, &target, &joints),
+            IkOutcome::NotConverged { best, attempts, iterations } => {
+                prop_assert!(best.position_m.is_finite() && best.rotation_rad.is_finite());
+                prop_assert!(best.position_m > 1e-3 || best.rotation_rad > 1e-2, "{best:?}");
+                prop_assert!(attempts > 1 && iterations > 0);
+            }
+        }
     }
 }
