@@ -1,7 +1,8 @@
 //! # godhs-bench: benchmarks on real houses
 //!
 //! - `planner`: the paper's Table II (pose ordering) over every carrier feature of a set of
-//!   scenes, with coverage, IK success and planning time (`godhs bench planner`).
+//!   scenes, with coverage, IK success and planning time (`godhs bench planner`); its shortest
+//!   paths come from `reference`, written apart from the planner's orderer.
 //! - The search benchmark (`godhs bench search`), the paper's Table I on many houses:
 //!   `episodes` (the seeded protocol: houses, targets, starts), `search` (every strategy
 //!   on every episode, houses in parallel, results streamed), `stats` (bootstrap intervals),
@@ -19,6 +20,7 @@ mod error;
 mod picture;
 mod planner;
 mod reasoner_eval;
+mod reference;
 mod render;
 mod report;
 mod search;
@@ -41,6 +43,10 @@ pub use planner::{
     PlannerSummary, ViewsRow, VARIANTS,
 };
 pub use reasoner_eval::{evaluate, load_houses, ReasonerEval};
+pub use reference::{
+    brute_force, euclidean, path_reference, reference_sum, spanning_tree, subset_program,
+    PathReference, REFERENCE_BRUTE_FORCE_MAX, REFERENCE_EXACT_MAX,
+};
 pub use render::{explore_and_render, render_svg, trace_seed};
 pub use report::{
     choose_episodes, osr_chart, report_html, report_pictures, rooms_histogram, Picture,

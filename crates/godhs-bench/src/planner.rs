@@ -11,7 +11,8 @@
 //!    stop's home view through its views), CH path (navigation distance from the start through
 //!    the stops) and execution time by the simulator's time model ([`Planner::metrics`]);
 //! 4. ratios per feature: EE path over the shortest EE path through the same views, CH path over
-//!    the shortest CH path through the same stops (both exact: Held-Karp), time over the
+//!    the shortest CH path through the same stops (both from `crate::reference`, written apart
+//!    from the planner's Held-Karp: exact up to 12 poses, a lower bound above), time over the
 //!    Unoptimized time. Table II gives their means: EE ratios over features with at least two
 //!    views at some stop, CH ratios over features with at least two stops, time ratios over
 //!    features with at least two views (with a single pose every order is the same).
@@ -34,6 +35,8 @@ use godhs_plan::SensedWorld;
 use godhs_plan::{ChOrder, EeOrder, PathMetrics, PlanConfig, Planner};
 use godhs_scene::Scene;
 use godhs_sim::{SimConfig, Simulator};
+
+use crate::reference::{euclidean, path_reference, reference_sum, REFERENCE_EXACT_MAX};
 use serde::Serialize;
 
 /// The orderings measured: name, which sorts, EE order, CH order.
@@ -88,10 +91,16 @@ pub struct FeatureResult {
     pub collisions: CollisionCounts,
     /// Wall time of planning plus our ordering, milliseconds.
     pub plan_ms: f64,
-    /// Shortest EE path, metres.
-    pub shortest_ee_m: f64,
-    /// Shortest CH path, metres.
-    pub shortest_ch_m: f64,
+    /// Reference EE path, metres: the shortest camera travel through each stop's views, from
+    /// [`crate::path_reference`] (the optimum, or a lower bound where a stop has more than
+    /// [`REFERENCE_EXACT_MAX`] views).
+    pub reference_ee_m: f64,
+    /// Whether `reference_ee_m` is the optimum.
+    pub reference_ee_exact: bool,
+    /// Reference CH path, metres: the same through the stops.
+    pub reference_ch_m: f64,
+    /// Whether `reference_ch_m` is the optimum.
+    pub reference_ch_exact: bool,
     /// Metrics per variant, in [`VARIANTS`] order.
     pub variants: Vec<PathMetrics>,
 }
@@ -130,8 +139,10 @@ pub fn bench_scene(
             ik_collisions: 0,
             collisions: CollisionCounts::default(),
             plan_ms: 0.0,
-            shortest_ee_m: 0.0,
-            shortest_ch_m: 0.0,
+            reference_ee_m: 0.0,
+            reference_ee_exact: true,
+            reference_ch_m: 0.0,
+            reference_ch_exact: true,
             variants: Vec::new(),
         };
         let Some(model) = world.carrier_model(c.id.as_str()) else {
@@ -185,6 +196,12 @@ pub fn bench_scene(
                 .iter()
                 .map(|(_, _, ee, ch)| planner.metrics(&map, &map.ordered(*ee, *ch)))
                 .collect();
+            let ee_ref = reference_sum(map.stops.iter().zip(&map.home_cameras).map(|(s, h)| {
+                let mut points = vec![*h];
+                points.extend(s.views.iter().map(|v| v.ee.position()));
+                path_reference(&euclidean(&points))
+            }));
+            let ch_ref = path_reference(&map.ch_distances);
             out.push(FeatureResult {
                 scene: name.clone(),
                 carrier: c.id.to_string(),
@@ -203,8 +220,10 @@ pub fn bench_scene(
                 ik_collisions: map.stats.ik_collisions,
                 collisions: map.stats.collisions,
                 plan_ms,
-                shortest_ee_m: map.shortest_ee_path_m(),
-                shortest_ch_m: map.shortest_ch_path_m(),
+                reference_ee_m: ee_ref.length_m,
+                reference_ee_exact: ee_ref.exact,
+                reference_ch_m: ch_ref.length_m,
+                reference_ch_exact: ch_ref.exact,
                 variants,
             });
         }
@@ -262,6 +281,14 @@ pub struct PlannerSummary {
     pub n_ch: usize,
     /// See `n_ee`.
     pub n_time: usize,
+    /// Of the EE means' features, those whose reference is the spanning-tree bound (a stop with
+    /// more than [`REFERENCE_EXACT_MAX`] views), not the optimum.
+    pub n_ee_bound: usize,
+    /// The same for the CH means (more than [`REFERENCE_EXACT_MAX`] stops).
+    pub n_ch_bound: usize,
+    /// Orderings shorter than their reference (by more than 1 mm), which no path can be: a bug
+    /// in the planner or the reference, every one listed as `scene carrier feature: variant`.
+    pub below_reference: Vec<String>,
     /// The table.
     pub rows: Vec<PlannerRow>,
     /// EE ratios by the most views at one stop.
@@ -313,7 +340,7 @@ fn quantile(v: &[f64], q: f64) -> f64 {
 
 /// Mean EE path over the shortest EE path, variant `k`, over `set`.
 fn ee_ratio(set: &[&&FeatureResult], k: usize) -> f64 {
-    mean(&set.iter().map(|r| r.variants[k].ee_path_m / r.shortest_ee_m).collect::<Vec<_>>())
+    mean(&set.iter().map(|r| r.variants[k].ee_path_m / r.reference_ee_m).collect::<Vec<_>>())
 }
 
 /// Aggregates results into Table II.
@@ -328,9 +355,9 @@ pub fn summarize_planner(
         *failures.entry(r.outcome.clone()).or_insert(0) += 1;
     }
     let ee_set: Vec<&&FeatureResult> =
-        planned.iter().filter(|r| r.max_views_per_stop >= 2 && r.shortest_ee_m > 0.0).collect();
+        planned.iter().filter(|r| r.max_views_per_stop >= 2 && r.reference_ee_m > 0.0).collect();
     let ch_set: Vec<&&FeatureResult> =
-        planned.iter().filter(|r| r.stops >= 2 && r.shortest_ch_m > 0.0).collect();
+        planned.iter().filter(|r| r.stops >= 2 && r.reference_ch_m > 0.0).collect();
     let t_set: Vec<&&FeatureResult> = planned.iter().filter(|r| r.views >= 2).collect();
     let rows = VARIANTS
         .iter()
@@ -342,7 +369,7 @@ pub fn summarize_planner(
             ch_ratio: mean(
                 &ch_set
                     .iter()
-                    .map(|r| r.variants[k].ch_path_m / r.shortest_ch_m)
+                    .map(|r| r.variants[k].ch_path_m / r.reference_ch_m)
                     .collect::<Vec<_>>(),
             ),
             time_ratio: mean(
@@ -391,6 +418,9 @@ pub fn summarize_planner(
         n_ee: ee_set.len(),
         n_ch: ch_set.len(),
         n_time: t_set.len(),
+        n_ee_bound: ee_set.iter().filter(|r| !r.reference_ee_exact).count(),
+        n_ch_bound: ch_set.iter().filter(|r| !r.reference_ch_exact).count(),
+        below_reference: below_reference(&planned),
         rows,
         by_views,
         coverage_mean: mean(&planned.iter().map(|r| r.coverage).collect::<Vec<_>>()),
@@ -414,6 +444,30 @@ pub fn summarize_planner(
             ("Both Optimized".into(), 1.77, 1.59, 0.66),
         ],
     }
+}
+
+/// Orderings shorter than their reference, which no path can be (the optimum, or a lower bound
+/// on it): each `scene carrier feature: variant EE|CH`.
+fn below_reference(planned: &[&FeatureResult]) -> Vec<String> {
+    let mut out = Vec::new();
+    for r in planned {
+        for (k, v) in r.variants.iter().enumerate() {
+            let name = VARIANTS.get(k).map_or("?", |v| v.0);
+            for (what, got, reference, exact) in [
+                ("EE", v.ee_path_m, r.reference_ee_m, r.reference_ee_exact),
+                ("CH", v.ch_path_m, r.reference_ch_m, r.reference_ch_exact),
+            ] {
+                if got < reference - 1e-3 {
+                    let kind = if exact { "optimum" } else { "bound" };
+                    out.push(format!(
+                        "{} {} {}: {name} {what} {got:.3} m < {reference:.3} m ({kind})",
+                        r.scene, r.carrier, r.feature
+                    ));
+                }
+            }
+        }
+    }
+    out
 }
 
 /// `x` to two places, or `-` where there was nothing to average.
@@ -440,6 +494,14 @@ pub fn planner_markdown(s: &PlannerSummary) -> String {
     out.push_str(&format!(
         "\nEE ratios over {} features with >= 2 views at a stop, CH over {} with >= 2 stops, time over {} with >= 2 views.\n",
         s.n_ee, s.n_ch, s.n_time
+    ));
+    out.push_str(&format!(
+        "Ratios are to a reference written apart from the planner (brute force up to {} poses, a subset program up to {}); above that the reference is a spanning-tree lower bound, so the ratio is an upper bound: {} of the EE features, {} of the CH features. Orderings shorter than their reference: {}.\n",
+        crate::reference::REFERENCE_BRUTE_FORCE_MAX,
+        REFERENCE_EXACT_MAX,
+        s.n_ee_bound,
+        s.n_ch_bound,
+        if s.below_reference.is_empty() { "none".to_owned() } else { s.below_reference.join("; ") }
     ));
     out.push_str(
         "\nEE ratio by the most views at one stop:\n\n| views at a stop | features | Unoptimized | paper's EE sort | z descending | our EE order |\n| --- | --- | --- | --- | --- | --- |\n",
@@ -494,8 +556,9 @@ pub fn planner_markdown(s: &PlannerSummary) -> String {
 }
 
 /// The planner issue's figures, each with whether it holds: the paper's sorts reproduce the
-/// paper's direction; our orders reach EE and CH ratios of at most 1.05 and a lower time ratio
-/// than the paper's sorts; planning one feature takes at most 20 ms median.
+/// paper's direction; our orders reach EE and CH ratios of at most 1.05 (to the independent
+/// reference) and a lower time ratio than the paper's sorts; no ordering beats its reference
+/// or bound; planning one feature takes at most 20 ms median.
 pub fn planner_checks(s: &PlannerSummary) -> Vec<(String, bool)> {
     let row = |m: &str, sorts: &str| s.rows.iter().find(|r| r.method == m && r.sorts == sorts);
     let (Some(un), Some(pe), Some(pc), Some(pb), Some(ob)) = (
@@ -524,6 +587,13 @@ pub fn planner_checks(s: &PlannerSummary) -> Vec<(String, bool)> {
         ),
         (format!("our EE ratio {:.3} <= 1.05", ob.ee_ratio), ob.ee_ratio <= 1.05),
         (format!("our CH ratio {:.3} <= 1.05", ob.ch_ratio), ob.ch_ratio <= 1.05),
+        (
+            format!(
+                "no ordering shorter than its reference ({} found)",
+                s.below_reference.len()
+            ),
+            s.below_reference.is_empty(),
+        ),
         (
             format!("our time ratio {:.3} < the paper's sorts' {:.3}", ob.time_ratio, pb.time_ratio),
             ob.time_ratio < pb.time_ratio,
@@ -560,8 +630,10 @@ mod tests {
             ik_collisions: 1,
             collisions: CollisionCounts { world: 1, ..CollisionCounts::default() },
             plan_ms: 1.0,
-            shortest_ee_m: 1.0,
-            shortest_ch_m: 1.0,
+            reference_ee_m: 1.0,
+            reference_ee_exact: true,
+            reference_ch_m: 1.0,
+            reference_ch_exact: true,
             variants: ee
                 .iter()
                 .enumerate()
@@ -600,8 +672,27 @@ mod tests {
         assert_eq!((by("2").unoptimized, by("2").paper, by("2").paper_down), (1.5, 2.0, 1.2));
         assert_eq!((by(">= 4").paper, by(">= 4").ours), (1.0, 1.0));
         assert!(by("3").unoptimized.is_nan());
+        assert!(s.below_reference.is_empty(), "{:?}", s.below_reference);
         let text = planner_markdown(&s);
         assert!(text.contains("| 2 | 1 | 1.50 | 2.00 | 1.20 | 1.50 |"), "{text}");
         assert!(text.contains("| 3 | 0 | - | - | - | - |"), "{text}");
+    }
+
+    #[test]
+    fn an_ordering_shorter_than_its_reference_fails_the_check() {
+        let mut short = planned(2, [1.5; 10]);
+        short.variants[6].ee_path_m = 0.5; // "ours" below the optimum, 1.0 m
+        let mut bound = planned(2, [1.5; 10]);
+        bound.reference_ee_exact = false;
+        bound.variants[5].ch_path_m = 0.9; // below a lower bound, as impossible
+        let s = summarize_planner(&[short, bound], 1, true);
+        assert_eq!(s.below_reference.len(), 2, "{:?}", s.below_reference);
+        assert!(s.below_reference[0].contains("Both Optimized EE 0.500 m < 1.000 m (optimum)"));
+        assert!(s.below_reference[1].contains("CH Sorting CH 0.900 m < 1.000 m (optimum)"));
+        assert_eq!((s.n_ee_bound, s.n_ch_bound), (1, 0));
+        let checks = planner_checks(&s);
+        let c = checks.iter().find(|(w, _)| w.starts_with("no ordering shorter")).unwrap();
+        assert!(!c.1, "{c:?}");
+        assert!(planner_markdown(&s).contains("1 of the EE features, 0 of the CH features"));
     }
 }
