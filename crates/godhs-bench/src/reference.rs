@@ -88,9 +88,8 @@ pub fn subset_program(d: &[Vec<f64>]) -> f64 {
     // starting at pose j + 1, which is not in `s`.
     let sets = 1usize << n;
     let mut finish = vec![f64::INFINITY; sets * n];
-    for j in 0..n {
-        finish[j] = 0.0;
-    }
+    // The empty set: nothing left to visit from any pose.
+    finish[..n].fill(0.0);
     for s in 1..sets {
         for j in (0..n).filter(|j| s & (1 << j) == 0) {
             let mut best = f64::INFINITY;

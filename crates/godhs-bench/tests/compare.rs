@@ -9,7 +9,7 @@ use godhs_bench::{compare, comparison_markdown, read_run, CompareError};
 fn line(house: usize, ep: usize, strategy: &str, osr: f64, time: f64, ok: bool) -> String {
     let metrics = if ok {
         format!(
-            r#","metrics":{{"osr":{osr},"r_r":{osr},"r_c":{osr},"r_i":{osr},"success":true,"spl":0.5,"base_path_m":10.0,"time":{{"total_s":{time}}},"reasoner_calls":3}}"#
+            r#","metrics":{{"osr":{osr},"r_r":{osr},"r_c":{osr},"r_i":{osr},"success":true,"spl":0.5,"base_path_m":10.0,"time":{{"total_s":{time},"reasoning_s":0.0}},"reasoner_calls":3}}"#
         )
     } else {
         String::new()

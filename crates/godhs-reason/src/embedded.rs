@@ -64,7 +64,8 @@
 //!   OSR per episode -1.02 [-1.61, -0.48] on the val houses, -0.38 [-0.84, +0.09] on train).
 //!   Only within a room: a house-wide ranking ([`HOUSE`], the flat strategy and godhs-plus's
 //!   prior) has no room to share within, and sharing across the house made both worse (val
-//!   OSR flat +1.9, godhs-plus +0.9). Carriers that resolve to no receptacle get a floor of
+//!   OSR flat +1.9, godhs-plus +0.9; both of these sharing rules were decided on val, the
+//!   development split, the first also re-measured on train). Carriers that resolve to no receptacle get a floor of
 //!   0.002 (eq. 3). Rooms do not share: a house's second bedroom holds as much as its first
 //!   (README, "The embedded reasoner").
 //! - ClassifyCarrier keeps the carriers scoring at least a twentieth of the best
@@ -100,13 +101,19 @@ const LEXICON: &str = include_str!("../knowledge/lexicon.tsv");
 /// The sources mark of a pooled concept's rows (see `knowledge/README.md`).
 const POOLED: &str = "wordnet-pool";
 
-/// ClassifyCarrier keeps the carriers scoring at least this share of the best.
+/// ClassifyCarrier keeps the carriers scoring at least this share of the best. Tuned on ProcTHOR
+/// train by GODHS's OSR in `godhs bench search`: the first 40 houses chose it (0.1 33.5%, 0.05
+/// 30.7%, 0.02 30.9%, 0.01 30.4%), the 100 houses re-checked it (per episode against 0.05: 0.025
+/// +0.47 [+0.36, +0.59], 0.1 +0.29 [-0.16, +0.81]).
 pub const CLASSIFY_KEEP: f64 = 0.05;
 /// P(carrier | target, room): the share of the receptacle prior beside P(receptacle | target),
-/// both renormalised over the kinds of receptacle present.
+/// both renormalised over the kinds of receptacle present. Tuned on the 100 ProcTHOR train houses
+/// by GODHS's OSR per episode against the rule before the renormalisation: 0.5 -0.61 [-0.88,
+/// -0.35], 0.35 -0.39, 0.65 -0.41.
 pub const PRIOR_SHARE: f64 = 0.5;
 /// The receptacle prior in a room of known type: this share of P(receptacle | room), the rest
-/// of P(receptacle).
+/// of P(receptacle). Tuned on the 100 ProcTHOR train houses by GODHS's OSR (before the
+/// renormalisation): 22.8%, 22.4%, 22.3% at 0.5, 0.65, 0.8.
 pub const ROOM_SHARE: f64 = 0.8;
 /// The room type of a house-wide carrier query (the flat strategy, godhs-plus's prior).
 pub const HOUSE: &str = "house";
@@ -123,10 +130,19 @@ pub fn feature_prior(feature: Feature) -> f64 {
     FEATURE_PRIOR.iter().find(|(f, _)| *f == feature).map_or(0.0, |x| x.1)
 }
 
-/// ReasonFeatures keeps the features scoring at least this share of the best.
+/// ReasonFeatures keeps the features scoring at least this share of the best. Tuned on the first
+/// 40 ProcTHOR train houses by GODHS's OSR (0.5 30.7%, 0.25 31.7%, every feature 35.0%).
 pub const FEATURES_KEEP: f64 = 0.5;
 
-/// Our own synonyms for common household words, mapped to the sources' names.
+/// Our own synonyms for common household words, mapped to the sources' names: vocabulary, each
+/// entry justified by meaning alone. An entry names the same thing (`refrigerator` is a fridge,
+/// `dresser` a chest of drawers, spellings and compounds such as `countertop`), or maps a word to
+/// the sources' name for the kind of thing it is (a mug is a cup, a nightstand a small cabinet, a
+/// rubber duck a toy animal), or a general word to the one narrower name the sources know it by
+/// (a sandwich to their club sandwich). Words were added where a label was not understood, never
+/// because a mapping scored better; entries that named a different thing (a garbage bag as a
+/// trash can, a game controller as a remote control, a camera lens as a camera, any telephone
+/// as a smartphone) were dropped in December 2026.
 pub const LABEL_SYNONYMS: &[(&str, &str)] = &[
     ("refrigerator", "fridge"),
     ("counter top", "counter"),
@@ -167,7 +183,6 @@ pub const LABEL_SYNONYMS: &[(&str, &str)] = &[
     ("filing cabinet", "bottom cabinet"),
     ("file cabinet", "bottom cabinet"),
     ("garbage can", "trash can"),
-    ("garbage bag", "trash can"),
     ("bin", "trash can"),
     ("tv", "television"),
     ("cell phone", "smartphone"),
@@ -175,7 +190,6 @@ pub const LABEL_SYNONYMS: &[(&str, &str)] = &[
     ("mobile phone", "smartphone"),
     ("phone", "smartphone"),
     ("cellular telephone", "smartphone"),
-    ("telephone", "smartphone"),
     ("eyeglass", "eyeglasses"),
     ("glasses", "eyeglasses"),
     ("headset", "headphones"),
@@ -188,15 +202,12 @@ pub const LABEL_SYNONYMS: &[(&str, &str)] = &[
     ("computer mouse", "mouse"),
     ("mouse computer equipment", "mouse"),
     ("router computer equipment", "router"),
-    ("game controller", "remote control"),
-    ("controller", "remote control"),
     ("cap headwear", "baseball cap"),
     ("cap", "baseball cap"),
     ("block", "toy block"),
     ("football american", "football"),
     ("american football", "football"),
     ("robot", "toy robot"),
-    ("camera lens", "camera"),
     ("sandwich", "club sandwich"),
     ("soup", "bottle of soup"),
     ("remote", "remote control"),

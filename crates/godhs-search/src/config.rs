@@ -103,6 +103,7 @@ pub struct SearchConfig {
     /// episode rather than a result.
     pub max_wall_s: Option<f64>,
     /// Probability that a look at the unit holding the target misses it (godhs-plus's model).
+    /// 0.05 tuned on ProcTHOR train by godhs-plus's OSR (0.2 before: 30.3% -> 29.4%).
     pub miss_probability: f64,
     /// Simulated time charged per reasoner call, seconds (0 by default: a robot's clock counts
     /// the real latency; the simulated commands charge [`CHARGED_REASONING_S`]).

@@ -71,10 +71,13 @@
 /// Feature split of a carrier before ReasonFeatures is asked: the reasoner's one feature prior.
 pub use godhs_reason::FEATURE_PRIOR;
 
-/// Weight of the room view in a carrier's prior (the rest is the house-wide SortCarriers).
+/// Weight of the room view in a carrier's prior (the rest is the house-wide SortCarriers). Tuned
+/// on ProcTHOR train by godhs-plus's OSR (module docs: 40 houses chose it, 100 re-checked it).
 pub const ROOM_SHARE: f64 = 0.8;
 
-/// Share of a carrier's mass left to the features ReasonFeatures did not choose.
+/// Share of a carrier's mass left to the features ReasonFeatures did not choose. This and the
+/// cost model's constants below were set when godhs-plus was written (121eaba) and not tuned on
+/// a benchmark since.
 pub const LEFT_OUT_SHARE: f64 = 0.1;
 
 /// Expected views per feature: top, inside, bottom, sides.
