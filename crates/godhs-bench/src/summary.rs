@@ -104,6 +104,10 @@ pub struct Summary {
     pub episodes: usize,
     /// Records that failed.
     pub failed: Vec<Failure>,
+    /// Of those, records that reached the wall-clock safety limit (`--episode-timeout-s`): the
+    /// one failure that depends on the machine's load, reported apart. The search's own limits
+    /// (simulated time, reasoner calls) end an episode as `budget_exhausted`, a result.
+    pub wall_timeouts: usize,
     /// Outcomes per strategy: name -> count.
     pub outcomes: BTreeMap<String, BTreeMap<String, usize>>,
     /// All houses, then houses with at least [`MANY_ROOMS`] rooms.
@@ -276,6 +280,10 @@ pub fn summarize(
             .entry(name.into())
             .or_default() += 1;
     }
+    let wall_timeouts = records
+        .iter()
+        .filter(|r| r.failure.as_deref().is_some_and(|w| w.starts_with("timed out")))
+        .count();
     let failed = records
         .iter()
         .filter_map(|r| {
@@ -299,6 +307,7 @@ pub fn summarize(
         houses: houses.len(),
         episodes: episodes.len(),
         failed,
+        wall_timeouts,
         outcomes,
         groups,
         paper: PAPER_TABLE_I.iter().map(|(n, v)| ((*n).to_owned(), *v)).collect(),
@@ -395,6 +404,13 @@ pub fn summary_markdown(s: &Summary) -> String {
         let _ = writeln!(o, "- {strategy}: {}", parts.join(", "));
     }
     let _ = writeln!(o, "\n## Failed episodes: {}\n", s.failed.len());
+    if s.wall_timeouts > 0 {
+        let _ = writeln!(
+            o,
+            "{} of them reached the wall-clock safety limit of {} s, which depends on the machine's load, not on the search: rerun them on a less loaded machine or with a larger --episode-timeout-s.\n",
+            s.wall_timeouts, p.max_wall_s
+        );
+    }
     for f in s.failed.iter().take(50) {
         let _ = writeln!(
             o,

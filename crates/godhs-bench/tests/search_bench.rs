@@ -216,6 +216,11 @@ fn a_failed_episode_counts_as_not_found_and_drops_out_of_the_paired_means() {
     assert!((oracle.time_s.mean - of(Strategy::Oracle, &|m| m.time.total_s)).abs() < 1e-9);
     let md = summary_markdown(&s);
     assert!(md.contains("over the 1 episodes every strategy completed"), "{md}");
+    // A wall-clock timeout is reported apart from the search's own results.
+    assert_eq!(s.wall_timeouts, 1);
+    assert!(md.contains("1 of them reached the wall-clock safety limit"), "{md}");
+    // Without reasoning charged, search time with and without it are the same.
+    assert!((godhs.time_s.mean - godhs.time_without_reasoning_s.mean).abs() < 1e-9);
 }
 
 #[test]
