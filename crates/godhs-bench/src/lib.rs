@@ -11,6 +11,8 @@
 //! - `reasoner_eval`: a reasoner scored level by level (room, carrier, feature, InferRoom,
 //!   vocabulary) against houses' ground truth, beside uniform and frequency baselines
 //!   (`godhs reasoner eval`).
+//! - `shard`: a run split into N parts by house (`--shard K/N`) and the parts joined again
+//!   (`godhs bench merge`), checked to belong to one run.
 //! - `compare`: two runs paired episode by episode, with house-clustered intervals, counts of
 //!   better / worse / equal episodes and a sign test (`godhs bench compare`).
 
@@ -24,6 +26,7 @@ mod reference;
 mod render;
 mod report;
 mod search;
+mod shard;
 mod simulated;
 mod stats;
 mod summary;
@@ -52,6 +55,7 @@ pub use report::{
     choose_episodes, osr_chart, report_html, report_pictures, rooms_histogram, Picture,
 };
 pub use search::{run_benchmark, run_house, HouseJob, Message, Provenance, Record, RunOptions};
+pub use shard::{merge_shards, MergeError, Merged, Shard};
 pub use simulated::{explore_in_simulator, search_in_simulator, SimulatedError};
 pub use stats::{bootstrap, clustered, clustered_by_house, Estimate, RESAMPLES};
 pub use summary::{

@@ -16,12 +16,12 @@ use godhs_scene::AssetDatabase;
 use godhs_search::{explore_robot, search_explored, Metrics, Outcome, SearchConfig, Strategy};
 use godhs_sim::{SimConfig, Simulator};
 use rayon::prelude::*;
-use serde::Serialize;
+use serde::{Deserialize, Deserializer, Serialize};
 
 use crate::episodes::{house_seed, mix, pick_targets, Episode, HouseRef};
 
 /// Where a run came from, written with every record.
-#[derive(Debug, Clone, Default, Serialize)]
+#[derive(Debug, Clone, Default, Serialize, Deserialize)]
 pub struct Provenance {
     /// The run seed.
     pub seed: u64,
@@ -37,7 +37,8 @@ pub struct Provenance {
     pub max_time_s: f64,
     /// Reasoner-call budget per search.
     pub max_reasoner_calls: usize,
-    /// Wall-clock limit per search, seconds.
+    /// Wall-clock limit per search, seconds (none: infinite, written as `null`).
+    #[serde(deserialize_with = "null_is_infinite")]
     pub max_wall_s: f64,
     /// Simulated seconds charged per reasoner call (in the search time and its budget).
     pub reasoning_s_per_call: f64,
@@ -48,6 +49,14 @@ pub struct Provenance {
     /// GODHS searches what ClassifyCarrier left out before leaving a likely room (false:
     /// `--no-leftovers`).
     pub leftovers: bool,
+    /// The part of a split run, `K/N` (`--shard`); absent for a whole run.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub shard: Option<String>,
+}
+
+/// JSON writes an infinite limit as `null`: read it back as infinite.
+fn null_is_infinite<'de, D: Deserializer<'de>>(d: D) -> Result<f64, D::Error> {
+    Ok(Option::<f64>::deserialize(d)?.unwrap_or(f64::INFINITY))
 }
 
 impl Provenance {
@@ -83,12 +92,13 @@ impl Provenance {
             targets_per_house: k,
             dynamic: cfg.dynamic,
             leftovers: cfg.leftovers,
+            shard: None,
         }
     }
 }
 
 /// One (episode, strategy) result.
-#[derive(Debug, Clone, Serialize)]
+#[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct Record {
     /// The episode (for a house that failed to load: its house, no target).
     #[serde(flatten)]
@@ -96,7 +106,7 @@ pub struct Record {
     /// The strategy.
     pub strategy: Strategy,
     /// `ok` or `failed`.
-    pub status: &'static str,
+    pub status: String,
     /// Why it failed.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub failure: Option<String>,
@@ -182,7 +192,7 @@ fn failed_house(job: &HouseJob, opts: &RunOptions, why: &str, send: &mut dyn FnM
         send(Message::Record(Box::new(Record {
             episode,
             strategy,
-            status: "failed",
+            status: "failed".into(),
             failure: Some(why.to_owned()),
             outcome: None,
             metrics: None,
@@ -257,7 +267,7 @@ pub fn run_house(
             let mut rec = Record {
                 episode: ep.clone(),
                 strategy,
-                status: "ok",
+                status: "ok".into(),
                 failure: None,
                 outcome: None,
                 metrics: None,
@@ -278,7 +288,7 @@ pub fn run_house(
                 Err(p) => rec.failure = Some(format!("the search panicked: {}", panic_text(p))),
             }
             if rec.failure.is_some() {
-                rec.status = "failed";
+                rec.status = "failed".into();
             }
             send(Message::Record(Box::new(rec)));
         }

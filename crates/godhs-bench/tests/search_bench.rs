@@ -192,7 +192,7 @@ fn a_failed_episode_counts_as_not_found_and_drops_out_of_the_paired_means() {
     let failed = recs.iter().position(|r| r.strategy == Strategy::Oracle).unwrap();
     let lost = recs[failed].episode.episode;
     recs[failed].failure = Some("timed out after 0.0 s".into());
-    recs[failed].status = "failed";
+    recs[failed].status = "failed".into();
     recs[failed].metrics = None;
     recs[failed].outcome = None;
     let s = summarize(&recs, &[Strategy::Godhs, Strategy::Oracle], Provenance::default(), 1.0);

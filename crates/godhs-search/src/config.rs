@@ -1,10 +1,10 @@
 //! Search settings: the strategy, budgets, metric weights and the room-type vocabulary.
 
 use godhs_plan::PlanConfig;
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 /// Which search runs.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum Strategy {
     /// Algorithm 1: rooms, carriers and features ordered by the reasoner, dynamically updated.

@@ -18,7 +18,7 @@
 //!
 //! Ground truth is read here, for evaluation only.
 
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 use godhs_robot::distance_field;
 use godhs_robot::Referee;
@@ -27,7 +27,7 @@ use godhs_scene::Pose2;
 use crate::labels::matches;
 
 /// How a search ended.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(tag = "outcome", rename_all = "snake_case")]
 pub enum Outcome {
     /// The target was seen.
@@ -68,7 +68,7 @@ impl Outcome {
 }
 
 /// Simulated search time by activity, seconds.
-#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize)]
+#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
 pub struct TimeSplit {
     /// Everything (the sum of the rest).
     pub total_s: f64,
@@ -87,7 +87,7 @@ pub struct TimeSplit {
 }
 
 /// Every metric of one episode.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Metrics {
     /// Whether the target was found.
     pub success: bool,

@@ -7,7 +7,7 @@ use std::time::Instant;
 
 use anyhow::{Context, Result};
 use clap::Args;
-use godhs_bench::{read_episodes, Episode, HouseRef};
+use godhs_bench::{merge_shards, read_episodes, Episode, HouseRef, Shard, Summary};
 use godhs_bench::{report_html, report_pictures};
 use godhs_bench::{run_benchmark, HouseJob, Message, Provenance, Record, RunOptions};
 use godhs_bench::{summarize, summary_csv, summary_markdown};
@@ -67,6 +67,26 @@ pub(crate) struct SearchBenchArgs {
     /// Skip the pictures of chosen episodes in report.html.
     #[arg(long)]
     pub no_pictures: bool,
+    /// Exit 1 when a target figure of the benchmark is missed.
+    #[arg(long)]
+    pub check: bool,
+    /// Run only the K-th of N parts of the house list (houses K-1, K-1+N, ...), for one machine
+    /// of a split run; `godhs bench merge` joins the parts.
+    #[arg(long, value_name = "K/N")]
+    pub shard: Option<String>,
+}
+
+#[derive(Debug, Args)]
+pub(crate) struct MergeArgs {
+    /// The output folders of the shards (each `bench search --shard K/N --out DIR`).
+    #[arg(required = true, num_args = 1..)]
+    pub shards: Vec<PathBuf>,
+    /// Where the joined run goes.
+    #[arg(long)]
+    pub out: PathBuf,
+    /// Print summary.json to standard output (instead of summary.md).
+    #[arg(long)]
+    pub json: bool,
     /// Exit 1 when a target figure of the benchmark is missed.
     #[arg(long)]
     pub check: bool,
@@ -156,9 +176,16 @@ pub(crate) fn run_bench(a: &SearchBenchArgs) -> Result<ExitCode> {
     if let Some(0) = a.threads {
         return Err(input("--threads must be at least 1".into()));
     }
+    let shard = match &a.shard {
+        Some(s) => Some(Shard::parse(s).map_err(|e| input(format!("--shard {e}")))?),
+        None => None,
+    };
     let (reasoner, spec) = a.reasoner.build(None)?;
     let cache = if matches!(spec, ReasonerSpec::Replay(_)) { "replay" } else { "off" };
-    let jobs = jobs(a)?;
+    let jobs = match shard {
+        Some(s) => s.select(jobs(a)?),
+        None => jobs(a)?,
+    };
     let db = assets(a, &jobs)?;
     std::fs::create_dir_all(&a.out)
         .with_context(|| format!("cannot create the output folder {}", a.out.display()))?;
@@ -179,7 +206,9 @@ pub(crate) fn run_bench(a: &SearchBenchArgs) -> Result<ExitCode> {
         seed: a.seed,
         search: base.clone(),
     };
-    let provenance = Provenance::here(a.seed, reasoner.name(), cache, &base, a.targets_per_house);
+    let mut provenance =
+        Provenance::here(a.seed, reasoner.name(), cache, &base, a.targets_per_house);
+    provenance.shard = shard.map(|s| s.to_string());
     let total: usize = jobs
         .iter()
         .map(|j| j.given.as_ref().map_or(a.targets_per_house, Vec::len) * strategies.len())
@@ -246,25 +275,64 @@ pub(crate) fn run_bench(a: &SearchBenchArgs) -> Result<ExitCode> {
     targets.flush()?;
     let wall_s = t0.elapsed().as_secs_f64();
     let summary = summarize(&records, &strategies, provenance, wall_s);
-    let md = summary_markdown(&summary);
-    let json = format!("{:#}\n", serde_json::to_value(&summary)?);
-    write_output(Some(&a.out.join("summary.md")), &md)?;
-    write_output(Some(&a.out.join("summary.csv")), &summary_csv(&summary))?;
-    write_output(Some(&a.out.join("summary.json")), &json)?;
     let pics = if a.no_pictures {
         Vec::new()
     } else {
         report_pictures(&records, &strategies, db.as_ref(), reasoner.as_ref(), &base)
     };
-    write_output(Some(&a.out.join("report.html")), &report_html(&summary, &pics))?;
-    if a.json {
+    finish(&a.out, &summary, &pics, a.json, a.check)
+}
+
+/// Writes the summary (Markdown, CSV, JSON) and the report into `out`, prints the summary, and
+/// gives exit status 1 when `check` and a target figure is missed.
+fn finish(
+    out: &Path,
+    summary: &Summary,
+    pics: &[godhs_bench::Picture],
+    json_out: bool,
+    check: bool,
+) -> Result<ExitCode> {
+    let md = summary_markdown(summary);
+    let json = format!("{:#}\n", serde_json::to_value(summary)?);
+    write_output(Some(&out.join("summary.md")), &md)?;
+    write_output(Some(&out.join("summary.csv")), &summary_csv(summary))?;
+    write_output(Some(&out.join("summary.json")), &json)?;
+    write_output(Some(&out.join("report.html")), &report_html(summary, pics))?;
+    if json_out {
         write_output(None, &json)?;
     } else {
         write_output(None, &md)?;
-        eprintln!("results in {}", a.out.display());
+        eprintln!("results in {}", out.display());
     }
-    if a.check && summary.checks.iter().any(|(_, ok)| !ok) {
+    if check && summary.checks.iter().any(|(_, ok)| !ok) {
         return Ok(ExitCode::from(1));
     }
     Ok(ExitCode::SUCCESS)
+}
+
+/// `godhs bench merge`: the shards' records joined, written as one run's (no pictures in the
+/// report: they need the houses and the reasoner; the shards' own reports have theirs).
+pub(crate) fn run_merge(a: &MergeArgs) -> Result<ExitCode> {
+    let merged = merge_shards(&a.shards).map_err(|e| input(e.to_string()))?;
+    std::fs::create_dir_all(&a.out)
+        .with_context(|| format!("cannot create the output folder {}", a.out.display()))?;
+    let mut episodes = String::new();
+    let mut targets = String::new();
+    let mut last: Option<(usize, usize)> = None;
+    for rec in &merged.records {
+        let mut line = serde_json::to_value(rec)?;
+        line["provenance"] = merged.provenance_json.clone();
+        episodes.push_str(&format!("{line}\n"));
+        let key = (rec.episode.house_no, rec.episode.episode);
+        if !rec.episode.target.is_empty() && last != Some(key) {
+            targets.push_str(&serde_json::to_string::<Episode>(&rec.episode)?);
+            targets.push('\n');
+            last = Some(key);
+        }
+    }
+    write_output(Some(&a.out.join("episodes.jsonl")), &episodes)?;
+    write_output(Some(&a.out.join("targets.jsonl")), &targets)?;
+    let summary =
+        summarize(&merged.records, &merged.strategies, merged.provenance.clone(), merged.wall_s);
+    finish(&a.out, &summary, &[], a.json, a.check)
 }

@@ -72,6 +72,10 @@ enum BenchCommand {
     /// house-clustered 95% intervals, better / worse / equal counts and a sign test. Refuses
     /// runs over different episodes.
     Compare(bench_cmd::CompareArgs),
+    /// Joins the output folders of the N shards of one `bench search --shard K/N` run into the
+    /// episodes, summary tables and report that one run gives; refuses shards of different runs,
+    /// missing or repeated shards.
+    Merge(bench_search_cmd::MergeArgs),
 }
 
 #[derive(Debug, Subcommand)]
@@ -305,6 +309,7 @@ fn run(cli: Cli) -> Result<ExitCode> {
         Command::Bench(BenchCommand::Planner(a)) => bench_cmd::planner(&a),
         Command::Bench(BenchCommand::Search(a)) => bench_search_cmd::run_bench(&a),
         Command::Bench(BenchCommand::Compare(a)) => bench_cmd::compare(&a),
+        Command::Bench(BenchCommand::Merge(a)) => bench_search_cmd::run_merge(&a),
         Command::Render(a) => render_cmd::run(&a),
         Command::Model(ModelCommand::Fetch(a)) => model_cmd::run(&a),
         Command::Search(a) => search_cmd::run(&a),

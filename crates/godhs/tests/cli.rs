@@ -738,3 +738,120 @@ fn reasoner_eval_scores_levels_and_breaks_down_the_losses() {
         assert!((0.0..=1.0).contains(&x), "carrier {key}: {x}");
     }
 }
+
+/// The records of a run without the fields that depend on the machine (wall times, and the
+/// provenance's shard): what must be equal between a run and its merged shards.
+fn comparable_records(dir: &Path) -> Vec<serde_json::Value> {
+    let text = std::fs::read_to_string(dir.join("episodes.jsonl")).unwrap();
+    text.lines()
+        .map(|l| {
+            let mut v: serde_json::Value = serde_json::from_str(l).unwrap();
+            let o = v.as_object_mut().unwrap();
+            o.remove("wall_ms");
+            o.remove("explore_wall_ms");
+            o["provenance"].as_object_mut().unwrap().remove("shard");
+            if let Some(m) = o.get_mut("metrics").and_then(|m| m.as_object_mut()) {
+                m.remove("wall_reasoning_ms");
+                m.remove("wall_planning_ms");
+            }
+            v
+        })
+        .collect()
+}
+
+#[test]
+fn three_merged_shards_equal_one_run_episode_by_episode() {
+    let mut scenes = Vec::new();
+    for seed in 0..4 {
+        let p = tmp(&format!("shard-scene-{seed}.json"));
+        let o = godhs(
+            &["scene", "generate", "--rooms", "2", "--seed", &seed.to_string(), "--out"]
+                .into_iter()
+                .chain([p.to_str().unwrap()])
+                .collect::<Vec<_>>(),
+        );
+        assert!(o.status.success(), "{}", stderr(&o));
+        scenes.push(p.to_str().unwrap().to_owned());
+    }
+    let bench = |out: &Path, extra: &[&str]| {
+        let mut args = vec!["bench", "search", "--houses"];
+        args.extend(scenes.iter().map(String::as_str));
+        args.extend([
+            "--strategies",
+            "godhs,coverage,oracle",
+            "--targets-per-house",
+            "1",
+            "--no-pictures",
+            "--threads",
+            "1",
+            "--out",
+            out.to_str().unwrap(),
+        ]);
+        args.extend(extra);
+        let o = godhs(&args);
+        assert!(o.status.success(), "{extra:?}: {}", stderr(&o));
+    };
+    let whole = tmp("shard-whole");
+    bench(&whole, &[]);
+    let parts: Vec<PathBuf> = (1..=3).map(|k| tmp(&format!("shard-{k}"))).collect();
+    for (k, p) in parts.iter().enumerate() {
+        bench(p, &["--shard", &format!("{}/3", k + 1)]);
+    }
+    // Shard 1 holds houses 0 and 3, shard 2 house 1, shard 3 house 2.
+    assert_eq!(comparable_records(&parts[0]).len(), 2 * 3);
+    let merged = tmp("shard-merged");
+    // Given in any order.
+    let o = godhs(&[
+        "bench",
+        "merge",
+        parts[2].to_str().unwrap(),
+        parts[0].to_str().unwrap(),
+        parts[1].to_str().unwrap(),
+        "--out",
+        merged.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert_eq!(comparable_records(&merged), comparable_records(&whole));
+    let targets = |d: &Path| std::fs::read_to_string(d.join("targets.jsonl")).unwrap();
+    assert_eq!(targets(&merged), targets(&whole));
+    let table = |d: &Path| {
+        let s = std::fs::read_to_string(d.join("summary.md")).unwrap();
+        s.lines()
+            .filter(|l| l.starts_with("| godhs") || l.starts_with("| oracle"))
+            .map(str::to_owned)
+            .collect::<Vec<_>>()
+    };
+    assert_eq!(table(&merged), table(&whole));
+
+    // Refusals: a shard missing, a shard twice, shards of different runs, a whole run.
+    let refuse = |dirs: &[&Path], needle: &str| {
+        let mut args = vec!["bench", "merge"];
+        args.extend(dirs.iter().map(|d| d.to_str().unwrap()));
+        let out = tmp("shard-refused");
+        args.extend(["--out", out.to_str().unwrap()]);
+        let o = godhs(&args);
+        assert_eq!(o.status.code(), Some(2), "{dirs:?}: {}", stderr(&o));
+        assert!(stderr(&o).contains(needle), "{dirs:?}: {}", stderr(&o));
+    };
+    refuse(&[&parts[0], &parts[1]], "shard 3/3 is missing");
+    refuse(&[&parts[0], &parts[0], &parts[1], &parts[2]], "given twice");
+    refuse(&[&whole], "run without --shard");
+    let other = tmp("shard-other-seed");
+    bench(&other, &["--shard", "2/3", "--seed", "7"]);
+    refuse(&[&parts[0], &other, &parts[2]], "differ in seed");
+    for bad in ["3/2", "0/0", "a/b"] {
+        let out = tmp("shard-bad");
+        let o = godhs(&[
+            "bench",
+            "search",
+            "--houses",
+            &scenes[0],
+            "--shard",
+            bad,
+            "--out",
+            out.to_str().unwrap(),
+        ]);
+        assert_eq!(o.status.code(), Some(2), "{bad}: {}", stderr(&o));
+        assert!(stderr(&o).contains("--shard"), "{bad}: {}", stderr(&o));
+    }
+}
