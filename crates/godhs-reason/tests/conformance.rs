@@ -223,6 +223,18 @@ fn lm_scorer_reasoner_passes_the_real_suite() {
     use godhs_reason::{Combined, LengthScorer, LmReasoner, LmSettings};
     real_suite(&LmReasoner::new(LengthScorer, LmSettings::default()));
     real_suite(&Combined::new(LmReasoner::new(LengthScorer, LmSettings::default()), 1.0));
+    // What the stand-in can show beyond validity: it prefers short continuations, so its
+    // rankings follow the candidates' lengths (summed scores: kitchen, bathroom, living room;
+    // per token, the mean characters per word: living room, kitchen, bathroom), with
+    // probabilities that sum to 1 and fall along the order.
+    let summed = LmSettings { per_token: false, ..LmSettings::default() };
+    let d = LmReasoner::new(LengthScorer, summed).sort_rooms("orange", &rooms()).unwrap();
+    assert_eq!(d.order(), ["k", "b", "l"]);
+    let per_token = LmReasoner::new(LengthScorer, LmSettings::default());
+    assert_eq!(per_token.sort_rooms("orange", &rooms()).unwrap().order(), ["l", "k", "b"]);
+    let p = d.probabilities().expect("a scorer gives probabilities");
+    assert!((p.iter().sum::<f64>() - 1.0).abs() < 1e-9, "{p:?}");
+    assert!(p.windows(2).all(|w| w[0] > w[1]), "{p:?}");
 }
 
 #[cfg(feature = "llm")]
