@@ -178,7 +178,8 @@ fn row(strategy: Strategy, recs: &[&Record], paired: &BTreeSet<Key>, seed: u64) 
         spl: rate(6, 5),
         path_m: pick(7, &|m| m.base_path_m),
         time_s: pick(8, &|m| m.time.total_s),
-        time_without_reasoning_s: pick(10, &|m| m.time.total_s - m.time.reasoning_s),
+        // The same houses resampled as for `time_s` (seed 8), so the two intervals pair.
+        time_without_reasoning_s: pick(8, &|m| m.time.total_s - m.time.reasoning_s),
         calls: pick(9, &|m| m.reasoner_calls as f64),
         rooms_searched,
     }
