@@ -56,6 +56,10 @@ pub(crate) struct SearchBenchArgs {
     /// Wall-clock limit per search, seconds; a search that reaches it is a failed episode.
     #[arg(long, default_value_t = 120.0)]
     pub episode_timeout_s: f64,
+    /// Simulated seconds charged per reasoner call (default: the config's reasoning_s, else 2,
+    /// a 7B model's latency on one consumer GPU; 0 charges nothing).
+    #[arg(long)]
+    pub reasoning_s: Option<f64>,
     /// GODHS keeps the paper's static order (no re-evaluation after failed looks); an ablation,
     /// written in the provenance and the summary.
     #[arg(long)]
@@ -172,7 +176,7 @@ pub(crate) fn run_bench(a: &SearchBenchArgs) -> Result<ExitCode> {
     if !timeout_ok {
         return Err(input("--episode-timeout-s must be positive".into()));
     }
-    let reasoning_s = a.reasoner.reasoning_s()?;
+    let reasoning_s = a.reasoner.reasoning_s(a.reasoning_s)?;
     if let Some(0) = a.threads {
         return Err(input("--threads must be at least 1".into()));
     }

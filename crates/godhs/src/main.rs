@@ -215,10 +215,6 @@ pub struct ReasonerArgs {
     /// A godhs.toml with reasoner settings.
     #[arg(long)]
     pub config: Option<PathBuf>,
-    /// Simulated seconds charged per reasoner call (default: the config's reasoning_s, else 2,
-    /// a 7B model's latency on one consumer GPU; 0 charges nothing).
-    #[arg(long)]
-    pub reasoning_s: Option<f64>,
 }
 
 impl ReasonerArgs {
@@ -238,10 +234,10 @@ impl ReasonerArgs {
         Ok((reasoner, spec))
     }
 
-    /// Simulated seconds charged per reasoner call: `--reasoning-s`, else the config file's
-    /// `reasoning_s`, else [`godhs_search::CHARGED_REASONING_S`].
-    pub fn reasoning_s(&self) -> Result<f64> {
-        let s = match self.reasoning_s {
+    /// Simulated seconds charged per reasoner call: `flag` (`--reasoning-s`), else the config
+    /// file's `reasoning_s`, else [`godhs_search::CHARGED_REASONING_S`].
+    pub fn reasoning_s(&self, flag: Option<f64>) -> Result<f64> {
+        let s = match flag {
             Some(s) => s,
             None => self.file()?.reasoner.reasoning_s.unwrap_or(godhs_search::CHARGED_REASONING_S),
         };

@@ -38,6 +38,10 @@ pub(crate) struct SearchArgs {
     /// next room's likeliest carrier).
     #[arg(long)]
     pub no_leftovers: bool,
+    /// Simulated seconds charged per reasoner call (default: the config's reasoning_s, else 2,
+    /// a 7B model's latency on one consumer GPU; 0 charges nothing).
+    #[arg(long)]
+    pub reasoning_s: Option<f64>,
     /// Budget of simulated search time, seconds.
     #[arg(long, default_value_t = 7200.0)]
     pub max_time_s: f64,
@@ -65,7 +69,7 @@ pub(crate) fn run(a: &SearchArgs) -> Result<ExitCode> {
     if a.max_time_s.is_nan() || a.max_time_s <= 0.0 {
         return Err(input("--max-time-s must be positive".into()));
     }
-    let reasoning_s = a.reasoner.reasoning_s()?;
+    let reasoning_s = a.reasoner.reasoning_s(a.reasoning_s)?;
     let transcript = Arc::new(Transcript::default());
     let (reasoner, _) = a.reasoner.build(Some(transcript))?;
     let scene = load_source(&a.source)?;
