@@ -55,7 +55,7 @@ pub use report::{
     choose_episodes, osr_chart, report_html, report_pictures, rooms_histogram, Picture,
 };
 pub use search::{run_benchmark, run_house, HouseJob, Message, Provenance, Record, RunOptions};
-pub use shard::{merge_shards, MergeError, Merged, Shard};
+pub use shard::{merge_shards, read_run_records, MergeError, Merged, Shard};
 pub use simulated::{explore_in_simulator, search_in_simulator, SimulatedError};
 pub use stats::{bootstrap, clustered, clustered_by_house, Estimate, RESAMPLES};
 pub use summary::{

@@ -132,7 +132,33 @@ struct ShardRun {
     wall_s: f64,
 }
 
-fn read_shard(dir: &Path) -> Result<ShardRun, MergeError> {
+/// A run's records as `godhs bench search` wrote them (its folder or its `episodes.jsonl`): the
+/// provenance every line carries (checked equal), the strategies in table order, the records and
+/// the run's wall time (from its `summary.json`, 0 where missing). The same reading as a
+/// shard's, for re-summarising a whole run (`godhs bench summarize`).
+pub fn read_run_records(dir: &Path) -> Result<Merged, MergeError> {
+    let r = read_records(dir)?;
+    let provenance = serde_json::from_value(r.provenance.clone()).map_err(|e| {
+        MergeError::Record { path: r.file.clone(), line: 1, detail: format!("provenance ({e})") }
+    })?;
+    Ok(Merged {
+        provenance,
+        provenance_json: r.provenance,
+        strategies: r.strategies,
+        records: r.records,
+        wall_s: r.wall_s,
+    })
+}
+
+struct RunRecords {
+    file: PathBuf,
+    provenance: Value,
+    strategies: Vec<Strategy>,
+    records: Vec<Record>,
+    wall_s: f64,
+}
+
+fn read_records(dir: &Path) -> Result<RunRecords, MergeError> {
     let file = if dir.is_dir() { dir.join("episodes.jsonl") } else { dir.to_path_buf() };
     let text = std::fs::read_to_string(&file)
         .map_err(|e| MergeError::Read { path: file.clone(), message: e.to_string() })?;
@@ -169,6 +195,17 @@ fn read_shard(dir: &Path) -> Result<ShardRun, MergeError> {
         line: 0,
         detail: "no records".into(),
     })?;
+    let summary = file.with_file_name("summary.json");
+    let wall_s = std::fs::read_to_string(summary)
+        .ok()
+        .and_then(|t| serde_json::from_str::<Value>(&t).ok())
+        .and_then(|v| v.get("wall_s").and_then(Value::as_f64))
+        .unwrap_or(0.0);
+    Ok(RunRecords { file, provenance, strategies, records, wall_s })
+}
+
+fn read_shard(dir: &Path) -> Result<ShardRun, MergeError> {
+    let RunRecords { file, provenance, strategies, records, wall_s } = read_records(dir)?;
     let shard = provenance
         .get("shard")
         .and_then(Value::as_str)
@@ -184,12 +221,6 @@ fn read_shard(dir: &Path) -> Result<ShardRun, MergeError> {
                 detail: format!("shard {e}"),
             })
         })?;
-    let summary = file.with_file_name("summary.json");
-    let wall_s = std::fs::read_to_string(summary)
-        .ok()
-        .and_then(|t| serde_json::from_str::<Value>(&t).ok())
-        .and_then(|v| v.get("wall_s").and_then(Value::as_f64))
-        .unwrap_or(0.0);
     Ok(ShardRun { dir: dir.to_path_buf(), shard, provenance, strategies, records, wall_s })
 }
 

@@ -7,7 +7,9 @@ use std::time::Instant;
 
 use anyhow::{Context, Result};
 use clap::Args;
-use godhs_bench::{merge_shards, read_episodes, Episode, HouseRef, Shard, Summary};
+use godhs_bench::{
+    merge_shards, read_episodes, read_run_records, Episode, HouseRef, Shard, Summary,
+};
 use godhs_bench::{report_html, report_pictures};
 use godhs_bench::{run_benchmark, HouseJob, Message, Provenance, Record, RunOptions};
 use godhs_bench::{summarize, summary_csv, summary_markdown};
@@ -285,6 +287,36 @@ pub(crate) fn run_bench(a: &SearchBenchArgs) -> Result<ExitCode> {
         report_pictures(&records, &strategies, db.as_ref(), reasoner.as_ref(), &base)
     };
     finish(&a.out, &summary, &pics, a.json, a.check)
+}
+
+#[derive(Debug, Args)]
+pub(crate) struct SummarizeArgs {
+    /// A `bench search` output folder, or its episodes.jsonl.
+    pub run: PathBuf,
+    /// Where the summary and report go (default: the run's folder).
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+    /// Print summary.json to standard output (instead of summary.md).
+    #[arg(long)]
+    pub json: bool,
+    /// Exit 1 when a target figure of the benchmark is missed.
+    #[arg(long)]
+    pub check: bool,
+}
+
+/// `godhs bench summarize`: a run's summary written again from its records (the wall time from
+/// its summary.json, where there is one; no episode pictures in the report).
+pub(crate) fn run_summarize(a: &SummarizeArgs) -> Result<ExitCode> {
+    let run = read_run_records(&a.run).map_err(|e| input(e.to_string()))?;
+    let out = match &a.out {
+        Some(o) => o.clone(),
+        None if a.run.is_dir() => a.run.clone(),
+        None => a.run.parent().map_or_else(|| PathBuf::from("."), Path::to_path_buf),
+    };
+    std::fs::create_dir_all(&out)
+        .with_context(|| format!("cannot create the output folder {}", out.display()))?;
+    let summary = summarize(&run.records, &run.strategies, run.provenance, run.wall_s);
+    finish(&out, &summary, &[], a.json, a.check)
 }
 
 /// Writes the summary (Markdown, CSV, JSON) and the report into `out`, prints the summary, and

@@ -76,6 +76,9 @@ enum BenchCommand {
     /// episodes, summary tables and report that one run gives; refuses shards of different runs,
     /// missing or repeated shards.
     Merge(bench_search_cmd::MergeArgs),
+    /// Writes the summary tables and report of a `bench search` run again from its
+    /// episodes.jsonl (a committed run's, gunzipped, or one summarised by an older binary).
+    Summarize(bench_search_cmd::SummarizeArgs),
 }
 
 #[derive(Debug, Subcommand)]
@@ -306,6 +309,7 @@ fn run(cli: Cli) -> Result<ExitCode> {
         Command::Bench(BenchCommand::Search(a)) => bench_search_cmd::run_bench(&a),
         Command::Bench(BenchCommand::Compare(a)) => bench_cmd::compare(&a),
         Command::Bench(BenchCommand::Merge(a)) => bench_search_cmd::run_merge(&a),
+        Command::Bench(BenchCommand::Summarize(a)) => bench_search_cmd::run_summarize(&a),
         Command::Render(a) => render_cmd::run(&a),
         Command::Model(ModelCommand::Fetch(a)) => model_cmd::run(&a),
         Command::Search(a) => search_cmd::run(&a),

@@ -822,6 +822,20 @@ fn three_merged_shards_equal_one_run_episode_by_episode() {
             .collect::<Vec<_>>()
     };
     assert_eq!(table(&merged), table(&whole));
+    // A run summarised again from its records gives the same tables.
+    let again = tmp("shard-whole-again");
+    let o = godhs(&[
+        "bench",
+        "summarize",
+        whole.join("episodes.jsonl").to_str().unwrap(),
+        "--out",
+        again.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert_eq!(table(&again), table(&whole));
+    let o = godhs(&["bench", "summarize", "no-such-run"]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(stderr(&o).contains("no-such-run"), "{}", stderr(&o));
 
     // Refusals: a shard missing, a shard twice, shards of different runs, a whole run.
     let refuse = |dirs: &[&Path], needle: &str| {
