@@ -25,19 +25,12 @@ print(exe)
 '
 }
 
-# publish_results SRC DEST COMMAND...: copies a benchmark's summary (summary.md, .json, .csv
-# where present, and episodes.jsonl gzipped, so `godhs bench compare` can pair a later run
-# against it after `gunzip -k`) from SRC to DEST under docs/results/, with run.md naming the
-# command, the git revision (RESULTS_GIT when set: take it before the run writes anything
-# tracked), the machine and the date. DEST's own README.md is left alone.
-publish_results() {
-  local src="$1" dest="$2"
-  shift 2
+# write_run_md DEST COMMAND...: DEST/run.md naming the command, the git revision (RESULTS_GIT
+# when set: take it before the run writes anything tracked), the machine and the date.
+write_run_md() {
+  local dest="$1"
+  shift
   mkdir -p "$dest"
-  for f in summary.md summary.json summary.csv; do
-    if [ -f "$src/$f" ]; then cp "$src/$f" "$dest/$f"; fi
-  done
-  if [ -f "$src/episodes.jsonl" ]; then gzip -9nc "$src/episodes.jsonl" > "$dest/episodes.jsonl.gz"; fi
   {
     echo "# How this was measured"
     echo
@@ -46,4 +39,19 @@ publish_results() {
     echo "- Machine: $(nproc) cores, $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | sed 's/^ *//'), $(awk '/MemTotal/ {printf "%.0f GiB", $2 / 1048576}' /proc/meminfo)"
     echo "- Date: $(date -u +%Y-%m-%d)"
   } > "$dest/run.md"
+}
+
+# publish_results SRC DEST COMMAND...: copies a benchmark's summary (summary.md, .json, .csv
+# where present, and episodes.jsonl gzipped, so `godhs bench compare` can pair a later run
+# against it after `gunzip -k`) from SRC to DEST under docs/results/, with run.md
+# (write_run_md). DEST's own README.md is left alone.
+publish_results() {
+  local src="$1" dest="$2"
+  shift 2
+  mkdir -p "$dest"
+  for f in summary.md summary.json summary.csv; do
+    if [ -f "$src/$f" ]; then cp "$src/$f" "$dest/$f"; fi
+  done
+  if [ -f "$src/episodes.jsonl" ]; then gzip -9nc "$src/episodes.jsonl" > "$dest/episodes.jsonl.gz"; fi
+  write_run_md "$dest" "$@"
 }

@@ -133,6 +133,8 @@ fn values(m: Option<&Value>) -> Option<[f64; METRICS.len()]> {
     let m = m?;
     let num = |v: Option<&Value>| v.and_then(Value::as_f64);
     let success = m.get("success")?.as_bool()?;
+    let time = |k: &str| num(m.get("time").and_then(|t| t.get(k)));
+    let total_s = time("total_s")?;
     Some([
         num(m.get("osr"))?,
         num(m.get("r_r"))?,
@@ -141,9 +143,8 @@ fn values(m: Option<&Value>) -> Option<[f64; METRICS.len()]> {
         f64::from(u8::from(success)),
         num(m.get("spl"))?,
         num(m.get("base_path_m"))?,
-        num(m.get("time").and_then(|t| t.get("total_s")))?,
-        num(m.get("time").and_then(|t| t.get("total_s")))?
-            - num(m.get("time").and_then(|t| t.get("reasoning_s")))?,
+        total_s,
+        total_s - time("reasoning_s")?,
         num(m.get("reasoner_calls"))?,
     ])
 }

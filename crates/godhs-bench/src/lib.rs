@@ -54,7 +54,9 @@ pub use render::{explore_and_render, render_svg, trace_seed};
 pub use report::{
     choose_episodes, osr_chart, report_html, report_pictures, rooms_histogram, Picture,
 };
-pub use search::{run_benchmark, run_house, HouseJob, Message, Provenance, Record, RunOptions};
+pub use search::{
+    run_benchmark, run_house, HouseJob, Message, Provenance, Record, RunOptions, TIMED_OUT,
+};
 pub use shard::{merge_shards, read_run_records, MergeError, Merged, Shard};
 pub use simulated::{explore_in_simulator, search_in_simulator, SimulatedError};
 pub use stats::{bootstrap, clustered, clustered_by_house, Estimate, RESAMPLES};

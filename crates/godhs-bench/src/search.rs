@@ -20,6 +20,9 @@ use serde::{Deserialize, Deserializer, Serialize};
 
 use crate::episodes::{house_seed, mix, pick_targets, Episode, HouseRef};
 
+/// How the failure of a record that reached the wall-clock limit begins (`timed out: ...`).
+pub const TIMED_OUT: &str = "timed out";
+
 /// Where a run came from, written with every record.
 #[derive(Debug, Clone, Default, Serialize, Deserialize)]
 pub struct Provenance {
@@ -278,7 +281,7 @@ pub fn run_house(
                 Ok(Ok(report)) => {
                     if let Outcome::BudgetExhausted { budget } = &report.outcome {
                         if budget.starts_with("wall-time") {
-                            rec.failure = Some(format!("timed out: {budget}"));
+                            rec.failure = Some(format!("{TIMED_OUT}: {budget}"));
                         }
                     }
                     rec.outcome = Some(report.outcome);

@@ -17,7 +17,7 @@ use std::fmt::Write as _;
 use godhs_search::Strategy;
 use serde::Serialize;
 
-use crate::search::{Provenance, Record};
+use crate::search::{Provenance, Record, TIMED_OUT};
 use crate::stats::{clustered_by_house, Estimate};
 
 /// Houses with at least this many rooms form the second table (the paper's flat had seven).
@@ -283,7 +283,7 @@ pub fn summarize(
     }
     let wall_timeouts = records
         .iter()
-        .filter(|r| r.failure.as_deref().is_some_and(|w| w.starts_with("timed out")))
+        .filter(|r| r.failure.as_deref().is_some_and(|w| w.starts_with(TIMED_OUT)))
         .count();
     let failed = records
         .iter()

@@ -19,7 +19,7 @@ use godhs_scene::AssetDatabase;
 use godhs_search::{SearchConfig, Strategy};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 
-use crate::{input, write_output, ReasonerArgs};
+use crate::{input, write_output, SearchReasonerArgs};
 
 #[derive(Debug, Args)]
 pub(crate) struct SearchBenchArgs {
@@ -39,7 +39,7 @@ pub(crate) struct SearchBenchArgs {
     #[arg(long, default_value = "godhs,coverage,random,oracle,flat")]
     pub strategies: String,
     #[command(flatten)]
-    pub reasoner: ReasonerArgs,
+    pub reasoner: SearchReasonerArgs,
     /// The run seed (exploration noise, target choice, the Random strategy).
     #[arg(long, default_value_t = 0)]
     pub seed: u64,
@@ -58,10 +58,6 @@ pub(crate) struct SearchBenchArgs {
     /// Wall-clock limit per search, seconds; a search that reaches it is a failed episode.
     #[arg(long, default_value_t = 120.0)]
     pub episode_timeout_s: f64,
-    /// Simulated seconds charged per reasoner call (default: the config's reasoning_s, else 2,
-    /// a 7B model's latency on one consumer GPU; 0 charges nothing).
-    #[arg(long)]
-    pub reasoning_s: Option<f64>,
     /// GODHS keeps the paper's static order (no re-evaluation after failed looks); an ablation,
     /// written in the provenance and the summary.
     #[arg(long)]
@@ -178,7 +174,6 @@ pub(crate) fn run_bench(a: &SearchBenchArgs) -> Result<ExitCode> {
     if !timeout_ok {
         return Err(input("--episode-timeout-s must be positive".into()));
     }
-    let reasoning_s = a.reasoner.reasoning_s(a.reasoning_s)?;
     if let Some(0) = a.threads {
         return Err(input("--threads must be at least 1".into()));
     }
@@ -186,15 +181,14 @@ pub(crate) fn run_bench(a: &SearchBenchArgs) -> Result<ExitCode> {
         Some(s) => Some(Shard::parse(s).map_err(|e| input(format!("--shard {e}")))?),
         None => None,
     };
-    let (reasoner, spec) = a.reasoner.build(None)?;
+    let (reasoner, spec, reasoning_s) = a.reasoner.build(None)?;
     let cache = if matches!(spec, ReasonerSpec::Replay(_)) { "replay" } else { "off" };
     let jobs = match shard {
         Some(s) => s.select(jobs(a)?),
         None => jobs(a)?,
     };
     let db = assets(a, &jobs)?;
-    std::fs::create_dir_all(&a.out)
-        .with_context(|| format!("cannot create the output folder {}", a.out.display()))?;
+    create_out(&a.out)?;
     if let Some(n) = a.threads {
         // Only the first call in a process sets the global pool; later calls keep it.
         let _ = rayon::ThreadPoolBuilder::new().num_threads(n).build_global();
@@ -313,10 +307,15 @@ pub(crate) fn run_summarize(a: &SummarizeArgs) -> Result<ExitCode> {
         None if a.run.is_dir() => a.run.clone(),
         None => a.run.parent().map_or_else(|| PathBuf::from("."), Path::to_path_buf),
     };
-    std::fs::create_dir_all(&out)
-        .with_context(|| format!("cannot create the output folder {}", out.display()))?;
+    create_out(&out)?;
     let summary = summarize(&run.records, &run.strategies, run.provenance, run.wall_s);
     finish(&out, &summary, &[], a.json, a.check)
+}
+
+/// Creates the output folder `out` (and its parents).
+fn create_out(out: &Path) -> Result<()> {
+    std::fs::create_dir_all(out)
+        .with_context(|| format!("cannot create the output folder {}", out.display()))
 }
 
 /// Writes the summary (Markdown, CSV, JSON) and the report into `out`, prints the summary, and
@@ -350,8 +349,7 @@ fn finish(
 /// report: they need the houses and the reasoner; the shards' own reports have theirs).
 pub(crate) fn run_merge(a: &MergeArgs) -> Result<ExitCode> {
     let merged = merge_shards(&a.shards).map_err(|e| input(e.to_string()))?;
-    std::fs::create_dir_all(&a.out)
-        .with_context(|| format!("cannot create the output folder {}", a.out.display()))?;
+    create_out(&a.out)?;
     let mut episodes = String::new();
     let mut targets = String::new();
     let mut last: Option<(usize, usize)> = None;

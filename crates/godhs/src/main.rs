@@ -226,8 +226,16 @@ impl ReasonerArgs {
         &self,
         transcript: Option<std::sync::Arc<godhs_reason::Transcript>>,
     ) -> Result<(Box<dyn godhs_reason::Reasoner>, godhs_reason::ReasonerSpec)> {
+        self.build_from(&self.file()?, transcript)
+    }
+
+    /// [`Self::build`] with the config file already read.
+    fn build_from(
+        &self,
+        file: &godhs_reason::ConfigFile,
+        transcript: Option<std::sync::Arc<godhs_reason::Transcript>>,
+    ) -> Result<(Box<dyn godhs_reason::Reasoner>, godhs_reason::ReasonerSpec)> {
         use godhs_reason::ReasonerSpec;
-        let file = self.file()?;
         let spec = match &self.reasoner {
             Some(s) => ReasonerSpec::parse(s).map_err(|e| input(format!("--reasoner: {e}")))?,
             None => file.spec().unwrap_or(ReasonerSpec::Embedded),
@@ -237,26 +245,45 @@ impl ReasonerArgs {
         Ok((reasoner, spec))
     }
 
-    /// Simulated seconds charged per reasoner call: `flag` (`--reasoning-s`), else the config
-    /// file's `reasoning_s`, else [`godhs_search::CHARGED_REASONING_S`].
-    pub fn reasoning_s(&self, flag: Option<f64>) -> Result<f64> {
-        let s = match flag {
-            Some(s) => s,
-            None => self.file()?.reasoner.reasoning_s.unwrap_or(godhs_search::CHARGED_REASONING_S),
-        };
-        if !(s.is_finite() && (0.0..=600.0).contains(&s)) {
-            return Err(input(format!(
-                "--reasoning-s {s} is out of range\n  fix: give simulated seconds per reasoner call from 0 to 600 (0 charges nothing)"
-            )));
-        }
-        Ok(s)
-    }
-
     fn file(&self) -> Result<godhs_reason::ConfigFile> {
         match &self.config {
             Some(p) => godhs_reason::load_config(p).map_err(|e| input(e.to_string())),
             None => Ok(Default::default()),
         }
+    }
+}
+
+/// The reasoner flags of the commands that search in simulation (`search`, `bench search`):
+/// the reasoner, and the simulated time charged for each of its calls.
+#[derive(Debug, Args)]
+pub struct SearchReasonerArgs {
+    #[command(flatten)]
+    reasoner: ReasonerArgs,
+    /// Simulated seconds charged per reasoner call (default: the config's reasoning_s, else 2,
+    /// a 7B model's latency on one consumer GPU; 0 charges nothing).
+    #[arg(long)]
+    reasoning_s: Option<f64>,
+}
+
+impl SearchReasonerArgs {
+    /// The reasoner, its spec, and the seconds charged per call (`--reasoning-s`, else the
+    /// config file's `reasoning_s`, else [`godhs_search::CHARGED_REASONING_S`]), from one reading
+    /// of the config file.
+    pub fn build(
+        &self,
+        transcript: Option<std::sync::Arc<godhs_reason::Transcript>>,
+    ) -> Result<(Box<dyn godhs_reason::Reasoner>, godhs_reason::ReasonerSpec, f64)> {
+        let file = self.reasoner.file()?;
+        let s = self
+            .reasoning_s
+            .unwrap_or(file.reasoner.reasoning_s.unwrap_or(godhs_search::CHARGED_REASONING_S));
+        if !(s.is_finite() && (0.0..=600.0).contains(&s)) {
+            return Err(input(format!(
+                "--reasoning-s {s} is out of range\n  fix: give simulated seconds per reasoner call from 0 to 600 (0 charges nothing)"
+            )));
+        }
+        let (reasoner, spec) = self.reasoner.build_from(&file, transcript)?;
+        Ok((reasoner, spec, s))
     }
 }
 

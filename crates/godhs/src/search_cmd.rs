@@ -12,7 +12,7 @@ use godhs_robot::segment_robot;
 use godhs_search::{account, search_explored, to_jsonl, SearchConfig, Strategy};
 
 use crate::sim_cmd::load_source;
-use crate::{input, write_output, ReasonerArgs, SceneSource};
+use crate::{input, write_output, SceneSource, SearchReasonerArgs};
 
 #[derive(Debug, Args)]
 pub(crate) struct SearchArgs {
@@ -26,7 +26,7 @@ pub(crate) struct SearchArgs {
     #[arg(long, default_value = "godhs")]
     pub strategy: String,
     #[command(flatten)]
-    pub reasoner: ReasonerArgs,
+    pub reasoner: SearchReasonerArgs,
     /// Seed of the simulator and of the random strategy.
     #[arg(long, default_value_t = 0)]
     pub seed: u64,
@@ -38,10 +38,6 @@ pub(crate) struct SearchArgs {
     /// next room's likeliest carrier).
     #[arg(long)]
     pub no_leftovers: bool,
-    /// Simulated seconds charged per reasoner call (default: the config's reasoning_s, else 2,
-    /// a 7B model's latency on one consumer GPU; 0 charges nothing).
-    #[arg(long)]
-    pub reasoning_s: Option<f64>,
     /// Budget of simulated search time, seconds.
     #[arg(long, default_value_t = 7200.0)]
     pub max_time_s: f64,
@@ -69,9 +65,8 @@ pub(crate) fn run(a: &SearchArgs) -> Result<ExitCode> {
     if a.max_time_s.is_nan() || a.max_time_s <= 0.0 {
         return Err(input("--max-time-s must be positive".into()));
     }
-    let reasoning_s = a.reasoner.reasoning_s(a.reasoning_s)?;
     let transcript = Arc::new(Transcript::default());
-    let (reasoner, _) = a.reasoner.build(Some(transcript))?;
+    let (reasoner, _, reasoning_s) = a.reasoner.build(Some(transcript))?;
     let scene = load_source(&a.source)?;
     let cfg = SearchConfig {
         strategy,

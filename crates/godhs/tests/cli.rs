@@ -850,6 +850,10 @@ fn three_merged_shards_equal_one_run_episode_by_episode() {
     refuse(&[&parts[0], &parts[1]], "shard 3/3 is missing");
     refuse(&[&parts[0], &parts[0], &parts[1], &parts[2]], "given twice");
     refuse(&[&whole], "run without --shard");
+    let broken = tmp("shard-broken");
+    std::fs::create_dir_all(&broken).unwrap();
+    std::fs::write(broken.join("episodes.jsonl"), "{\"house_no\": 0, trunc").unwrap();
+    refuse(&[&parts[0], &broken, &parts[2]], "episodes.jsonl:1: not JSON");
     let other = tmp("shard-other-seed");
     bench(&other, &["--shard", "2/3", "--seed", "7"]);
     refuse(&[&parts[0], &other, &parts[2]], "differ in seed");
