@@ -167,10 +167,22 @@ pub trait Robot {
     /// One step of exploration (Algorithm 1, lines 2-8): choose the next frontier goal on the
     /// robot's own map ([`crate::frontier::Frontier`]) and drive towards it, sensing on the way.
     fn explore_step(&mut self) -> ExploreStep;
-    /// Explores until no reachable frontier is left: [`explore_to_completion`] by default; a
-    /// simulator adds what only it knows (the reachable floor, hence coverage).
+    /// Explores until no reachable frontier is left: [`explore_to_completion`], scored with
+    /// [`Robot::exploration_areas`] where the robot knows them.
     fn explore(&mut self) -> ExplorationReport {
-        explore_to_completion(self)
+        let mut report = explore_to_completion(self);
+        if let Some((explored, reachable)) = self.exploration_areas() {
+            report.explored_free_m2 = explored;
+            report.reachable_free_m2 = reachable;
+            report.coverage = if reachable > 0.0 { explored / reachable } else { 1.0 };
+        }
+        report
+    }
+    /// What only a simulator knows about its map: the free floor the map knows, square metres,
+    /// within the floor the robot's footprint can reach from its start, and that reachable floor
+    /// (ground truth, for scoring exploration). A real robot answers `None`, the default.
+    fn exploration_areas(&self) -> Option<(f64, f64)> {
+        None
     }
     /// Carriers recognised so far, by track id.
     fn carriers(&self) -> Vec<CarrierSighting>;

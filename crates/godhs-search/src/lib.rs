@@ -94,6 +94,26 @@ pub fn search_robot<R: Robot, E>(
     target: &str,
     config: &SearchConfig,
 ) -> Result<SearchReport, SearchError> {
+    search_robot_observed(robot, explored, reasoner, target, config, None)
+}
+
+/// Told of every trace event as the search makes it, with the robot as it stands at that
+/// moment (its clock, its pose): a recording writes them down, a ROS 2 action sends them as
+/// feedback. Observing changes nothing in the search.
+pub trait SearchObserver {
+    /// One event, just made; `robot` is the robot the search drives.
+    fn event(&mut self, event: &Event, robot: &dyn Robot);
+}
+
+/// [`search_robot`], telling `observer` of each trace event as it is made.
+pub fn search_robot_observed<R: Robot, E>(
+    robot: &mut R,
+    explored: &Explored<E>,
+    reasoner: &dyn Reasoner,
+    target: &str,
+    config: &SearchConfig,
+    observer: Option<&mut dyn SearchObserver>,
+) -> Result<SearchReport, SearchError> {
     if target.trim().is_empty() {
         return Err(SearchError::EmptyTarget);
     }
@@ -104,6 +124,7 @@ pub fn search_robot<R: Robot, E>(
         reasoner,
         target,
         config,
+        observer.map(|o| o as &mut dyn SearchObserver),
     ))
 }
 

@@ -5,7 +5,7 @@ use godhs_robot::OccupancyMap;
 use godhs_robot::PandaModel;
 use godhs_robot::Referee;
 use godhs_robot::RobotSpec;
-use godhs_robot::{ActionError, ExplorationReport, ExploreStep, NavError, Robot, Travel};
+use godhs_robot::{ActionError, ExploreStep, NavError, Robot, Travel};
 use godhs_robot::{CameraPose, Detection};
 use godhs_robot::{CarrierObservation, CarrierSighting, DoorSighting, LogEntry};
 use godhs_scene::{Point2, Point3, Pose2};
@@ -48,8 +48,8 @@ impl Robot for Simulator {
         Simulator::explore_step(self)
     }
 
-    fn explore(&mut self) -> ExplorationReport {
-        Simulator::explore(self)
+    fn exploration_areas(&self) -> Option<(f64, f64)> {
+        Some(Simulator::exploration_areas(self))
     }
 
     fn carriers(&self) -> Vec<CarrierSighting> {

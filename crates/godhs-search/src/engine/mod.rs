@@ -56,6 +56,7 @@
 use std::collections::{BTreeMap, BTreeSet};
 use std::time::{Duration, Instant};
 
+use crate::SearchObserver;
 use godhs_plan::CarrierModel;
 use godhs_plan::{execute, ArmGuard, SensedWorld};
 use godhs_plan::{ChOrder, EeOrder, Planner};
@@ -118,6 +119,8 @@ struct Known {
 
 pub(crate) struct Engine<'a> {
     robot: &'a mut dyn Robot,
+    /// Told of each trace event as it is made, with the robot as it stands then.
+    observer: Option<&'a mut (dyn SearchObserver + 'a)>,
     /// The evaluator's handle: metrics and the Oracle only.
     referee: &'a Referee,
     /// What the robot sensed, as the planner sees it (rebuilt when perception tracks a new
@@ -161,13 +164,14 @@ pub(crate) struct Engine<'a> {
 }
 
 /// Runs one search on an explored simulator (see [`crate::search`]).
-pub(crate) fn run(
-    robot: &mut dyn Robot,
-    referee: &Referee,
+pub(crate) fn run<'a>(
+    robot: &'a mut dyn Robot,
+    referee: &'a Referee,
     exploration: (f64, f64, f64, u64),
-    reasoner: &dyn Reasoner,
+    reasoner: &'a dyn Reasoner,
     target: &str,
     cfg: &SearchConfig,
+    observer: Option<&'a mut (dyn SearchObserver + 'a)>,
 ) -> SearchReport {
     let planner = Planner::for_arm(&robot.spec(), robot.panda(), robot.arm_collision(), cfg.plan);
     let world = SensedWorld::of(&*robot);
@@ -189,6 +193,7 @@ pub(crate) fn run(
     let mut e = Engine {
         room_types: vec![String::new(); seg.rooms.len()],
         robot,
+        observer,
         referee,
         world,
         reasoner,
@@ -277,6 +282,9 @@ fn room_of(seg: &Segmentation, p: [f64; 2]) -> usize {
 
 impl Engine<'_> {
     fn push(&mut self, e: Event) {
+        if let Some(o) = self.observer.as_deref_mut() {
+            o.event(&e, &*self.robot);
+        }
         self.trace.push(e);
     }
 
