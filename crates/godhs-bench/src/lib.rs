@@ -55,10 +55,14 @@ pub use report::{
     choose_episodes, osr_chart, report_html, report_pictures, rooms_histogram, Picture,
 };
 pub use search::{
-    run_benchmark, run_house, HouseJob, Message, Provenance, Record, RunOptions, TIMED_OUT,
+    git_describe, run_benchmark, run_house, HouseJob, Message, Provenance, Record, RecordEpisodes,
+    RunOptions, TIMED_OUT,
 };
 pub use shard::{merge_shards, read_run_records, MergeError, Merged, Shard};
-pub use simulated::{explore_in_simulator, search_in_simulator, SimulatedError};
+pub use simulated::{
+    explore_in_simulator, search_explored_recorded, search_in_simulator,
+    search_in_simulator_recorded, SimulatedError,
+};
 pub use stats::{bootstrap, clustered, clustered_by_house, Estimate, RESAMPLES};
 pub use summary::{
     checks, summarize, summary_csv, summary_markdown, text_table, Failure, Group, Row, Summary,

@@ -12,6 +12,7 @@ use std::sync::mpsc;
 use std::time::Instant;
 
 use godhs_reason::Reasoner;
+use godhs_record::Recorder;
 use godhs_scene::AssetDatabase;
 use godhs_search::{explore_robot, search_explored, Metrics, Outcome, SearchConfig, Strategy};
 use godhs_sim::{SimConfig, Simulator};
@@ -19,6 +20,7 @@ use rayon::prelude::*;
 use serde::{Deserialize, Deserializer, Serialize};
 
 use crate::episodes::{house_seed, mix, pick_targets, Episode, HouseRef};
+use crate::simulated::search_explored_recorded;
 
 /// How the failure of a record that reached the wall-clock limit begins (`timed out: ...`).
 pub const TIMED_OUT: &str = "timed out";
@@ -62,17 +64,22 @@ fn null_is_infinite<'de, D: Deserializer<'de>>(d: D) -> Result<f64, D::Error> {
     Ok(Option::<f64>::deserialize(d)?.unwrap_or(f64::INFINITY))
 }
 
+/// `git describe --always --dirty` of the working directory, or `unknown`.
+pub fn git_describe() -> String {
+    std::process::Command::new("git")
+        .args(["describe", "--always", "--dirty"])
+        .output()
+        .ok()
+        .filter(|o| o.status.success())
+        .map(|o| String::from_utf8_lossy(&o.stdout).trim().to_owned())
+        .filter(|s| !s.is_empty())
+        .unwrap_or_else(|| "unknown".into())
+}
+
 impl Provenance {
     /// The provenance of this process (git revision, CPU).
     pub fn here(seed: u64, reasoner: &str, cache: &str, cfg: &SearchConfig, k: usize) -> Self {
-        let git = std::process::Command::new("git")
-            .args(["describe", "--always", "--dirty"])
-            .output()
-            .ok()
-            .filter(|o| o.status.success())
-            .map(|o| String::from_utf8_lossy(&o.stdout).trim().to_owned())
-            .filter(|s| !s.is_empty())
-            .unwrap_or_else(|| "unknown".into());
+        let git = git_describe();
         let cpu = std::fs::read_to_string("/proc/cpuinfo")
             .ok()
             .and_then(|t| {
@@ -143,6 +150,29 @@ pub struct RunOptions {
     pub seed: u64,
     /// The search settings every episode starts from (strategy and seed are set per episode).
     pub search: SearchConfig,
+    /// Episodes to record as MCAP files, if any.
+    pub record: Option<RecordEpisodes>,
+}
+
+/// Which episodes a benchmark records, and where: one MCAP file per episode and strategy,
+/// `DIR/episode-NNNNN-STRATEGY.mcap`, holding the search from where exploration left the robot
+/// (the explored map, then the search; see `godhs-record`). The recorded search is the
+/// episode's search: its record is the same, its wall time includes writing the file.
+#[derive(Debug, Clone, PartialEq)]
+pub struct RecordEpisodes {
+    /// The folder (it must exist).
+    pub dir: std::path::PathBuf,
+    /// The strategies whose episodes are recorded.
+    pub strategies: Vec<Strategy>,
+    /// Metadata written into every file beside the episode's own (git revision, reasoner).
+    pub metadata: std::collections::BTreeMap<String, String>,
+}
+
+impl RecordEpisodes {
+    /// The file of an episode's search with `strategy`.
+    pub fn path(&self, episode: usize, strategy: Strategy) -> std::path::PathBuf {
+        self.dir.join(format!("episode-{episode:05}-{}.mcap", strategy.as_str()))
+    }
 }
 
 /// What one house is to run: its reference, number, and (when rerunning a list) its episodes.
@@ -163,6 +193,8 @@ pub struct HouseJob {
 pub enum Message {
     /// One result.
     Record(Box<Record>),
+    /// Something to tell the user that is not a result (a recording that could not be written).
+    Note(String),
     /// A house is finished; `episodes` it ran (records = episodes x strategies).
     HouseDone {
         /// The house number.
@@ -262,9 +294,27 @@ pub fn run_house(
     for ep in &episodes {
         for &strategy in &opts.strategies {
             let cfg = SearchConfig { strategy, seed: ep.seed, ..opts.search.clone() };
+            let recorder =
+                opts.record.as_ref().filter(|r| r.strategies.contains(&strategy)).and_then(|r| {
+                    let mut meta = r.metadata.clone();
+                    meta.insert("house".into(), ep.name.clone());
+                    meta.insert("episode".into(), ep.episode.to_string());
+                    meta.insert("target".into(), ep.target.clone());
+                    meta.insert("strategy".into(), strategy.as_str().into());
+                    meta.insert("seed".into(), ep.seed.to_string());
+                    match Recorder::create(&r.path(ep.episode, strategy), &meta) {
+                        Ok(rec) => Some(rec),
+                        Err(e) => {
+                            send(Message::Note(format!("episode {}: {e}", ep.episode)));
+                            None
+                        }
+                    }
+                });
             let t = Instant::now();
-            let result = catch_unwind(AssertUnwindSafe(|| {
-                search_explored(&explored, reasoner, &ep.target, &cfg)
+            let result = catch_unwind(AssertUnwindSafe(|| match &recorder {
+                Some(rec) => search_explored_recorded(&explored, reasoner, &ep.target, &cfg, rec)
+                    .map(|(report, written)| (report, written.err())),
+                None => search_explored(&explored, reasoner, &ep.target, &cfg).map(|r| (r, None)),
             }));
             let wall_ms = t.elapsed().as_secs_f64() * 1e3;
             let mut rec = Record {
@@ -278,7 +328,10 @@ pub fn run_house(
                 explore_wall_ms,
             };
             match result {
-                Ok(Ok(report)) => {
+                Ok(Ok((report, unwritten))) => {
+                    if let Some(e) = unwritten {
+                        send(Message::Note(format!("episode {}: {e}", ep.episode)));
+                    }
                     if let Outcome::BudgetExhausted { budget } = &report.outcome {
                         if budget.starts_with("wall-time") {
                             rec.failure = Some(format!("{TIMED_OUT}: {budget}"));

@@ -4,7 +4,13 @@
 
 use godhs_reason::Reasoner;
 use godhs_scene::Scene;
-use godhs_search::{explore_robot, search_explored, Explored, SearchConfig, SearchReport};
+use std::path::PathBuf;
+
+use godhs_record::{RecordError, Recorder, RecordingRobot};
+use godhs_search::{
+    explore_robot, search_explored, search_robot_observed, Explored, SearchConfig, SearchError,
+    SearchReport,
+};
 use godhs_sim::{SimConfig, SimError, Simulator};
 
 /// Why a simulated search could not run.
@@ -34,4 +40,69 @@ pub fn search_in_simulator(
 ) -> Result<SearchReport, SimulatedError> {
     let explored = explore_in_simulator(scene, config.seed)?;
     Ok(search_explored(&explored, reasoner, target, config)?)
+}
+
+/// A search in the simulator that was recorded.
+#[derive(Debug)]
+pub struct RecordedSearch {
+    /// The search's report.
+    pub report: SearchReport,
+    /// The simulator as exploration left it.
+    pub explored: Explored<Simulator>,
+    /// Where the recording was written, or why it could not be (the search is not lost).
+    pub written: Result<PathBuf, RecordError>,
+}
+
+/// [`search_in_simulator`], recorded: exploration and search written to `recorder` (the true
+/// rooms drawn under `evaluation/`), which is then finished. The same search as without the
+/// recording.
+pub fn search_in_simulator_recorded(
+    scene: Scene,
+    reasoner: &dyn Reasoner,
+    target: &str,
+    config: &SearchConfig,
+    recorder: &Recorder,
+) -> Result<RecordedSearch, SimulatedError> {
+    let sim = Simulator::new(scene, SimConfig::default(), config.seed)?;
+    let referee = sim.referee();
+    recorder.draw_truth(&referee, sim.time_s());
+    let explored = explore_robot(RecordingRobot::new(sim, recorder), referee, config.seed);
+    let mut robot = explored.robot.clone();
+    let report = search_robot_observed(
+        &mut robot,
+        &explored,
+        reasoner,
+        target,
+        config,
+        Some(&mut &*recorder),
+    )?;
+    let written = recorder.finish(&robot);
+    let Explored { robot, referee, time_s, path_m, coverage, seed } = explored;
+    let explored = Explored { robot: robot.into_inner(), referee, time_s, path_m, coverage, seed };
+    Ok(RecordedSearch { report, explored, written })
+}
+
+/// The search of an explored scene, recorded to `recorder` from where exploration left the
+/// robot (the map as explored, then the search; the true rooms under `evaluation/`), which is
+/// then finished. The same search as [`search_explored`]; beside it, whether the recording
+/// was written (a recording that failed does not fail the search).
+pub fn search_explored_recorded(
+    explored: &Explored<Simulator>,
+    reasoner: &dyn Reasoner,
+    target: &str,
+    config: &SearchConfig,
+    recorder: &Recorder,
+) -> Result<(SearchReport, Result<PathBuf, RecordError>), SearchError> {
+    recorder.draw_truth(&explored.referee, explored.robot.time_s());
+    let mut robot = RecordingRobot::new(explored.robot.clone(), recorder);
+    let report = search_robot_observed(
+        &mut robot,
+        explored,
+        reasoner,
+        target,
+        config,
+        Some(&mut &*recorder),
+    )?;
+    let written = recorder.finish(&robot);
+    Ok((report, written))
 }

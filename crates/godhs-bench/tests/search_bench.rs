@@ -27,6 +27,7 @@ fn opts(strategies: &[Strategy], k: usize) -> RunOptions {
         targets_per_house: k,
         seed: 0,
         search: SearchConfig::default(),
+        record: None,
     }
 }
 

@@ -31,7 +31,8 @@
 //! let scene = godhs_scene::scene_from_str(&text, "flat.json")?;
 //! let sim = godhs_sim::Simulator::new(scene, godhs_sim::SimConfig::default(), 0)?;
 //! let referee = sim.referee();
-//! let mut rec = Recorder::create("run.mcap".as_ref(), &Default::default(), Some(&referee))?;
+//! let rec = Recorder::create("run.mcap".as_ref(), &Default::default())?;
+//! rec.draw_truth(&referee, 0.0);
 //! let explored = godhs_search::explore_robot(RecordingRobot::new(sim, &rec), referee, 0);
 //! let mut robot = explored.robot.clone();
 //! let report = godhs_search::search_robot_observed(&mut robot, &explored,

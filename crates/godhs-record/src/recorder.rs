@@ -80,12 +80,10 @@ fn channel<T: RosMessage>(
 
 impl Recorder {
     /// Creates the file at `path` and writes its header, channels and `metadata` (name `godhs`:
-    /// scene, target, strategy, reasoner, seed, revision, as the caller gives them). With
-    /// `referee`, the true rooms are drawn under `evaluation/` (ground truth, for people).
+    /// scene, target, strategy, reasoner, seed, revision, as the caller gives them).
     pub fn create(
         path: &Path,
         metadata: &BTreeMap<String, String>,
-        referee: Option<&Referee>,
     ) -> Result<Recorder, RecordError> {
         let create = |e: &dyn std::fmt::Display| RecordError::Create {
             path: path.to_owned(),
@@ -124,11 +122,13 @@ impl Recorder {
                 outcome: String::new(),
             }),
         };
-        if let Some(r) = referee {
-            let truth = crate::markers::true_rooms(r);
-            rec.write("/godhs/markers", 0.0, &truth);
-        }
         Ok(rec)
+    }
+
+    /// Draws the true rooms and their types under `evaluation/` (ground truth, for people
+    /// reading the recording; the search never sees them).
+    pub fn draw_truth(&self, referee: &Referee, t_s: f64) {
+        self.write("/godhs/markers", t_s, &crate::markers::true_rooms(referee));
     }
 
     /// Writes one message; the first failure is kept for [`Recorder::finish`] and later writes
@@ -162,6 +162,11 @@ impl Recorder {
         if let Err(e) = w.write_to_known_channel(&header, &data) {
             st.error = Some(e.to_string());
         }
+    }
+
+    /// The recording's path.
+    pub fn path(&self) -> &Path {
+        &self.path
     }
 
     /// The base (and, where given, the camera) at `t_s`.

@@ -29,7 +29,8 @@ fn record(path: &Path, target: &str) -> Vec<Event> {
     let referee = sim.referee();
     let mut meta = BTreeMap::new();
     meta.insert("target".to_owned(), target.to_owned());
-    let rec = Recorder::create(path, &meta, Some(&referee)).unwrap();
+    let rec = Recorder::create(path, &meta).unwrap();
+    rec.draw_truth(&referee, 0.0);
     let explored = explore_robot(RecordingRobot::new(sim, &rec), referee, 0);
     let mut robot = explored.robot.clone();
     let cfg = SearchConfig::default();
@@ -146,8 +147,7 @@ fn a_file_cut_short_is_read_as_far_as_it_goes() {
 
 #[test]
 fn a_path_that_cannot_be_written_is_refused_before_the_search() {
-    let e = Recorder::create(Path::new("/nonexistent-dir/run.mcap"), &BTreeMap::new(), None)
-        .unwrap_err();
+    let e = Recorder::create(Path::new("/nonexistent-dir/run.mcap"), &BTreeMap::new()).unwrap_err();
     let msg = e.to_string();
     assert!(msg.contains("/nonexistent-dir/run.mcap") && msg.contains("fix:"), "{msg}");
 }

@@ -7,6 +7,7 @@ use std::time::Instant;
 
 use anyhow::{Context, Result};
 use clap::Args;
+use godhs_bench::{git_describe, RecordEpisodes};
 use godhs_bench::{
     merge_shards, read_episodes, read_run_records, Episode, HouseRef, Shard, Summary,
 };
@@ -76,6 +77,15 @@ pub(crate) struct SearchBenchArgs {
     /// of a split run; `godhs bench merge` joins the parts.
     #[arg(long, value_name = "K/N")]
     pub shard: Option<String>,
+    /// Record each episode's search as an MCAP file of ROS 2 messages in this folder
+    /// (`episode-NNNNN-STRATEGY.mcap`; open them in Foxglove, read them with
+    /// `godhs record info`).
+    #[arg(long, value_name = "DIR")]
+    pub record_episodes: Option<PathBuf>,
+    /// The strategies whose episodes `--record-episodes` records, comma-separated (default:
+    /// every strategy of the run).
+    #[arg(long, requires = "record_episodes")]
+    pub record_strategies: Option<String>,
 }
 
 #[derive(Debug, Args)]
@@ -181,6 +191,41 @@ pub(crate) fn run_bench(a: &SearchBenchArgs) -> Result<ExitCode> {
         Some(s) => Some(Shard::parse(s).map_err(|e| input(format!("--shard {e}")))?),
         None => None,
     };
+    let record_strategies = match &a.record_strategies {
+        Some(list) => {
+            let chosen: Vec<Strategy> = list
+                .split(',')
+                .filter(|s| !s.trim().is_empty())
+                .map(Strategy::parse)
+                .collect::<Result<_, _>>()
+                .map_err(|e| input(format!("--record-strategies: {e}")))?;
+            if let Some(s) = chosen.iter().find(|s| !strategies.contains(s)) {
+                return Err(input(format!(
+                    "--record-strategies: {} is not among --strategies {}",
+                    s.as_str(),
+                    a.strategies
+                )));
+            }
+            chosen
+        }
+        None => strategies.clone(),
+    };
+    if let Some(dir) = &a.record_episodes {
+        std::fs::create_dir_all(dir).map_err(|e| {
+            input(format!(
+                "--record-episodes {}: cannot create the folder: {e}\n  fix: give a folder you may write to",
+                dir.display()
+            ))
+        })?;
+        let probe = dir.join(".godhs-write-probe");
+        std::fs::write(&probe, b"").map_err(|e| {
+            input(format!(
+                "--record-episodes {}: cannot write there: {e}\n  fix: give a folder you may write to",
+                dir.display()
+            ))
+        })?;
+        let _ = std::fs::remove_file(&probe);
+    }
     let (reasoner, spec, reasoning_s) = a.reasoner.build(None)?;
     let cache = if matches!(spec, ReasonerSpec::Replay(_)) { "replay" } else { "off" };
     let jobs = match shard {
@@ -205,6 +250,18 @@ pub(crate) fn run_bench(a: &SearchBenchArgs) -> Result<ExitCode> {
         targets_per_house: a.targets_per_house,
         seed: a.seed,
         search: base.clone(),
+        record: a.record_episodes.as_ref().map(|dir| RecordEpisodes {
+            dir: dir.clone(),
+            strategies: record_strategies.clone(),
+            metadata: [
+                ("git".to_owned(), git_describe()),
+                ("godhs_version".to_owned(), env!("CARGO_PKG_VERSION").to_owned()),
+                ("reasoner".to_owned(), reasoner.name().to_owned()),
+                ("reasoning_s_per_call".to_owned(), reasoning_s.to_string()),
+            ]
+            .into_iter()
+            .collect(),
+        }),
     };
     let mut provenance =
         Provenance::here(a.seed, reasoner.name(), cache, &base, a.targets_per_house);
@@ -254,6 +311,7 @@ pub(crate) fn run_bench(a: &SearchBenchArgs) -> Result<ExitCode> {
             }
             records.push(*rec);
         }
+        Message::Note(note) => bar.println(format!("note: {note}")),
         Message::HouseDone { episodes, .. } => {
             // Whole houses reach the files: a run cut short leaves complete lines.
             if let Err(e) = results.flush().and_then(|()| targets.flush()) {

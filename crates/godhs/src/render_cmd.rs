@@ -18,8 +18,12 @@ pub(crate) struct RenderArgs {
     #[command(flatten)]
     pub source: SceneSource,
     /// A trace written by `godhs search --trace` (the route, views, order and find are drawn).
-    #[arg(long)]
+    #[arg(long, conflicts_with = "record")]
     pub trace: Option<PathBuf>,
+    /// A recording written by `godhs search --record`: the trace it holds is drawn (the same
+    /// picture as from the trace file).
+    #[arg(long, value_name = "FILE.mcap")]
+    pub record: Option<PathBuf>,
     /// Seed of the exploration (default: the trace's, else 0).
     #[arg(long)]
     pub seed: Option<u64>,
@@ -46,7 +50,28 @@ pub(crate) fn run(a: &RenderArgs) -> Result<ExitCode> {
             }
             Some(events)
         }
-        None => None,
+        None => match &a.record {
+            Some(p) => {
+                let bytes = std::fs::read(p)
+                    .map_err(|e| input(format!("--record {}: cannot read it: {e}", p.display())))?;
+                let rec = godhs_record::read_recording(&bytes)
+                    .map_err(|e| input(format!("--record {}: {e}", p.display())))?;
+                if let Some(why) = &rec.truncated {
+                    eprintln!(
+                        "warning: --record {} is cut short ({why}); drawing what it holds",
+                        p.display()
+                    );
+                }
+                if rec.trace.is_empty() {
+                    return Err(input(format!(
+                        "--record {}: the recording holds no trace (/godhs/trace is empty)",
+                        p.display()
+                    )));
+                }
+                Some(rec.trace)
+            }
+            None => None,
+        },
     };
     let seed = a.seed.or_else(|| trace.as_deref().and_then(trace_seed)).unwrap_or(0);
     let scene = load_source(&a.source)?;

@@ -6,8 +6,13 @@ use std::sync::Arc;
 
 use anyhow::Result;
 use clap::Args;
-use godhs_bench::explore_in_simulator;
+use std::collections::BTreeMap;
+
+use godhs_bench::{
+    explore_in_simulator, git_describe, search_in_simulator_recorded, SimulatedError,
+};
 use godhs_reason::Transcript;
+use godhs_record::Recorder;
 use godhs_robot::segment_robot;
 use godhs_search::{account, search_explored, to_jsonl, SearchConfig, Strategy};
 
@@ -47,6 +52,10 @@ pub(crate) struct SearchArgs {
     /// Write the trace (JSON Lines) to this file.
     #[arg(long)]
     pub trace: Option<PathBuf>,
+    /// Record the search (exploration included) as an MCAP file of ROS 2 messages: map, tf,
+    /// detections, markers, decisions (open it in Foxglove; `godhs record info FILE`).
+    #[arg(long, value_name = "FILE.mcap")]
+    pub record: Option<PathBuf>,
     /// Draw the explored map and the route to this SVG file.
     #[arg(long)]
     pub svg: Option<PathBuf>,
@@ -68,6 +77,27 @@ pub(crate) fn run(a: &SearchArgs) -> Result<ExitCode> {
     let transcript = Arc::new(Transcript::default());
     let (reasoner, _, reasoning_s) = a.reasoner.build(Some(transcript))?;
     let scene = load_source(&a.source)?;
+    // The recording's file is created before the search, so a bad path costs nothing.
+    let recorder = match &a.record {
+        Some(path) => {
+            let meta: BTreeMap<String, String> = [
+                ("scene", a.source.scene.display().to_string()),
+                ("target", a.target.clone()),
+                ("strategy", strategy.as_str().to_owned()),
+                ("reasoner", reasoner.name().to_owned()),
+                ("seed", a.seed.to_string()),
+                ("reasoning_s_per_call", reasoning_s.to_string()),
+                ("max_time_s", a.max_time_s.to_string()),
+                ("git", git_describe()),
+                ("godhs_version", env!("CARGO_PKG_VERSION").to_owned()),
+            ]
+            .into_iter()
+            .map(|(k, v)| (k.to_owned(), v))
+            .collect();
+            Some(Recorder::create(path, &meta).map_err(|e| input(format!("--record {e}")))?)
+        }
+        None => None,
+    };
     let cfg = SearchConfig {
         strategy,
         seed: a.seed,
@@ -78,17 +108,27 @@ pub(crate) fn run(a: &SearchArgs) -> Result<ExitCode> {
         max_reasoner_calls: a.max_calls,
         ..SearchConfig::default()
     };
-    let explored = match explore_in_simulator(scene, cfg.seed) {
-        Ok(x) => x,
-        Err(e) => {
-            return Err(input(format!(
-                "{}: {e}\n  fix: move the scene's robot_start onto free floor",
-                a.source.scene.display()
-            )))
+    let start_error = |e: &dyn std::fmt::Display| {
+        input(format!(
+            "{}: {e}\n  fix: move the scene's robot_start onto free floor",
+            a.source.scene.display()
+        ))
+    };
+    let (report, explored, recorded) = match &recorder {
+        Some(rec) => {
+            match search_in_simulator_recorded(scene, reasoner.as_ref(), &a.target, &cfg, rec) {
+                Ok(r) => (r.report, r.explored, Some(r.written)),
+                Err(SimulatedError::Sim(e)) => return Err(start_error(&e)),
+                Err(SimulatedError::Search(e)) => return Err(input(e.to_string())),
+            }
+        }
+        None => {
+            let explored = explore_in_simulator(scene, cfg.seed).map_err(|e| start_error(&e))?;
+            let report = search_explored(&explored, reasoner.as_ref(), &a.target, &cfg)
+                .map_err(|e| input(e.to_string()))?;
+            (report, explored, None)
         }
     };
-    let report = search_explored(&explored, reasoner.as_ref(), &a.target, &cfg)
-        .map_err(|e| input(e.to_string()))?;
     if let Some(p) = &a.trace {
         write_output(Some(p), &to_jsonl(&report.trace))?;
     }
@@ -101,5 +141,12 @@ pub(crate) fn run(a: &SearchArgs) -> Result<ExitCode> {
     } else {
         write_output(None, &account(&report))?;
     }
-    Ok(ExitCode::SUCCESS)
+    match recorded {
+        Some(Err(e)) => Err(anyhow::anyhow!(e)),
+        Some(Ok(path)) => {
+            eprintln!("recorded: {}", path.display());
+            Ok(ExitCode::SUCCESS)
+        }
+        None => Ok(ExitCode::SUCCESS),
+    }
 }

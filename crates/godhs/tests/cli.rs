@@ -873,3 +873,123 @@ fn three_merged_shards_equal_one_run_episode_by_episode() {
         assert!(stderr(&o).contains("--shard"), "{bad}: {}", stderr(&o));
     }
 }
+
+#[test]
+fn a_search_is_recorded_read_back_and_refused_where_it_cannot_be_written() {
+    let path = tmp("flat.mcap");
+    let p = path.to_str().unwrap();
+    let o =
+        godhs(&["search", "--scene", "examples/flat.json", "--target", "orange", "--record", p]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let o = godhs(&["record", "info", p]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let info = stdout(&o);
+    for want in ["state:     complete", "/tf", "/map", "/godhs/markers", "outcome: found"] {
+        assert!(info.contains(want), "{want}: {info}");
+    }
+    // a copy cut short is reported as such, with what it holds
+    let bytes = std::fs::read(&path).unwrap();
+    let cut = tmp("cut.mcap");
+    std::fs::write(&cut, &bytes[..bytes.len() / 2]).unwrap();
+    let o = godhs(&["record", "info", "--json", cut.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let v: serde_json::Value = serde_json::from_str(&stdout(&o)).unwrap();
+    assert!(v["truncated"].is_string(), "{v}");
+    assert_eq!(v["metadata"]["godhs"]["target"], "orange");
+    // not a recording at all
+    let o = godhs(&["record", "info", "examples/flat.json"]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(stderr(&o).contains("not an MCAP file"), "{}", stderr(&o));
+    // a path that cannot be written: refused before the search, which prints nothing
+    let o = godhs(&[
+        "search",
+        "--scene",
+        "examples/flat.json",
+        "--target",
+        "orange",
+        "--record",
+        "/nonexistent-dir/run.mcap",
+    ]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(stderr(&o).contains("--record /nonexistent-dir/run.mcap"), "{}", stderr(&o));
+    assert!(stdout(&o).is_empty(), "{}", stdout(&o));
+    let o = godhs(&[
+        "render",
+        "--scene",
+        "examples/flat.json",
+        "--record",
+        p,
+        "--trace",
+        p,
+        "--out",
+        "x.svg",
+    ]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+}
+
+#[test]
+fn bench_search_records_the_chosen_strategies_episodes_and_changes_no_result() {
+    let scene = tmp("rec-scene.json");
+    let o = godhs(&[
+        "scene",
+        "generate",
+        "--rooms",
+        "2",
+        "--seed",
+        "3",
+        "--out",
+        scene.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let run = |out: &Path, extra: &[&str]| {
+        let mut args = vec![
+            "bench",
+            "search",
+            "--houses",
+            scene.to_str().unwrap(),
+            "--strategies",
+            "godhs,coverage",
+            "--targets-per-house",
+            "2",
+            "--no-pictures",
+            "--threads",
+            "1",
+            "--out",
+            out.to_str().unwrap(),
+        ];
+        args.extend(extra);
+        godhs(&args)
+    };
+    let (plain, recorded, files) = (tmp("rec-plain"), tmp("rec-recorded"), tmp("rec-files"));
+    let o = run(&plain, &[]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let files_arg = files.to_str().unwrap();
+    let o = run(&recorded, &["--record-episodes", files_arg, "--record-strategies", "godhs"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let mut names: Vec<String> = std::fs::read_dir(&files)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    names.sort();
+    assert_eq!(names, ["episode-00000-godhs.mcap", "episode-00001-godhs.mcap"]);
+    let o = godhs(&["record", "info", files.join(&names[0]).to_str().unwrap()]);
+    assert!(stdout(&o).contains("state:     complete"), "{}", stdout(&o));
+    let results = |dir: &Path| -> Vec<serde_json::Value> {
+        std::fs::read_to_string(dir.join("episodes.jsonl"))
+            .unwrap()
+            .lines()
+            .map(|l| {
+                let mut v: serde_json::Value = serde_json::from_str(l).unwrap();
+                // wall-clock fields differ from run to run
+                let m = v["metrics"].as_object_mut().unwrap();
+                m.retain(|k, _| !k.starts_with("wall_"));
+                serde_json::json!([v["episode"], v["strategy"], v["outcome"], v["metrics"]])
+            })
+            .collect()
+    };
+    assert_eq!(results(&plain), results(&recorded), "recording changes no result");
+    let o =
+        run(&tmp("rec-bad"), &["--record-episodes", files_arg, "--record-strategies", "oracle"]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(stderr(&o).contains("not among --strategies"), "{}", stderr(&o));
+}
