@@ -50,7 +50,9 @@ pub use reference::{
     brute_force, euclidean, path_reference, reference_sum, spanning_tree, subset_program,
     PathReference, REFERENCE_BRUTE_FORCE_MAX, REFERENCE_EXACT_MAX,
 };
-pub use render::{explore_and_render, render_svg, trace_seed};
+pub use render::{
+    explore_and_render, render_svg, render_svg_with, trace_seed, RenderOptions, RENDER_HEADER_PX,
+};
 pub use report::{
     choose_episodes, osr_chart, report_html, report_pictures, rooms_histogram, Picture,
 };

@@ -10,7 +10,7 @@
 //!   its rooms' probabilities: the chance that the item is in some room of that type, so that a
 //!   house's three bedrooms together outweigh its one kitchen. A reasoner that gives no
 //!   probabilities ranks types by their first room in its order. The row "types asked once"
-//!   asks SortRooms once over the distinct types instead (the figure before December 16, 2026);
+//!   asks SortRooms once over the distinct types instead;
 //!   the "per room" frequency baseline (column `FREQ. x COUNT`) knows how many items a room of
 //!   each type holds on average and how many rooms of each type the house has;
 //! - carrier: rank of its true carrier's type among the distinct carrier types of its room: MRR,

@@ -255,6 +255,9 @@ fn the_search_picture_is_stable() {
     assert!(svg.contains("#d62728"), "the search route is drawn");
     assert!(svg.contains("target found"));
     assert!(svg.contains("(true: kitchen)") || svg.contains("(true: Kitchen)"), "true room types");
+    for legend in ["search route", "view: chassis pose, camera", "target found", "1 m"] {
+        assert!(svg.contains(legend), "the legend names {legend}");
+    }
     // The map cells (thousands of rects, the simulator's own drawing) are left out of the
     // snapshot; every other element (rooms, walls, doors, routes, poses, order, find) is in.
     let overlay: String =
@@ -274,14 +277,19 @@ fn the_png_has_the_svg_size_and_known_pixels() {
         head[at..].split('"').next().unwrap().parse().unwrap()
     };
     assert_eq!((img.width(), img.height()), (attr("width"), attr("height")));
-    // The top-left corner is the background (#f4f4f4): outside the house, never mapped.
+    // The title strip is white; the map's top-left corner below it is the background
+    // (#f4f4f4): outside the house, never mapped.
     let c = img.pixel(0, 0).unwrap();
+    assert_eq!((c.red(), c.green(), c.blue()), (0xff, 0xff, 0xff));
+    let top = godhs_bench::RENDER_HEADER_PX as u32;
+    let c = img.pixel(0, top + 1).unwrap();
     assert_eq!((c.red(), c.green(), c.blue()), (0xf4, 0xf4, 0xf4));
     // The middle of a wall is drawn black.
     let e = flat_explored();
     let px = godhs_sim::to_px(&e.robot);
     let wall = godhs_sim::wall_pieces(e.robot.scene()).into_iter().next().unwrap();
     let (x, y) = px((wall.a.x + wall.b.x) / 2.0, (wall.a.y + wall.b.y) / 2.0);
+    let y = y + godhs_bench::RENDER_HEADER_PX;
     let w = img.pixel(x.round() as u32, y.round() as u32).unwrap();
     assert!(w.red() < 0x40 && w.green() < 0x40 && w.blue() < 0x40, "{w:?} at {x},{y}");
 }

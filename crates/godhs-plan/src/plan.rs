@@ -112,7 +112,7 @@ impl Default for PlanConfig {
 }
 
 impl PlanConfig {
-    /// The planner as it was before whole-arm collision checking (December 18, 2026): no arm
+    /// The planner as it was before whole-arm collision checking landed (issue 28): no arm
     /// collision checks, 3 rounds, no chassis tries beyond the greedy cover's. For before and
     /// after figures only: its views may drive the arm into the furniture.
     pub fn without_arm_collisions() -> Self {

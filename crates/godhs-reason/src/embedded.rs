@@ -5,81 +5,36 @@
 //! `scripts/build-knowledge.py` from Housekeep, BEHAVIOR BDDL and TidyBot (all MIT; never from
 //! ProcTHOR or iTHOR, which are what it is scored on).
 //!
-//! Vocabulary: a label is normalised to plain words ([`crate::clean::normalize_label`]); then, in
-//! order, the phrase, its singular, the words written as one (`basket ball`), our synonym table,
-//! the WordNet-hypernym lexicon, then what comes before "for" (`pan for cooking`), then the same
-//! for its head noun (last words) are tried until one names a concept the table at hand knows.
-//! The lexicon also maps labels with no annotated ancestor to pooled concepts (the mean of the
-//! annotated objects of their kind: binoculars with the instruments; see
-//! `knowledge/README.md`). Labels that resolve to nothing get an uninformed answer, flagged in
-//! the provenance. `godhs ask` prints how the target resolved.
+//! Vocabulary: a label is normalised to plain words ([`crate::clean::normalize_label`]) and
+//! loses its instance numbers (`chair-diningtable-6` is a `chair diningtable`); then, in order,
+//! the phrase, its singular, the words written as one (`basket ball`), our synonym table
+//! ([`LABEL_SYNONYMS`]), the WordNet-hypernym lexicon, what comes before "for" (`pan for
+//! cooking`), and the same for its head noun are tried until one names a concept the table at
+//! hand knows. The lexicon also maps labels with no annotated ancestor to pooled concepts (the
+//! mean of the annotated objects of their kind; `knowledge/README.md`). A label that resolves to
+//! nothing gets an uninformed answer, flagged in the provenance.
 //!
 //! Probabilities (each argsorted for the ranking, ties in input order):
-//! - P(room type | target): the table's mixed distribution, with the shares of room types the
-//!   house lacks passed on to the types that take over their role ([`ROOM_AFFINITY`]: a study's
-//!   to the bedroom and the living room), plus 0.02 times the room prior (the mean of those
-//!   distributions over all objects, which breaks ties) plus 0.002, renormalised over the
-//!   candidates (eq. 2); a target that resolves to nothing gets the prior alone. Renormalising
-//!   alone threw those shares away: a pencil known from studies and children's rooms was
-//!   ranked by the tie-breaker. With the vocabulary fixes of the same day (soap, toothpaste,
-//!   WordNet senses), val room top-1 (types asked once) rose from 0.469 to 0.487. A room's
-//!   contents do not enter: weighing a room by the places it offers the target made the search
-//!   worse (README, "The embedded reasoner").
+//! - P(room type | target): the table's distribution, the shares of room types the house lacks
+//!   passed on to the types that take over their role ([`ROOM_AFFINITY`]), plus 0.02 times the
+//!   room prior plus 0.002, renormalised over the candidates (eq. 2).
 //! - P(room type | observed objects) (eq. 1): every object votes with its posterior over the
-//!   candidate rooms (likelihoods from the room inventories with add-0.5 smoothing, uniform
-//!   prior), weighted by its informativeness (one minus the normalised entropy of that
-//!   posterior); the votes are summed and renormalised. Naive Bayes (the product) let one
-//!   object common in another room outvote the rest (a painting made a kitchen a bedroom);
-//!   the vote raised InferRoom accuracy on the val houses from 0.874 to 0.975.
-//! - P(carrier | target, room): 0.5 P(receptacle | target, present) + 0.5 of the receptacle
-//!   prior given what is present ([`PRIOR_SHARE`]); each term is renormalised over the kinds
-//!   of receptacle the candidates resolve to, so it says which of *these* receptacles. The
-//!   prior: in a room of a type the tables know, 0.8 P(receptacle | room) + 0.2
-//!   P(receptacle) ([`ROOM_SHARE`]), elsewhere (a house-wide ranking, an unknown room type)
-//!   P(receptacle). P(receptacle | room) is the share of what people put in that kind of room
-//!   that goes on or in that receptacle, whatever the object (`room_receptacle.tsv`: a toilet
-//!   takes 6% of a bathroom's, a bed 22% of a bedroom's); P(receptacle) how often the receptacle
-//!   holds anything at all. A target none of whose receptacles is present gets the prior alone.
-//!   Without the renormalisation (0.35 P(receptacle | target) + 0.65 prior, December 16), a
-//!   vase, which people put on counters and shelves and then tables, was looked for on a
-//!   bedroom's bed before its table: its small shares of the present receptacles lost to the
-//!   bed's room share (search on the ProcTHOR train houses, per episode: GODHS -0.61 [-0.88,
-//!   -0.35], flat -0.92, godhs-plus -0.98; carrier MRR 0.647 -> 0.665; shares 0.35 and 0.65:
-//!   -0.39 and -0.41; smoothing the target's term with the prior lowered the MRR).
-//!   Before the room term (0.8 P(receptacle | target) + 0.2 P(receptacle)), a soap bar's
-//!   bathroom ranked its toilet below a bucket the tables do not know, as no source puts soap
-//!   on a toilet. The room term was chosen on the ProcTHOR train houses, before the
-//!   renormalisation (GODHS OSR
-//!   27.2% -> 22.4%; prior share 0.5: 22.8%, 0.8: 22.3%; room share 0.5 at a prior share of
-//!   0.2: 24.8%; without the target's term at all, 22.3%: on these houses where a thing lies
-//!   follows the room's receptacles more than the thing; the term still lifts the eval's
-//!   carrier MRR, 0.645 to 0.647). Bayes' rule with the target and the room independent given
-//!   the receptacle, P(r | t) P(r | room) / P(r) with P(r | t) smoothed by P(r), scored the
-//!   eval better (carrier MRR 0.667 at smoothing 0.35) but searched worse (23.1%, per episode
-//!   +0.75 [+0.17, +1.34] against the mixture; 0.5: 23.0%): where the room's big receptacles
-//!   hold things the tables never tie to the target, the product all but rules them out. The
-//!   scores are shared equally by the candidates that resolve to the same
-//!   receptacle (six chairs share the chair's score, as the tables give it per kind
-//!   of receptacle; each taking it whole made a dining room's chairs outrank its table: GODHS
-//!   OSR per episode -1.02 [-1.61, -0.48] on the val houses, -0.38 [-0.84, +0.09] on train).
-//!   Only within a room: a house-wide ranking ([`HOUSE`], the flat strategy and godhs-plus's
-//!   prior) has no room to share within, and sharing across the house made both worse (val
-//!   OSR flat +1.9, godhs-plus +0.9; both of these sharing rules were decided on val, the
-//!   development split, the first also re-measured on train). Carriers that resolve to no receptacle get a floor of
-//!   0.002 (eq. 3). Rooms do not share: a house's second bedroom holds as much as its first
-//!   (README, "The embedded reasoner").
-//! - ClassifyCarrier keeps the carriers scoring at least a twentieth of the best
-//!   ([`CLASSIFY_KEEP`]; the paper uses no numeric threshold; this keeps the plausible ones and
-//!   drops paintings and lamps), and ReasonFeatures the features scoring at least half the best
-//!   ([`FEATURES_KEEP`]). Chosen by the search benchmark on the first 40 ProcTHOR train houses
-//!   with the knowledge of December 2026 (OSR of GODHS: keep 0.1 33.5%, 0.05 30.7%, 0.02 30.9%,
-//!   0.01 30.4%, all within their intervals below 0.1; features at 0.25 31.7%, all 35.0%);
-//!   re-checked on the 100 train houses after the renormalisation (per episode against 0.05:
-//!   0.025 +0.47 [+0.36, +0.59], 0.1 +0.29 [-0.16, +0.81]).
-//! - Labels lose their instance numbers before resolution (`chair-diningtable-6` is a
-//!   `chair diningtable`, whose head noun `diningtable` is a table).
+//!   candidate rooms (likelihoods from the room inventories, add-0.5 smoothing, uniform prior),
+//!   weighted by one minus the normalised entropy of that posterior; votes summed and
+//!   renormalised.
+//! - P(carrier | target, room): [`PRIOR_SHARE`] of the receptacle prior beside P(receptacle |
+//!   target), each renormalised over the kinds of receptacle present; the prior, in a room of a
+//!   known type, is [`ROOM_SHARE`] of P(receptacle | room) and the rest P(receptacle), elsewhere
+//!   P(receptacle). Candidates of the same kind share its score within a room (six chairs share
+//!   the chair's); a house-wide ranking ([`HOUSE`]) does not share. Carriers that resolve to no
+//!   receptacle get 0.002 (eq. 3).
+//! - ClassifyCarrier keeps the carriers scoring at least [`CLASSIFY_KEEP`] of the best;
+//!   ReasonFeatures the features scoring at least [`FEATURES_KEEP`] of the best.
 //! - P(feature | carrier): the receptacle's feature counts plus 0.5 each, over the carrier's
-//!   features; an unknown carrier gets the prior [`FEATURE_PRIOR`].
+//!   features; an unknown carrier gets [`FEATURE_PRIOR`].
+//!
+//! The constants were chosen on the ProcTHOR train houses, each doc naming the figure; the
+//! alternatives tried and their measurements are in `docs/experiments/embedded-reasoner.md`.
 
 use std::collections::BTreeMap;
 use std::sync::LazyLock;
@@ -140,9 +95,8 @@ pub const FEATURES_KEEP: f64 = 0.5;
 /// the sources' name for the kind of thing it is (a mug is a cup, a nightstand a small cabinet, a
 /// rubber duck a toy animal), or a general word to the one narrower name the sources know it by
 /// (a sandwich to their club sandwich). Words were added where a label was not understood, never
-/// because a mapping scored better; entries that named a different thing (a garbage bag as a
-/// trash can, a game controller as a remote control, a camera lens as a camera, any telephone
-/// as a smartphone) were dropped in December 2026.
+/// because a mapping scored better, and an entry that names a different thing (a garbage bag as
+/// a trash can) does not belong here.
 pub const LABEL_SYNONYMS: &[(&str, &str)] = &[
     ("refrigerator", "fridge"),
     ("counter top", "counter"),

@@ -10,7 +10,7 @@
 //! threads inside). llama.cpp's own logging is switched off.
 //!
 //! Build: `cmake` and `clang` (bindgen) from Debian; the workspace's `.cargo/config.toml` turns
-//! on AVX2/FMA/F16C for ggml (x86-64-v3), see the README's "A language model offline".
+//! on AVX2/FMA/F16C for ggml (x86-64-v3), see docs/reasoners.md, "A language model offline".
 
 use std::num::NonZeroU32;
 use std::path::Path;

@@ -51,8 +51,8 @@ const REASON_FEATURES: &str = include_str!("../templates/lm/reason-features.txt"
 /// The model's exponent in the product of `embedded+lm:`, by query kind (InferRoom, SortRooms,
 /// ClassifyCarrier, SortCarriers, ReasonFeatures): chosen on the 100 ProcTHOR *train* houses
 /// with SmolLM2-135M among 1, 0.5 and 0.25 as the best per level (features gain least); the val
-/// houses only report. Chosen again for the tables of December 2026 (SortRooms 1 -> 0.5: train
-/// room top-1 0.470 at 1, 0.491 at 0.5, 0.482 at 0.25, the tables alone 0.477).
+/// houses only report. Re-chosen for the current tables (SortRooms 1 -> 0.5: train room top-1
+/// 0.470 at 1, 0.491 at 0.5, 0.482 at 0.25, the tables alone 0.477; `docs/experiments/lm-scorer.md`).
 pub const DEFAULT_LM_WEIGHTS: [f64; 5] = [0.5, 0.5, 0.5, 0.5, 0.25];
 
 /// Most objects named in an InferRoom prefix (the most frequent first; keeps prompts short).

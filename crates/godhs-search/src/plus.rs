@@ -24,15 +24,10 @@
 //! - *Probabilities* from the reasoner. InferRoom types the rooms; SortRooms ranks them, one
 //!   house-wide SortCarriers ranks every carrier, and one SortCarriers per room (with the room's
 //!   inferred type) ranks the room's carriers. A carrier's prior mixes the two views:
-//!   `p(c) = (1 - w) P_house(c) + w P_room(r(c)) P_in(c | r(c))`, `w` = [`ROOM_SHARE`] (0.8,
-//!   chosen on 40 train houses: OSR 31.7% at 0.5, 31.1% at 0.8, 31.2% at 1; search time 295,
-//!   279, 285 s; with the per-room ranking, on the 100 train houses, 0.95 and 1 were within
-//!   their intervals of 0.8: -0.6 [-1.3, +0.1] and -0.6 [-1.4, +0.2] points). `P_in` is the
-//!   per-room answer's probability where it gave them, else the carrier's house-wide share
-//!   renormalised over its room (for reasoners without probabilities, and one-carrier rooms).
-//!   The per-room ranking is the embedded reasoner's room-aware one (what people put on each
-//!   receptacle in that kind of room); before it, the house-wide share renormalised was used
-//!   throughout (train OSR 28.1% -> 24.5%, per episode -3.6 [-4.8, -2.4]).
+//!   `p(c) = (1 - w) P_house(c) + w P_room(r(c)) P_in(c | r(c))`, `w` = [`ROOM_SHARE`] (chosen
+//!   on the train houses; its doc names the figures). `P_in` is the per-room answer's
+//!   probability where it gave them, else the carrier's house-wide share renormalised over its
+//!   room (for reasoners without probabilities, and one-carrier rooms).
 //!   ReasonFeatures splits a carrier's mass over its features, asked when the carrier first
 //!   comes up (until then the split is [`FEATURE_PRIOR`]); features it leaves out keep
 //!   [`LEFT_OUT_SHARE`] of the mass between them. Reasoners that give probabilities (the embedded
@@ -43,12 +38,8 @@
 //!   if the carrier was not scanned yet, the expected views of the feature ([`VIEWS`]) times the
 //!   arm move and capture, and opening and closing for an inside.
 //! - *Misses*: one probability for every look ([`crate::SearchConfig::miss_probability`],
-//!   default 0.05: the simulator's detector sees whatever is in view, so a look misses only an
-//!   item the planned views leave out, and an item is seen from any of its points while the
-//!   views cover about 90% of a feature's points. Chosen on the 100 ProcTHOR train houses with
-//!   godhs-plus alone: OSR 29.6 / 29.3 / 29.4 / 29.9 / 30.3% and search time 277 / 273 / 272 /
-//!   278 / 278 s at 0 / 0.02 / 0.05 / 0.1 / 0.2 (the default before); the intervals are about
-//!   +-2 points).
+//!   default 0.05, chosen on the train houses: the simulator's detector sees whatever is in
+//!   view, so a look misses only an item the planned views leave out).
 //!
 //! # The choice
 //!
@@ -72,7 +63,8 @@
 pub use godhs_reason::FEATURE_PRIOR;
 
 /// Weight of the room view in a carrier's prior (the rest is the house-wide SortCarriers). Tuned
-/// on ProcTHOR train by godhs-plus's OSR (module docs: 40 houses chose it, 100 re-checked it).
+/// on ProcTHOR train by godhs-plus's OSR: 40 houses chose it (OSR 31.7% at 0.5, 31.1% at 0.8,
+/// 31.2% at 1), 100 re-checked it (`docs/experiments/search.md`).
 pub const ROOM_SHARE: f64 = 0.8;
 
 /// Share of a carrier's mass left to the features ReasonFeatures did not choose. This and the

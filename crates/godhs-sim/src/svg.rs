@@ -32,7 +32,8 @@ pub fn to_px(sim: &Simulator) -> impl Fn(f64, f64) -> (f64, f64) {
 }
 
 /// The opening tag and the map layers of [`map_svg`], left open for more layers: the route
-/// when `trail`, and room labels from `room_names` (by segmented room) instead of `room N`.
+/// when `trail`, and room labels from `room_names` (by segmented room) instead of `room N`
+/// (an empty name draws no label: the caller places its own).
 pub fn map_layers(
     sim: &Simulator,
     seg: Option<&Segmentation>,
@@ -123,6 +124,9 @@ pub fn map_layers(
             let name = room_names
                 .and_then(|n| n.get(r.id))
                 .map_or_else(|| format!("room {}", r.id), |n| xml(n));
+            if name.is_empty() {
+                continue;
+            }
             let _ = writeln!(
                 s,
                 r#"<text x="{:.1}" y="{:.1}" font-family="sans-serif" font-size="14">{name}</text>"#,

@@ -5,7 +5,7 @@ use std::process::ExitCode;
 
 use anyhow::{Context, Result};
 use clap::Args;
-use godhs_bench::{render_svg, trace_seed};
+use godhs_bench::{render_svg_with, trace_seed, RenderOptions};
 use godhs_robot::segment_robot;
 use godhs_search::{from_jsonl, Event};
 use godhs_sim::{SimConfig, Simulator};
@@ -27,6 +27,9 @@ pub(crate) struct RenderArgs {
     /// Seed of the exploration (default: the trace's, else 0).
     #[arg(long)]
     pub seed: Option<u64>,
+    /// Label every recognised carrier with the detector's label.
+    #[arg(long)]
+    pub labels: bool,
     /// The picture: FILE.svg, or FILE.png (rasterised with resvg).
     #[arg(long)]
     pub out: PathBuf,
@@ -99,7 +102,8 @@ pub(crate) fn run(a: &RenderArgs) -> Result<ExitCode> {
             );
         }
     }
-    let svg = render_svg(&sim, &seg, trace.as_deref());
+    let opts = RenderOptions { carrier_labels: a.labels };
+    let svg = render_svg_with(&sim, &seg, trace.as_deref(), opts);
     if png {
         let bytes = godhs_bench::svg_to_png(&svg).map_err(|e| anyhow::anyhow!(e))?;
         std::fs::write(&a.out, bytes)

@@ -887,6 +887,22 @@ fn a_search_is_recorded_read_back_and_refused_where_it_cannot_be_written() {
     for want in ["state:     complete", "/tf", "/map", "/godhs/markers", "outcome: found"] {
         assert!(info.contains(want), "{want}: {info}");
     }
+    // the picture from the recording, carriers labelled
+    let svg = tmp("from-record.svg");
+    let o = godhs(&[
+        "render",
+        "--scene",
+        "examples/flat.json",
+        "--record",
+        p,
+        "--labels",
+        "--out",
+        svg.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let drawing = std::fs::read_to_string(&svg).unwrap();
+    assert!(drawing.contains(">fridge</tspan>"), "carrier labels");
+    assert!(drawing.contains("orange: godhs"), "the title from the recorded trace");
     // a copy cut short is reported as such, with what it holds
     let bytes = std::fs::read(&path).unwrap();
     let cut = tmp("cut.mcap");

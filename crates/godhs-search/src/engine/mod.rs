@@ -10,10 +10,8 @@
 //!
 //! - **godhs** (Algorithm 1): InferRoom for every segmented room from the carriers seen in it;
 //!   SortRooms; for each room: enter it, ClassifyCarrier on the carriers seen there, focus-scan
-//!   each chosen carrier (each time the nearest not yet scanned: in the classifier's order the
-//!   robot zigzagged across the room; on the 100 train houses the nearest-first tour took 16.4 s
-//!   [11.9, 22.1] and 6.9 m off an episode, OSR -0.14 [-0.74, +0.37]), SortCarriers; for each carrier: ReasonFeatures among the features its
-//!   structure offers; look at each chosen feature in order. *Dynamic updates* (Sec. III-A), when
+//!   each chosen carrier (each time the nearest not yet scanned), SortCarriers; for each
+//!   carrier: ReasonFeatures among the features its structure offers; look at each chosen feature in order. *Dynamic updates* (Sec. III-A), when
 //!   [`SearchConfig::dynamic`] holds: carriers first detected during inspection views join their
 //!   room's list (ClassifyCarrier is asked about them); after each searched carrier whose room
 //!   still has candidates, SortCarriers is asked again over the remaining and new candidates;
@@ -22,10 +20,7 @@
 //!   rooms nearest first (navigation distance to each room's entry from where the robot is), so
 //!   that rooms the reasoner ranks alike (two bedrooms, for a reasoner that knows room types)
 //!   come in the order that drives less: the embedded reasoner breaks ties in input order.
-//!   Asked in room-id order before (December 16), GODHS on the 100 ProcTHOR train houses
-//!   searched as much (OSR per episode -0.11 [-0.35, +0.13]) in less time (-8.8 s [-15.6, -2.0])
-//!   and a shorter path (-4.0 m [-6.3, -1.8]); on the val houses the time saved is not
-//!   confirmed (-0.7 s [-8.7, +7.2]; OSR +0.25 [-0.06, +0.55]).
+//!   (Both orders measured: `docs/experiments/search.md`.)
 //! - **coverage**: rooms nearest first (navigation distance to the room's entry, from wherever
 //!   the robot is), in each room the carriers nearest first, every feature of every carrier.
 //! - **random**: a seeded uniformly random order of rooms, of carriers in each room and of
