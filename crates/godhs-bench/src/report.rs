@@ -265,7 +265,7 @@ pub fn report_html(s: &Summary, pictures: &[Picture]) -> String {
     o
 }
 
-/// Pictures of the episodes [`choose`] picks for each strategy: each searched again from its
+/// Pictures of the episodes [`choose_episodes`] picks for each strategy: each searched again from its
 /// explored map (house, target and seeds from its record) and drawn from its trace, houses in
 /// parallel. An episode whose house no longer loads or explores is left out.
 pub fn report_pictures(

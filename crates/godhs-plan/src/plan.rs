@@ -1089,7 +1089,7 @@ impl Planner {
     /// Path lengths and execution time of `stops` (an ordering of `map`'s stops) from the map's
     /// start: drive to each stop (path length over the cruise speed plus the turn), arm from
     /// home through the views and back home, one look per view; the same formulas the simulator
-    /// charges ([`SimConfig::drive_time_s`], [`SimConfig::arm_time_s`]).
+    /// charges ([`godhs_robot::RobotSpec::drive_time_s`], [`godhs_robot::RobotSpec::arm_time_s`]).
     pub fn metrics(&self, map: &PoseMap, stops: &[Stop]) -> PathMetrics {
         let index_of = |s: &Stop| map.stops.iter().position(|m| m.base == s.base).unwrap_or(0);
         let mut ee = 0.0;

@@ -72,7 +72,7 @@ pub fn normalize_label(raw: &str) -> Option<String> {
 }
 
 /// The comparable form of a label, for matching a detector's label against the target the user
-/// typed: its words ([`label_words`], letters of any script kept) run together, a plural `s`
+/// typed: its words (`label_words`, letters of any script kept) run together, a plural `s`
 /// dropped, so that case, spaces, separators, CamelCase, a ProcTHOR `Obja` prefix and the plural
 /// do not matter (`Orange`, `oranges` and `ObjaOrange` are `orange`; `CellPhone` and
 /// `cell phone` are `cellphone`).

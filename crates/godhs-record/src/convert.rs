@@ -115,7 +115,7 @@ pub(crate) fn carrier_box(c: &CarrierSighting) -> BoundingBox3D {
     }
 }
 
-/// One view's detections (items: a [`ITEM_BOX_M`] box at the reported centre, score 1, no id;
+/// One view's detections (items: a 0.1 m box at the reported centre, score 1, no id;
 /// carriers: their tracked box where `carriers` has it, with the track as id).
 pub fn detections_message(
     t_s: f64,

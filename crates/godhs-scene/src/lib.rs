@@ -7,7 +7,7 @@
 //!   (what exists and may be sensed) and its [`GroundTruth`] (room types, item placements: what a
 //!   searcher must never read).
 //! - `raw`: the native JSON file format (`godhs-scene/1`) as serde types, with a JSON Schema.
-//! - [`mod@validate`]: raw -> model, collecting every problem with its file, JSON path and fix.
+//! - `validate`: raw -> model, collecting every problem with its file, JSON path and fix.
 //! - `procthor`: import of real ProcTHOR houses.
 //! - `generate`: a seeded generator of varied, valid flats.
 //! - `geom`: the planar geometry validation needs. Units are metres and radians, the frame

@@ -19,7 +19,7 @@ pub enum Strategy {
     /// One reasoner call ranks every carrier of the house at once (no room level).
     Flat,
     /// Beyond the paper: the next look maximises detection probability per second under a
-    /// posterior updated after every failed look ([`crate::plus`]).
+    /// posterior updated after every failed look (module `plus`).
     #[serde(rename = "godhs-plus")]
     GodhsPlus,
 }

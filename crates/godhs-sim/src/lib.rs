@@ -10,10 +10,10 @@
 //! - `maps`: the true occupancy grid (5 cm cells, inflated by the base's radius) and the
 //!   log-odds map built from 2D LiDAR scans;
 //! - `explore`: frontier exploration until no reachable frontier is left;
-//! - [`segment`]: rooms from the explored map and the doors seen, with the carriers seen in each;
-//! - [`camera`]: hand-camera detections with frustum, range and occlusion, and a seeded noise
+//! - `segment`: rooms from the explored map and the doors seen, with the carriers seen in each;
+//! - `camera`: hand-camera detections with frustum, range and occlusion, and a seeded noise
 //!   model (all rates zero by default);
-//! - [`robot`]: the Panda's kinematics from its URDF, mounted on the base, and the camera;
+//! - `robot`: the Panda's kinematics from its URDF, mounted on the base, and the camera;
 //! - actions on [`Simulator`]: navigate, move the arm, open and close carriers, look, focused
 //!   scan; each advances the simulated clock and is written to the episode log.
 //!

@@ -1,4 +1,4 @@
-//! `godhs model fetch NAME [--dir DIR]`: fetches a model with [`godhs_reason::fetch`] and
+//! `godhs model fetch NAME [--dir DIR]`: fetches a model with [`godhs_reason::fetch_model`] and
 //! prints its path on standard output, alone, for scripts.
 
 use std::path::PathBuf;
