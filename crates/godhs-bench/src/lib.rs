@@ -68,5 +68,5 @@ pub use simulated::{
 pub use stats::{bootstrap, clustered, clustered_by_house, Estimate, RESAMPLES};
 pub use summary::{
     checks, summarize, summary_csv, summary_markdown, text_table, Failure, Group, Row, Summary,
-    MANY_ROOMS, NOT_FOUND, PAPER_TABLE_I,
+    WallTime, MANY_ROOMS, NOT_FOUND, PAPER_TABLE_I, WALL_PHASES,
 };

@@ -77,8 +77,9 @@ pub fn search_in_simulator_recorded(
         Some(&mut &*recorder),
     )?;
     let written = recorder.finish(&robot);
-    let Explored { robot, referee, time_s, path_m, coverage, seed } = explored;
-    let explored = Explored { robot: robot.into_inner(), referee, time_s, path_m, coverage, seed };
+    let Explored { robot, referee, time_s, path_m, coverage, seed, plan_cache } = explored;
+    let explored =
+        Explored { robot: robot.into_inner(), referee, time_s, path_m, coverage, seed, plan_cache };
     Ok(RecordedSearch { report, explored, written })
 }
 

@@ -118,6 +118,90 @@ pub struct Summary {
     pub checks: Vec<(String, bool)>,
     /// Wall time of the run, seconds.
     pub wall_s: f64,
+    /// Where the wall time went, per strategy, and simulated over wall time per core.
+    pub wall: WallTime,
+}
+
+/// Where a run's wall time went: the searches' phases per strategy (mean milliseconds per
+/// episode), exploration per house, and the simulated time the run covered per second of one
+/// core's wall time.
+#[derive(Debug, Clone, Default, Serialize)]
+pub struct WallTime {
+    /// Per strategy, in table order: mean milliseconds per episode of the search (all of it),
+    /// segmentation, planning (features, candidates, IK, ordering), looking (executing views on
+    /// the robot, its motion checks included), reasoning.
+    pub phases: Vec<(Strategy, [f64; 9])>,
+    /// Mean exploration wall time per house, milliseconds.
+    pub explore_ms_per_house: f64,
+    /// Simulated seconds (each house's exploration once, plus every search) over the wall
+    /// seconds they took (exploration and searches, as one core spends them).
+    pub sim_per_wall_s: f64,
+}
+
+/// The phase columns of [`WallTime::phases`].
+pub const WALL_PHASES: [&str; 9] = [
+    "search",
+    "segmentation",
+    "planning",
+    "plan: features",
+    "plan: candidates",
+    "plan: IK",
+    "plan: ordering",
+    "looking",
+    "reasoning",
+];
+
+fn wall_time(records: &[Record], strategies: &[Strategy]) -> WallTime {
+    let mut phases = Vec::new();
+    for &st in strategies {
+        let ms: Vec<[f64; 9]> = records
+            .iter()
+            .filter(|r| r.strategy == st)
+            .filter_map(|r| r.metrics.as_ref().map(|m| (r, m)))
+            .map(|(r, m)| {
+                // Records of older runs have no whole-search field: the episode's wall time.
+                let search = if m.wall_search_ms > 0.0 { m.wall_search_ms } else { r.wall_ms };
+                [
+                    search,
+                    m.wall_segmentation_ms,
+                    m.wall_planning_ms,
+                    m.wall_plan_features_ms,
+                    m.wall_plan_candidates_ms,
+                    m.wall_plan_ik_ms,
+                    m.wall_plan_ordering_ms,
+                    m.wall_looking_ms,
+                    m.wall_reasoning_ms,
+                ]
+            })
+            .collect();
+        let n = ms.len().max(1) as f64;
+        let mut mean = [0.0; 9];
+        for row in &ms {
+            for (m, v) in mean.iter_mut().zip(row) {
+                *m += v / n;
+            }
+        }
+        phases.push((st, mean));
+    }
+    let mut explore: BTreeMap<usize, (f64, f64)> = BTreeMap::new();
+    let (mut sim_s, mut wall_ms) = (0.0, 0.0);
+    for r in records {
+        wall_ms += r.wall_ms;
+        if let Some(m) = &r.metrics {
+            sim_s += m.time.total_s;
+            explore.entry(r.episode.house_no).or_insert((m.exploration_time_s, r.explore_wall_ms));
+        }
+    }
+    for (sim, wall) in explore.values() {
+        sim_s += sim;
+        wall_ms += wall;
+    }
+    WallTime {
+        phases,
+        explore_ms_per_house: explore.values().map(|v| v.1).sum::<f64>()
+            / explore.len().max(1) as f64,
+        sim_per_wall_s: if wall_ms > 0.0 { sim_s / (wall_ms / 1e3) } else { 0.0 },
+    }
 }
 
 /// An episode's key: house and episode number.
@@ -303,6 +387,7 @@ pub fn summarize(
         .map(|r| (r.episode.house_no, r.episode.episode))
         .collect();
     let checks = checks(&groups[0]);
+    let wall = wall_time(records, strategies);
     Summary {
         provenance,
         houses: houses.len(),
@@ -314,6 +399,7 @@ pub fn summarize(
         paper: PAPER_TABLE_I.iter().map(|(n, v)| ((*n).to_owned(), *v)).collect(),
         checks,
         wall_s,
+        wall,
     }
 }
 
@@ -399,6 +485,20 @@ pub fn summary_markdown(s: &Summary) -> String {
         }
         let _ = writeln!(o);
     }
+    let w = &s.wall;
+    let _ = writeln!(o, "## Where the wall time goes\n");
+    let _ = writeln!(
+        o,
+        "Simulated time over wall time per core: {:.0} (each house's exploration once and every search, over the wall time one core spent on them); exploration {:.0} ms per house. Mean milliseconds per episode (wall clock: these vary with the machine and its load):\n",
+        w.sim_per_wall_s, w.explore_ms_per_house
+    );
+    let _ = writeln!(o, "| Method | {} |", WALL_PHASES.join(" | "));
+    let _ = writeln!(o, "|---|{}", "---:|".repeat(WALL_PHASES.len()));
+    for (st, v) in &w.phases {
+        let cells: Vec<String> = v.iter().map(|x| format!("{x:.0}")).collect();
+        let _ = writeln!(o, "| {} | {} |", st.as_str(), cells.join(" | "));
+    }
+    let _ = writeln!(o);
     let _ = writeln!(o, "## Outcomes\n");
     for (strategy, counts) in &s.outcomes {
         let parts: Vec<String> = counts.iter().map(|(k, v)| format!("{k} {v}")).collect();

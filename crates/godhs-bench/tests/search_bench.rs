@@ -70,8 +70,7 @@ fn records() -> &'static Vec<Record> {
 fn stable(r: &Record) -> String {
     let mut v = serde_json::to_value(&r.metrics).unwrap();
     if let Some(m) = v.as_object_mut() {
-        m.remove("wall_reasoning_ms");
-        m.remove("wall_planning_ms");
+        m.retain(|k, _| !k.starts_with("wall_"));
     }
     format!("{} {} {} {v}", r.episode.episode, r.episode.target, r.strategy.as_str())
 }

@@ -3,6 +3,7 @@
 //! from both), a carrier's model and own shape, and executing an ordered plan (drive, arm, look)
 //! with a stop condition. Nothing here reads a simulator's true map or scene.
 
+use crate::cache::PlanCache;
 use godhs_robot::BaseConfig;
 use godhs_robot::CarrierSighting;
 use godhs_robot::Detection;
@@ -186,11 +187,19 @@ pub struct ArmGuard<'a> {
     pub chain: &'a PandaChain,
     /// The obstacles.
     pub solids: &'a [Solid],
+    /// A memo of motion checks and the id of `solids` in it ([`PlanCache::obstacles_id`]):
+    /// the same answers, from the cache where it has them.
+    pub memo: Option<(&'a PlanCache, u32)>,
 }
 
 impl ArmGuard<'_> {
     fn clear(&self, base: Pose2, from: &Joints, to: &Joints) -> bool {
-        self.model.motion_collision(self.chain, base, from, to, self.solids).is_none()
+        match self.memo {
+            Some((cache, id)) => {
+                cache.motion_clear(self.model, self.chain, id, self.solids, base, from, to)
+            }
+            None => self.model.motion_collision(self.chain, base, from, to, self.solids).is_none(),
+        }
     }
 }
 

@@ -43,6 +43,7 @@
 //! assert_eq!(run.views, map.view_count());
 //! ```
 
+mod cache;
 mod exec;
 mod features;
 mod ik;
@@ -51,8 +52,9 @@ mod order;
 mod plan;
 mod view;
 
-pub use plan::{ChOrder, EeOrder, PlanConfig, PlanError, Planner, PoseMap};
+pub use plan::{ChOrder, EeOrder, PlanConfig, PlanError, PlanTimes, Planner, PoseMap};
 
+pub use cache::{CacheStats, PlanCache, MAX_ENTRIES};
 pub use exec::{execute, ArmGuard, ExecError, Execution, SensedWorld};
 pub use features::{
     extract, CarrierModel, FeatureConfig, FeatureError, FeatureRegion, SurfacePoint, PANEL_M,

@@ -41,6 +41,8 @@
 //! is dropped. The base's collisions are checked by the inflated map. The arm's motions between
 //! views are not checked yet.
 
+use std::sync::Arc;
+
 use godhs_robot::CarrierObservation;
 use godhs_robot::GridGeometry;
 use godhs_robot::RobotSpec;
@@ -51,6 +53,7 @@ use godhs_scene::{Feature, Point2, Pose2};
 use nalgebra::Isometry3;
 use serde::Serialize;
 
+use crate::cache::PlanCache;
 use crate::features::{extract, CarrierModel, FeatureConfig, FeatureError, FeatureRegion};
 use crate::ik::{IkConfig, IkOutcome, Joints, PandaIk};
 use crate::nav::{NavWindow, WINDOW_MARGIN_M};
@@ -346,6 +349,21 @@ pub struct Planner {
     speeds: Vec<f64>,
     sim: RobotSpec,
     hand_from_camera: Isometry3<f64>,
+    /// The memo shared by the searches of one house, if any.
+    cache: Option<Arc<PlanCache>>,
+}
+
+/// Wall time of a plan's phases (accumulated over calls), for benchmarks.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct PlanTimes {
+    /// Surface points of the feature from the scan.
+    pub features: std::time::Duration,
+    /// The navigation window, chassis candidates and camera candidates.
+    pub candidates: std::time::Duration,
+    /// Set cover with IK and the collision checks.
+    pub ik: std::time::Duration,
+    /// Navigation distances between the stops, and ordering (the caller adds its own).
+    pub ordering: std::time::Duration,
 }
 
 /// Why a planner could not be built.
@@ -399,7 +417,20 @@ impl Planner {
             speeds: model.max_speeds(),
             sim: *sim,
             hand_from_camera: camera_from_hand(Isometry3::identity()).inverse(),
+            cache: None,
         }
+    }
+
+    /// This planner answering its pure computations from `cache` where it can (the answers are
+    /// the same, bit for bit; see [`PlanCache`]).
+    pub fn with_cache(mut self, cache: Arc<PlanCache>) -> Self {
+        self.cache = Some(cache);
+        self
+    }
+
+    /// The memo this planner uses, if any.
+    pub fn cache(&self) -> Option<&Arc<PlanCache>> {
+        self.cache.as_ref()
     }
 
     /// The IK solver.
@@ -447,8 +478,31 @@ impl Planner {
         feature: Feature,
         start: Pose2,
     ) -> Result<PoseMap, PlanError> {
+        let mut times = PlanTimes::default();
+        self.plan_among_timed(world, carrier, own_shape, obstacles, obs, feature, start, &mut times)
+    }
+
+    /// [`Self::plan_among`], adding the wall time of each phase to `times` (for benchmarks; the
+    /// plan does not depend on it).
+    #[allow(clippy::too_many_arguments)]
+    pub fn plan_among_timed(
+        &self,
+        world: World<'_>,
+        carrier: &CarrierModel,
+        own_shape: Vec<Solid>,
+        obstacles: &[Solid],
+        obs: &CarrierObservation,
+        feature: Feature,
+        start: Pose2,
+        times: &mut PlanTimes,
+    ) -> Result<PoseMap, PlanError> {
         let cfg = &self.config;
-        let region = extract(feature, carrier, obs, world.map, &cfg.features)?;
+        let clock = std::time::Instant::now();
+        let memo = self.cache.as_ref().map(|c| (c, c.obstacles_id(obstacles)));
+        let region = extract(feature, carrier, obs, world.map, &cfg.features);
+        times.features += clock.elapsed();
+        let clock = std::time::Instant::now();
+        let region = region?;
         let (bmin, bmax) = box_bounds(carrier);
         let sp = start.position();
         let wmin = Point2::new(
@@ -497,6 +551,8 @@ impl Planner {
             own_shape,
         );
         let cands = self.ee_candidates(carrier, &region, &occluders, &chassis);
+        times.candidates += clock.elapsed();
+        let clock = std::time::Instant::now();
         let n_points = region.points.len();
         let words = n_points.div_ceil(64);
         let mut stats = PlanStats {
@@ -587,8 +643,21 @@ impl Planner {
                     for roll in [0.0, std::f64::consts::PI] {
                         let ee = cands[e].ee.rolled(roll);
                         stats.ik_calls += 1;
-                        let (out, collided) =
-                            self.solve_clear(base, &ee, seed, obstacles, &mut stats.collisions);
+                        let (out, collided) = match memo {
+                            Some((cache, id)) => {
+                                let (out, collided, kinds) = cache.ik(id, base, &ee, &seed, || {
+                                    let mut kinds = CollisionCounts::default();
+                                    let (o, c) =
+                                        self.solve_clear(base, &ee, seed, obstacles, &mut kinds);
+                                    (o, c, kinds)
+                                });
+                                stats.collisions.merge(&kinds);
+                                (out, collided)
+                            }
+                            None => {
+                                self.solve_clear(base, &ee, seed, obstacles, &mut stats.collisions)
+                            }
+                        };
                         stats.ik_collisions += collided;
                         if let IkOutcome::Converged { joints, .. } = out {
                             stats.ik_converged += 1;
@@ -623,6 +692,7 @@ impl Planner {
                 break;
             }
         }
+        times.ik += clock.elapsed();
         if assigned.is_empty() {
             let z_min = region.points.iter().map(|p| p.p[2]).fold(f64::MAX, f64::min);
             let z_max = region.points.iter().map(|p| p.p[2]).fold(f64::MIN, f64::max);
@@ -643,9 +713,11 @@ impl Planner {
                 views: assigned.iter().filter(|(c, _)| *c == ci).map(|(_, v)| *v).collect(),
             })
             .collect();
+        let clock = std::time::Instant::now();
         let mut nodes = vec![sp];
         nodes.extend(stops.iter().map(|s| s.base.position()));
         let ch_distances = window.matrix(&nodes);
+        times.ordering += clock.elapsed();
         let home_cameras = stops.iter().map(|s| self.home_camera(s.base)).collect();
         let n_cov = count(&covered);
         let coverage = n_cov as f64 / n_points.max(1) as f64;

@@ -94,6 +94,7 @@ fn the_inside_views_find_the_orange_in_the_fridge() {
         model: s.planner.collision_model(),
         chain: s.planner.chain(),
         solids: &obstacles,
+        memo: None,
     };
     let run = execute(&mut s.sim, &model, Feature::Inside, &stops, Some(guard), |dets, _, _| {
         seen = dets.iter().any(|d| d.kind == DetectionKind::Item && d.label == "orange");
@@ -385,7 +386,8 @@ fn a_blocked_arm_motion_goes_through_home_and_an_unreachable_view_is_dropped() {
     let model = s.world.carrier_model("fridge").unwrap();
     let chain = s.sim.panda().chain().clone();
     let solids = s.sim.world().arm_solids().to_vec();
-    let guard = ArmGuard { model: s.planner.collision_model(), chain: &chain, solids: &solids };
+    let guard =
+        ArmGuard { model: s.planner.collision_model(), chain: &chain, solids: &solids, memo: None };
     let m = s.planner.collision_model();
     let clear =
         |a: &[f64; 7], b: &[f64; 7]| m.motion_collision(&chain, base, a, b, &solids).is_none();
@@ -410,4 +412,39 @@ fn a_blocked_arm_motion_goes_through_home_and_an_unreachable_view_is_dropped() {
     let e = godhs_plan::execute(&mut s.sim, &model, Feature::Sides, &stops, None, |_, _, _| false)
         .unwrap_err();
     assert!(e.to_string().contains("the arm did not move"), "{e}");
+}
+
+#[test]
+fn a_planner_with_a_cache_plans_exactly_what_one_without_plans_and_pays_once() {
+    let mut s = setup(room((1.0, 1.0), TABLE, ""));
+    let plain = plan(&mut s, "table", Feature::Top).unwrap();
+    let cache = std::sync::Arc::new(godhs_plan::PlanCache::new());
+    s.planner = s.planner.clone().with_cache(cache.clone());
+    let first = plan(&mut s, "table", Feature::Top).unwrap();
+    let after_first = cache.stats();
+    let second = plan(&mut s, "table", Feature::Top).unwrap();
+    let after_second = cache.stats();
+    // Bit for bit: every stop, view, joint angle, distance and count.
+    assert_eq!(format!("{plain:?}"), format!("{first:?}"));
+    assert_eq!(format!("{plain:?}"), format!("{second:?}"));
+    assert!(after_first.ik_misses > 0 && after_first.ik_hits == 0, "{after_first:?}");
+    assert_eq!(after_second.ik_misses, after_first.ik_misses, "the second plan solved nothing");
+    assert_eq!(after_second.ik_hits, after_first.ik_misses, "{after_second:?}");
+    // Another start changes the plan's pose-dependent parts, never its answers' exactness.
+    let model = s.world.carrier_model("table").unwrap();
+    let views = s.world.scan_viewpoints(&model);
+    let obs = s.sim.focused_scan(&"table".into(), Some(&views)).unwrap();
+    let shape = s.world.own_shape(&model, Feature::Top);
+    let elsewhere = s.sim.start_pose();
+    let cached =
+        s.planner.plan(s.world.world(), &model, shape.clone(), &obs, Feature::Top, elsewhere);
+    let uncached = Planner::new(&s.sim.config().spec(), PlanConfig::default()).unwrap().plan(
+        s.world.world(),
+        &model,
+        shape,
+        &obs,
+        Feature::Top,
+        elsewhere,
+    );
+    assert_eq!(format!("{cached:?}"), format!("{uncached:?}"));
 }

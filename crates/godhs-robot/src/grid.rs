@@ -348,6 +348,47 @@ pub fn fill_holes(g: &GridGeometry, mask: &[bool]) -> Vec<bool> {
     outside.iter().map(|o| !o).collect()
 }
 
+/// The cells [`fill_holes`] sets for a mask whose set cells are `set` (flat indices), in
+/// ascending order: the same cells, found on the smallest window holding them with a margin of
+/// one cell (every cell outside that box reaches the border through unset cells), so the cost
+/// follows the set cells' extent, not the grid's.
+pub fn fill_holes_of_cells(g: &GridGeometry, set: &[usize]) -> Vec<usize> {
+    let cells: Vec<Cell> = set.iter().filter(|&&k| k < g.len()).map(|&k| g.cell(k)).collect();
+    let (Some(i0), Some(i1), Some(j0), Some(j1)) = (
+        cells.iter().map(|c| c.0).min(),
+        cells.iter().map(|c| c.0).max(),
+        cells.iter().map(|c| c.1).min(),
+        cells.iter().map(|c| c.1).max(),
+    ) else {
+        return Vec::new();
+    };
+    let (i0, j0) = ((i0 - 1).max(0), (j0 - 1).max(0));
+    let (i1, j1) = ((i1 + 1).min(g.width as i32 - 1), (j1 + 1).min(g.height as i32 - 1));
+    let w = GridGeometry {
+        x0: g.x0 + i0 as f64 * g.resolution_m,
+        y0: g.y0 + j0 as f64 * g.resolution_m,
+        resolution_m: g.resolution_m,
+        width: (i1 - i0 + 1) as usize,
+        height: (j1 - j0 + 1) as usize,
+    };
+    let mut mask = vec![false; w.len()];
+    for c in &cells {
+        if let Some(k) = w.index((c.0 - i0, c.1 - j0)) {
+            mask[k] = true;
+        }
+    }
+    let filled = fill_holes(&w, &mask);
+    let mut out: Vec<usize> = (0..w.len())
+        .filter(|&k| filled[k])
+        .filter_map(|k| {
+            let (i, j) = w.cell(k);
+            g.index((i + i0, j + j0))
+        })
+        .collect();
+    out.sort_unstable();
+    out
+}
+
 /// Cells visited by the straight segment from `a` to `b` (inclusive), by Bresenham's algorithm.
 pub fn line_cells(a: Cell, b: Cell) -> Vec<Cell> {
     let (mut x, mut y) = a;
@@ -384,6 +425,34 @@ mod tests {
     }
 
     #[test]
+    fn holes_filled_on_a_window_are_the_holes_of_the_whole_grid() {
+        // Rings, blobs and scattered cells, at the border and inside, from a fixed LCG.
+        let mut x: u64 = 7;
+        let mut next = || {
+            x = x.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            (x >> 33) as usize
+        };
+        for case in 0..200 {
+            let geo = g(3 + next() % 20, 3 + next() % 20);
+            let mut m = vec![false; geo.len()];
+            let (ci, cj) = ((next() % geo.width) as i32, (next() % geo.height) as i32);
+            let r = (1 + next() % 5) as i32;
+            for (k, cell) in m.iter_mut().enumerate() {
+                let (i, j) = geo.cell(k);
+                let d = (i - ci).abs().max((j - cj).abs());
+                *cell = (case % 3 == 0 && d == r)
+                    || (case % 3 == 1 && d <= r && next() % 3 > 0)
+                    || next() % 11 == 0;
+            }
+            let set: Vec<usize> = (0..geo.len()).filter(|&k| m[k]).collect();
+            let filled = fill_holes(&geo, &m);
+            let whole: Vec<usize> = (0..geo.len()).filter(|&k| filled[k]).collect();
+            assert_eq!(fill_holes_of_cells(&geo, &set), whole, "case {case}");
+        }
+        assert!(fill_holes_of_cells(&g(4, 4), &[]).is_empty());
+    }
+
+    #[test]
     fn distance_field_goes_around_walls() {
         let geo = g(5, 5);
         let mut pass = vec![true; 25];
@@ -410,6 +479,9 @@ mod tests {
         let (_, sizes) = components(&geo, &m);
         assert_eq!(sizes, vec![15]);
         let filled = fill_holes(&geo, &m);
+        let set: Vec<usize> = (0..geo.len()).filter(|&k| m[k]).collect();
+        let whole: Vec<usize> = (0..geo.len()).filter(|&k| filled[k]).collect();
+        assert_eq!(fill_holes_of_cells(&geo, &set), whole, "the window gives the same cells");
         assert!(filled[geo.index((2, 2)).unwrap()]);
         assert!(!filled[geo.index((0, 0)).unwrap()]);
     }

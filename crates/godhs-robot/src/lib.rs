@@ -55,7 +55,7 @@ pub use collision::{
 pub use frontier::{Frontier, FrontierGoal, FrontierSettings, MOVED_M, SENSING_MARGIN_M};
 pub use grid::{
     components, descend, dilate, distance_field, distance_field_until, erode, fill_holes,
-    line_cells, neighbours4, squared_distance_transform, Cell, GridGeometry,
+    fill_holes_of_cells, line_cells, neighbours4, squared_distance_transform, Cell, GridGeometry,
 };
 pub use map::{count, CellState, OccupancyMap};
 pub use panda::{

@@ -31,6 +31,9 @@ pub use config::{SearchConfig, Strategy};
 pub use engine::SearchReport;
 pub use metrics::{Metrics, Outcome};
 
+use std::sync::Arc;
+
+use godhs_plan::PlanCache;
 use godhs_reason::Reasoner;
 use godhs_robot::Referee;
 use godhs_robot::Robot;
@@ -59,6 +62,9 @@ pub struct Explored<R> {
     pub coverage: f64,
     /// The seed the robot was made with (for the trace).
     pub seed: u64,
+    /// The planner's memo, shared by every search from this map (clones share it): the same
+    /// results, the planning of a carrier feature paid once ([`godhs_plan::PlanCache`]).
+    pub plan_cache: Arc<PlanCache>,
 }
 
 /// Explores with `robot` (`seed`: the one it was made with, for the trace).
@@ -71,6 +77,7 @@ pub fn explore_robot<R: Robot>(mut robot: R, referee: Referee, seed: u64) -> Exp
         seed,
         referee,
         robot,
+        plan_cache: Arc::new(PlanCache::new()),
     }
 }
 
@@ -124,6 +131,7 @@ pub fn search_robot_observed<R: Robot, E>(
         reasoner,
         target,
         config,
+        Some(explored.plan_cache.clone()),
         observer.map(|o| o as &mut dyn SearchObserver),
     ))
 }

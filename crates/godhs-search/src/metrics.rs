@@ -133,8 +133,32 @@ pub struct Metrics {
     pub tokens: u64,
     /// Wall time in reasoner calls, milliseconds (not part of the trace).
     pub wall_reasoning_ms: f64,
-    /// Wall time planning, milliseconds (not part of the trace).
+    /// Wall time planning, milliseconds (not part of the trace). The four phases below split it;
+    /// a plan that fails before its last phase counts the time it took in this total only.
     pub wall_planning_ms: f64,
+    /// Of planning: the features' surface points from the scans, milliseconds.
+    #[serde(default)]
+    pub wall_plan_features_ms: f64,
+    /// Of planning: the navigation window, chassis and camera candidates, milliseconds.
+    #[serde(default)]
+    pub wall_plan_candidates_ms: f64,
+    /// Of planning: set cover with IK and collision checks, milliseconds.
+    #[serde(default)]
+    pub wall_plan_ik_ms: f64,
+    /// Of planning: ordering stops and views, with their navigation distances, milliseconds.
+    #[serde(default)]
+    pub wall_plan_ordering_ms: f64,
+    /// Wall time segmenting rooms and building the sensed world at the start, milliseconds.
+    #[serde(default)]
+    pub wall_segmentation_ms: f64,
+    /// Wall time executing views on the robot (driving, arm, looking: the simulator's own
+    /// work, and the checks of every arm motion), milliseconds.
+    #[serde(default)]
+    pub wall_looking_ms: f64,
+    /// Wall time of the whole search, milliseconds (the phases above, reasoning, and the
+    /// search's own bookkeeping).
+    #[serde(default)]
+    pub wall_search_ms: f64,
 }
 
 /// Shortest path from `start` to the nearest navigable cell within 1 m of an instance of

@@ -45,8 +45,7 @@ fn run(strategy: Strategy, target: &str) -> SearchReport {
 fn stable_metrics(r: &SearchReport) -> String {
     let mut v = serde_json::to_value(&r.metrics).unwrap();
     let m = v.as_object_mut().unwrap();
-    m.remove("wall_reasoning_ms");
-    m.remove("wall_planning_ms");
+    m.retain(|k, _| !k.starts_with("wall_"));
     format!("{:#}", serde_json::Value::Object(m.clone()))
 }
 

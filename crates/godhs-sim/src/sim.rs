@@ -8,7 +8,8 @@
 //! documented cost and is written to the log, so the same scene, seed and actions give the same
 //! log byte for byte.
 
-use std::collections::{BTreeMap, BTreeSet};
+use std::collections::{BTreeMap, BTreeSet, HashMap};
+use std::sync::{Arc, Mutex};
 
 use godhs_scene::{CarrierId, DoorKind, Feature, Point2, Point3, Pose2, Scene};
 use nalgebra::Isometry3;
@@ -71,7 +72,23 @@ pub struct Simulator {
     seen_items: Vec<Detection>,
     /// The exploration under way, between `Robot::explore_step`s.
     pub(crate) frontier: Option<godhs_robot::Frontier>,
+    /// Arm motions already checked against the true world, shared by this simulator's clones.
+    arm_checks: Arc<ArmChecks>,
 }
+
+/// The arm's collision checks against the true world, memoised exactly: the answer for a motion
+/// depends only on the scene (the same for every clone), which carriers stand open, the base
+/// pose and the two configurations, keyed here by their exact bits. Bounded: past
+/// [`ARM_CHECKS_MAX`] answers nothing more is stored.
+#[derive(Debug, Default)]
+struct ArmChecks {
+    map: Mutex<HashMap<ArmKey, Option<godhs_robot::Collision>>>,
+}
+
+type ArmKey = (Vec<u32>, [u64; 3], [u64; 7], [u64; 7]);
+
+/// Arm checks a simulator and its clones keep at most (about 30 MB).
+pub const ARM_CHECKS_MAX: usize = 150_000;
 
 impl Simulator {
     /// Puts the robot at the scene's start pose (moved onto the nearest free floor within
@@ -114,6 +131,7 @@ impl Simulator {
             trail: vec![start.position()],
             seen_items: Vec::new(),
             frontier: None,
+            arm_checks: Arc::default(),
         };
         if !sim.truth.is_navigable(start.position()) {
             let g = sim.truth.geometry;
@@ -551,10 +569,28 @@ impl Simulator {
         let chain = self.panda.chain();
         let base = self.state.base;
         let solids = self.world.arm_solids();
-        let hit = self
-            .collision
-            .motion_collision(chain, base, &self.state.joints, &q, solids)
-            .or_else(|| self.collision.collision(chain, base, &q, solids));
+        let key: ArmKey = (
+            self.world.open_carriers(),
+            [base.x, base.y, base.yaw_rad].map(f64::to_bits),
+            self.state.joints.map(f64::to_bits),
+            q.map(f64::to_bits),
+        );
+        let known = self.arm_checks.map.lock().ok().and_then(|m| m.get(&key).cloned());
+        let hit = match known {
+            Some(hit) => hit,
+            None => {
+                let hit = self
+                    .collision
+                    .motion_collision(chain, base, &self.state.joints, &q, solids)
+                    .or_else(|| self.collision.collision(chain, base, &q, solids));
+                if let Ok(mut m) = self.arm_checks.map.lock() {
+                    if m.len() < ARM_CHECKS_MAX {
+                        m.insert(key, hit.clone());
+                    }
+                }
+                hit
+            }
+        };
         if let Some(c) = hit {
             self.record("move_arm_refused", 0.0, 0.0, c.to_string());
             return Err(ActionError::Collision(c.to_string()));
@@ -744,16 +780,11 @@ impl Simulator {
             }
         }
         let g = self.truth.geometry;
-        let mut mask = vec![false; g.len()];
-        for p in &points {
-            if let Some(idx) = g.index(g.cell_of(Point2::new(p[0], p[1]))) {
-                mask[idx] = true;
-            }
-        }
+        let set: Vec<usize> =
+            points.iter().filter_map(|p| g.index(g.cell_of(Point2::new(p[0], p[1])))).collect();
         // Fill the footprint between the seen boundary points (holes only; a local window).
-        let filled = godhs_robot::fill_holes(&g, &mask);
         let footprint_cells: Vec<(i32, i32)> =
-            (0..g.len()).filter(|&k| filled[k]).map(|k| g.cell(k)).collect();
+            godhs_robot::fill_holes_of_cells(&g, &set).into_iter().map(|k| g.cell(k)).collect();
         let cost = self.config.time.focused_scan_s;
         self.record("focused_scan", cost, 0.0, format!("{}: {} points", c.id, points.len()));
         Ok(CarrierObservation {

@@ -205,6 +205,12 @@ impl World {
         &self.optical
     }
 
+    /// The carriers that stand open, by index, in order (with the scene, what the arm's solids
+    /// depend on).
+    pub fn open_carriers(&self) -> Vec<u32> {
+        (0..self.open.len()).filter(|&i| self.open[i]).map(|i| i as u32).collect()
+    }
+
     /// Whether carrier `i` stands open.
     pub fn is_open(&self, i: usize) -> bool {
         self.open.get(i).copied().unwrap_or(false)

@@ -625,9 +625,7 @@ fn bench_search_reruns_a_subset_of_the_episode_list_exactly() {
     let metrics = |dir: &Path, n: usize| -> serde_json::Value {
         let text = std::fs::read_to_string(dir.join("episodes.jsonl")).unwrap();
         let mut v: serde_json::Value = serde_json::from_str(text.lines().nth(n).unwrap()).unwrap();
-        for k in ["wall_reasoning_ms", "wall_planning_ms"] {
-            v["metrics"].as_object_mut().unwrap().remove(k);
-        }
+        v["metrics"].as_object_mut().unwrap().retain(|k, _| !k.starts_with("wall_"));
         v["metrics"].clone()
     };
     assert_eq!(metrics(&out, 1), metrics(&again, 0));
@@ -751,8 +749,7 @@ fn comparable_records(dir: &Path) -> Vec<serde_json::Value> {
             o.remove("explore_wall_ms");
             o["provenance"].as_object_mut().unwrap().remove("shard");
             if let Some(m) = o.get_mut("metrics").and_then(|m| m.as_object_mut()) {
-                m.remove("wall_reasoning_ms");
-                m.remove("wall_planning_ms");
+                m.retain(|k, _| !k.starts_with("wall_"));
             }
             v
         })

@@ -375,8 +375,15 @@ pub(super) fn searched(
     seed: u64,
 ) -> (SearchReport, Double) {
     let robot = Double::new(faults);
-    let explored =
-        Explored { referee: robot.referee(), robot, time_s: 0.0, path_m: 0.0, coverage: 1.0, seed };
+    let explored = Explored {
+        referee: robot.referee(),
+        robot,
+        time_s: 0.0,
+        path_m: 0.0,
+        coverage: 1.0,
+        seed,
+        plan_cache: Default::default(),
+    };
     let mut robot = explored.robot.clone();
     let cfg = SearchConfig { strategy, seed, ..SearchConfig::default() };
     let report =

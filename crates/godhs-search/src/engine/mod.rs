@@ -51,10 +51,13 @@
 use std::collections::{BTreeMap, BTreeSet};
 use std::time::{Duration, Instant};
 
+use std::sync::Arc;
+
 use crate::SearchObserver;
 use godhs_plan::CarrierModel;
+use godhs_plan::PlanCache;
 use godhs_plan::{execute, ArmGuard, SensedWorld};
-use godhs_plan::{ChOrder, EeOrder, Planner};
+use godhs_plan::{ChOrder, EeOrder, PlanTimes, Planner};
 use godhs_reason::{Decision, ReasonError, Reasoner};
 use godhs_robot::CarrierObservation;
 use godhs_robot::DetectionKind;
@@ -135,6 +138,14 @@ pub(crate) struct Engine<'a> {
     tokens: u64,
     wall_reason: Duration,
     wall_plan: Duration,
+    /// The planner's phases, summed over the search.
+    plan_times: PlanTimes,
+    /// Segmenting rooms and sensing the world at the start.
+    wall_segmentation: Duration,
+    /// Executing views on the robot.
+    wall_looking: Duration,
+    /// When the search began (wall clock, for the figures only).
+    wall_start: Instant,
     scans: BTreeMap<String, Option<CarrierObservation>>,
     searched_units: BTreeSet<(String, Feature)>,
     found: Option<(String, [f64; 3], String, Feature)>,
@@ -159,6 +170,7 @@ pub(crate) struct Engine<'a> {
 }
 
 /// Runs one search on an explored simulator (see [`crate::search`]).
+#[allow(clippy::too_many_arguments)]
 pub(crate) fn run<'a>(
     robot: &'a mut dyn Robot,
     referee: &'a Referee,
@@ -166,9 +178,15 @@ pub(crate) fn run<'a>(
     reasoner: &'a dyn Reasoner,
     target: &str,
     cfg: &SearchConfig,
+    plan_cache: Option<Arc<PlanCache>>,
     observer: Option<&'a mut (dyn SearchObserver + 'a)>,
 ) -> SearchReport {
-    let planner = Planner::for_arm(&robot.spec(), robot.panda(), robot.arm_collision(), cfg.plan);
+    let mut planner =
+        Planner::for_arm(&robot.spec(), robot.panda(), robot.arm_collision(), cfg.plan);
+    if let Some(c) = plan_cache {
+        planner = planner.with_cache(c);
+    }
+    let wall_start = Instant::now();
     let world = SensedWorld::of(&*robot);
     // Rooms on the same sensed floor the planner uses (computed once).
     let seg = segment_rooms(robot.map(), &world.navigable, &world.carriers, &robot.doors());
@@ -181,6 +199,7 @@ pub(crate) fn run<'a>(
             label: s.label.clone(),
         })
         .collect();
+    let wall_segmentation = wall_start.elapsed();
     let t0 = robot.time_s();
     let base0 = robot.base_path_m();
     let log0 = robot.log().len();
@@ -204,6 +223,10 @@ pub(crate) fn run<'a>(
         tokens: 0,
         wall_reason: Duration::ZERO,
         wall_plan: Duration::ZERO,
+        plan_times: PlanTimes::default(),
+        wall_segmentation,
+        wall_looking: Duration::ZERO,
+        wall_start,
         scans: BTreeMap::new(),
         searched_units: BTreeSet::new(),
         found: None,
@@ -588,7 +611,7 @@ impl Engine<'_> {
         let t = Instant::now();
         let obstacles = self.planner.arm_obstacles(self.world.world(), &model, &shape, feature);
         let world = self.world.world();
-        let planned = self.planner.plan_among(
+        let planned = self.planner.plan_among_timed(
             world,
             &model,
             shape,
@@ -596,11 +619,14 @@ impl Engine<'_> {
             &obs,
             feature,
             self.robot.pose(),
+            &mut self.plan_times,
         );
+        let ordering = Instant::now();
         let planned = planned.map(|m| {
             let stops = m.ordered(EeOrder::Shortest, ChOrder::Shortest);
             (m, stops)
         });
+        self.plan_times.ordering += ordering.elapsed();
         self.wall_plan += t.elapsed();
         let (map, stops) = match planned {
             Ok(p) => p,
@@ -636,11 +662,14 @@ impl Engine<'_> {
         let mut discovered: Vec<(String, String, [f64; 3])> = Vec::new();
         let mut look_ends: Vec<f64> = Vec::new();
         let mut dropped = 0usize;
+        let memo = self.planner.cache().map(|c| (&**c, c.obstacles_id(&obstacles)));
         let guard = self.cfg.plan.arm_collisions.then_some(ArmGuard {
             model: self.planner.collision_model(),
             chain: self.planner.chain(),
             solids: &obstacles,
+            memo,
         });
+        let looking = Instant::now();
         let result = execute(&mut *self.robot, &model, feature, &stops, guard, |all, t_end, at| {
             look_ends.push(t_end);
             // A detection with non-finite numbers says nothing: dropped and counted.
@@ -667,6 +696,7 @@ impl Engine<'_> {
             seen.push((at, dets.len(), hit));
             found
         });
+        self.wall_looking += looking.elapsed();
         self.add_discovered(discovered);
         if dropped > 0 {
             let t_s = self.now();

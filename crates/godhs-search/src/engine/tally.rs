@@ -100,6 +100,13 @@ pub(super) fn compute(e: &Engine<'_>) -> (Outcome, Metrics) {
         tokens: e.tokens,
         wall_reasoning_ms: e.wall_reason.as_secs_f64() * 1e3,
         wall_planning_ms: e.wall_plan.as_secs_f64() * 1e3,
+        wall_plan_features_ms: e.plan_times.features.as_secs_f64() * 1e3,
+        wall_plan_candidates_ms: e.plan_times.candidates.as_secs_f64() * 1e3,
+        wall_plan_ik_ms: e.plan_times.ik.as_secs_f64() * 1e3,
+        wall_plan_ordering_ms: e.plan_times.ordering.as_secs_f64() * 1e3,
+        wall_segmentation_ms: e.wall_segmentation.as_secs_f64() * 1e3,
+        wall_looking_ms: e.wall_looking.as_secs_f64() * 1e3,
+        wall_search_ms: e.wall_start.elapsed().as_secs_f64() * 1e3,
     };
     (outcome, metrics)
 }
