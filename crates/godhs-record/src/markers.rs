@@ -6,7 +6,9 @@
 //! (an arrow per view: the base pose), `camera` (a sphere per view: the camera position),
 //! `searched` (the units in the order they were searched), `find` (where the target was seen),
 //! `route` (the base's path during the search), and `evaluation/rooms`,
-//! `evaluation/room_labels` (the true rooms and types: ground truth, drawn for people only).
+//! `evaluation/room_labels` (the true rooms and types), `evaluation/segmented_room_types` (the
+//! true type of the room each segmented room's centroid lies in): ground truth, drawn for
+//! people only.
 //! Markers are added as events arrive and never expire; one with a namespace and id already
 //! drawn replaces it.
 
@@ -80,6 +82,8 @@ pub(crate) struct Markers {
     ranks: BTreeMap<String, usize>,
     views: usize,
     units: Vec<(String, String)>,
+    /// The true rooms and their types, where the caller handed over the referee (evaluation).
+    pub(crate) truth: Vec<(Vec<godhs_scene::Point2>, String)>,
 }
 
 impl Markers {
@@ -138,6 +142,23 @@ impl Markers {
                     out.push(m);
                     self.rooms.insert(room.id, (room.centroid, String::new()));
                     out.extend(self.room_label(t, room.id));
+                    // Evaluation only: the true type of the room its centroid lies in.
+                    let c = godhs_scene::Point2::new(room.centroid[0], room.centroid[1]);
+                    let truth = self
+                        .truth
+                        .iter()
+                        .find(|(poly, _)| godhs_scene::point_in_polygon(c, poly))
+                        .map(|(_, ty)| ty.clone());
+                    if let Some(ty) = truth {
+                        out.push(text(
+                            t,
+                            "evaluation/segmented_room_types",
+                            room.id,
+                            at(c.x, c.y, 0.05),
+                            format!("(true: {ty})"),
+                            rgba([0.6, 0.6, 0.6], 1.0),
+                        ));
+                    }
                 }
                 self.carriers = world.carriers;
                 for (k, c) in self.carriers.iter().enumerate() {

@@ -128,6 +128,16 @@ impl Recorder {
     /// Draws the true rooms and their types under `evaluation/` (ground truth, for people
     /// reading the recording; the search never sees them).
     pub fn draw_truth(&self, referee: &Referee, t_s: f64) {
+        if let Ok(mut st) = self.state.try_borrow_mut() {
+            let types = &referee.scene.ground_truth().room_types;
+            st.markers.truth = referee
+                .scene
+                .layout()
+                .rooms
+                .iter()
+                .map(|r| (r.polygon.clone(), types.get(&r.id).cloned().unwrap_or_default()))
+                .collect();
+        }
         self.write("/godhs/markers", t_s, &crate::markers::true_rooms(referee));
     }
 

@@ -70,6 +70,7 @@ fn a_recorded_search_reads_back_message_by_message() {
     // every message decodes as its topic's type, in log time order per topic
     let mut last: BTreeMap<String, u64> = BTreeMap::new();
     let (mut target_seen, mut last_base) = (false, None);
+    let mut namespaces: BTreeMap<String, usize> = BTreeMap::new();
     for m in mcap::MessageStream::new(&bytes).unwrap() {
         let m = m.unwrap();
         let topic = m.channel.topic.as_str();
@@ -92,7 +93,10 @@ fn a_recorded_search_reads_back_message_by_message() {
                     d.detections.iter().any(|d| d.results[0].hypothesis.class_id == "orange");
             }
             "/godhs/markers" => {
-                let _: MarkerArray = decodes(&m.data);
+                let a: MarkerArray = decodes(&m.data);
+                for mk in &a.markers {
+                    *namespaces.entry(mk.ns.clone()).or_insert(0) += 1;
+                }
             }
             _ => {
                 let s: StringMsg = decodes(&m.data);
@@ -101,6 +105,22 @@ fn a_recorded_search_reads_back_message_by_message() {
         }
     }
     assert!(target_seen, "a view detected the orange");
+    for ns in [
+        "rooms",
+        "room_labels",
+        "carriers",
+        "carrier_labels",
+        "chassis",
+        "camera",
+        "searched",
+        "find",
+        "route",
+        "evaluation/rooms",
+        "evaluation/room_labels",
+        "evaluation/segmented_room_types",
+    ] {
+        assert!(namespaces.contains_key(ns), "no markers in {ns}: {namespaces:?}");
+    }
     // the route ends where the search's route ends
     let end = trace.iter().find_map(|e| match e {
         Event::Route { points, .. } => points.last().copied(),
