@@ -448,13 +448,19 @@ fn bench_search_writes_every_output_on_the_flat() {
         tmp("bench-search-again").to_str().unwrap(),
     ]);
     assert!(again.status.success(), "{}", stderr(&again));
+    // The result tables (the wall-time table after them varies run to run).
     let table = |s: &str| {
         s.lines()
+            .take_while(|l| !l.starts_with("## Where the wall time goes"))
             .filter(|l| l.starts_with("| oracle") || l.starts_with("| flat"))
             .map(str::to_owned)
             .collect::<Vec<_>>()
     };
     assert_eq!(table(&stdout(&o)), table(&stdout(&again)));
+    let md = stdout(&o);
+    assert!(md.contains("## Where the wall time goes"), "{md}");
+    assert!(md.contains("Simulated time over wall time per core"), "{md}");
+    assert!(md.contains("| plan: IK |"), "{md}");
 }
 
 #[test]
@@ -813,7 +819,9 @@ fn three_merged_shards_equal_one_run_episode_by_episode() {
     assert_eq!(targets(&merged), targets(&whole));
     let table = |d: &Path| {
         let s = std::fs::read_to_string(d.join("summary.md")).unwrap();
+        // The result tables (the wall-time table after them varies run to run).
         s.lines()
+            .take_while(|l| !l.starts_with("## Where the wall time goes"))
             .filter(|l| l.starts_with("| godhs") || l.starts_with("| oracle"))
             .map(str::to_owned)
             .collect::<Vec<_>>()
