@@ -68,15 +68,8 @@ pub fn search_in_simulator_recorded(
     recorder.draw_truth(&referee, sim.time_s());
     let explored = explore_robot(RecordingRobot::new(sim, recorder), referee, config.seed);
     let mut robot = explored.robot.clone();
-    let report = search_robot_observed(
-        &mut robot,
-        &explored,
-        reasoner,
-        target,
-        config,
-        Some(&mut &*recorder),
-    )?;
-    let written = recorder.finish(&robot);
+    let (report, written) =
+        search_and_finish(&mut robot, &explored, reasoner, target, config, recorder)?;
     let Explored { robot, referee, time_s, path_m, coverage, seed, plan_cache } = explored;
     let explored =
         Explored { robot: robot.into_inner(), referee, time_s, path_m, coverage, seed, plan_cache };
@@ -96,14 +89,19 @@ pub fn search_explored_recorded(
 ) -> Result<(SearchReport, Result<PathBuf, RecordError>), SearchError> {
     recorder.draw_truth(&explored.referee, explored.robot.time_s());
     let mut robot = RecordingRobot::new(explored.robot.clone(), recorder);
-    let report = search_robot_observed(
-        &mut robot,
-        explored,
-        reasoner,
-        target,
-        config,
-        Some(&mut &*recorder),
-    )?;
-    let written = recorder.finish(&robot);
-    Ok((report, written))
+    search_and_finish(&mut robot, explored, reasoner, target, config, recorder)
+}
+
+/// Searches with a recording robot, the recorder observing, then finishes the recording.
+fn search_and_finish<E>(
+    robot: &mut RecordingRobot<'_, Simulator>,
+    explored: &Explored<E>,
+    reasoner: &dyn Reasoner,
+    target: &str,
+    config: &SearchConfig,
+    recorder: &Recorder,
+) -> Result<(SearchReport, Result<PathBuf, RecordError>), SearchError> {
+    let report =
+        search_robot_observed(robot, explored, reasoner, target, config, Some(&mut &*recorder))?;
+    Ok((report, recorder.finish(&*robot)))
 }
