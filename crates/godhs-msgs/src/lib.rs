@@ -26,6 +26,7 @@
 //! ```
 
 mod messages;
+mod robot;
 mod schema;
 
 pub use messages::{
@@ -35,6 +36,16 @@ pub use messages::{
     Transform, TransformStamped, UvCoordinate, Vector3, MARKER_ADD, MARKER_ARROW, MARKER_CUBE,
     MARKER_CYLINDER, MARKER_DELETEALL, MARKER_LINE_STRIP, MARKER_SPHERE, MARKER_SPHERE_LIST,
     MARKER_TEXT_VIEW_FACING,
+};
+pub use robot::{
+    Clock, CloudError, FollowJointTrajectoryFeedback, FollowJointTrajectoryGoal,
+    FollowJointTrajectoryResult, JointComponentTolerance, JointState, JointTolerance,
+    JointTrajectory, JointTrajectoryPoint, MultiDofJointTrajectory, MultiDofJointTrajectoryPoint,
+    NavigateToPoseFeedback, NavigateToPoseGoal, NavigateToPoseResult, PathMsg, PointCloud2,
+    PointField, PoseStamped, SetCarrierOpenRequest, SetCarrierOpenResponse, Twist,
+    FJT_GOAL_TOLERANCE_VIOLATED, FJT_INVALID_GOAL, FJT_INVALID_JOINTS, FJT_OLD_HEADER_TIMESTAMP,
+    FJT_PATH_TOLERANCE_VIOLATED, FJT_SUCCESSFUL, NAVIGATE_TO_POSE_ACTION, NAV_NONE, NAV_UNKNOWN,
+    POINT_FIELD_FLOAT32, POINT_FIELD_FLOAT64,
 };
 pub use schema::{schema_text, RosMessage};
 

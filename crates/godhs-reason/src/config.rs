@@ -39,6 +39,72 @@ pub struct ConfigFile {
     /// Reasoner settings.
     #[serde(default)]
     pub reasoner: ReasonerSection,
+    /// The ROS 2 bridge's names, frames, timeouts and DDS service mapping (`godhs ros2 ...`,
+    /// `godhs sim ros2`; checked by `godhs-ros2`, which gives the defaults).
+    #[serde(default)]
+    pub ros2: Ros2Section,
+}
+
+/// The `[ros2]` table: every key optional, Nav2's and ros2_control's names by default.
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize, JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct Ros2Section {
+    /// DDS domain (0 to 232; default 0, or `ROS_DOMAIN_ID`).
+    pub domain_id: Option<u16>,
+    /// How services and actions are mapped onto DDS: `enhanced` (Fast DDS, ROS 2's default
+    /// middleware), `cyclone` (rmw_cyclonedds) or `basic`.
+    pub service_mapping: Option<String>,
+    /// Take time from `/clock` (default true).
+    pub use_sim_time: Option<bool>,
+    /// The map frame (default `map`).
+    pub map_frame: Option<String>,
+    /// The base frame (default `base_link`).
+    pub base_frame: Option<String>,
+    /// The camera frame (default `camera`).
+    pub camera_frame: Option<String>,
+    /// `nav_msgs/msg/OccupancyGrid`, transient local (default `/map`).
+    pub map_topic: Option<String>,
+    /// `tf2_msgs/msg/TFMessage` (default `/tf`).
+    pub tf_topic: Option<String>,
+    /// `tf2_msgs/msg/TFMessage`, transient local (default `/tf_static`).
+    pub tf_static_topic: Option<String>,
+    /// `sensor_msgs/msg/JointState` (default `/joint_states`).
+    pub joint_states_topic: Option<String>,
+    /// `vision_msgs/msg/Detection3DArray` of each camera view (default `/detections`).
+    pub detections_topic: Option<String>,
+    /// `vision_msgs/msg/Detection3DArray`, transient local: the carriers and doors perception
+    /// tracks (default `/godhs/carriers`).
+    pub carriers_topic: Option<String>,
+    /// `sensor_msgs/msg/PointCloud2` of carrier surfaces in the map frame (default
+    /// `/godhs/carrier_clouds`; a carrier with no points there is taken as its box).
+    pub carrier_clouds_topic: Option<String>,
+    /// `nav_msgs/msg/Path`, transient local: where the base has driven (odometry), so that the
+    /// planner keeps the doorways it drove through open (default `/godhs/trail`; optional).
+    pub trail_topic: Option<String>,
+    /// `rosgraph_msgs/msg/Clock` (default `/clock`).
+    pub clock_topic: Option<String>,
+    /// `visualization_msgs/msg/MarkerArray` for RViz (default `/godhs/markers`).
+    pub markers_topic: Option<String>,
+    /// `nav2_msgs/action/NavigateToPose` (default `/navigate_to_pose`).
+    pub navigate_action: Option<String>,
+    /// `control_msgs/action/FollowJointTrajectory` (default
+    /// `/panda_arm_controller/follow_joint_trajectory`).
+    pub arm_action: Option<String>,
+    /// `godhs_interfaces/srv/SetCarrierOpen` (default `/godhs/set_carrier_open`; empty: this
+    /// robot cannot open carriers, insides are skipped and the account says so).
+    pub open_service: Option<String>,
+    /// The arm's joint names, base to hand (default `panda_joint1` .. `panda_joint7`).
+    pub joint_names: Option<Vec<String>>,
+    /// How long to wait for the first map, seconds (default 30).
+    pub map_timeout_s: Option<f64>,
+    /// How long to wait for an action server or service to answer a request, seconds (default 10).
+    pub response_timeout_s: Option<f64>,
+    /// How long a navigation may take, seconds of wall time (default 300).
+    pub navigation_timeout_s: Option<f64>,
+    /// How long an arm motion may take, seconds of wall time (default 60).
+    pub arm_timeout_s: Option<f64>,
+    /// How long to wait for a camera view's detections after a motion, seconds (default 5).
+    pub detection_timeout_s: Option<f64>,
 }
 
 /// The `[reasoner]` table.

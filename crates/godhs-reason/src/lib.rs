@@ -61,7 +61,9 @@ pub use clean::{
     prepare_reason_features, prepare_sort_carriers, prepare_sort_rooms, Cleaning, Prepared,
     MAX_CANDIDATES, MAX_LABEL_CHARS, NON_CARRIERS,
 };
-pub use config::{config_schema_json, load_config, parse_config, ConfigFile, ReasonerSection};
+pub use config::{
+    config_schema_json, load_config, parse_config, ConfigFile, ReasonerSection, Ros2Section,
+};
 pub use correct::{correct, AnswerError, Corrected, ANSWER_SYNONYMS, MAX_ANSWER_BYTES};
 pub use embedded::{
     feature_prior, resolve_concept, Knowledge, CLASSIFY_KEEP, FEATURES_KEEP, FEATURE_PRIOR, HOUSE,

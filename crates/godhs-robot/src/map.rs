@@ -72,6 +72,20 @@ impl OccupancyMap {
         }
     }
 
+    /// A map whose cells are in `states` (row-major, as [`OccupancyMap::states`] gives them): a
+    /// map received as states (a ROS 2 `/map`), with the evidence of a strong observation behind
+    /// each known cell. Missing states count as unknown, extra ones are ignored.
+    pub fn from_states(geometry: GridGeometry, states: &[CellState]) -> Self {
+        let log_odds = (0..geometry.len())
+            .map(|i| match states.get(i) {
+                Some(CellState::Occupied) => L_MAX,
+                Some(CellState::Free) => -L_MAX,
+                _ => 0.0,
+            })
+            .collect();
+        Self { geometry, log_odds }
+    }
+
     /// Cells in each state.
     pub fn states(&self) -> Vec<CellState> {
         (0..self.geometry.len()).map(|i| self.state(i)).collect()

@@ -82,6 +82,10 @@ pub enum ActionError {
     /// The arm would collide on the way to the configuration or there, so it did not move.
     #[error("the arm did not move: {0}")]
     Collision(String),
+    /// The robot tried and reported a failure, or did not answer in time (a real controller's
+    /// error, a service that timed out); the arm stands where the robot left it.
+    #[error("the robot failed: {0}")]
+    Failed(String),
     /// This robot cannot do that at all (a real robot cannot render a view from a pose its
     /// camera is not at).
     #[error("{0} is not supported by this robot")]

@@ -1,0 +1,165 @@
+//! `godhs ros2 search` (the search on a ROS 2 robot) and `godhs sim ros2` (the simulator served
+//! as one); feature `ros2`.
+
+use std::path::PathBuf;
+use std::process::ExitCode;
+use std::sync::Arc;
+
+use anyhow::Result;
+use clap::Args;
+
+use godhs_robot::Robot;
+use godhs_ros2::{Ros2Robot, Ros2Settings, SimServer};
+use godhs_search::{account, search_robot, to_jsonl, Explored, SearchConfig, Strategy};
+use godhs_sim::{SimConfig, Simulator};
+
+use crate::sim_cmd::load_source;
+use crate::{input, write_output, SceneSource, SearchReasonerArgs};
+
+fn settings(config: Option<&PathBuf>) -> Result<Ros2Settings> {
+    let section = match config {
+        Some(p) => godhs_reason::load_config(p).map_err(|e| input(e.to_string()))?.ros2,
+        None => Default::default(),
+    };
+    Ros2Settings::from_section(&section).map_err(|e| {
+        let file = config.map(|p| p.display().to_string()).unwrap_or_else(|| "godhs.toml".into());
+        input(format!("{file}: {e}"))
+    })
+}
+
+#[derive(Debug, Args)]
+pub(crate) struct Ros2SearchArgs {
+    /// The scene the robot is in, for scoring the search (its ground truth; the search itself
+    /// sees only what the robot's topics report).
+    #[command(flatten)]
+    pub source: SceneSource,
+    /// What to find (a label).
+    #[arg(long)]
+    pub target: String,
+    /// godhs, coverage, random, oracle, flat, or godhs-plus.
+    #[arg(long, default_value = "godhs")]
+    pub strategy: String,
+    #[command(flatten)]
+    pub reasoner: SearchReasonerArgs,
+    /// Seed of the random strategy.
+    #[arg(long, default_value_t = 0)]
+    pub seed: u64,
+    /// Budget of search time on the robot's clock, seconds.
+    #[arg(long, default_value_t = 7200.0)]
+    pub max_time_s: f64,
+    /// Write the trace (JSON Lines) to this file.
+    #[arg(long)]
+    pub trace: Option<PathBuf>,
+    /// Print the report as JSON.
+    #[arg(long)]
+    pub json: bool,
+}
+
+pub(crate) fn search(a: &Ros2SearchArgs) -> Result<ExitCode> {
+    let strategy = Strategy::parse(&a.strategy).map_err(|e| input(format!("--strategy: {e}")))?;
+    if a.target.trim().is_empty() {
+        return Err(input(
+            "--target is empty; name the object to find (for example --target orange)".into(),
+        ));
+    }
+    let settings = settings(a.reasoner.config())?;
+    let (reasoner, _, reasoning_s) = a.reasoner.build(Some(Arc::default()))?;
+    let scene = load_source(&a.source)?;
+    let referee = Simulator::new(scene, SimConfig::default(), a.seed)
+        .map_err(|e| input(format!("{}: {e}", a.source.scene.display())))?
+        .referee();
+    let mut robot = Ros2Robot::connect(settings.clone(), SimConfig::default().spec())
+        .map_err(|e| input(format!("ros2: {e}")))?;
+    eprintln!(
+        "connected on domain {}: map {} x {} cells, {} carriers, {} doorways, clock {:.1} s",
+        settings.domain_id,
+        robot.map().geometry.width,
+        robot.map().geometry.height,
+        robot.carriers().len(),
+        robot.doors().len(),
+        robot.time_s()
+    );
+    let explored = Explored {
+        robot: (),
+        referee,
+        time_s: robot.time_s(),
+        path_m: robot.base_path_m(),
+        coverage: 0.0,
+        seed: a.seed,
+        plan_cache: Default::default(),
+    };
+    let cfg = SearchConfig {
+        strategy,
+        seed: a.seed,
+        reasoning_s_per_call: reasoning_s,
+        max_time_s: a.max_time_s,
+        ..SearchConfig::default()
+    };
+    let report = search_robot(&mut robot, &explored, reasoner.as_ref(), &a.target, &cfg)
+        .map_err(|e| input(e.to_string()))?;
+    let (messages, problems) = robot.received();
+    eprintln!("ros2: {messages} messages received, {} refused", problems.len());
+    for p in problems.iter().take(5) {
+        eprintln!("  refused: {p}");
+    }
+    if let Some(p) = &a.trace {
+        write_output(Some(p), &to_jsonl(&report.trace))?;
+    }
+    if a.json {
+        write_output(None, &format!("{:#}\n", serde_json::to_value(&report)?))?;
+    } else {
+        write_output(None, &account(&report))?;
+    }
+    Ok(ExitCode::SUCCESS)
+}
+
+#[derive(Debug, Args)]
+pub(crate) struct SimRos2Args {
+    #[command(flatten)]
+    pub source: SceneSource,
+    /// Seed of the simulator.
+    #[arg(long, default_value_t = 0)]
+    pub seed: u64,
+    /// A godhs.toml whose `[ros2]` table names the topics, actions and domain.
+    #[arg(long)]
+    pub config: Option<PathBuf>,
+    /// Stop serving after this many seconds of wall time (default: serve until killed).
+    #[arg(long)]
+    pub serve_s: Option<f64>,
+}
+
+pub(crate) fn sim(a: &SimRos2Args) -> Result<ExitCode> {
+    if let Some(s) = a.serve_s {
+        if !(s.is_finite() && s > 0.0) {
+            return Err(input(format!(
+                "--serve-s {s} is not a duration\n  fix: give seconds above 0"
+            )));
+        }
+    }
+    let settings = settings(a.config.as_ref())?;
+    let scene = load_source(&a.source)?;
+    let mut sim = Simulator::new(scene, SimConfig::default(), a.seed).map_err(|e| {
+        input(format!(
+            "{}: {e}\n  fix: move the scene's robot_start onto free floor",
+            a.source.scene.display()
+        ))
+    })?;
+    let report = sim.explore();
+    let mut server =
+        SimServer::new(sim, settings.clone()).map_err(|e| input(format!("ros2: {e}")))?;
+    eprintln!(
+        "serving {} on domain {} (explored: {:.0}% of the floor, {:.1} s); {} and {} are up",
+        a.source.scene.display(),
+        settings.domain_id,
+        100.0 * report.coverage,
+        report.time_s,
+        settings.navigate_action,
+        settings.arm_action
+    );
+    let r = server.serve(a.serve_s);
+    eprintln!(
+        "served: {} navigation goals ({} failed), {} arm goals ({} failed), {} opens, {} messages",
+        r.navigations.0, r.navigations.1, r.arm_motions.0, r.arm_motions.1, r.opens, r.messages
+    );
+    Ok(ExitCode::SUCCESS)
+}
