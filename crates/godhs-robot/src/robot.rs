@@ -226,6 +226,12 @@ pub trait Robot {
     fn trail(&self) -> &[Point2];
     /// The robot's log of its actions.
     fn log(&self) -> &[LogEntry];
+    /// A fault that ends the search: the robot is gone or has stopped itself (a real robot's
+    /// link lost). The search checks it before every step and ends with the fault as its
+    /// outcome, its trace kept. A simulator never faults; the default is `None`.
+    fn fault(&self) -> Option<String> {
+        None
+    }
 }
 
 /// Runs [`Robot::explore_step`] until exploration is finished, and reports what it took. The

@@ -35,8 +35,8 @@ pub mod settings;
 mod dds;
 #[cfg(feature = "dds")]
 pub use dds::{
-    Ros2Error, Ros2Robot, ServeReport, SimServer, ARRIVED_M, CLOUD_RADIUS_M, JOINTS_REACHED_RAD,
-    SETTLE_S, TICK_S,
+    Faults, Ros2Error, Ros2Robot, ServeReport, SimServer, ARRIVED_M, CLOUD_RADIUS_M,
+    JOINTS_REACHED_RAD, LOST_SILENCE_S, SETTLE_S, TICK_S,
 };
 
 pub use settings::{Mapping, Ros2Settings};

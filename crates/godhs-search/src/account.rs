@@ -133,7 +133,14 @@ pub fn account(report: &SearchReport) -> String {
     }
     flush(&mut out, &mut feature_views);
     let m = &report.metrics;
-    let _ = writeln!(out, "outcome: {}", report.outcome.name());
+    match &report.outcome {
+        crate::Outcome::RobotFault { reason } => {
+            let _ = writeln!(out, "outcome: robot_fault: {reason}");
+        }
+        o => {
+            let _ = writeln!(out, "outcome: {}", o.name());
+        }
+    }
     let _ = writeln!(
         out,
         "R_r {:.1}% ({}/{} rooms)  R_c {:.1}% ({}/{} carriers)  R_i {:.1}% ({}/{} carrier features)  OSR {:.1}%",

@@ -47,6 +47,11 @@ pub enum Outcome {
     TargetAbsent,
     /// Every instance of the target lies where the base cannot come within 1 m of it.
     Unreachable,
+    /// The robot faulted (its link lost, it stopped itself): the search ended there.
+    RobotFault {
+        /// What the robot's bridge said.
+        reason: String,
+    },
     /// A budget ran out.
     BudgetExhausted {
         /// Which.
@@ -62,6 +67,7 @@ impl Outcome {
             Outcome::NotFound => "not_found",
             Outcome::TargetAbsent => "target_absent",
             Outcome::Unreachable => "unreachable",
+            Outcome::RobotFault { .. } => "robot_fault",
             Outcome::BudgetExhausted { .. } => "budget_exhausted",
         }
     }

@@ -126,6 +126,11 @@ pub(crate) struct SimRos2Args {
     /// Stop serving after this many seconds of wall time (default: serve until killed).
     #[arg(long)]
     pub serve_s: Option<f64>,
+    /// Play a fault on purpose, to test a client: reject-nav:N (reject the N-th navigation
+    /// goal), abort-arm:N (abort the N-th arm goal), vanish-after:N (stop answering and
+    /// publishing after N goals), malformed (publish bad tf and joint states beside the good).
+    #[arg(long, value_name = "FAULT")]
+    pub fault: Vec<String>,
 }
 
 pub(crate) fn sim(a: &SimRos2Args) -> Result<ExitCode> {
@@ -136,6 +141,7 @@ pub(crate) fn sim(a: &SimRos2Args) -> Result<ExitCode> {
             )));
         }
     }
+    let faults = godhs_ros2::Faults::parse(&a.fault).map_err(input)?;
     let settings = settings(a.config.as_ref())?;
     let scene = load_source(&a.source)?;
     let mut sim = Simulator::new(scene, SimConfig::default(), a.seed).map_err(|e| {
@@ -146,7 +152,7 @@ pub(crate) fn sim(a: &SimRos2Args) -> Result<ExitCode> {
     })?;
     let report = sim.explore();
     let mut server =
-        SimServer::new(sim, settings.clone()).map_err(|e| input(format!("ros2: {e}")))?;
+        SimServer::new(sim, settings.clone(), faults).map_err(|e| input(format!("ros2: {e}")))?;
     eprintln!(
         "serving {} on domain {} (explored: {:.0}% of the floor, {:.1} s); {} and {} are up",
         a.source.scene.display(),
@@ -161,5 +167,8 @@ pub(crate) fn sim(a: &SimRos2Args) -> Result<ExitCode> {
         "served: {} navigation goals ({} failed), {} arm goals ({} failed), {} opens, {} messages",
         r.navigations.0, r.navigations.1, r.arm_motions.0, r.arm_motions.1, r.opens, r.messages
     );
+    if r.vanished {
+        eprintln!("vanished on purpose (--fault vanish-after)");
+    }
     Ok(ExitCode::SUCCESS)
 }

@@ -118,6 +118,78 @@ fn a_bad_ros2_table_is_refused_before_anything_starts() {
     assert!(stderr.contains("ros2.service_mapping") && stderr.contains("fix:"), "{stderr}");
 }
 
+/// Serves the flat with `faults` on a domain of its own, runs one search for the orange against
+/// it with short timeouts, and gives the search's exit code, stdout, stderr and trace.
+fn search_against(faults: &[&str], offset: u32) -> (Option<i32>, String, String, String) {
+    let dir = tempfile_dir(&format!("ros2-fault-{offset}"));
+    let cfg = dir.join("godhs.toml");
+    std::fs::write(&cfg, "[ros2]\nresponse_timeout_s = 2.0\nmap_timeout_s = 20.0\n").unwrap();
+    let d = domain(offset);
+    let mut cmd = Command::new(bin());
+    cmd.args(["sim", "ros2", "--serve-s", "60", "--scene"]).arg(flat()).env("ROS_DOMAIN_ID", &d);
+    for f in faults {
+        cmd.args(["--fault", f]);
+    }
+    let mut server = cmd.stderr(Stdio::null()).spawn().unwrap();
+    let trace = dir.join("trace.jsonl");
+    let out = Command::new(bin())
+        .args(["ros2", "search", "--target", "orange", "--config"])
+        .arg(&cfg)
+        .arg("--trace")
+        .arg(&trace)
+        .arg("--scene")
+        .arg(flat())
+        .env("ROS_DOMAIN_ID", &d)
+        .output()
+        .unwrap();
+    let _ = server.kill();
+    let _ = server.wait();
+    (
+        out.status.code(),
+        String::from_utf8_lossy(&out.stdout).into_owned(),
+        String::from_utf8_lossy(&out.stderr).into_owned(),
+        std::fs::read_to_string(&trace).unwrap_or_default(),
+    )
+}
+
+#[test]
+fn a_rejected_navigation_goal_is_skipped_and_the_search_goes_on() {
+    let (code, stdout, stderr, _) = search_against(&["reject-nav:1"], 2);
+    assert_eq!(code, Some(0), "{stdout}\n{stderr}");
+    assert!(stdout.contains("rejected the goal"), "{stdout}");
+    assert!(stdout.contains("outcome: found"), "{stdout}");
+}
+
+#[test]
+fn an_aborted_arm_goal_is_skipped_and_the_search_goes_on() {
+    let (code, stdout, stderr, _) = search_against(&["abort-arm:1"], 3);
+    assert_eq!(code, Some(0), "{stdout}\n{stderr}");
+    assert!(stdout.contains("ended Aborted") && stdout.contains("code -4"), "{stdout}");
+    assert!(stdout.contains("outcome:"), "{stdout}");
+}
+
+#[test]
+fn a_robot_that_vanishes_ends_the_search_as_a_robot_fault_with_its_trace() {
+    let t0 = std::time::Instant::now();
+    let (code, stdout, stderr, trace) = search_against(&["vanish-after:3"], 4);
+    assert_eq!(code, Some(0), "{stdout}\n{stderr}");
+    assert!(stdout.contains("outcome: robot_fault"), "{stdout}");
+    assert!(trace.lines().count() > 3 && trace.contains("\"event\":\"end\""), "{trace}");
+    assert!(t0.elapsed().as_secs_f64() < 45.0, "bounded: {:?}", t0.elapsed());
+}
+
+#[test]
+fn malformed_messages_are_refused_and_named_and_the_search_goes_on() {
+    let (code, stdout, stderr, _) = search_against(&["malformed"], 5);
+    assert_eq!(code, Some(0), "{stdout}\n{stderr}");
+    assert!(stdout.contains("outcome: found"), "{stdout}");
+    assert!(
+        stderr.contains("refused: /tf: map -> base_link is not a finite transform"),
+        "{stderr}"
+    );
+    assert!(stderr.contains("refused: /joint_states: 7 names but 6 positions"), "{stderr}");
+}
+
 fn tempfile_dir(name: &str) -> PathBuf {
     let d = std::env::temp_dir().join(format!("godhs-{name}-{}", std::process::id()));
     std::fs::create_dir_all(&d).unwrap();

@@ -3,8 +3,8 @@
 mod robot;
 mod server;
 
-pub use robot::{Ros2Robot, ARRIVED_M, JOINTS_REACHED_RAD, SETTLE_S};
-pub use server::{ServeReport, SimServer, CLOUD_RADIUS_M, TICK_S};
+pub use robot::{Ros2Robot, ARRIVED_M, JOINTS_REACHED_RAD, LOST_SILENCE_S, SETTLE_S};
+pub use server::{Faults, ServeReport, SimServer, CLOUD_RADIUS_M, TICK_S};
 
 use std::time::Duration;
 

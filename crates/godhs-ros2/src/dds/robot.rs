@@ -48,6 +48,10 @@ pub const JOINTS_REACHED_RAD: f64 = 0.01;
 /// Wall seconds the robot waits for the state topics to show an action's effect.
 pub const SETTLE_S: f64 = 2.0;
 
+/// Wall seconds of silence on every topic after which a robot whose goal went unanswered is
+/// taken as gone: a running robot publishes tf and its clock at 10 Hz or more.
+pub const LOST_SILENCE_S: f64 = 1.0;
+
 /// The latest of every topic.
 #[derive(Default)]
 struct Latest {
@@ -63,6 +67,7 @@ struct Latest {
     view: Option<(f64, Detection3DArray)>,
     problems: Vec<String>,
     messages: usize,
+    last_at: Option<Instant>,
 }
 
 type Shared = Arc<Mutex<Latest>>;
@@ -91,6 +96,7 @@ pub struct Ros2Robot {
     path_m: f64,
     log: Vec<LogEntry>,
     motion_end_s: f64,
+    lost: Option<String>,
 }
 
 fn subscribe<T: RosMessage + ros2_client::Message + 'static>(
@@ -183,9 +189,6 @@ impl Ros2Robot {
         loop {
             let missing = {
                 let g = latest.lock().map_err(|_| Ros2Error::Setup("listener failed".into()))?;
-                if let Some(p) = g.problems.first() {
-                    return Err(Ros2Error::Setup(format!("a message was refused: {p}")));
-                }
                 [
                     (
                         g.map.is_none(),
@@ -248,6 +251,7 @@ impl Ros2Robot {
             path_m: 0.0,
             log: Vec::new(),
             motion_end_s: 0.0,
+            lost: None,
         };
         // Where the base drove before (its odometry, where the robot gives it), then here.
         std::thread::sleep(Duration::from_millis(200));
@@ -261,6 +265,21 @@ impl Ros2Robot {
     /// Messages received so far, and the ones refused.
     pub fn received(&self) -> (usize, Vec<String>) {
         self.latest.lock().map(|g| (g.messages, g.problems.clone())).unwrap_or_default()
+    }
+
+    /// After a request went unanswered: takes the robot as gone when nothing has come from it
+    /// for [`LOST_SILENCE_S`].
+    fn check_lost(&mut self, what: &str) {
+        let silent = self
+            .latest
+            .lock()
+            .map(|g| g.last_at.map_or(f64::INFINITY, |t| t.elapsed().as_secs_f64()))
+            .unwrap_or(f64::INFINITY);
+        if silent > LOST_SILENCE_S && self.lost.is_none() {
+            self.lost = Some(format!(
+                "{what} went unanswered and nothing has come from the robot for {silent:.1} s"
+            ));
+        }
     }
 
     /// Copies the latest state into what the search reads.
@@ -354,6 +373,7 @@ fn listen(
     smol::block_on(streams.for_each(|msg| {
         let Ok(mut g) = latest.lock() else { return futures::future::ready(()) };
         g.messages += 1;
+        g.last_at = Some(Instant::now());
         let result: Result<(), String> = match msg {
             In::Map(m) => map_of_grid(&m, &s.map_frame, &s.map_topic)
                 .map(|m| g.map = Some(m))
@@ -499,6 +519,9 @@ impl Robot for Ros2Robot {
         if ![goal.x, goal.y, goal.yaw_rad].iter().all(|v| v.is_finite()) {
             return Err(NavError::NotFinite);
         }
+        if let Some(l) = &self.lost {
+            return Err(NavError::Aborted(format!("the robot is lost: {l}")));
+        }
         self.refresh();
         let (t0, d0) = (self.time_s, self.path_m);
         let s = &self.settings;
@@ -510,7 +533,10 @@ impl Robot for Ros2Robot {
         let name = s.navigate_action.clone();
         let result = match outcome {
             GoalOutcome::Rejected => Err(NavError::Aborted(format!("{name} rejected the goal"))),
-            GoalOutcome::NoAnswer(why) => Err(NavError::Aborted(format!("{name}: {why}"))),
+            GoalOutcome::NoAnswer(why) => {
+                self.check_lost(&name);
+                Err(NavError::Aborted(format!("{name}: {why}")))
+            }
             GoalOutcome::Done(GoalStatusEnum::Succeeded, _) => Ok(()),
             GoalOutcome::Done(status, r) => Err(NavError::Aborted(format!(
                 "{name} ended {status:?}: {} (code {})",
@@ -554,6 +580,9 @@ impl Robot for Ros2Robot {
                 });
             }
         }
+        if let Some(l) = &self.lost {
+            return Err(ActionError::Failed(format!("the robot is lost: {l}")));
+        }
         self.refresh();
         let t0 = self.time_s;
         // The time the motion takes at the joints' rated speeds, as the trajectory's end.
@@ -587,7 +616,10 @@ impl Robot for Ros2Robot {
             GoalOutcome::Rejected => {
                 Err(ActionError::Failed(format!("{name} rejected the trajectory")))
             }
-            GoalOutcome::NoAnswer(why) => Err(ActionError::Failed(format!("{name}: {why}"))),
+            GoalOutcome::NoAnswer(why) => {
+                self.check_lost(&name);
+                Err(ActionError::Failed(format!("{name}: {why}")))
+            }
             GoalOutcome::Done(GoalStatusEnum::Succeeded, _) => Ok(()),
             GoalOutcome::Done(_, r)
                 if r.error_string.contains("collid") || r.error_string.contains("did not move") =>
@@ -632,6 +664,9 @@ impl Robot for Ros2Robot {
         let req = SetCarrierOpenRequest { carrier: track.to_owned(), open };
         let name = self.settings.open_service.clone().unwrap_or_default();
         let answer = within(self.settings.response_timeout_s, client.async_call_service(req));
+        fn answer_lost(r: &Result<(), ActionError>) -> bool {
+            matches!(r, Err(ActionError::Failed(m)) if m.contains("no answer"))
+        }
         let r = match answer {
             None => Err(ActionError::Failed(format!(
                 "{name}: no answer within {} s",
@@ -641,8 +676,15 @@ impl Robot for Ros2Robot {
             Some(Ok(resp)) if resp.success => Ok(()),
             Some(Ok(resp)) => Err(ActionError::Failed(format!("{name}: {}", resp.message))),
         };
+        if answer_lost(&r) {
+            self.check_lost(&name);
+        }
         // The clock moves on while the robot opens; wait for it to be published.
-        self.settle(|g| g.clock_s > t0);
+        if r.is_ok() {
+            self.settle(|g| g.clock_s > t0);
+        } else {
+            self.refresh();
+        }
         if r.is_ok() {
             self.record(if open { "open" } else { "close" }, t0, 0.0, track.to_owned());
         }
@@ -650,6 +692,9 @@ impl Robot for Ros2Robot {
     }
 
     fn look(&mut self) -> Vec<Detection> {
+        if self.lost.is_some() {
+            return Vec::new();
+        }
         let since = self.motion_end_s;
         let deadline = Instant::now() + Duration::from_secs_f64(self.settings.detection_timeout_s);
         let view = loop {
@@ -743,5 +788,9 @@ impl Robot for Ros2Robot {
 
     fn log(&self) -> &[LogEntry] {
         &self.log
+    }
+
+    fn fault(&self) -> Option<String> {
+        self.lost.clone()
     }
 }

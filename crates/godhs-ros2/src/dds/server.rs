@@ -35,6 +35,46 @@ pub const TICK_S: f64 = 0.1;
 /// How far around the base the carriers whose surfaces a navigation publishes lie, metres.
 pub const CLOUD_RADIUS_M: f64 = 2.5;
 
+/// Faults the server plays on purpose, to test a client against them (`godhs sim ros2
+/// --fault ...`): goals rejected or aborted by number, the robot vanishing, malformed messages.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct Faults {
+    /// Navigation goals (counted from 1) to reject.
+    pub reject_navigation: Vec<usize>,
+    /// Arm goals (counted from 1) to accept and then abort.
+    pub abort_arm: Vec<usize>,
+    /// After this many goals and requests of any kind, stop answering and publishing.
+    pub vanish_after: Option<usize>,
+    /// Publish, with every tick, a tf with a NaN pose and a joint state whose arrays disagree.
+    pub malformed: bool,
+}
+
+impl Faults {
+    /// Parses `reject-nav:N`, `abort-arm:N`, `vanish-after:N` and `malformed`.
+    pub fn parse(specs: &[String]) -> Result<Faults, String> {
+        let mut f = Faults::default();
+        for spec in specs {
+            let (name, n) = match spec.split_once(':') {
+                Some((a, b)) => (a, Some(b)),
+                None => (spec.as_str(), None),
+            };
+            let num = || {
+                n.and_then(|v| v.parse::<usize>().ok()).filter(|v| *v > 0).ok_or_else(|| {
+                    format!("--fault {spec}: give a goal number from 1, for example {name}:2")
+                })
+            };
+            match name {
+                "reject-nav" => f.reject_navigation.push(num()?),
+                "abort-arm" => f.abort_arm.push(num()?),
+                "vanish-after" => f.vanish_after = Some(num()?),
+                "malformed" if n.is_none() => f.malformed = true,
+                _ => return Err(format!("--fault {spec}: not a fault\n  fix: reject-nav:N, abort-arm:N, vanish-after:N or malformed")),
+            }
+        }
+        Ok(f)
+    }
+}
+
 /// What a serving did.
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct ServeReport {
@@ -46,6 +86,8 @@ pub struct ServeReport {
     pub opens: usize,
     /// Messages published.
     pub messages: usize,
+    /// Whether it stopped because of `Faults::vanish_after`.
+    pub vanished: bool,
 }
 
 type NavServer =
@@ -73,6 +115,7 @@ pub struct SimServer {
     arm: ArmServer,
     open: Option<Server<SetCarrierOpenRequest, SetCarrierOpenResponse>>,
     report: ServeReport,
+    faults: Faults,
 }
 
 fn publisher<T: RosMessage + ros2_client::Message>(
@@ -88,7 +131,11 @@ fn publisher<T: RosMessage + ros2_client::Message>(
 
 impl SimServer {
     /// Serves `sim` (explored already: its map is served as given) under `settings`.
-    pub fn new(sim: Simulator, settings: Ros2Settings) -> Result<SimServer, Ros2Error> {
+    pub fn new(
+        sim: Simulator,
+        settings: Ros2Settings,
+        faults: Faults,
+    ) -> Result<SimServer, Ros2Error> {
         let mut node = node(&settings, "sim")?;
         let s = &settings;
         let map = publisher(&mut node, &s.map_topic, latched_qos())?;
@@ -150,6 +197,7 @@ impl SimServer {
             arm,
             open,
             report: ServeReport::default(),
+            faults,
         };
         server.publish_world();
         Ok(server)
@@ -186,6 +234,23 @@ impl SimServer {
             .map(|p| PoseStamped::planar(&frame, crate::convert::time_of(t), p.x, p.y, 0.0))
             .collect();
         let r = self.trail.publish(PathMsg { header: header(t, &frame), poses }).map_err(drop);
+        self.count(r);
+    }
+
+    /// Malformed messages beside the good ones (`Faults::malformed`).
+    fn publish_malformed(&mut self) {
+        let t = self.sim.time_s();
+        let mut tf = godhs_record::tf_message(t, self.sim.pose(), None);
+        for x in &mut tf.transforms {
+            x.header.frame_id = self.settings.map_frame.clone();
+            x.child_frame_id = self.settings.base_frame.clone();
+            x.transform.translation.x = f64::NAN;
+        }
+        let mut js = joint_state(t, &self.settings.joint_names, &Robot::joints(&self.sim));
+        js.position.pop();
+        let r = self.tf.publish(tf).map_err(drop);
+        self.count(r);
+        let r = self.joints.publish(js).map_err(drop);
         self.count(r);
     }
 
@@ -261,6 +326,11 @@ impl SimServer {
         self.report.navigations.0 += 1;
         let Some(goal) = self.nav.get_new_goal(handle.clone()) else { return };
         let p = goal.pose.pose;
+        if self.faults.reject_navigation.contains(&self.report.navigations.0) {
+            self.report.navigations.1 += 1;
+            let _ = self.nav.reject_goal(handle).await;
+            return;
+        }
         let finite = [p.position.x, p.position.y, p.orientation.z, p.orientation.w]
             .iter()
             .all(|v| v.is_finite());
@@ -316,8 +386,13 @@ impl SimServer {
         };
         let Ok(accepted) = self.arm.accept_goal(handle).await else { return };
         let Ok(executing) = self.arm.start_executing_goal(accepted).await else { return };
+        let injected = self.faults.abort_arm.contains(&self.report.arm_motions.0);
         let result = match (refusal, order, last) {
             (Some((code, msg)), _, _) => Err((code, msg)),
+            _ if injected => Err((
+                godhs_msgs::FJT_PATH_TOLERANCE_VIOLATED,
+                "a fault played on purpose (--fault abort-arm)".to_owned(),
+            )),
             (None, Some(order), Some(pt)) => {
                 let q: [f64; 7] = std::array::from_fn(|k| pt.positions[order[k]]);
                 self.sim.move_arm(q).map(|_| ()).map_err(|e| (FJT_INVALID_GOAL, e.to_string()))
@@ -364,6 +439,12 @@ impl SimServer {
                 if max_wall_s.is_some_and(|m| start.elapsed().as_secs_f64() >= m) {
                     break;
                 }
+                let taken =
+                    self.report.navigations.0 + self.report.arm_motions.0 + self.report.opens;
+                if self.faults.vanish_after.is_some_and(|n| taken >= n) {
+                    self.report.vanished = true;
+                    break;
+                }
                 enum Next {
                     Nav(ros2_client::action::NewGoalHandle<NavigateToPoseGoal>),
                     Arm(ros2_client::action::NewGoalHandle<FollowJointTrajectoryGoal>),
@@ -398,7 +479,12 @@ impl SimServer {
                             let _ = s.async_send_response(id, resp).await;
                         }
                     }
-                    Next::Tick => self.publish_state(),
+                    Next::Tick => {
+                        self.publish_state();
+                        if self.faults.malformed {
+                            self.publish_malformed();
+                        }
+                    }
                 }
             }
         });

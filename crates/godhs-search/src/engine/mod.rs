@@ -150,6 +150,8 @@ pub(crate) struct Engine<'a> {
     searched_units: BTreeSet<(String, Feature)>,
     found: Option<(String, [f64; 3], String, Feature)>,
     stopped: Option<String>,
+    /// The robot's fault that stopped the search, if one did.
+    faulted: Option<String>,
     t0: f64,
     base0: f64,
     log0: usize,
@@ -231,6 +233,7 @@ pub(crate) fn run<'a>(
         searched_units: BTreeSet::new(),
         found: None,
         stopped: None,
+        faulted: None,
         t0,
         base0,
         log0,
@@ -319,7 +322,10 @@ impl Engine<'_> {
         if self.done() {
             return false;
         }
-        if self.now() > self.cfg.max_time_s {
+        if let Some(f) = self.robot.fault() {
+            self.stopped = Some(format!("robot fault: {f}"));
+            self.faulted = Some(f);
+        } else if self.now() > self.cfg.max_time_s {
             self.stopped = Some(format!("time budget of {} s", self.cfg.max_time_s));
         } else if self.calls >= self.cfg.max_reasoner_calls {
             self.stopped =

@@ -63,6 +63,9 @@ pub(super) fn compute(e: &Engine<'_>) -> (Outcome, Metrics) {
             carrier: carrier.clone(),
             feature: feature.to_string(),
         },
+        (None, Some(_)) if e.faulted.is_some() => {
+            Outcome::RobotFault { reason: e.faulted.clone().unwrap_or_default() }
+        }
         (None, Some(b)) => Outcome::BudgetExhausted { budget: b.clone() },
         (None, None) if !present => Outcome::TargetAbsent,
         (None, None) if shortest_m.is_none() => Outcome::Unreachable,
