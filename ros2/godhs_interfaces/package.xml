@@ -3,11 +3,13 @@
 <package format="3">
   <name>godhs_interfaces</name>
   <version>0.1.0</version>
-  <description>Interfaces of the godhs object search: the service a robot offers to open a carrier.</description>
+  <description>Interfaces of the godhs object search: the find_object action it offers, and the service a robot offers to open a carrier.</description>
   <maintainer email="godhs@example.org">godhs</maintainer>
   <license>MIT OR Apache-2.0</license>
   <buildtool_depend>ament_cmake</buildtool_depend>
   <buildtool_depend>rosidl_default_generators</buildtool_depend>
+  <depend>geometry_msgs</depend>
+  <depend>action_msgs</depend>
   <exec_depend>rosidl_default_runtime</exec_depend>
   <member_of_group>rosidl_interface_packages</member_of_group>
   <export>

@@ -38,14 +38,15 @@ pub use messages::{
     MARKER_TEXT_VIEW_FACING,
 };
 pub use robot::{
-    Clock, CloudError, FollowJointTrajectoryFeedback, FollowJointTrajectoryGoal,
-    FollowJointTrajectoryResult, JointComponentTolerance, JointState, JointTolerance,
-    JointTrajectory, JointTrajectoryPoint, MultiDofJointTrajectory, MultiDofJointTrajectoryPoint,
-    NavigateToPoseFeedback, NavigateToPoseGoal, NavigateToPoseResult, PathMsg, PointCloud2,
-    PointField, PoseStamped, SetCarrierOpenRequest, SetCarrierOpenResponse, Twist,
-    FJT_GOAL_TOLERANCE_VIOLATED, FJT_INVALID_GOAL, FJT_INVALID_JOINTS, FJT_OLD_HEADER_TIMESTAMP,
-    FJT_PATH_TOLERANCE_VIOLATED, FJT_SUCCESSFUL, NAVIGATE_TO_POSE_ACTION, NAV_NONE, NAV_UNKNOWN,
-    POINT_FIELD_FLOAT32, POINT_FIELD_FLOAT64,
+    Clock, CloudError, FindObjectFeedback, FindObjectGoal, FindObjectResult,
+    FollowJointTrajectoryFeedback, FollowJointTrajectoryGoal, FollowJointTrajectoryResult,
+    JointComponentTolerance, JointState, JointTolerance, JointTrajectory, JointTrajectoryPoint,
+    MultiDofJointTrajectory, MultiDofJointTrajectoryPoint, NavigateToPoseFeedback,
+    NavigateToPoseGoal, NavigateToPoseResult, PathMsg, PointCloud2, PointField, PoseStamped,
+    SetCarrierOpenRequest, SetCarrierOpenResponse, Twist, FJT_GOAL_TOLERANCE_VIOLATED,
+    FJT_INVALID_GOAL, FJT_INVALID_JOINTS, FJT_OLD_HEADER_TIMESTAMP, FJT_PATH_TOLERANCE_VIOLATED,
+    FJT_SUCCESSFUL, NAVIGATE_TO_POSE_ACTION, NAV_NONE, NAV_UNKNOWN, POINT_FIELD_FLOAT32,
+    POINT_FIELD_FLOAT64,
 };
 pub use schema::{schema_text, RosMessage};
 

@@ -503,6 +503,61 @@ pub struct SetCarrierOpenResponse {
     pub message: String,
 }
 
+/// The goal of `godhs_interfaces/action/FindObject` (`ros2/godhs_interfaces`).
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+pub struct FindObjectGoal {
+    /// What to find (a label).
+    pub target: String,
+    /// The strategy (empty: godhs).
+    pub strategy: String,
+}
+
+/// The result of `godhs_interfaces/action/FindObject`.
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+pub struct FindObjectResult {
+    /// Whether the target was seen.
+    pub found: bool,
+    /// The outcome's name.
+    pub outcome: String,
+    /// Why the search ended, when it did not find the target.
+    pub reason: String,
+    /// The carrier it was seen on or in.
+    pub carrier: String,
+    /// The feature.
+    pub feature: String,
+    /// Where it was seen, map frame.
+    pub position: crate::messages::Point,
+    /// Search time, seconds.
+    pub search_time_s: f64,
+    /// Base path, metres.
+    pub base_path_m: f64,
+    /// Camera views.
+    pub views: u32,
+    /// Reasoner calls.
+    pub reasoner_calls: u32,
+    /// Overall search rate.
+    pub osr: f64,
+    /// Every metric, as JSON.
+    pub metrics_json: String,
+}
+
+/// The feedback of `godhs_interfaces/action/FindObject`.
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+pub struct FindObjectFeedback {
+    /// room, carrier, feature or item.
+    pub level: String,
+    /// The room.
+    pub room: String,
+    /// The carrier.
+    pub carrier: String,
+    /// The feature.
+    pub feature: String,
+    /// The robot's clock, seconds.
+    pub t_s: f64,
+    /// What happened, in words.
+    pub event: String,
+}
+
 /// The `.action` text of `nav2_msgs/action/NavigateToPose` (Jazzy), for documentation and tools.
 pub const NAVIGATE_TO_POSE_ACTION: &str = "geometry_msgs/PoseStamped pose\nstring behavior_tree\n---\nuint16 NONE=0\nuint16 UNKNOWN=9000\nuint16 FAILED_TO_LOAD_BEHAVIOR_TREE=9001\nuint16 TF_ERROR=9002\nuint16 error_code\nstring error_msg\n---\ngeometry_msgs/PoseStamped current_pose\nbuiltin_interfaces/Duration navigation_time\nbuiltin_interfaces/Duration estimated_time_remaining\nint16 number_of_recoveries\nfloat32 distance_remaining\n";
 
@@ -558,5 +613,8 @@ mod ros2_impls {
         NavigateToPoseFeedback,
         SetCarrierOpenRequest,
         SetCarrierOpenResponse,
+        FindObjectGoal,
+        FindObjectResult,
+        FindObjectFeedback,
     );
 }

@@ -90,6 +90,9 @@ pub struct Ros2Section {
     /// `control_msgs/action/FollowJointTrajectory` (default
     /// `/panda_arm_controller/follow_joint_trajectory`).
     pub arm_action: Option<String>,
+    /// The search offered as `godhs_interfaces/action/FindObject` by `godhs ros2 serve`
+    /// (default `/godhs/find_object`).
+    pub find_object_action: Option<String>,
     /// `godhs_interfaces/srv/SetCarrierOpen` (default `/godhs/set_carrier_open`; empty: this
     /// robot cannot open carriers, insides are skipped and the account says so).
     pub open_service: Option<String>,

@@ -74,9 +74,10 @@ fn text(t_s: f64, ns: &str, id: usize, pose: Pose, words: String, color: ColorRg
     }
 }
 
-/// What the markers remember between events.
+/// What the markers remember between events: feed it the search's events in order
+/// ([`Markers::on_event`]) and it gives the markers each one adds.
 #[derive(Debug, Default)]
-pub(crate) struct Markers {
+pub struct Markers {
     carriers: Vec<CarrierSighting>,
     rooms: BTreeMap<usize, ([f64; 2], String)>,
     ranks: BTreeMap<String, usize>,
@@ -119,7 +120,8 @@ impl Markers {
     }
 
     /// The markers an event adds or changes, if any.
-    pub(crate) fn on_event(&mut self, e: &Event, robot: &dyn Robot, t: f64) -> Option<MarkerArray> {
+    /// The markers `e` adds (drawn at `t` on the robot's clock), if any.
+    pub fn on_event(&mut self, e: &Event, robot: &dyn Robot, t: f64) -> Option<MarkerArray> {
         let mut out = Vec::new();
         match e {
             Event::Explored { .. } => {

@@ -54,6 +54,8 @@ pub struct Ros2Settings {
     pub navigate_action: String,
     /// The arm controller's `follow_joint_trajectory`.
     pub arm_action: String,
+    /// The search's own action, `godhs_interfaces/action/FindObject`.
+    pub find_object_action: String,
     /// The open service, `None` where the robot cannot open carriers.
     pub open_service: Option<String>,
     /// Arm joints, base to hand.
@@ -92,6 +94,7 @@ impl Default for Ros2Settings {
             markers_topic: s("/godhs/markers"),
             navigate_action: s("/navigate_to_pose"),
             arm_action: s("/panda_arm_controller/follow_joint_trajectory"),
+            find_object_action: s("/godhs/find_object"),
             open_service: Some(s("/godhs/set_carrier_open")),
             joint_names: std::array::from_fn(|i| format!("panda_joint{}", i + 1)),
             map_timeout_s: 30.0,
@@ -194,6 +197,7 @@ impl Ros2Settings {
             ("markers_topic", &section.markers_topic, &mut s.markers_topic),
             ("navigate_action", &section.navigate_action, &mut s.navigate_action),
             ("arm_action", &section.arm_action, &mut s.arm_action),
+            ("find_object_action", &section.find_object_action, &mut s.find_object_action),
         ];
         for (key, given, field) in names {
             if let Some(v) = given {

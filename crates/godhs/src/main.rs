@@ -68,6 +68,12 @@ enum Command {
 enum Ros2Command {
     /// One search on the robot; prints what `godhs search` prints.
     Search(Box<ros2_cmd::Ros2SearchArgs>),
+    /// Offer the search as the ROS 2 action find_object (godhs_interfaces/action/FindObject),
+    /// with RViz markers.
+    Serve(Box<ros2_cmd::Ros2ServeArgs>),
+    /// Send one find_object goal and print its feedback and result (like `ros2 action
+    /// send_goal`).
+    Find(ros2_cmd::Ros2FindArgs),
 }
 
 #[derive(Debug, Subcommand)]
@@ -389,6 +395,10 @@ fn run(cli: Cli) -> Result<ExitCode> {
         Command::Sim(SimCommand::Ros2(a)) => ros2_cmd::sim(&a),
         #[cfg(feature = "ros2")]
         Command::Ros2(Ros2Command::Search(a)) => ros2_cmd::search(&a),
+        #[cfg(feature = "ros2")]
+        Command::Ros2(Ros2Command::Serve(a)) => ros2_cmd::serve(&a),
+        #[cfg(feature = "ros2")]
+        Command::Ros2(Ros2Command::Find(a)) => ros2_cmd::find(&a),
     }
 }
 

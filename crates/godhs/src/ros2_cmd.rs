@@ -10,7 +10,9 @@ use clap::Args;
 
 use godhs_robot::Robot;
 use godhs_ros2::{Ros2Robot, Ros2Settings, SimServer};
-use godhs_search::{account, search_robot, to_jsonl, Explored, SearchConfig, Strategy};
+use godhs_search::{
+    account, search_robot, search_robot_observed, to_jsonl, Explored, SearchConfig, Strategy,
+};
 use godhs_sim::{SimConfig, Simulator};
 
 use crate::sim_cmd::load_source;
@@ -55,20 +57,10 @@ pub(crate) struct Ros2SearchArgs {
     pub json: bool,
 }
 
-pub(crate) fn search(a: &Ros2SearchArgs) -> Result<ExitCode> {
-    let strategy = Strategy::parse(&a.strategy).map_err(|e| input(format!("--strategy: {e}")))?;
-    if a.target.trim().is_empty() {
-        return Err(input(
-            "--target is empty; name the object to find (for example --target orange)".into(),
-        ));
-    }
-    let settings = settings(a.reasoner.config())?;
-    let (reasoner, _, reasoning_s) = a.reasoner.build(Some(Arc::default()))?;
-    let scene = load_source(&a.source)?;
-    let referee = Simulator::new(scene, SimConfig::default(), a.seed)
-        .map_err(|e| input(format!("{}: {e}", a.source.scene.display())))?
-        .referee();
-    let mut robot = Ros2Robot::connect(settings.clone(), SimConfig::default().spec())
+/// Connects to the robot (the map, carriers, pose and joints all come within the map timeout)
+/// and says what it found.
+fn connect(settings: &Ros2Settings) -> Result<Ros2Robot> {
+    let robot = Ros2Robot::connect(settings.clone(), SimConfig::default().spec())
         .map_err(|e| input(format!("ros2: {e}")))?;
     eprintln!(
         "connected on domain {}: map {} x {} cells, {} carriers, {} doorways, clock {:.1} s",
@@ -79,15 +71,42 @@ pub(crate) fn search(a: &Ros2SearchArgs) -> Result<ExitCode> {
         robot.doors().len(),
         robot.time_s()
     );
-    let explored = Explored {
+    Ok(robot)
+}
+
+/// The robot as it stands, as the explored start of a search (a real robot reports no
+/// exploration figures).
+fn explored_now(robot: &Ros2Robot, referee: godhs_robot::Referee, seed: u64) -> Explored<()> {
+    Explored {
         robot: (),
         referee,
         time_s: robot.time_s(),
         path_m: robot.base_path_m(),
         coverage: 0.0,
-        seed: a.seed,
+        seed,
         plan_cache: Default::default(),
-    };
+    }
+}
+
+fn referee_of(source: &SceneSource, seed: u64) -> Result<godhs_robot::Referee> {
+    let scene = load_source(source)?;
+    Ok(Simulator::new(scene, SimConfig::default(), seed)
+        .map_err(|e| input(format!("{}: {e}", source.scene.display())))?
+        .referee())
+}
+
+pub(crate) fn search(a: &Ros2SearchArgs) -> Result<ExitCode> {
+    let strategy = Strategy::parse(&a.strategy).map_err(|e| input(format!("--strategy: {e}")))?;
+    if a.target.trim().is_empty() {
+        return Err(input(
+            "--target is empty; name the object to find (for example --target orange)".into(),
+        ));
+    }
+    let settings = settings(a.reasoner.config())?;
+    let (reasoner, _, reasoning_s) = a.reasoner.build(Some(Arc::default()))?;
+    let referee = referee_of(&a.source, a.seed)?;
+    let mut robot = connect(&settings)?;
+    let explored = explored_now(&robot, referee, a.seed);
     let cfg = SearchConfig {
         strategy,
         seed: a.seed,
@@ -169,6 +188,120 @@ pub(crate) fn sim(a: &SimRos2Args) -> Result<ExitCode> {
     );
     if r.vanished {
         eprintln!("vanished on purpose (--fault vanish-after)");
+    }
+    Ok(ExitCode::SUCCESS)
+}
+
+#[derive(Debug, Args)]
+pub(crate) struct Ros2ServeArgs {
+    /// The scene the robot is in, for scoring each search (its ground truth).
+    #[command(flatten)]
+    pub source: SceneSource,
+    #[command(flatten)]
+    pub reasoner: SearchReasonerArgs,
+    /// Seed of the random strategy.
+    #[arg(long, default_value_t = 0)]
+    pub seed: u64,
+    /// Budget of search time per goal on the robot's clock, seconds.
+    #[arg(long, default_value_t = 7200.0)]
+    pub max_time_s: f64,
+    /// Stop serving after this many seconds of wall time (default: serve until killed).
+    #[arg(long)]
+    pub serve_s: Option<f64>,
+}
+
+pub(crate) fn serve(a: &Ros2ServeArgs) -> Result<ExitCode> {
+    let settings = settings(a.reasoner.config())?;
+    let (reasoner, _, reasoning_s) = a.reasoner.build(Some(Arc::default()))?;
+    let referee = referee_of(&a.source, a.seed)?;
+    let mut robot = connect(&settings)?;
+    let mut server = godhs_ros2::FindObjectServer::new(settings.clone())
+        .map_err(|e| input(format!("ros2: {e}")))?;
+    eprintln!("offering {} (markers on {})", settings.find_object_action, settings.markers_topic);
+    let r = server.serve(&mut robot, a.serve_s, |robot, target, strategy, observer| {
+        let explored = explored_now(robot, referee.clone(), a.seed);
+        let cfg = SearchConfig {
+            strategy,
+            seed: a.seed,
+            reasoning_s_per_call: reasoning_s,
+            max_time_s: a.max_time_s,
+            ..SearchConfig::default()
+        };
+        let report = search_robot_observed(
+            robot,
+            &explored,
+            reasoner.as_ref(),
+            target,
+            &cfg,
+            Some(observer),
+        )
+        .map_err(|e| e.to_string())?;
+        eprintln!("{target}: {}", report.outcome.name());
+        Ok(report)
+    });
+    eprintln!(
+        "served {} goals ({} rejected), {} feedback messages; first feedback {}",
+        r.goals.0,
+        r.goals.1,
+        r.feedback,
+        r.first_feedback_s
+            .map(|s| format!("{:.3} s after the goal was accepted", s))
+            .unwrap_or_else(|| "none".into())
+    );
+    Ok(ExitCode::SUCCESS)
+}
+
+#[derive(Debug, Args)]
+pub(crate) struct Ros2FindArgs {
+    /// What to find.
+    #[arg(long)]
+    pub target: String,
+    /// The strategy (default godhs).
+    #[arg(long, default_value = "")]
+    pub strategy: String,
+    /// A godhs.toml whose `[ros2]` table names the action and domain.
+    #[arg(long)]
+    pub config: Option<PathBuf>,
+    /// How long to wait for the result, seconds of wall time.
+    #[arg(long, default_value_t = 600.0)]
+    pub timeout_s: f64,
+    /// Print the feedback and result as JSON lines.
+    #[arg(long)]
+    pub json: bool,
+}
+
+pub(crate) fn find(a: &Ros2FindArgs) -> Result<ExitCode> {
+    if !(a.timeout_s.is_finite() && a.timeout_s > 0.0) {
+        return Err(input(format!(
+            "--timeout-s {} is not a duration\n  fix: give seconds above 0",
+            a.timeout_s
+        )));
+    }
+    let settings = settings(a.config.as_ref())?;
+    let goal =
+        godhs_msgs::FindObjectGoal { target: a.target.clone(), strategy: a.strategy.clone() };
+    let done = godhs_ros2::find_object(&settings, goal, a.timeout_s, |fb| {
+        if a.json {
+            println!("{}", serde_json::json!({"feedback": {"level": fb.level, "room": fb.room, "carrier": fb.carrier, "feature": fb.feature, "t_s": fb.t_s, "event": fb.event}}));
+        } else {
+            println!("{:7.1} s  {:8} {}", fb.t_s, fb.level, fb.event);
+        }
+    })
+    .map_err(|e| input(format!("ros2: {e}")))?;
+    let r = &done.result;
+    if a.json {
+        println!(
+            "{}",
+            serde_json::json!({"result": {"found": r.found, "outcome": r.outcome, "reason": r.reason, "carrier": r.carrier, "feature": r.feature, "osr": r.osr, "search_time_s": r.search_time_s}, "first_feedback_s": done.first_feedback_s, "wall_s": done.wall_s})
+        );
+    } else {
+        println!("outcome: {} {} {} {}", r.outcome, r.carrier, r.feature, r.reason);
+        if let Some(f) = done.first_feedback_s {
+            eprintln!(
+                "first feedback {f:.3} s after the goal was sent; result after {:.2} s",
+                done.wall_s
+            );
+        }
     }
     Ok(ExitCode::SUCCESS)
 }

@@ -190,6 +190,60 @@ fn malformed_messages_are_refused_and_named_and_the_search_goes_on() {
     assert!(stderr.contains("refused: /joint_states: 7 names but 6 positions"), "{stderr}");
 }
 
+#[test]
+fn find_object_is_offered_as_an_action_with_feedback_and_a_result() {
+    let d = domain(6);
+    let mut sim = Command::new(bin())
+        .args(["sim", "ros2", "--serve-s", "90", "--scene"])
+        .arg(flat())
+        .env("ROS_DOMAIN_ID", &d)
+        .stderr(Stdio::null())
+        .spawn()
+        .unwrap();
+    let mut serve = Command::new(bin())
+        .args(["ros2", "serve", "--serve-s", "80", "--scene"])
+        .arg(flat())
+        .env("ROS_DOMAIN_ID", &d)
+        .stderr(Stdio::null())
+        .spawn()
+        .unwrap();
+    let find = |target: &str| {
+        Command::new(bin())
+            .args(["ros2", "find", "--json", "--timeout-s", "60", "--target", target])
+            .env("ROS_DOMAIN_ID", &d)
+            .output()
+            .unwrap()
+    };
+    // The server connects to the robot first; a goal before that is not answered, so retry.
+    let mut out = find("orange");
+    for _ in 0..20 {
+        if out.status.success() {
+            break;
+        }
+        std::thread::sleep(std::time::Duration::from_millis(500));
+        out = find("orange");
+    }
+    let empty = find(" ");
+    for c in [&mut sim, &mut serve] {
+        let _ = c.kill();
+        let _ = c.wait();
+    }
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert!(out.status.success(), "{stdout}\n{}", String::from_utf8_lossy(&out.stderr));
+    let lines: Vec<serde_json::Value> =
+        stdout.lines().filter_map(|l| serde_json::from_str(l).ok()).collect();
+    let levels: Vec<&str> = lines.iter().filter_map(|l| l["feedback"]["level"].as_str()).collect();
+    assert_eq!(levels.first(), Some(&"room"), "{stdout}");
+    assert_eq!(levels.last(), Some(&"item"), "{stdout}");
+    let result = lines.iter().find(|l| l.get("result").is_some()).expect("a result line");
+    assert_eq!(result["result"]["found"], true, "{stdout}");
+    assert_eq!(result["result"]["carrier"], "fridge", "{stdout}");
+    assert!(result["first_feedback_s"].as_f64().is_some_and(|s| s < 30.0), "{stdout}");
+    let e = String::from_utf8_lossy(&empty.stderr);
+    assert_eq!(empty.status.code(), Some(2), "{e}");
+    assert!(e.contains("rejected the goal"), "{e}");
+}
+
 fn tempfile_dir(name: &str) -> PathBuf {
     let d = std::env::temp_dir().join(format!("godhs-{name}-{}", std::process::id()));
     std::fs::create_dir_all(&d).unwrap();

@@ -1,8 +1,10 @@
 //! The DDS transport (ros2-client on RustDDS): names, QoS and the node both sides share.
 
+mod find;
 mod robot;
 mod server;
 
+pub use find::{feedback_of, find_object, result_of, FindDone, FindObjectServer, FindReport};
 pub use robot::{Ros2Robot, ARRIVED_M, JOINTS_REACHED_RAD, LOST_SILENCE_S, SETTLE_S};
 pub use server::{Faults, ServeReport, SimServer, CLOUD_RADIUS_M, TICK_S};
 

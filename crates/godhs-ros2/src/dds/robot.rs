@@ -210,6 +210,16 @@ impl Ros2Robot {
                         s.carriers_topic.as_str(),
                         "run the perception that tracks carriers (see docs/ros2.md)",
                     ),
+                    (
+                        !service_found(&nav, &node),
+                        s.navigate_action.as_str(),
+                        "start Nav2's bt_navigator (or name its action in ros2.navigate_action)",
+                    ),
+                    (
+                        !service_found(&arm, &node),
+                        s.arm_action.as_str(),
+                        "start the arm's joint trajectory controller (or name it in ros2.arm_action)",
+                    ),
                 ]
                 .into_iter()
                 .find(|(m, _, _)| *m)
@@ -437,6 +447,16 @@ fn listen(
         }
         futures::future::ready(())
     }));
+}
+
+/// Whether the action's goal service has been discovered.
+fn service_found<G, R, F>(client: &ActionClient<G, R, F>, node: &ros2_client::Node) -> bool
+where
+    G: ros2_client::Message + Clone + 'static,
+    R: ros2_client::Message + Clone + 'static,
+    F: ros2_client::Message,
+{
+    within(0.001, client.goal_client().wait_for_service(node)).is_some()
 }
 
 /// The outcome of one action goal.
