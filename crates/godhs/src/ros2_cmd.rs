@@ -117,7 +117,11 @@ pub(crate) fn search(a: &Ros2SearchArgs) -> Result<ExitCode> {
     let report = search_robot(&mut robot, &explored, reasoner.as_ref(), &a.target, &cfg)
         .map_err(|e| input(e.to_string()))?;
     let (messages, problems) = robot.received();
-    eprintln!("ros2: {messages} messages received, {} refused", problems.len());
+    eprintln!(
+        "ros2: {messages} messages received ({} bytes of CDR), {} refused",
+        robot.received_bytes(),
+        problems.len()
+    );
     for p in problems.iter().take(5) {
         eprintln!("  refused: {p}");
     }
@@ -183,8 +187,8 @@ pub(crate) fn sim(a: &SimRos2Args) -> Result<ExitCode> {
     );
     let r = server.serve(a.serve_s);
     eprintln!(
-        "served: {} navigation goals ({} failed), {} arm goals ({} failed), {} opens, {} messages",
-        r.navigations.0, r.navigations.1, r.arm_motions.0, r.arm_motions.1, r.opens, r.messages
+        "served: {} navigation goals ({} failed), {} arm goals ({} failed), {} opens, {} messages ({} bytes of CDR)",
+        r.navigations.0, r.navigations.1, r.arm_motions.0, r.arm_motions.1, r.opens, r.messages, r.bytes
     );
     if r.vanished {
         eprintln!("vanished on purpose (--fault vanish-after)");

@@ -67,6 +67,7 @@ struct Latest {
     view: Option<(f64, Detection3DArray)>,
     problems: Vec<String>,
     messages: usize,
+    bytes: usize,
     last_at: Option<Instant>,
 }
 
@@ -277,6 +278,11 @@ impl Ros2Robot {
         self.latest.lock().map(|g| (g.messages, g.problems.clone())).unwrap_or_default()
     }
 
+    /// The CDR size of the messages received so far, bytes (payloads, without RTPS headers).
+    pub fn received_bytes(&self) -> usize {
+        self.latest.lock().map(|g| g.bytes).unwrap_or_default()
+    }
+
     /// After a request went unanswered: takes the robot as gone when nothing has come from it
     /// for [`LOST_SILENCE_S`].
     fn check_lost(&mut self, what: &str) {
@@ -361,13 +367,13 @@ fn listen(
         Trail(PathMsg),
         Broken(String),
     }
-    fn of<T>(
+    fn of<T: RosMessage>(
         r: Result<(T, ros2_client::MessageInfo), ros2_client::ReadError>,
         f: fn(T) -> In,
-    ) -> In {
+    ) -> (usize, In) {
         match r {
-            Ok((m, _)) => f(m),
-            Err(e) => In::Broken(format!("{e:?}")),
+            Ok((m, _)) => (godhs_msgs::encode(&m).map(|b| b.len()).unwrap_or(0), f(m)),
+            Err(e) => (0, In::Broken(format!("{e:?}"))),
         }
     }
     let streams = futures::stream::select_all(vec![
@@ -380,9 +386,10 @@ fn listen(
         views.async_stream().map(|r| of(r, In::View)).boxed(),
         trail.async_stream().map(|r| of(r, In::Trail)).boxed(),
     ]);
-    smol::block_on(streams.for_each(|msg| {
+    smol::block_on(streams.for_each(|(bytes, msg)| {
         let Ok(mut g) = latest.lock() else { return futures::future::ready(()) };
         g.messages += 1;
+        g.bytes += bytes;
         g.last_at = Some(Instant::now());
         let result: Result<(), String> = match msg {
             In::Map(m) => map_of_grid(&m, &s.map_frame, &s.map_topic)

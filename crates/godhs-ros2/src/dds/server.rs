@@ -86,6 +86,8 @@ pub struct ServeReport {
     pub opens: usize,
     /// Messages published.
     pub messages: usize,
+    /// Their CDR size, bytes (payloads, without the RTPS headers).
+    pub bytes: usize,
     /// Whether it stopped because of `Faults::vanish_after`.
     pub vanished: bool,
 }
@@ -116,6 +118,12 @@ pub struct SimServer {
     open: Option<Server<SetCarrierOpenRequest, SetCarrierOpenResponse>>,
     report: ServeReport,
     faults: Faults,
+}
+
+/// Publishes `msg`; its CDR size where it was sent.
+fn send<T: RosMessage + ros2_client::Message>(p: &Publisher<T>, msg: T) -> Option<usize> {
+    let bytes = godhs_msgs::encode(&msg).map(|b| b.len()).unwrap_or(0);
+    p.publish(msg).ok().map(|()| bytes)
 }
 
 fn publisher<T: RosMessage + ros2_client::Message>(
@@ -203,9 +211,10 @@ impl SimServer {
         Ok(server)
     }
 
-    fn count<T>(&mut self, r: Result<(), T>) {
-        if r.is_ok() {
+    fn count(&mut self, sent: Option<usize>) {
+        if let Some(bytes) = sent {
             self.report.messages += 1;
+            self.report.bytes += bytes;
         }
     }
 
@@ -214,12 +223,12 @@ impl SimServer {
         let t = self.sim.time_s();
         let frame = self.settings.map_frame.clone();
         let grid = grid_of_map(t, Robot::map(&self.sim), &frame);
-        let r = self.map.publish(grid).map_err(drop);
-        self.count(r);
+        let sent = send(&self.map, grid);
+        self.count(sent);
         let msg =
             carriers_message(t, &frame, &Robot::carriers(&self.sim), &Robot::doors(&self.sim));
-        let r = self.carriers.publish(msg).map_err(drop);
-        self.count(r);
+        let sent = send(&self.carriers, msg);
+        self.count(sent);
         self.publish_clouds();
         self.publish_trail();
         self.publish_state();
@@ -233,8 +242,8 @@ impl SimServer {
             .iter()
             .map(|p| PoseStamped::planar(&frame, crate::convert::time_of(t), p.x, p.y, 0.0))
             .collect();
-        let r = self.trail.publish(PathMsg { header: header(t, &frame), poses }).map_err(drop);
-        self.count(r);
+        let sent = send(&self.trail, PathMsg { header: header(t, &frame), poses });
+        self.count(sent);
     }
 
     /// Malformed messages beside the good ones (`Faults::malformed`).
@@ -248,10 +257,10 @@ impl SimServer {
         }
         let mut js = joint_state(t, &self.settings.joint_names, &Robot::joints(&self.sim));
         js.position.pop();
-        let r = self.tf.publish(tf).map_err(drop);
-        self.count(r);
-        let r = self.joints.publish(js).map_err(drop);
-        self.count(r);
+        let sent = send(&self.tf, tf);
+        self.count(sent);
+        let sent = send(&self.joints, js);
+        self.count(sent);
     }
 
     /// tf (map -> base, base -> camera), joint states and the clock.
@@ -273,12 +282,12 @@ impl SimServer {
         }
         let js = joint_state(t, &s.joint_names, &Robot::joints(&self.sim));
         let clock = Clock { clock: crate::convert::time_of(t) };
-        let r = self.tf.publish(tf).map_err(drop);
-        self.count(r);
-        let r = self.joints.publish(js).map_err(drop);
-        self.count(r);
-        let r = self.clock.publish(clock).map_err(drop);
-        self.count(r);
+        let sent = send(&self.tf, tf);
+        self.count(sent);
+        let sent = send(&self.joints, js);
+        self.count(sent);
+        let sent = send(&self.clock, clock);
+        self.count(sent);
     }
 
     /// The surfaces of the tracked carriers near the base, as one cloud in the map frame (what
@@ -304,8 +313,8 @@ impl SimServer {
         }
         let cloud =
             PointCloud2::from_points(header(self.sim.time_s(), &self.settings.map_frame), &points);
-        let r = self.clouds.publish(cloud).map_err(drop);
-        self.count(r);
+        let sent = send(&self.clouds, cloud);
+        self.count(sent);
     }
 
     /// What the camera sees from where it is now (no simulated time passes).
@@ -318,8 +327,8 @@ impl SimServer {
             &dets,
             &Robot::carriers(&self.sim),
         );
-        let r = self.views.publish(msg).map_err(drop);
-        self.count(r);
+        let sent = send(&self.views, msg);
+        self.count(sent);
     }
 
     async fn navigation(&mut self, handle: ros2_client::action::NewGoalHandle<NavigateToPoseGoal>) {
