@@ -10,9 +10,7 @@ use clap::Args;
 
 use godhs_robot::Robot;
 use godhs_ros2::{Ros2Robot, Ros2Settings, SimServer};
-use godhs_search::{
-    account, search_robot, search_robot_observed, to_jsonl, Explored, SearchConfig, Strategy,
-};
+use godhs_search::{account, search_robot_observed, to_jsonl, Explored, SearchConfig, Strategy};
 use godhs_sim::{SimConfig, Simulator};
 
 use crate::sim_cmd::load_source;
@@ -114,8 +112,17 @@ pub(crate) fn search(a: &Ros2SearchArgs) -> Result<ExitCode> {
         max_time_s: a.max_time_s,
         ..SearchConfig::default()
     };
-    let report = search_robot(&mut robot, &explored, reasoner.as_ref(), &a.target, &cfg)
-        .map_err(|e| input(e.to_string()))?;
+    let mut markers =
+        godhs_ros2::MarkerObserver::new(&settings).map_err(|e| input(format!("ros2: {e}")))?;
+    let report = search_robot_observed(
+        &mut robot,
+        &explored,
+        reasoner.as_ref(),
+        &a.target,
+        &cfg,
+        Some(&mut markers),
+    )
+    .map_err(|e| input(e.to_string()))?;
     let (messages, problems) = robot.received();
     eprintln!(
         "ros2: {messages} messages received ({} bytes of CDR), {} refused",
@@ -167,21 +174,26 @@ pub(crate) fn sim(a: &SimRos2Args) -> Result<ExitCode> {
     let faults = godhs_ros2::Faults::parse(&a.fault).map_err(input)?;
     let settings = settings(a.config.as_ref())?;
     let scene = load_source(&a.source)?;
-    let mut sim = Simulator::new(scene, SimConfig::default(), a.seed).map_err(|e| {
+    let sim = Simulator::new(scene, SimConfig::default(), a.seed).map_err(|e| {
         input(format!(
             "{}: {e}\n  fix: move the scene's robot_start onto free floor",
             a.source.scene.display()
         ))
     })?;
-    let report = sim.explore();
     let mut server =
         SimServer::new(sim, settings.clone(), faults).map_err(|e| input(format!("ros2: {e}")))?;
+    eprintln!(
+        "exploring {} on domain {} (the map is published as it grows)",
+        a.source.scene.display(),
+        settings.domain_id
+    );
+    let (coverage, explore_s) = server.explore();
     eprintln!(
         "serving {} on domain {} (explored: {:.0}% of the floor, {:.1} s); {} and {} are up",
         a.source.scene.display(),
         settings.domain_id,
-        100.0 * report.coverage,
-        report.time_s,
+        100.0 * coverage,
+        explore_s,
         settings.navigate_action,
         settings.arm_action
     );

@@ -107,6 +107,61 @@ pub fn result_of(r: &SearchReport) -> FindObjectResult {
     out
 }
 
+/// Draws each event of a search as RViz markers on the markers topic, as it is made (what
+/// `godhs ros2 search` shows in RViz; `FindObjectServer` draws the same).
+pub struct MarkerObserver {
+    markers: Publisher<MarkerArray>,
+    drawn: godhs_record::Markers,
+    frame: String,
+    _node: ros2_client::Node,
+}
+
+fn markers_publisher(
+    node: &mut ros2_client::Node,
+    settings: &Ros2Settings,
+) -> Result<Publisher<MarkerArray>, Ros2Error> {
+    let qos = stream_qos(100);
+    let t = node
+        .create_topic(&ros_name(&settings.markers_topic)?, type_name(MarkerArray::TYPE_NAME), &qos)
+        .map_err(setup("markers topic"))?;
+    node.create_publisher(&t, Some(qos)).map_err(setup("markers publisher"))
+}
+
+impl MarkerObserver {
+    /// A publisher of markers on `settings.markers_topic`.
+    pub fn new(settings: &Ros2Settings) -> Result<MarkerObserver, Ros2Error> {
+        let mut node = node(settings, "markers")?;
+        let markers = markers_publisher(&mut node, settings)?;
+        Ok(MarkerObserver {
+            markers,
+            drawn: godhs_record::Markers::default(),
+            frame: settings.map_frame.clone(),
+            _node: node,
+        })
+    }
+}
+
+fn draw(
+    drawn: &mut godhs_record::Markers,
+    p: &Publisher<MarkerArray>,
+    frame: &str,
+    e: &Event,
+    robot: &dyn Robot,
+) {
+    if let Some(mut m) = drawn.on_event(e, robot, robot.time_s()) {
+        for x in &mut m.markers {
+            x.header.frame_id = frame.to_owned();
+        }
+        let _ = p.publish(m);
+    }
+}
+
+impl SearchObserver for MarkerObserver {
+    fn event(&mut self, event: &Event, robot: &dyn Robot) {
+        draw(&mut self.drawn, &self.markers, &self.frame, event, robot);
+    }
+}
+
 /// Sends each event as feedback and markers, as the search makes it.
 struct Relay<'a> {
     server: &'a FindServer,
@@ -126,12 +181,7 @@ impl SearchObserver for Relay<'_> {
                 self.first.get_or_insert_with(Instant::now);
             }
         }
-        if let Some(mut m) = self.drawn.on_event(event, robot, robot.time_s()) {
-            for x in &mut m.markers {
-                x.header.frame_id = self.frame.clone();
-            }
-            let _ = self.markers.publish(m);
-        }
+        draw(&mut self.drawn, self.markers, &self.frame, event, robot);
     }
 }
 

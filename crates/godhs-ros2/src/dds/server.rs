@@ -207,8 +207,30 @@ impl SimServer {
             report: ServeReport::default(),
             faults,
         };
-        server.publish_world();
+        if !Robot::carriers(&server.sim).is_empty() {
+            server.publish_world();
+        }
         Ok(server)
+    }
+
+    /// Explores with the simulator's LiDAR, publishing the map, tf, the clock and the route after
+    /// every frontier goal, and the tracked carriers and doorways once it is over (a client takes
+    /// the map as given when they come). Returns the share of the reachable floor mapped and the
+    /// simulated time it took.
+    pub fn explore(&mut self) -> (f64, f64) {
+        let t0 = self.sim.time_s();
+        while let godhs_robot::ExploreStep::Drove { .. } = Robot::explore_step(&mut self.sim) {
+            let t = self.sim.time_s();
+            let grid = grid_of_map(t, Robot::map(&self.sim), &self.settings.map_frame);
+            let sent = send(&self.map, grid);
+            self.count(sent);
+            self.publish_trail();
+            self.publish_state();
+        }
+        self.publish_world();
+        let (explored, reachable) = self.sim.exploration_areas();
+        let coverage = if reachable > 0.0 { explored / reachable } else { 1.0 };
+        (coverage, self.sim.time_s() - t0)
     }
 
     fn count(&mut self, sent: Option<usize>) {
