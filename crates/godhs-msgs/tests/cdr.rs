@@ -145,3 +145,41 @@ fn time_and_yaw_convert_both_ways() {
         assert!((Quaternion::from_yaw(yaw).yaw() - yaw).abs() < 1e-12);
     }
 }
+
+#[test]
+fn a_point_cloud_gives_back_its_points_and_refuses_bad_sizes() {
+    use godhs_msgs::{CloudError, Header, PointCloud2};
+    let pts = vec![[1.0, 2.0, 0.5], [-3.25, 0.0, 1.75]];
+    let cloud = PointCloud2::from_points(Header::default(), &pts);
+    assert_eq!((cloud.width, cloud.height, cloud.point_step, cloud.row_step), (2, 1, 12, 24));
+    let back = decode::<PointCloud2>(&encode(&cloud).unwrap()).unwrap();
+    assert_eq!(back.points().unwrap(), pts);
+    let mut short = cloud.clone();
+    short.data.truncate(20);
+    assert!(matches!(short.points(), Err(CloudError::Sizes(_))));
+    let mut no_z = cloud.clone();
+    no_z.fields.retain(|f| f.name != "z");
+    assert_eq!(no_z.points(), Err(CloudError::MissingField("z")));
+    let mut nan = cloud;
+    nan.data[0..4].copy_from_slice(&f32::NAN.to_le_bytes());
+    assert_eq!(nan.points().unwrap(), vec![[-3.25, 0.0, 1.75]]);
+}
+
+#[test]
+fn action_parts_keep_their_field_order_on_the_wire() {
+    use godhs_msgs::{NavigateToPoseGoal, NavigateToPoseResult, PoseStamped, Time};
+    let goal = NavigateToPoseGoal {
+        pose: PoseStamped::planar("map", Time { sec: 1, nanosec: 2 }, 1.5, -2.0, 0.0),
+        behavior_tree: String::new(),
+    };
+    let b = cdr::serialize::<_, _, cdr::CdrLe>(&goal, cdr::Infinite).unwrap();
+    // header: stamp (8), frame "map" (4 + 4 with its NUL), then the pose at offset 16 + 4 pad.
+    assert_eq!(&b[4..12], &[1, 0, 0, 0, 2, 0, 0, 0]);
+    assert_eq!(&b[12..16], &4u32.to_le_bytes());
+    assert_eq!(&b[16..20], b"map\0");
+    assert_eq!(&b[20..28], &1.5f64.to_le_bytes());
+    let r = NavigateToPoseResult { error_code: 9000, error_msg: "x".into() };
+    let rb = cdr::serialize::<_, _, cdr::CdrLe>(&r, cdr::Infinite).unwrap();
+    assert_eq!(&rb[4..6], &9000u16.to_le_bytes());
+    assert_eq!(cdr::deserialize::<NavigateToPoseResult>(&rb).unwrap(), r);
+}
