@@ -56,6 +56,12 @@ pub struct Ros2Section {
     pub service_mapping: Option<String>,
     /// Take time from `/clock` (default true).
     pub use_sim_time: Option<bool>,
+    /// Durability the map, carriers, clouds and route are read with: `transient_local` (default,
+    /// as map servers and SLAM publish) or `volatile`.
+    pub map_durability: Option<String>,
+    /// Reliability tf, joint states, the clock and camera views are read with: `reliable`
+    /// (default) or `best_effort` (for sensors that publish best effort).
+    pub sensor_reliability: Option<String>,
     /// The map frame (default `map`).
     pub map_frame: Option<String>,
     /// The base frame (default `base_link`).

@@ -24,6 +24,10 @@ pub struct Ros2Settings {
     pub mapping: Mapping,
     /// Take time from the clock topic.
     pub use_sim_time: bool,
+    /// Read the map, carriers, clouds and route as transient local (else volatile).
+    pub map_transient_local: bool,
+    /// Read tf, joint states, the clock and views as reliable (else best effort).
+    pub sensors_reliable: bool,
     /// Map frame.
     pub map_frame: String,
     /// Base frame.
@@ -79,6 +83,8 @@ impl Default for Ros2Settings {
             domain_id: 0,
             mapping: Mapping::Enhanced,
             use_sim_time: true,
+            map_transient_local: true,
+            sensors_reliable: true,
             map_frame: s("map"),
             base_frame: s("base_link"),
             camera_frame: s("camera"),
@@ -172,6 +178,20 @@ impl Ros2Settings {
         }
         if let Some(v) = section.use_sim_time {
             s.use_sim_time = v;
+        }
+        if let Some(v) = &section.map_durability {
+            s.map_transient_local = match v.as_str() {
+                "transient_local" => true,
+                "volatile" => false,
+                other => return Err(format!("ros2.map_durability: `{other}` is not a durability\n  fix: transient_local (map servers, SLAM) or volatile")),
+            };
+        }
+        if let Some(v) = &section.sensor_reliability {
+            s.sensors_reliable = match v.as_str() {
+                "reliable" => true,
+                "best_effort" => false,
+                other => return Err(format!("ros2.sensor_reliability: `{other}` is not a reliability\n  fix: reliable or best_effort")),
+            };
         }
         let frames = [
             ("map_frame", &section.map_frame, &mut s.map_frame),
@@ -274,6 +294,8 @@ mod tests {
             ("[ros2]\narm_timeout_s = -1.0\n", "ros2.arm_timeout_s"),
             ("[ros2]\njoint_names = [\"a\", \"b\"]\n", "ros2.joint_names"),
             ("[ros2]\ndomain_id = 300\n", "ros2.domain_id"),
+            ("[ros2]\nmap_durability = \"latched\"\n", "ros2.map_durability"),
+            ("[ros2]\nsensor_reliability = \"sometimes\"\n", "ros2.sensor_reliability"),
         ] {
             let e = Ros2Settings::from_section(&section(toml)).unwrap_err();
             assert!(e.starts_with(key) && e.contains("fix:"), "{toml}: {e}");

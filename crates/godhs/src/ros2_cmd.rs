@@ -129,8 +129,16 @@ pub(crate) fn search(a: &Ros2SearchArgs) -> Result<ExitCode> {
         robot.received_bytes(),
         problems.len()
     );
-    for p in problems.iter().take(5) {
-        eprintln!("  refused: {p}");
+    // Each kind of refusal once, with how often it came (the first 100 are kept).
+    let mut kinds: Vec<(String, usize)> = Vec::new();
+    for p in &problems {
+        match kinds.iter_mut().find(|(k, _)| k == p) {
+            Some((_, n)) => *n += 1,
+            None => kinds.push((p.clone(), 1)),
+        }
+    }
+    for (p, n) in kinds.iter().take(10) {
+        eprintln!("  refused: {p} ({n}x)");
     }
     if let Some(p) = &a.trace {
         write_output(Some(p), &to_jsonl(&report.trace))?;

@@ -121,9 +121,15 @@ fn a_bad_ros2_table_is_refused_before_anything_starts() {
 /// Serves the flat with `faults` on a domain of its own, runs one search for the orange against
 /// it with short timeouts, and gives the search's exit code, stdout, stderr and trace.
 fn search_against(faults: &[&str], offset: u32) -> (Option<i32>, String, String, String) {
+    search_with(faults, "", offset)
+}
+
+/// [`search_against`] with more `[ros2]` keys for the client.
+fn search_with(faults: &[&str], keys: &str, offset: u32) -> (Option<i32>, String, String, String) {
     let dir = tempfile_dir(&format!("ros2-fault-{offset}"));
     let cfg = dir.join("godhs.toml");
-    std::fs::write(&cfg, "[ros2]\nresponse_timeout_s = 2.0\nmap_timeout_s = 20.0\n").unwrap();
+    std::fs::write(&cfg, format!("[ros2]\nresponse_timeout_s = 2.0\nmap_timeout_s = 20.0\n{keys}"))
+        .unwrap();
     let d = domain(offset);
     let mut cmd = Command::new(bin());
     cmd.args(["sim", "ros2", "--serve-s", "60", "--scene"]).arg(flat()).env("ROS_DOMAIN_ID", &d);
@@ -188,6 +194,15 @@ fn malformed_messages_are_refused_and_named_and_the_search_goes_on() {
         "{stderr}"
     );
     assert!(stderr.contains("refused: /joint_states: 7 names but 6 positions"), "{stderr}");
+    assert!(stderr.contains("refused: /godhs/trail: the path is in frame `odom`"), "{stderr}");
+}
+
+#[test]
+fn a_robot_that_cannot_open_carriers_skips_insides_and_says_so() {
+    let (code, stdout, stderr, _) = search_with(&[], "open_service = \"\"\n", 7);
+    assert_eq!(code, Some(0), "{stdout}\n{stderr}");
+    assert!(stdout.contains("opening carriers") && stdout.contains("not supported"), "{stdout}");
+    assert!(stdout.contains("outcome:"), "{stdout}");
 }
 
 #[test]

@@ -120,19 +120,29 @@ impl Ros2Robot {
             .map_err(setup("arm collision model"))?;
         let mut node = node(&settings, "search")?;
         let s = &settings;
-        let map_sub: Subscription<OccupancyGrid> =
-            subscribe(&mut node, &s.map_topic, latched_qos())?;
-        let carriers_sub: Subscription<Detection3DArray> =
-            subscribe(&mut node, &s.carriers_topic, latched_qos())?;
-        let clouds_sub: Subscription<PointCloud2> =
-            subscribe(&mut node, &s.carrier_clouds_topic, latched_qos())?;
-        let tf_sub: Subscription<TfMessage> = subscribe(&mut node, &s.tf_topic, stream_qos(100))?;
-        let js_sub: Subscription<JointState> =
-            subscribe(&mut node, &s.joint_states_topic, stream_qos(10))?;
-        let clock_sub: Subscription<Clock> = subscribe(&mut node, &s.clock_topic, stream_qos(1))?;
-        let view_sub: Subscription<Detection3DArray> =
-            subscribe(&mut node, &s.detections_topic, stream_qos(10))?;
-        let trail_sub: Subscription<PathMsg> = subscribe(&mut node, &s.trail_topic, latched_qos())?;
+        let kept = if s.map_transient_local {
+            latched_qos()
+        } else {
+            latched_qos().durability(ros2_client::qos::Durability::Volatile)
+        };
+        let sensor = |depth: usize| {
+            if s.sensors_reliable {
+                stream_qos(depth)
+            } else {
+                stream_qos(depth).reliability_best_effort()
+            }
+        };
+        let subs = Subs {
+            map: subscribe(&mut node, &s.map_topic, kept.clone())?,
+            carriers: subscribe(&mut node, &s.carriers_topic, kept.clone())?,
+            clouds: subscribe(&mut node, &s.carrier_clouds_topic, kept.clone())?,
+            tf: subscribe(&mut node, &s.tf_topic, sensor(100))?,
+            tf_static: subscribe(&mut node, &s.tf_static_topic, latched_qos())?,
+            joints: subscribe(&mut node, &s.joint_states_topic, sensor(10))?,
+            clock: subscribe(&mut node, &s.clock_topic, sensor(1))?,
+            views: subscribe(&mut node, &s.detections_topic, sensor(10))?,
+            trail: subscribe(&mut node, &s.trail_topic, kept)?,
+        };
         let m = mapping(s.mapping);
         let nav = node
             .create_action_client(
@@ -171,20 +181,7 @@ impl Ros2Robot {
         let st = settings.clone();
         std::thread::Builder::new()
             .name("godhs-ros2-listen".into())
-            .spawn(move || {
-                listen(
-                    st,
-                    l,
-                    map_sub,
-                    carriers_sub,
-                    clouds_sub,
-                    tf_sub,
-                    js_sub,
-                    clock_sub,
-                    view_sub,
-                    trail_sub,
-                )
-            })
+            .spawn(move || listen(st, l, subs))
             .map_err(setup("listener thread"))?;
         let deadline = Instant::now() + Duration::from_secs_f64(settings.map_timeout_s);
         loop {
@@ -317,7 +314,7 @@ impl Ros2Robot {
         if let Some(q) = g.joints {
             self.joints = q;
         }
-        self.time_s = g.clock_s;
+        self.time_s = if self.settings.use_sim_time { g.clock_s } else { wall_now() };
     }
 
     /// Waits (at most [`SETTLE_S`]) until `done` holds of the latest state, then refreshes.
@@ -343,19 +340,29 @@ impl Ros2Robot {
     }
 }
 
-#[allow(clippy::too_many_arguments)]
-fn listen(
-    s: Ros2Settings,
-    latest: Shared,
+/// The robot's topics the listener reads.
+struct Subs {
     map: Subscription<OccupancyGrid>,
     carriers: Subscription<Detection3DArray>,
     clouds: Subscription<PointCloud2>,
     tf: Subscription<TfMessage>,
-    js: Subscription<JointState>,
+    tf_static: Subscription<TfMessage>,
+    joints: Subscription<JointState>,
     clock: Subscription<Clock>,
     views: Subscription<Detection3DArray>,
     trail: Subscription<PathMsg>,
-) {
+}
+
+/// Seconds since the Unix epoch (the robot's time when it runs without `/clock`).
+fn wall_now() -> f64 {
+    std::time::SystemTime::now()
+        .duration_since(std::time::UNIX_EPOCH)
+        .map(|d| d.as_secs_f64())
+        .unwrap_or(0.0)
+}
+
+fn listen(s: Ros2Settings, latest: Shared, subs: Subs) {
+    let Subs { map, carriers, clouds, tf, tf_static, joints: js, clock, views, trail } = subs;
     enum In {
         Map(OccupancyGrid),
         Carriers(Detection3DArray),
@@ -381,6 +388,7 @@ fn listen(
         carriers.async_stream().map(|r| of(r, In::Carriers)).boxed(),
         clouds.async_stream().map(|r| of(r, In::Cloud)).boxed(),
         tf.async_stream().map(|r| of(r, In::Tf)).boxed(),
+        tf_static.async_stream().map(|r| of(r, In::Tf)).boxed(),
         js.async_stream().map(|r| of(r, In::Joints)).boxed(),
         clock.async_stream().map(|r| of(r, In::Clock)).boxed(),
         views.async_stream().map(|r| of(r, In::View)).boxed(),
@@ -390,6 +398,9 @@ fn listen(
         let Ok(mut g) = latest.lock() else { return futures::future::ready(()) };
         g.messages += 1;
         g.bytes += bytes;
+        if !s.use_sim_time {
+            g.clock_s = wall_now();
+        }
         g.last_at = Some(Instant::now());
         let result: Result<(), String> = match msg {
             In::Map(m) => map_of_grid(&m, &s.map_frame, &s.map_topic)
@@ -421,7 +432,9 @@ fn listen(
                 })
                 .map_err(|e| e.to_string()),
             In::Clock(c) => {
-                g.clock_s = g.clock_s.max(seconds_of(c.clock));
+                if s.use_sim_time {
+                    g.clock_s = g.clock_s.max(seconds_of(c.clock));
+                }
                 Ok(())
             }
             In::View(v) => {

@@ -45,7 +45,8 @@ pub struct Faults {
     pub abort_arm: Vec<usize>,
     /// After this many goals and requests of any kind, stop answering and publishing.
     pub vanish_after: Option<usize>,
-    /// Publish, with every tick, a tf with a NaN pose and a joint state whose arrays disagree.
+    /// Publish, with every tick, a tf with a NaN pose, a joint state whose arrays disagree and a
+    /// route in the unknown frame `odom`.
     pub malformed: bool,
 }
 
@@ -279,6 +280,10 @@ impl SimServer {
         }
         let mut js = joint_state(t, &self.settings.joint_names, &Robot::joints(&self.sim));
         js.position.pop();
+        // A route in a frame the robot's map is not in.
+        let odom = PathMsg { header: header(t, "odom"), poses: Vec::new() };
+        let sent = send(&self.trail, odom);
+        self.count(sent);
         let sent = send(&self.tf, tf);
         self.count(sent);
         let sent = send(&self.joints, js);
