@@ -100,8 +100,8 @@ fn hypothesis(label: &str, pose: Pose) -> ObjectHypothesisWithPose {
     }
 }
 
-/// A carrier's box as the detector estimated it.
-pub(crate) fn carrier_box(c: &CarrierSighting) -> BoundingBox3D {
+/// A carrier's box as the detector estimated it (the box's bottom is its underside).
+pub fn carrier_box(c: &CarrierSighting) -> BoundingBox3D {
     BoundingBox3D {
         center: Pose {
             position: Point {

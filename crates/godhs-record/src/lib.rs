@@ -50,7 +50,7 @@ mod read;
 mod recorder;
 mod robot;
 
-pub use convert::{camera_transform, detections_message, grid_message, tf_message};
+pub use convert::{camera_transform, carrier_box, detections_message, grid_message, tf_message};
 pub use markers::Markers;
 pub use read::{read_recording, ReadError, Recording, TopicSummary};
 pub use recorder::{RecordError, Recorder, MAP_PERIOD_S};

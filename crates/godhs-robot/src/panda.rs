@@ -119,6 +119,22 @@ impl PandaModel {
         self.joints.iter().filter(|j| j.axis.is_some()).map(|j| j.limits).collect()
     }
 
+    /// `Ok` when every joint of `q` is finite and within its limits, else the first that is not
+    /// (what a robot refuses before it moves).
+    pub fn check_limits(&self, q: &[f64; 7]) -> Result<(), crate::robot::ActionError> {
+        for (k, ((lo, hi), v)) in self.limits().iter().zip(q).enumerate() {
+            if !v.is_finite() || v < lo || v > hi {
+                return Err(crate::robot::ActionError::JointLimit {
+                    joint: k,
+                    value: *v,
+                    lower: *lo,
+                    upper: *hi,
+                });
+            }
+        }
+        Ok(())
+    }
+
     /// The revolute joints' rated speeds, in order.
     pub fn max_speeds(&self) -> Vec<f64> {
         self.joints.iter().filter(|j| j.axis.is_some()).map(|j| j.max_speed_radps).collect()

@@ -200,17 +200,7 @@ pub fn carriers_message(
 ) -> Detection3DArray {
     let mut out: Vec<Detection3D> = Vec::new();
     for c in carriers {
-        let bbox = BoundingBox3D {
-            center: Pose {
-                position: Point {
-                    x: c.position[0],
-                    y: c.position[1],
-                    z: c.elevation_m + c.size_m[2] / 2.0,
-                },
-                orientation: Quaternion::from_yaw(c.yaw_rad),
-            },
-            size: Vector3 { x: c.size_m[0], y: c.size_m[1], z: c.size_m[2] },
-        };
+        let bbox = godhs_record::carrier_box(c);
         let mut results = vec![hypothesis(&c.label, bbox.center)];
         if c.openable {
             results.push(hypothesis(OPENABLE, bbox.center));

@@ -554,16 +554,7 @@ impl Simulator {
     /// floor, the base, itself. Time: the largest joint change over that joint's rated speed
     /// times [`crate::config::TimeModel::arm_speed_scale`].
     pub fn move_arm(&mut self, q: [f64; 7]) -> Result<f64, ActionError> {
-        for (k, ((lo, hi), v)) in self.panda.limits().iter().zip(&q).enumerate() {
-            if !v.is_finite() || v < lo || v > hi {
-                return Err(ActionError::JointLimit {
-                    joint: k,
-                    value: *v,
-                    lower: *lo,
-                    upper: *hi,
-                });
-            }
-        }
+        self.panda.check_limits(&q)?;
         // The same collision model the planner uses, against the true world: a planner bug (or
         // a sensed map that missed something) cannot drive the arm into the furniture.
         let chain = self.panda.chain();

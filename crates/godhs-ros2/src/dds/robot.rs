@@ -610,16 +610,7 @@ impl Robot for Ros2Robot {
     }
 
     fn move_arm(&mut self, q: [f64; 7]) -> Result<f64, ActionError> {
-        for (k, ((lo, hi), v)) in self.panda.limits().iter().zip(&q).enumerate() {
-            if !v.is_finite() || v < lo || v > hi {
-                return Err(ActionError::JointLimit {
-                    joint: k,
-                    value: *v,
-                    lower: *lo,
-                    upper: *hi,
-                });
-            }
-        }
+        self.panda.check_limits(&q)?;
         if let Some(l) = &self.lost {
             return Err(ActionError::Failed(format!("the robot is lost: {l}")));
         }
