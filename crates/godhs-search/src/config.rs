@@ -112,6 +112,16 @@ pub struct SearchConfig {
     pub room_types: Vec<String>,
     /// The planner's settings.
     pub plan: PlanConfig,
+    /// Whether the referee holds the scene's ground truth (true: a simulated or annotated
+    /// house). A robot's search without one (its referee only what the robot sensed) never ends
+    /// `target_absent` or `unreachable`, which only the truth can tell: a search that does not
+    /// find the target ends `not_found`.
+    #[serde(skip_serializing_if = "is_true")]
+    pub ground_truth: bool,
+}
+
+fn is_true(v: &bool) -> bool {
+    *v
 }
 
 /// Simulated seconds a simulated search charges per reasoner call unless told otherwise
@@ -141,6 +151,7 @@ impl Default for SearchConfig {
             miss_probability: 0.05,
             room_types: DEFAULT_ROOM_TYPES.iter().map(|s| (*s).to_owned()).collect(),
             plan: PlanConfig::default(),
+            ground_truth: true,
         }
     }
 }

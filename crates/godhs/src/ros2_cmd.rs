@@ -1,5 +1,12 @@
-//! `godhs ros2 search` (the search on a ROS 2 robot) and `godhs sim ros2` (the simulator served
-//! as one); feature `ros2`.
+//! `godhs ros2 search` (the search on a ROS 2 robot), `godhs ros2 serve` and `godhs ros2 find`
+//! (the search as the action `find_object`), and `godhs sim ros2` (the simulator served as a
+//! ROS 2 robot); feature `ros2`.
+//!
+//! A search on a robot is scored against the scene's ground truth where `--scene` gives it (a
+//! simulated or annotated house). Without it, against what the robot recognised: one room over
+//! its map, its tracked carriers and their features, no items: R_c and R_i are the shares of the
+//! recognised carriers and features searched, R_r is over that one room, SPL is zero, and a
+//! search that does not find the target ends `not_found`.
 
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -29,10 +36,8 @@ fn settings(config: Option<&PathBuf>) -> Result<Ros2Settings> {
 
 #[derive(Debug, Args)]
 pub(crate) struct Ros2SearchArgs {
-    /// The scene the robot is in, for scoring the search (its ground truth; the search itself
-    /// sees only what the robot's topics report).
     #[command(flatten)]
-    pub source: SceneSource,
+    pub truth: TruthArgs,
     /// What to find (a label).
     #[arg(long)]
     pub target: String,
@@ -86,11 +91,84 @@ fn explored_now(robot: &Ros2Robot, referee: godhs_robot::Referee, seed: u64) -> 
     }
 }
 
-fn referee_of(source: &SceneSource, seed: u64) -> Result<godhs_robot::Referee> {
-    let scene = load_source(source)?;
-    Ok(Simulator::new(scene, SimConfig::default(), seed)
-        .map_err(|e| input(format!("{}: {e}", source.scene.display())))?
-        .referee())
+/// Where the scores of a search on a robot come from.
+#[derive(Debug, Args)]
+pub(crate) struct TruthArgs {
+    /// The scene the robot is in (a simulated or annotated house), whose ground truth scores
+    /// the search; the search itself sees only what the robot's topics report. Without it, the
+    /// search is scored against what the robot recognised (module docs of ros2_cmd).
+    #[arg(long)]
+    pub scene: Option<PathBuf>,
+    /// With a JSONL: which house (0-based).
+    #[arg(long, default_value_t = 0)]
+    pub index: usize,
+    /// With a JSONL: the ProcTHOR asset database.
+    #[arg(long)]
+    pub assets: Option<PathBuf>,
+}
+
+/// The referee of a search on `robot`: the scene's ground truth where one is given; else what
+/// the robot recognised (one room over its map, its tracked carriers and their features, no
+/// items), and `ground_truth` false so that a search that does not find the target ends
+/// `not_found` (only the truth could say `target_absent`).
+fn referee_for(
+    truth: &TruthArgs,
+    robot: &Ros2Robot,
+    seed: u64,
+) -> Result<(godhs_robot::Referee, bool)> {
+    let (scene, known) = match &truth.scene {
+        Some(path) => {
+            let src = SceneSource {
+                scene: path.clone(),
+                index: truth.index,
+                assets: truth.assets.clone(),
+            };
+            (load_source(&src)?, true)
+        }
+        None => (sensed_scene(robot)?, false),
+    };
+    let name = truth
+        .scene
+        .as_ref()
+        .map(|p| p.display().to_string())
+        .unwrap_or_else(|| "the robot's recognised world".into());
+    let referee = Simulator::new(scene, SimConfig::default(), seed)
+        .map_err(|e| input(format!("{name}: {e}")))?
+        .referee();
+    Ok((referee, known))
+}
+
+/// What the robot recognised, as a scene: one room over its map, its tracked carriers.
+fn sensed_scene(robot: &Ros2Robot) -> Result<godhs_scene::Scene> {
+    let g = robot.map().geometry;
+    let (x1, y1) =
+        (g.x0 + g.width as f64 * g.resolution_m, g.y0 + g.height as f64 * g.resolution_m);
+    let carriers: Vec<serde_json::Value> = robot
+        .carriers()
+        .iter()
+        .map(|c| {
+            serde_json::json!({
+                "id": c.track, "label": c.label, "room": "sensed",
+                "pose": {"x": c.position[0], "y": c.position[1], "yaw_rad": c.yaw_rad},
+                "size_m": c.size_m, "elevation_m": c.elevation_m, "openable": c.openable,
+                "features": c.features.iter().map(|f| f.as_str()).collect::<Vec<_>>(),
+            })
+        })
+        .collect();
+    let p = robot.pose();
+    let raw = serde_json::json!({
+        "format": godhs_scene::FORMAT,
+        "name": "what the robot recognised",
+        "source": "godhs ros2: the robot's map and tracked carriers (no ground truth)",
+        "robot_start": {"x": p.x, "y": p.y, "yaw_rad": p.yaw_rad},
+        "rooms": [{"id": "sensed", "type": "living room", "polygon": [[g.x0, g.y0], [x1, g.y0], [x1, y1], [g.x0, y1]]}],
+        "doors": [],
+        "carriers": carriers,
+        "items": [],
+    });
+    godhs_scene::scene_from_str(&raw.to_string(), "the robot's recognised world").map_err(|e| {
+        input(format!("{e}\n  fix: pass the scene with --scene to score the search against it"))
+    })
 }
 
 pub(crate) fn search(a: &Ros2SearchArgs) -> Result<ExitCode> {
@@ -102,14 +180,15 @@ pub(crate) fn search(a: &Ros2SearchArgs) -> Result<ExitCode> {
     }
     let settings = settings(a.reasoner.config())?;
     let (reasoner, _, reasoning_s) = a.reasoner.build(Some(Arc::default()))?;
-    let referee = referee_of(&a.source, a.seed)?;
     let mut robot = connect(&settings)?;
+    let (referee, ground_truth) = referee_for(&a.truth, &robot, a.seed)?;
     let explored = explored_now(&robot, referee, a.seed);
     let cfg = SearchConfig {
         strategy,
         seed: a.seed,
         reasoning_s_per_call: reasoning_s,
         max_time_s: a.max_time_s,
+        ground_truth,
         ..SearchConfig::default()
     };
     let mut markers =
@@ -218,9 +297,8 @@ pub(crate) fn sim(a: &SimRos2Args) -> Result<ExitCode> {
 
 #[derive(Debug, Args)]
 pub(crate) struct Ros2ServeArgs {
-    /// The scene the robot is in, for scoring each search (its ground truth).
     #[command(flatten)]
-    pub source: SceneSource,
+    pub truth: TruthArgs,
     #[command(flatten)]
     pub reasoner: SearchReasonerArgs,
     /// Seed of the random strategy.
@@ -237,8 +315,8 @@ pub(crate) struct Ros2ServeArgs {
 pub(crate) fn serve(a: &Ros2ServeArgs) -> Result<ExitCode> {
     let settings = settings(a.reasoner.config())?;
     let (reasoner, _, reasoning_s) = a.reasoner.build(Some(Arc::default()))?;
-    let referee = referee_of(&a.source, a.seed)?;
     let mut robot = connect(&settings)?;
+    let (referee, ground_truth) = referee_for(&a.truth, &robot, a.seed)?;
     let mut server = godhs_ros2::FindObjectServer::new(settings.clone())
         .map_err(|e| input(format!("ros2: {e}")))?;
     eprintln!("offering {} (markers on {})", settings.find_object_action, settings.markers_topic);
@@ -249,6 +327,7 @@ pub(crate) fn serve(a: &Ros2ServeArgs) -> Result<ExitCode> {
             seed: a.seed,
             reasoning_s_per_call: reasoning_s,
             max_time_s: a.max_time_s,
+            ground_truth,
             ..SearchConfig::default()
         };
         let report = search_robot_observed(

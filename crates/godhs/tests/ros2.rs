@@ -259,6 +259,34 @@ fn find_object_is_offered_as_an_action_with_feedback_and_a_result() {
     assert!(e.contains("rejected the goal"), "{e}");
 }
 
+#[test]
+fn without_a_scene_the_search_is_scored_against_what_the_robot_recognised() {
+    let d = domain(8);
+    let mut sim = Command::new(bin())
+        .args(["sim", "ros2", "--serve-s", "60", "--scene"])
+        .arg(flat())
+        .env("ROS_DOMAIN_ID", &d)
+        .stderr(Stdio::null())
+        .spawn()
+        .unwrap();
+    let out = Command::new(bin())
+        .args(["ros2", "search", "--target", "orange", "--json"])
+        .env("ROS_DOMAIN_ID", &d)
+        .output()
+        .unwrap();
+    let _ = sim.kill();
+    let _ = sim.wait();
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert!(out.status.success(), "{stdout}\n{}", String::from_utf8_lossy(&out.stderr));
+    let r: serde_json::Value = serde_json::from_str(&stdout).unwrap();
+    assert_eq!(r["outcome"]["outcome"], "found", "{stdout}");
+    assert_eq!(r["outcome"]["carrier"], "fridge", "{stdout}");
+    // One room over the map, the 34 carriers the robot tracks, no shortest path known.
+    assert_eq!(r["metrics"]["rooms"], serde_json::json!([1, 1]), "{stdout}");
+    assert_eq!(r["metrics"]["carriers"][1], 34, "{stdout}");
+    assert_eq!(r["metrics"]["spl"], 0.0, "{stdout}");
+}
+
 fn tempfile_dir(name: &str) -> PathBuf {
     let d = std::env::temp_dir().join(format!("godhs-{name}-{}", std::process::id()));
     std::fs::create_dir_all(&d).unwrap();

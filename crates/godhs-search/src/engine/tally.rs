@@ -67,8 +67,8 @@ pub(super) fn compute(e: &Engine<'_>) -> (Outcome, Metrics) {
             Outcome::RobotFault { reason: e.faulted.clone().unwrap_or_default() }
         }
         (None, Some(b)) => Outcome::BudgetExhausted { budget: b.clone() },
-        (None, None) if !present => Outcome::TargetAbsent,
-        (None, None) if shortest_m.is_none() => Outcome::Unreachable,
+        (None, None) if !present && e.cfg.ground_truth => Outcome::TargetAbsent,
+        (None, None) if shortest_m.is_none() && e.cfg.ground_truth => Outcome::Unreachable,
         (None, None) => Outcome::NotFound,
     };
     let metrics = Metrics {
