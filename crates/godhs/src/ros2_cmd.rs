@@ -202,6 +202,11 @@ pub(crate) fn search(a: &Ros2SearchArgs) -> Result<ExitCode> {
         Some(&mut markers),
     )
     .map_err(|e| input(e.to_string()))?;
+    let g = robot.goals();
+    eprintln!(
+        "ros2: goals sent (failed): navigate_to_pose {} ({}), follow_joint_trajectory {} ({}), open {} ({})",
+        g.navigation[0], g.navigation[1], g.arm[0], g.arm[1], g.open[0], g.open[1]
+    );
     let (messages, problems) = robot.received();
     eprintln!(
         "ros2: {messages} messages received ({} bytes of CDR), {} refused",

@@ -164,6 +164,7 @@ fn a_rejected_navigation_goal_is_skipped_and_the_search_goes_on() {
     assert_eq!(code, Some(0), "{stdout}\n{stderr}");
     assert!(stdout.contains("rejected the goal"), "{stdout}");
     assert!(stdout.contains("outcome: found"), "{stdout}");
+    assert!(failed_goals(&stderr, "navigate_to_pose") >= 1, "{stderr}");
 }
 
 #[test]
@@ -171,6 +172,7 @@ fn an_aborted_arm_goal_is_skipped_and_the_search_goes_on() {
     let (code, stdout, stderr, _) = search_against(&["abort-arm:1"], 3);
     assert_eq!(code, Some(0), "{stdout}\n{stderr}");
     assert!(stdout.contains("ended Aborted") && stdout.contains("code -4"), "{stdout}");
+    assert!(failed_goals(&stderr, "follow_joint_trajectory") >= 1, "{stderr}");
     assert!(stdout.contains("outcome:"), "{stdout}");
 }
 
@@ -285,6 +287,14 @@ fn without_a_scene_the_search_is_scored_against_what_the_robot_recognised() {
     assert_eq!(r["metrics"]["rooms"], serde_json::json!([1, 1]), "{stdout}");
     assert_eq!(r["metrics"]["carriers"][1], 34, "{stdout}");
     assert_eq!(r["metrics"]["spl"], 0.0, "{stdout}");
+}
+
+/// The failed goals of `action` in the search's count line (`... ACTION SENT (FAILED) ...`).
+fn failed_goals(stderr: &str, action: &str) -> usize {
+    let line = stderr.lines().find(|l| l.contains("goals sent (failed)")).unwrap_or_default();
+    let after = line.split(&format!("{action} ")).nth(1).unwrap_or_default();
+    let inner = after.split('(').nth(1).and_then(|t| t.split(')').next()).unwrap_or_default();
+    inner.trim().parse().unwrap_or(0)
 }
 
 fn tempfile_dir(name: &str) -> PathBuf {

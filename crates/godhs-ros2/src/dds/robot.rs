@@ -98,6 +98,19 @@ pub struct Ros2Robot {
     log: Vec<LogEntry>,
     motion_end_s: f64,
     lost: Option<String>,
+    goals: GoalCounts,
+}
+
+/// Goals and requests sent to the robot, and of them the ones that failed (rejected, aborted,
+/// cancelled, unanswered, refused).
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct GoalCounts {
+    /// `navigate_to_pose` goals: sent, failed.
+    pub navigation: [usize; 2],
+    /// `follow_joint_trajectory` goals: sent, failed.
+    pub arm: [usize; 2],
+    /// Open service requests: sent, failed.
+    pub open: [usize; 2],
 }
 
 fn subscribe<T: RosMessage + ros2_client::Message + 'static>(
@@ -260,6 +273,7 @@ impl Ros2Robot {
             log: Vec::new(),
             motion_end_s: 0.0,
             lost: None,
+            goals: GoalCounts::default(),
         };
         // Where the base drove before (its odometry, where the robot gives it), then here.
         std::thread::sleep(Duration::from_millis(200));
@@ -273,6 +287,11 @@ impl Ros2Robot {
     /// Messages received so far, and the ones refused.
     pub fn received(&self) -> (usize, Vec<String>) {
         self.latest.lock().map(|g| (g.messages, g.problems.clone())).unwrap_or_default()
+    }
+
+    /// The goals sent so far and how many failed.
+    pub fn goals(&self) -> GoalCounts {
+        self.goals
     }
 
     /// The CDR size of the messages received so far, bytes (payloads, without RTPS headers).
@@ -571,6 +590,10 @@ impl Robot for Ros2Robot {
         };
         let outcome = run_goal(&self.nav, msg, s.response_timeout_s, s.navigation_timeout_s);
         let name = s.navigate_action.clone();
+        self.goals.navigation[0] += 1;
+        if !matches!(outcome, GoalOutcome::Done(GoalStatusEnum::Succeeded, _)) {
+            self.goals.navigation[1] += 1;
+        }
         let result = match outcome {
             GoalOutcome::Rejected => Err(NavError::Aborted(format!("{name} rejected the goal"))),
             GoalOutcome::NoAnswer(why) => {
@@ -643,6 +666,10 @@ impl Robot for Ros2Robot {
         };
         let name = s.arm_action.clone();
         let outcome = run_goal(&self.arm, goal, s.response_timeout_s, s.arm_timeout_s);
+        self.goals.arm[0] += 1;
+        if !matches!(outcome, GoalOutcome::Done(GoalStatusEnum::Succeeded, _)) {
+            self.goals.arm[1] += 1;
+        }
         let result = match outcome {
             GoalOutcome::Rejected => {
                 Err(ActionError::Failed(format!("{name} rejected the trajectory")))
@@ -655,7 +682,8 @@ impl Robot for Ros2Robot {
             GoalOutcome::Done(_, r)
                 if r.error_string.contains("collid") || r.error_string.contains("did not move") =>
             {
-                Err(ActionError::Collision(r.error_string))
+                let why = r.error_string.strip_prefix("the arm did not move: ");
+                Err(ActionError::Collision(why.unwrap_or(&r.error_string).to_owned()))
             }
             GoalOutcome::Done(status, r) => Err(ActionError::Failed(format!(
                 "{name} ended {status:?}: {} (code {})",
@@ -707,6 +735,10 @@ impl Robot for Ros2Robot {
             Some(Ok(resp)) if resp.success => Ok(()),
             Some(Ok(resp)) => Err(ActionError::Failed(format!("{name}: {}", resp.message))),
         };
+        self.goals.open[0] += 1;
+        if r.is_err() {
+            self.goals.open[1] += 1;
+        }
         if answer_lost(&r) {
             self.check_lost(&name);
         }
