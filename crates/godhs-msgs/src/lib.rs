@@ -45,8 +45,7 @@ pub use robot::{
     NavigateToPoseGoal, NavigateToPoseResult, PathMsg, PointCloud2, PointField, PoseStamped,
     SetCarrierOpenRequest, SetCarrierOpenResponse, Twist, FJT_GOAL_TOLERANCE_VIOLATED,
     FJT_INVALID_GOAL, FJT_INVALID_JOINTS, FJT_OLD_HEADER_TIMESTAMP, FJT_PATH_TOLERANCE_VIOLATED,
-    FJT_SUCCESSFUL, NAVIGATE_TO_POSE_ACTION, NAV_NONE, NAV_UNKNOWN, POINT_FIELD_FLOAT32,
-    POINT_FIELD_FLOAT64,
+    FJT_SUCCESSFUL, NAV_NONE, NAV_UNKNOWN, POINT_FIELD_FLOAT32, POINT_FIELD_FLOAT64,
 };
 pub use schema::{schema_text, RosMessage};
 

@@ -558,9 +558,6 @@ pub struct FindObjectFeedback {
     pub event: String,
 }
 
-/// The `.action` text of `nav2_msgs/action/NavigateToPose` (Jazzy), for documentation and tools.
-pub const NAVIGATE_TO_POSE_ACTION: &str = "geometry_msgs/PoseStamped pose\nstring behavior_tree\n---\nuint16 NONE=0\nuint16 UNKNOWN=9000\nuint16 FAILED_TO_LOAD_BEHAVIOR_TREE=9001\nuint16 TF_ERROR=9002\nuint16 error_code\nstring error_msg\n---\ngeometry_msgs/PoseStamped current_pose\nbuiltin_interfaces/Duration navigation_time\nbuiltin_interfaces/Duration estimated_time_remaining\nint16 number_of_recoveries\nfloat32 distance_remaining\n";
-
 /// Implements `ros2_client::Message` for the message and action-part structs (feature `ros2`).
 #[cfg(feature = "ros2")]
 mod ros2_impls {

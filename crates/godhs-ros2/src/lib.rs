@@ -37,7 +37,7 @@ mod dds;
 pub use dds::{
     feedback_of, find_object, result_of, Faults, FindDone, FindObjectServer, FindReport,
     GoalCounts, MarkerObserver, Ros2Error, Ros2Robot, ServeReport, SimServer, ARRIVED_M,
-    CLOUD_RADIUS_M, JOINTS_REACHED_RAD, LOST_SILENCE_S, SETTLE_S, TICK_S,
+    CLOUD_RADIUS_M, JOINTS_REACHED_RAD, LOST_SILENCE_S, SETTLE_S, TICK_S, TRAIL_WAIT_S,
 };
 
 pub use settings::{Mapping, Ros2Settings};

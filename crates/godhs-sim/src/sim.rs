@@ -712,9 +712,28 @@ impl Simulator {
 
     /// Focused scanning of a carrier (Algorithm 1, line 12): its surface points visible from the
     /// given camera positions (by default, from the base at two heights), sampled every grid
-    /// cell, and the floor cells it occupies (M_C*: the projected points, holes filled).
+    /// cell, and the floor cells it occupies (M_C*: the projected points, holes filled). Takes
+    /// [`crate::config::TimeModel::focused_scan_s`] and is logged.
     pub fn focused_scan(
         &mut self,
+        id: &CarrierId,
+        viewpoints: Option<&[Point3]>,
+    ) -> Result<CarrierObservation, ActionError> {
+        let obs = self.scan_of(id, viewpoints)?;
+        let cost = self.config.time.focused_scan_s;
+        self.record(
+            "focused_scan",
+            cost,
+            0.0,
+            format!("{}: {} points", obs.track, obs.points.len()),
+        );
+        Ok(obs)
+    }
+
+    /// What [`Simulator::focused_scan`] sees, without the time it takes or its log entry (a
+    /// depth camera streaming beside the robot's actions: the ROS 2 server's carrier clouds).
+    pub fn scan_of(
+        &self,
         id: &CarrierId,
         viewpoints: Option<&[Point3]>,
     ) -> Result<CarrierObservation, ActionError> {
@@ -776,8 +795,6 @@ impl Simulator {
         // Fill the footprint between the seen boundary points (holes only; a local window).
         let footprint_cells: Vec<(i32, i32)> =
             godhs_robot::fill_holes_of_cells(&g, &set).into_iter().map(|k| g.cell(k)).collect();
-        let cost = self.config.time.focused_scan_s;
-        self.record("focused_scan", cost, 0.0, format!("{}: {} points", c.id, points.len()));
         Ok(CarrierObservation {
             track: c.id.to_string(),
             points,

@@ -37,21 +37,13 @@ fn settings(config: Option<&PathBuf>) -> Result<Ros2Settings> {
 #[derive(Debug, Args)]
 pub(crate) struct Ros2SearchArgs {
     #[command(flatten)]
-    pub truth: TruthArgs,
+    pub common: RobotSearchArgs,
     /// What to find (a label).
     #[arg(long)]
     pub target: String,
     /// godhs, coverage, random, oracle, flat, or godhs-plus.
     #[arg(long, default_value = "godhs")]
     pub strategy: String,
-    #[command(flatten)]
-    pub reasoner: SearchReasonerArgs,
-    /// Seed of the random strategy.
-    #[arg(long, default_value_t = 0)]
-    pub seed: u64,
-    /// Budget of search time on the robot's clock, seconds.
-    #[arg(long, default_value_t = 7200.0)]
-    pub max_time_s: f64,
     /// Write the trace (JSON Lines) to this file.
     #[arg(long)]
     pub trace: Option<PathBuf>,
@@ -91,12 +83,13 @@ fn explored_now(robot: &Ros2Robot, referee: godhs_robot::Referee, seed: u64) -> 
     }
 }
 
-/// Where the scores of a search on a robot come from.
+/// The flags every search on a robot takes (`ros2 search`, `ros2 serve`): where its scores
+/// come from, the reasoner, the seed and the budget.
 #[derive(Debug, Args)]
-pub(crate) struct TruthArgs {
+pub(crate) struct RobotSearchArgs {
     /// The scene the robot is in (a simulated or annotated house), whose ground truth scores
     /// the search; the search itself sees only what the robot's topics report. Without it, the
-    /// search is scored against what the robot recognised (module docs of ros2_cmd).
+    /// search is scored against what the robot recognised (docs/ros2.md).
     #[arg(long)]
     pub scene: Option<PathBuf>,
     /// With a JSONL: which house (0-based).
@@ -105,6 +98,49 @@ pub(crate) struct TruthArgs {
     /// With a JSONL: the ProcTHOR asset database.
     #[arg(long)]
     pub assets: Option<PathBuf>,
+    #[command(flatten)]
+    pub reasoner: SearchReasonerArgs,
+    /// Seed of the random strategy.
+    #[arg(long, default_value_t = 0)]
+    pub seed: u64,
+    /// Budget of search time per search on the robot's clock, seconds.
+    #[arg(long, default_value_t = 7200.0)]
+    pub max_time_s: f64,
+}
+
+/// A robot connected and everything a search on it needs.
+struct Prepared {
+    settings: Ros2Settings,
+    reasoner: Box<dyn godhs_reason::Reasoner>,
+    robot: Ros2Robot,
+    referee: godhs_robot::Referee,
+    /// The search settings (strategy godhs; each command sets its own).
+    config: SearchConfig,
+}
+
+impl RobotSearchArgs {
+    /// Checks the flags and the settings, builds the reasoner, connects to the robot and makes
+    /// the referee (flags first: a bad one costs no wait for the robot).
+    fn prepare(&self) -> Result<Prepared> {
+        if !(self.max_time_s.is_finite() && self.max_time_s > 0.0) {
+            return Err(input(format!(
+                "--max-time-s {} is not a budget\n  fix: give seconds above 0",
+                self.max_time_s
+            )));
+        }
+        let settings = settings(self.reasoner.config())?;
+        let (reasoner, _, reasoning_s) = self.reasoner.build(Some(Arc::default()))?;
+        let robot = connect(&settings)?;
+        let (referee, ground_truth) = referee_for(self, &robot, self.seed)?;
+        let config = SearchConfig {
+            seed: self.seed,
+            reasoning_s_per_call: reasoning_s,
+            max_time_s: self.max_time_s,
+            ground_truth,
+            ..SearchConfig::default()
+        };
+        Ok(Prepared { settings, reasoner, robot, referee, config })
+    }
 }
 
 /// The referee of a search on `robot`: the scene's ground truth where one is given; else what
@@ -112,7 +148,7 @@ pub(crate) struct TruthArgs {
 /// items), and `ground_truth` false so that a search that does not find the target ends
 /// `not_found` (only the truth could say `target_absent`).
 fn referee_for(
-    truth: &TruthArgs,
+    truth: &RobotSearchArgs,
     robot: &Ros2Robot,
     seed: u64,
 ) -> Result<(godhs_robot::Referee, bool)> {
@@ -178,19 +214,9 @@ pub(crate) fn search(a: &Ros2SearchArgs) -> Result<ExitCode> {
             "--target is empty; name the object to find (for example --target orange)".into(),
         ));
     }
-    let settings = settings(a.reasoner.config())?;
-    let (reasoner, _, reasoning_s) = a.reasoner.build(Some(Arc::default()))?;
-    let mut robot = connect(&settings)?;
-    let (referee, ground_truth) = referee_for(&a.truth, &robot, a.seed)?;
-    let explored = explored_now(&robot, referee, a.seed);
-    let cfg = SearchConfig {
-        strategy,
-        seed: a.seed,
-        reasoning_s_per_call: reasoning_s,
-        max_time_s: a.max_time_s,
-        ground_truth,
-        ..SearchConfig::default()
-    };
+    let Prepared { settings, reasoner, mut robot, referee, config } = a.common.prepare()?;
+    let explored = explored_now(&robot, referee, a.common.seed);
+    let cfg = SearchConfig { strategy, ..config };
     let mut markers =
         godhs_ros2::MarkerObserver::new(&settings).map_err(|e| input(format!("ros2: {e}")))?;
     let report = search_robot_observed(
@@ -255,14 +281,18 @@ pub(crate) struct SimRos2Args {
     pub fault: Vec<String>,
 }
 
-pub(crate) fn sim(a: &SimRos2Args) -> Result<ExitCode> {
-    if let Some(s) = a.serve_s {
-        if !(s.is_finite() && s > 0.0) {
-            return Err(input(format!(
-                "--serve-s {s} is not a duration\n  fix: give seconds above 0"
-            )));
+/// `--serve-s`, where given, is a positive duration.
+fn check_serve_s(serve_s: Option<f64>) -> Result<()> {
+    match serve_s {
+        Some(s) if !(s.is_finite() && s > 0.0) => {
+            Err(input(format!("--serve-s {s} is not a duration\n  fix: give seconds above 0")))
         }
+        _ => Ok(()),
     }
+}
+
+pub(crate) fn sim(a: &SimRos2Args) -> Result<ExitCode> {
+    check_serve_s(a.serve_s)?;
     let faults = godhs_ros2::Faults::parse(&a.fault).map_err(input)?;
     let settings = settings(a.config.as_ref())?;
     let scene = load_source(&a.source)?;
@@ -303,38 +333,22 @@ pub(crate) fn sim(a: &SimRos2Args) -> Result<ExitCode> {
 #[derive(Debug, Args)]
 pub(crate) struct Ros2ServeArgs {
     #[command(flatten)]
-    pub truth: TruthArgs,
-    #[command(flatten)]
-    pub reasoner: SearchReasonerArgs,
-    /// Seed of the random strategy.
-    #[arg(long, default_value_t = 0)]
-    pub seed: u64,
-    /// Budget of search time per goal on the robot's clock, seconds.
-    #[arg(long, default_value_t = 7200.0)]
-    pub max_time_s: f64,
+    pub common: RobotSearchArgs,
     /// Stop serving after this many seconds of wall time (default: serve until killed).
     #[arg(long)]
     pub serve_s: Option<f64>,
 }
 
 pub(crate) fn serve(a: &Ros2ServeArgs) -> Result<ExitCode> {
-    let settings = settings(a.reasoner.config())?;
-    let (reasoner, _, reasoning_s) = a.reasoner.build(Some(Arc::default()))?;
-    let mut robot = connect(&settings)?;
-    let (referee, ground_truth) = referee_for(&a.truth, &robot, a.seed)?;
+    check_serve_s(a.serve_s)?;
+    let Prepared { settings, reasoner, mut robot, referee, config } = a.common.prepare()?;
     let mut server = godhs_ros2::FindObjectServer::new(settings.clone())
         .map_err(|e| input(format!("ros2: {e}")))?;
     eprintln!("offering {} (markers on {})", settings.find_object_action, settings.markers_topic);
+    let seed = a.common.seed;
     let r = server.serve(&mut robot, a.serve_s, |robot, target, strategy, observer| {
-        let explored = explored_now(robot, referee.clone(), a.seed);
-        let cfg = SearchConfig {
-            strategy,
-            seed: a.seed,
-            reasoning_s_per_call: reasoning_s,
-            max_time_s: a.max_time_s,
-            ground_truth,
-            ..SearchConfig::default()
-        };
+        let explored = explored_now(robot, referee.clone(), seed);
+        let cfg = SearchConfig { strategy, ..config.clone() };
         let report = search_robot_observed(
             robot,
             &explored,

@@ -36,6 +36,16 @@ fn units(trace: &str) -> Vec<(String, String, String)> {
         .collect()
 }
 
+/// `godhs sim ros2` serving the flat on domain `d` for `serve_s` seconds, with `faults`.
+fn serve_flat(d: &str, serve_s: &str, faults: &[&str]) -> std::process::Child {
+    let mut cmd = Command::new(bin());
+    cmd.args(["sim", "ros2", "--serve-s", serve_s, "--scene"]).arg(flat()).env("ROS_DOMAIN_ID", d);
+    for f in faults {
+        cmd.args(["--fault", f]);
+    }
+    cmd.stderr(Stdio::null()).spawn().unwrap()
+}
+
 #[test]
 fn the_orange_is_found_over_dds_in_the_same_order_as_in_process() {
     let dir = tempfile_dir("ros2-e2e");
@@ -50,13 +60,7 @@ fn the_orange_is_found_over_dds_in_the_same_order_as_in_process() {
     assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
 
     let d = domain(0);
-    let mut server = Command::new(bin())
-        .args(["sim", "ros2", "--serve-s", "90", "--scene"])
-        .arg(flat())
-        .env("ROS_DOMAIN_ID", &d)
-        .stderr(Stdio::piped())
-        .spawn()
-        .unwrap();
+    let mut server = serve_flat(&d, "90", &[]);
     let ros_trace = dir.join("ros2.jsonl");
     let t0 = std::time::Instant::now();
     let out = Command::new(bin())
@@ -102,6 +106,29 @@ fn with_no_robot_the_search_stops_in_time_naming_the_map_topic() {
 }
 
 #[test]
+fn bad_flags_are_refused_with_a_fix_before_anything_starts() {
+    for args in [
+        &["ros2", "search", "--target", "orange", "--max-time-s=-1"][..],
+        &["ros2", "serve", "--serve-s", "0"][..],
+        &["ros2", "search", "--target", " "][..],
+        &["ros2", "find", "--target", "orange", "--timeout-s", "nan"][..],
+        &["sim", "ros2", "--serve-s=-5", "--scene", "examples/flat.json"][..],
+        &["sim", "ros2", "--fault", "explode:1", "--scene", "examples/flat.json"][..],
+        &["sim", "ros2", "--fault", "reject-nav:0", "--scene", "examples/flat.json"][..],
+    ] {
+        let out = Command::new(bin())
+            .args(args)
+            .current_dir(concat!(env!("CARGO_MANIFEST_DIR"), "/../.."))
+            .env("ROS_DOMAIN_ID", domain(9))
+            .output()
+            .unwrap();
+        let stderr = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{args:?}: {stderr}");
+        assert!(stderr.contains("fix") || stderr.contains("name the object"), "{args:?}: {stderr}");
+    }
+}
+
+#[test]
 fn a_bad_ros2_table_is_refused_before_anything_starts() {
     let dir = tempfile_dir("ros2-bad");
     let cfg = dir.join("godhs.toml");
@@ -131,12 +158,7 @@ fn search_with(faults: &[&str], keys: &str, offset: u32) -> (Option<i32>, String
     std::fs::write(&cfg, format!("[ros2]\nresponse_timeout_s = 2.0\nmap_timeout_s = 20.0\n{keys}"))
         .unwrap();
     let d = domain(offset);
-    let mut cmd = Command::new(bin());
-    cmd.args(["sim", "ros2", "--serve-s", "60", "--scene"]).arg(flat()).env("ROS_DOMAIN_ID", &d);
-    for f in faults {
-        cmd.args(["--fault", f]);
-    }
-    let mut server = cmd.stderr(Stdio::null()).spawn().unwrap();
+    let mut server = serve_flat(&d, "60", faults);
     let trace = dir.join("trace.jsonl");
     let out = Command::new(bin())
         .args(["ros2", "search", "--target", "orange", "--config"])
@@ -210,13 +232,7 @@ fn a_robot_that_cannot_open_carriers_skips_insides_and_says_so() {
 #[test]
 fn find_object_is_offered_as_an_action_with_feedback_and_a_result() {
     let d = domain(6);
-    let mut sim = Command::new(bin())
-        .args(["sim", "ros2", "--serve-s", "90", "--scene"])
-        .arg(flat())
-        .env("ROS_DOMAIN_ID", &d)
-        .stderr(Stdio::null())
-        .spawn()
-        .unwrap();
+    let mut sim = serve_flat(&d, "90", &[]);
     let mut serve = Command::new(bin())
         .args(["ros2", "serve", "--serve-s", "80", "--scene"])
         .arg(flat())
@@ -264,13 +280,7 @@ fn find_object_is_offered_as_an_action_with_feedback_and_a_result() {
 #[test]
 fn without_a_scene_the_search_is_scored_against_what_the_robot_recognised() {
     let d = domain(8);
-    let mut sim = Command::new(bin())
-        .args(["sim", "ros2", "--serve-s", "60", "--scene"])
-        .arg(flat())
-        .env("ROS_DOMAIN_ID", &d)
-        .stderr(Stdio::null())
-        .spawn()
-        .unwrap();
+    let mut sim = serve_flat(&d, "60", &[]);
     let out = Command::new(bin())
         .args(["ros2", "search", "--target", "orange", "--json"])
         .env("ROS_DOMAIN_ID", &d)

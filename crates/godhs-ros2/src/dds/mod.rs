@@ -7,7 +7,9 @@ mod server;
 pub use find::{
     feedback_of, find_object, result_of, FindDone, FindObjectServer, FindReport, MarkerObserver,
 };
-pub use robot::{GoalCounts, Ros2Robot, ARRIVED_M, JOINTS_REACHED_RAD, LOST_SILENCE_S, SETTLE_S};
+pub use robot::{
+    GoalCounts, Ros2Robot, ARRIVED_M, JOINTS_REACHED_RAD, LOST_SILENCE_S, SETTLE_S, TRAIL_WAIT_S,
+};
 pub use server::{Faults, ServeReport, SimServer, CLOUD_RADIUS_M, TICK_S};
 
 use std::time::Duration;

@@ -48,6 +48,11 @@ pub const JOINTS_REACHED_RAD: f64 = 0.01;
 /// Wall seconds the robot waits for the state topics to show an action's effect.
 pub const SETTLE_S: f64 = 2.0;
 
+/// Wall seconds the robot waits, once its map, carriers, pose and joints are in, for the rest of
+/// what a robot sends at start (the route driven, a later map): the route is optional, so it is
+/// not waited for by name.
+pub const TRAIL_WAIT_S: f64 = 0.2;
+
 /// Wall seconds of silence on every topic after which a robot whose goal went unanswered is
 /// taken as gone: a running robot publishes tf and its clock at 10 Hz or more.
 pub const LOST_SILENCE_S: f64 = 1.0;
@@ -276,7 +281,7 @@ impl Ros2Robot {
             goals: GoalCounts::default(),
         };
         // Where the base drove before (its odometry, where the robot gives it), then here.
-        std::thread::sleep(Duration::from_millis(200));
+        std::thread::sleep(Duration::from_secs_f64(TRAIL_WAIT_S));
         robot.refresh();
         let before = robot.latest.lock().map(|g| g.trail.clone()).unwrap_or_default();
         robot.trail = before;

@@ -61,7 +61,7 @@ impl Faults {
             };
             let num = || {
                 n.and_then(|v| v.parse::<usize>().ok()).filter(|v| *v > 0).ok_or_else(|| {
-                    format!("--fault {spec}: give a goal number from 1, for example {name}:2")
+                    format!("--fault {spec}: not a goal number\n  fix: count goals from 1, for example {name}:2")
                 })
             };
             match name {
@@ -329,12 +329,10 @@ impl SimServer {
             })
             .map(|c| c.track)
             .collect();
-        // A scan of a copy: the served robot's clock and log stay as they were.
-        let mut probe = self.sim.clone();
+        // The camera streams beside the actions: the served robot's clock and log stay as they were.
         let mut points = Vec::new();
         for track in near {
-            if let Ok(obs) = probe.focused_scan(&godhs_scene::CarrierId::from(track.as_str()), None)
-            {
+            if let Ok(obs) = self.sim.scan_of(&godhs_scene::CarrierId::from(track.as_str()), None) {
                 points.extend(obs.points);
             }
         }
