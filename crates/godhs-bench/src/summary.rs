@@ -130,7 +130,7 @@ pub struct WallTime {
     /// Per strategy, in table order: mean milliseconds per episode of the search (all of it),
     /// segmentation, planning (features, candidates, IK, ordering), looking (executing views on
     /// the robot, its motion checks included), reasoning.
-    pub phases: Vec<(Strategy, [f64; 9])>,
+    pub phases: Vec<(Strategy, [f64; 10])>,
     /// Mean exploration wall time per house, milliseconds.
     pub explore_ms_per_house: f64,
     /// Simulated seconds (each house's exploration once, plus every search) over the wall
@@ -139,7 +139,7 @@ pub struct WallTime {
 }
 
 /// The phase columns of [`WallTime::phases`].
-pub const WALL_PHASES: [&str; 9] = [
+pub const WALL_PHASES: [&str; 10] = [
     "search",
     "segmentation",
     "planning",
@@ -147,6 +147,7 @@ pub const WALL_PHASES: [&str; 9] = [
     "plan: candidates",
     "plan: IK",
     "plan: ordering",
+    "plan: memo",
     "looking",
     "reasoning",
 ];
@@ -154,7 +155,7 @@ pub const WALL_PHASES: [&str; 9] = [
 fn wall_time(records: &[Record], strategies: &[Strategy]) -> WallTime {
     let mut phases = Vec::new();
     for &st in strategies {
-        let ms: Vec<[f64; 9]> = records
+        let ms: Vec<[f64; 10]> = records
             .iter()
             .filter(|r| r.strategy == st)
             .filter_map(|r| r.metrics.as_ref().map(|m| (r, m)))
@@ -169,13 +170,14 @@ fn wall_time(records: &[Record], strategies: &[Strategy]) -> WallTime {
                     m.wall_plan_candidates_ms,
                     m.wall_plan_ik_ms,
                     m.wall_plan_ordering_ms,
+                    m.wall_plan_memo_ms,
                     m.wall_looking_ms,
                     m.wall_reasoning_ms,
                 ]
             })
             .collect();
         let n = ms.len().max(1) as f64;
-        let mut mean = [0.0; 9];
+        let mut mean = [0.0; 10];
         for row in &ms {
             for (m, v) in mean.iter_mut().zip(row) {
                 *m += v / n;

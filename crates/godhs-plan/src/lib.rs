@@ -54,7 +54,9 @@ mod view;
 
 pub use plan::{ChOrder, EeOrder, PlanConfig, PlanError, PlanTimes, Planner, PoseMap};
 
-pub use cache::{CacheStats, PlanCache, MAX_ENTRIES};
+pub use cache::{
+    CacheStats, PlanCache, MAX_ENTRIES, MAX_FIELD_BYTES, MAX_INTERNED_BYTES, MAX_PLANS, MAX_STARTS,
+};
 pub use exec::{execute, ArmGuard, ExecError, Execution, SensedWorld};
 pub use features::{
     extract, CarrierModel, FeatureConfig, FeatureError, FeatureRegion, SurfacePoint, PANEL_M,

@@ -364,6 +364,8 @@ pub struct PlanTimes {
     pub ik: std::time::Duration,
     /// Navigation distances between the stops, and ordering (the caller adds its own).
     pub ordering: std::time::Duration,
+    /// Looking the plan up in the house's memo, and storing it ([`PlanCache`]).
+    pub memo: std::time::Duration,
 }
 
 /// Why a planner could not be built.
@@ -496,9 +498,56 @@ impl Planner {
         start: Pose2,
         times: &mut PlanTimes,
     ) -> Result<PoseMap, PlanError> {
+        let Some(cache) = &self.cache else {
+            return self.plan_fresh(
+                world, carrier, own_shape, obstacles, None, obs, feature, start, times,
+            );
+        };
+        let clock = std::time::Instant::now();
+        let obstacles_id = cache.obstacles_id(obstacles);
+        let settings = format!("{:?}", self.config);
+        let problem = cache.plan_key(
+            &settings,
+            world,
+            carrier,
+            &own_shape,
+            obstacles_id,
+            obs,
+            feature,
+            start,
+        );
+        let hit = problem.as_ref().and_then(|p| cache.plan(p));
+        times.memo += clock.elapsed();
+        if let Some(plan) = hit {
+            return plan;
+        }
+        let memo = Some((cache, obstacles_id));
+        let plan =
+            self.plan_fresh(world, carrier, own_shape, obstacles, memo, obs, feature, start, times);
+        if let Some(problem) = problem {
+            let clock = std::time::Instant::now();
+            cache.store_plan(problem, &plan);
+            times.memo += clock.elapsed();
+        }
+        plan
+    }
+
+    /// [`Self::plan_among_timed`] computed (the house's memo answers its IK solves).
+    #[allow(clippy::too_many_arguments)]
+    fn plan_fresh(
+        &self,
+        world: World<'_>,
+        carrier: &CarrierModel,
+        own_shape: Vec<Solid>,
+        obstacles: &[Solid],
+        memo: Option<(&Arc<PlanCache>, u32)>,
+        obs: &CarrierObservation,
+        feature: Feature,
+        start: Pose2,
+        times: &mut PlanTimes,
+    ) -> Result<PoseMap, PlanError> {
         let cfg = &self.config;
         let clock = std::time::Instant::now();
-        let memo = self.cache.as_ref().map(|c| (c, c.obstacles_id(obstacles)));
         let region = extract(feature, carrier, obs, world.map, &cfg.features);
         times.features += clock.elapsed();
         let clock = std::time::Instant::now();

@@ -114,16 +114,28 @@ pub fn distance_field_until(
     sources: &[usize],
     goal: impl Fn(usize) -> bool,
 ) -> (Vec<f64>, Option<usize>) {
+    dijkstra(g, passable, sources, goal, Queue::new(g))
+}
+
+/// Dijkstra on the grid with `heap` as its queue of `(distance in micrometres, cell)`: whichever
+/// queue, the cells come out in the same order (nearest first, ties by index), so the field is
+/// the same to the bit.
+fn dijkstra(
+    g: &GridGeometry,
+    passable: &[bool],
+    sources: &[usize],
+    goal: impl Fn(usize) -> bool,
+    mut heap: Queue,
+) -> (Vec<f64>, Option<usize>) {
     let mut dist = vec![f64::INFINITY; g.len()];
-    let mut heap = BinaryHeap::new();
     for &s in sources {
         if s < dist.len() && passable[s] {
             dist[s] = 0.0;
-            heap.push(Reverse((0u64, s)));
+            heap.push(0, s);
         }
     }
     let r = g.resolution_m;
-    while let Some(Reverse((dq, idx))) = heap.pop() {
+    while let Some((dq, idx)) = heap.pop() {
         let d = dq as f64 / 1e6;
         if d > dist[idx] + 1e-9 {
             continue;
@@ -146,11 +158,115 @@ pub fn distance_field_until(
             let nd = d + w * r;
             if nd + 1e-12 < dist[n] {
                 dist[n] = nd;
-                heap.push(Reverse(((nd * 1e6) as u64, n)));
+                heap.push((nd * 1e6) as u64, n);
             }
         }
     }
     (dist, None)
+}
+
+/// Bits of a cell index in a radix-heap key (below them, the distance in micrometres).
+const RADIX_CELL_BITS: u32 = 24;
+
+/// Dijkstra's queue: a radix heap where it is exact, else a binary heap.
+///
+/// A radix heap pops keys in increasing order as long as no key pushed is below the last one
+/// popped, which holds here: a neighbour's distance is the popped one plus at least one cell
+/// side. The key is the distance in micrometres above the cell index, so the order (ties by
+/// index) is the binary heap's. It takes grids of under 2^24 cells whose cell side is at
+/// least 2 micrometres, with distances under 2^40 micrometres (1,100 km); anything else gets
+/// the binary heap.
+enum Queue {
+    Radix(RadixHeap),
+    Binary(BinaryHeap<Reverse<(u64, usize)>>),
+}
+
+impl Queue {
+    fn new(g: &GridGeometry) -> Self {
+        if g.len() < 1 << RADIX_CELL_BITS && g.resolution_m >= 2e-6 {
+            Queue::Radix(RadixHeap::default())
+        } else {
+            Queue::Binary(BinaryHeap::new())
+        }
+    }
+
+    fn push(&mut self, dq: u64, idx: usize) {
+        match self {
+            Queue::Radix(h) if dq < 1 << (64 - RADIX_CELL_BITS) => {
+                h.push(dq << RADIX_CELL_BITS | idx as u64);
+            }
+            Queue::Radix(h) => {
+                // A distance past the key's range: the rest of the search on a binary heap.
+                let mut b = BinaryHeap::new();
+                while let Some(k) = h.pop() {
+                    b.push(Reverse((
+                        k >> RADIX_CELL_BITS,
+                        (k & ((1 << RADIX_CELL_BITS) - 1)) as usize,
+                    )));
+                }
+                b.push(Reverse((dq, idx)));
+                *self = Queue::Binary(b);
+            }
+            Queue::Binary(b) => b.push(Reverse((dq, idx))),
+        }
+    }
+
+    fn pop(&mut self) -> Option<(u64, usize)> {
+        match self {
+            Queue::Radix(h) => {
+                h.pop().map(|k| (k >> RADIX_CELL_BITS, (k & ((1 << RADIX_CELL_BITS) - 1)) as usize))
+            }
+            Queue::Binary(b) => b.pop().map(|Reverse(x)| x),
+        }
+    }
+}
+
+/// A monotone priority queue of `u64` keys: bucket `b` holds the keys whose highest bit
+/// differing from the last key popped is bit `b - 1` (bucket 0: equal to it).
+struct RadixHeap {
+    last: u64,
+    len: usize,
+    buckets: [Vec<u64>; 65],
+}
+
+impl Default for RadixHeap {
+    fn default() -> Self {
+        Self { last: 0, len: 0, buckets: std::array::from_fn(|_| Vec::new()) }
+    }
+}
+
+impl RadixHeap {
+    fn bucket(&self, k: u64) -> usize {
+        (64 - (k ^ self.last).leading_zeros()) as usize
+    }
+
+    fn push(&mut self, k: u64) {
+        debug_assert!(k >= self.last, "radix heap: key {k} below the last popped {}", self.last);
+        let b = self.bucket(k);
+        self.buckets[b].push(k);
+        self.len += 1;
+    }
+
+    fn pop(&mut self) -> Option<u64> {
+        if self.len == 0 {
+            return None;
+        }
+        if self.buckets[0].is_empty() {
+            let i = self.buckets.iter().position(|b| !b.is_empty())?;
+            let moved = std::mem::take(&mut self.buckets[i]);
+            self.last = moved.iter().copied().min()?;
+            for k in &moved {
+                let b = self.bucket(*k);
+                self.buckets[b].push(*k);
+            }
+            // Every key moved to a lower bucket: bucket `i` keeps its allocation.
+            let mut moved = moved;
+            moved.clear();
+            self.buckets[i] = moved;
+        }
+        self.len -= 1;
+        self.buckets[0].pop()
+    }
 }
 
 /// The shortest path from the source of `dist` to `goal`, by descending the field with the moves
@@ -450,6 +566,51 @@ mod tests {
             assert_eq!(fill_holes_of_cells(&geo, &set), whole, "case {case}");
         }
         assert!(fill_holes_of_cells(&g(4, 4), &[]).is_empty());
+    }
+
+    #[test]
+    fn the_radix_heap_gives_the_binary_heaps_fields_to_the_bit() {
+        // Mazes of random density, one to three sources, stops at a goal or none, on grids of
+        // 1 m, 5 cm and 7 mm cells, from a fixed LCG.
+        let mut x: u64 = 11;
+        let mut next = || {
+            x = x.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            (x >> 33) as usize
+        };
+        for case in 0..300 {
+            let mut geo = g(2 + next() % 40, 2 + next() % 40);
+            geo.resolution_m = [1.0, 0.05, 0.007][case % 3];
+            let density = next() % 60;
+            let pass: Vec<bool> = (0..geo.len()).map(|_| next() % 100 >= density).collect();
+            let sources: Vec<usize> = (0..1 + next() % 3).map(|_| next() % geo.len()).collect();
+            let goal = (case % 4 == 0).then(|| next() % geo.len());
+            let stop = |k: usize| Some(k) == goal;
+            let radix = dijkstra(&geo, &pass, &sources, stop, Queue::new(&geo));
+            assert!(matches!(Queue::new(&geo), Queue::Radix(_)));
+            let binary = dijkstra(&geo, &pass, &sources, stop, Queue::Binary(BinaryHeap::new()));
+            let bits = |d: &[f64]| d.iter().map(|v| v.to_bits()).collect::<Vec<_>>();
+            assert_eq!(bits(&radix.0), bits(&binary.0), "case {case}");
+            assert_eq!(radix.1, binary.1, "case {case}");
+        }
+    }
+
+    #[test]
+    fn a_radix_heap_pops_in_order() {
+        let mut h = RadixHeap::default();
+        for k in [5u64, 9, 5, 1 << 40, 6] {
+            h.push(k);
+        }
+        assert_eq!(h.pop(), Some(5));
+        h.push(7);
+        let out: Vec<u64> = std::iter::from_fn(|| h.pop()).collect();
+        assert_eq!(out, [5, 6, 7, 9, 1 << 40]);
+        // A key past the radix key's range turns the queue into a binary heap, in order.
+        let mut q = Queue::new(&g(4, 4));
+        q.push(3, 2);
+        q.push(1 << 50, 1);
+        q.push(3, 1);
+        let out: Vec<(u64, usize)> = std::iter::from_fn(|| q.pop()).collect();
+        assert_eq!(out, [(3, 1), (3, 2), (1 << 50, 1)]);
     }
 
     #[test]

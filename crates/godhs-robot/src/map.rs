@@ -37,6 +37,12 @@ impl OccupancyMap {
         Self { geometry, log_odds: vec![0.0; geometry.len()] }
     }
 
+    /// The evidence of every cell (log-odds of occupancy, row by row), for exact comparisons of
+    /// two maps.
+    pub fn log_odds(&self) -> &[f32] {
+        &self.log_odds
+    }
+
     /// The state of a cell by flat index.
     pub fn state(&self, idx: usize) -> CellState {
         let l = self.log_odds[idx];

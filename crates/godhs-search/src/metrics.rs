@@ -139,7 +139,7 @@ pub struct Metrics {
     pub tokens: u64,
     /// Wall time in reasoner calls, milliseconds (not part of the trace).
     pub wall_reasoning_ms: f64,
-    /// Wall time planning, milliseconds (not part of the trace). The four phases below split it;
+    /// Wall time planning, milliseconds (not part of the trace). The five phases below split it;
     /// a plan that fails before its last phase counts the time it took in this total only.
     pub wall_planning_ms: f64,
     /// Of planning: the features' surface points from the scans, milliseconds.
@@ -154,6 +154,10 @@ pub struct Metrics {
     /// Of planning: ordering stops and views, with their navigation distances, milliseconds.
     #[serde(default)]
     pub wall_plan_ordering_ms: f64,
+    /// Of planning: looking plans up in the house's memo and storing them, milliseconds (a plan
+    /// answered from the memo spends only this).
+    #[serde(default)]
+    pub wall_plan_memo_ms: f64,
     /// Wall time segmenting rooms and building the sensed world at the start, milliseconds.
     #[serde(default)]
     pub wall_segmentation_ms: f64,

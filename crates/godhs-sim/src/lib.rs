@@ -47,7 +47,7 @@ pub use config::{
 pub use maps::{count, true_map, CellState, OccupancyMap, TrueMap};
 pub use sim::{
     CarrierObservation, CarrierSighting, DoorSighting, LogEntry, ARM_CHECKS_MAX,
-    LANDMARK_SENSOR_HEIGHT_M, OPEN_REACH_M, START_SNAP_M,
+    LANDMARK_SENSOR_HEIGHT_M, OPEN_REACH_M, ROUTES_MAX, START_SNAP_M,
 };
 pub use svg::{map_layers, map_svg, to_px, xml, SCALE};
 pub use world::{

@@ -74,7 +74,22 @@ pub struct Simulator {
     pub(crate) frontier: Option<godhs_robot::Frontier>,
     /// Arm motions already checked against the true world, shared by this simulator's clones.
     arm_checks: Arc<ArmChecks>,
+    /// Drives already planned on the true map, shared by this simulator's clones.
+    routes: Arc<Routes>,
 }
+
+/// The base's shortest paths on the true map, memoised exactly: a path depends only on the true
+/// map (the same for every clone: it is built once, with the simulator) and the start and goal
+/// cells, which key it. `None`: the goal cannot be reached. Bounded: past [`ROUTES_MAX`] paths
+/// nothing more is stored.
+#[derive(Debug, Default)]
+struct Routes {
+    map: Mutex<HashMap<(usize, usize), Option<(Vec<usize>, f64)>>>,
+}
+
+/// Paths a simulator and its clones keep at most (a val path is a few hundred cells: about
+/// 20 MB at most).
+pub const ROUTES_MAX: usize = 20_000;
 
 /// The arm's collision checks against the true world, memoised exactly: the answer for a motion
 /// depends only on the scene (the same for every clone), which carriers stand open, the base
@@ -132,6 +147,7 @@ impl Simulator {
             seen_items: Vec::new(),
             frontier: None,
             arm_checks: Arc::default(),
+            routes: Arc::default(),
         };
         if !sim.truth.is_navigable(start.position()) {
             let g = sim.truth.geometry;
@@ -501,24 +517,28 @@ impl Simulator {
             return Err(NavError::GoalBlocked { x: goal.x, y: goal.y });
         };
         let here = self.state.base.position();
-        let mut passable = self.truth.navigable.clone();
         let si = g.index(g.cell_of(here)).ok_or(NavError::Unreachable {
             x: goal.x,
             y: goal.y,
             from_x: here.x,
             from_y: here.y,
         })?;
-        passable[si] = true;
-        // Dijkstra stops at the goal: every cell nearer than it is settled, which is all the
-        // descent back to the start reads (the same path as from the whole field).
-        let (dist, _) = distance_field_until(&g, &passable, &[si], |k| k == gi);
-        let path = descend(&g, &passable, &dist, gi).ok_or(NavError::Unreachable {
-            x: goal.x,
-            y: goal.y,
-            from_x: here.x,
-            from_y: here.y,
-        })?;
-        Ok((path, dist[gi]))
+        let known = self.routes.map.lock().ok().and_then(|m| m.get(&(si, gi)).cloned());
+        let route = known.unwrap_or_else(|| {
+            let mut passable = self.truth.navigable.clone();
+            passable[si] = true;
+            // Dijkstra stops at the goal: every cell nearer than it is settled, which is all the
+            // descent back to the start reads (the same path as from the whole field).
+            let (dist, _) = distance_field_until(&g, &passable, &[si], |k| k == gi);
+            let route = descend(&g, &passable, &dist, gi).map(|path| (path, dist[gi]));
+            if let Ok(mut m) = self.routes.map.lock() {
+                if m.len() < ROUTES_MAX {
+                    m.insert((si, gi), route.clone());
+                }
+            }
+            route
+        });
+        route.ok_or(NavError::Unreachable { x: goal.x, y: goal.y, from_x: here.x, from_y: here.y })
     }
 
     /// Drives the base to `goal` along the shortest collision-free path. Time: path length over

@@ -189,9 +189,21 @@ pub(crate) fn run<'a>(
         planner = planner.with_cache(c);
     }
     let wall_start = Instant::now();
-    let world = SensedWorld::of(&*robot);
-    // Rooms on the same sensed floor the planner uses (computed once).
-    let seg = segment_rooms(robot.map(), &world.navigable, &world.carriers, &robot.doors());
+    let (carriers, trail, doors) = (robot.carriers(), robot.trail(), robot.doors());
+    let base = robot.spec().base;
+    let picture = || {
+        let world = SensedWorld::new(robot.map(), carriers.clone(), &base, trail);
+        // Rooms on the same sensed floor the planner uses (computed once).
+        let seg = segment_rooms(robot.map(), &world.navigable, &world.carriers, &doors);
+        (world, seg)
+    };
+    let (world, seg) = match planner.cache() {
+        Some(c) => {
+            let p = c.start_picture(robot.map(), &carriers, &base, trail, &doors, picture);
+            (p.0.clone(), p.1.clone())
+        }
+        None => picture(),
+    };
     let known: Vec<Known> = world
         .carriers
         .iter()
@@ -468,13 +480,14 @@ impl Engine<'_> {
         });
     }
 
-    /// Navigation distances on the robot's map (M_S) from its current base to every cell.
-    fn field_here(&self) -> Vec<f64> {
-        godhs_robot::field_from(
-            &self.world.geometry,
-            &self.world.navigable,
-            self.robot.pose().position(),
-        )
+    /// Navigation distances on the robot's map (M_S) from its current base to every cell (from
+    /// the house's memo where there is one: the same field).
+    fn field_here(&self) -> Arc<Vec<f64>> {
+        let (g, nav, here) = (&self.world.geometry, &self.world.navigable, self.robot.pose());
+        match self.planner.cache() {
+            Some(c) => c.field_from(g, nav, here.position()),
+            None => Arc::new(godhs_robot::field_from(g, nav, here.position())),
+        }
     }
 
     fn field_at(&self, field: &[f64], p: [f64; 2]) -> f64 {

@@ -107,6 +107,7 @@ pub(super) fn compute(e: &Engine<'_>) -> (Outcome, Metrics) {
         wall_plan_candidates_ms: e.plan_times.candidates.as_secs_f64() * 1e3,
         wall_plan_ik_ms: e.plan_times.ik.as_secs_f64() * 1e3,
         wall_plan_ordering_ms: e.plan_times.ordering.as_secs_f64() * 1e3,
+        wall_plan_memo_ms: e.plan_times.memo.as_secs_f64() * 1e3,
         wall_segmentation_ms: e.wall_segmentation.as_secs_f64() * 1e3,
         wall_looking_ms: e.wall_looking.as_secs_f64() * 1e3,
         wall_search_ms: e.wall_start.elapsed().as_secs_f64() * 1e3,
