@@ -16,7 +16,8 @@
 //! - a joint-space motion check ([`ArmCollisionModel::motion_collision`]: base pose, the two
 //!   configurations, obstacles);
 //! - a navigation distance field on the sensed map ([`godhs_robot::field_from`]: the grid, its
-//!   navigable cells, the source point), which the searches compute from wherever the robot
+//!   navigable cells, the source point), or the distances at a few cells of it
+//!   ([`godhs_robot::distances_from`]), which the searches compute from wherever the robot
 //!   stands to order rooms and carriers: the episodes of a house stand at the same poses often
 //!   (the start, Coverage's stops before each one's find);
 //! - the picture a search starts from: the sensed world ([`crate::SensedWorld::new`]) and the
@@ -57,6 +58,9 @@ pub const MAX_PLANS: usize = 20_000;
 /// about 20 kB (its navigable cells as bits, its solids) and changes only when perception
 /// tracks a new carrier; a scan is 24 bytes a point.
 pub const MAX_INTERNED_BYTES: usize = 48 << 20;
+
+/// Distance queries ([`PlanCache::distances_from`]) a cache holds at most (each a few cells).
+pub const MAX_DISTANCES: usize = 50_000;
 
 /// Start pictures ([`PlanCache::start_picture`]) a cache holds at most (each about 1 MB with
 /// its key: the map's evidence, the world's navigable cells and solids, the rooms' cells).
@@ -209,7 +213,7 @@ pub struct CacheStats {
     pub motion_misses: u64,
     /// Distinct obstacle sets seen.
     pub obstacle_sets: usize,
-    /// Distance fields answered from the cache.
+    /// Distance fields (and distances at a few cells) answered from the cache.
     pub field_hits: u64,
     /// Distance fields computed.
     pub field_misses: u64,
@@ -230,6 +234,7 @@ struct Inner {
     plans: HashMap<PlanKey, Result<PoseMap, PlanError>>,
     fields: HashMap<(u32, [u64; 2]), Arc<Vec<f64>>>,
     field_bytes: usize,
+    distances: HashMap<(u32, [u64; 2], Vec<usize>), Vec<f64>>,
     starts: HashMap<KeyBytes, Arc<(SensedWorld, Segmentation)>>,
     stats: CacheStats,
 }
@@ -433,6 +438,37 @@ impl PlanCache {
             }
         }
         field
+    }
+
+    /// [`Self::field_from`]'s distances at `cells` only ([`godhs_robot::distances_from`]: the
+    /// same numbers, the search stopped once they are settled), from the cache where it can.
+    pub fn distances_from(
+        &self,
+        g: &GridGeometry,
+        navigable: &[bool],
+        from: Point2,
+        cells: &[usize],
+    ) -> Vec<f64> {
+        let key = KeyBytes::navigable(g, navigable);
+        let key = {
+            let mut inner = self.lock();
+            let id = inner.intern(Interned::Navigable, key);
+            let key = id.map(|id| (id, [from.x.to_bits(), from.y.to_bits()], cells.to_vec()));
+            if let Some(d) = key.as_ref().and_then(|k| inner.distances.get(k).cloned()) {
+                inner.stats.field_hits += 1;
+                return d;
+            }
+            key
+        };
+        let d = godhs_robot::distances_from(g, navigable, from, cells);
+        let mut inner = self.lock();
+        inner.stats.field_misses += 1;
+        if let Some(key) = key {
+            if inner.distances.len() < MAX_DISTANCES {
+                inner.distances.insert(key, d.clone());
+            }
+        }
+        d
     }
 
     /// The sensed world of `map`, `carriers`, `base` and `trail`, and the rooms segmented on

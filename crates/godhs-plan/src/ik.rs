@@ -154,6 +154,7 @@ impl PandaIk {
     }
 
     /// Hand pose and weighted Jacobian (linear rows, then angular rows times `w`).
+    #[cfg(test)]
     fn forward_jacobian(&self, q: &Joints, w: f64) -> (Isometry3<f64>, SMatrix<f64, 6, 7>) {
         self.chain.forward_jacobian(q, w)
     }
@@ -176,23 +177,31 @@ impl PandaIk {
     }
 
     /// One attempt from `seed`: the final joints, residuals and iterations.
+    ///
+    /// A rejected step leaves `q`, its Jacobian and its error as they were, so the normal
+    /// equations' `J^T J` and `J^T e` are kept until a step is accepted, and an accepted step's
+    /// Jacobian reuses the joint rotations of its trial pass: the same numbers as computing each
+    /// afresh, with less work in the stalls that most failing attempts end in.
     fn attempt(&self, target: &Isometry3<f64>, seed: Joints) -> (Joints, Residuals, f64, usize) {
         let w = self.config.rot_weight_m;
         let mut q = seed;
         self.clamp(&mut q);
-        let (mut t, mut jac) = self.forward_jacobian(&q, w);
+        let (mut t, mut jac) = self.chain.forward_jacobian_with(&self.chain.joint_rotations(&q), w);
         let (mut e, mut res) = Self::error(target, &t, w);
         let mut cost = e.norm_squared();
         let mut lambda = self.config.lambda0;
         let mut iters = 0;
+        let mut normal: Option<(SMatrix<f64, 7, 7>, SVector<f64, 7>)> = None;
         while iters < self.config.max_iterations && !self.within(&res) && lambda < 1e8 {
             iters += 1;
-            let jt = jac.transpose();
-            let mut a: SMatrix<f64, 7, 7> = jt * jac;
+            let (jtj, g) = *normal.get_or_insert_with(|| {
+                let jt = jac.transpose();
+                (jt * jac, jt * e)
+            });
+            let mut a = jtj;
             for k in 0..7 {
                 a[(k, k)] += lambda;
             }
-            let g: SVector<f64, 7> = jt * e;
             let Some(chol) = a.cholesky() else {
                 lambda *= 4.0;
                 continue;
@@ -203,7 +212,8 @@ impl PandaIk {
                 q2[k] += dq[k];
             }
             self.clamp(&mut q2);
-            let t2 = self.forward(&q2);
+            let rotations = self.chain.joint_rotations(&q2);
+            let t2 = self.chain.forward_with(&rotations);
             let (e2, res2) = Self::error(target, &t2, w);
             let cost2 = e2.norm_squared();
             if cost2 < cost {
@@ -211,7 +221,8 @@ impl PandaIk {
                 cost = cost2;
                 e = e2;
                 res = res2;
-                (t, jac) = self.forward_jacobian(&q, w);
+                (t, jac) = self.chain.forward_jacobian_with(&rotations, w);
+                normal = None;
                 lambda = (lambda / 3.0).max(1e-7);
             } else {
                 lambda *= 4.0;
@@ -309,6 +320,90 @@ mod tests {
         let t = ik.forward(&sol);
         assert!((t.translation.vector - target.translation.vector).norm() <= 1e-3);
         assert!(t.rotation.angle_to(&target.rotation) <= 1e-2);
+    }
+
+    /// The attempt as first written: every iteration forms the normal equations afresh and an
+    /// accepted step recomputes its forward pass for the Jacobian.
+    fn attempt_afresh(
+        ik: &PandaIk,
+        target: &Isometry3<f64>,
+        seed: Joints,
+    ) -> (Joints, Residuals, f64, usize) {
+        let w = ik.config.rot_weight_m;
+        let mut q = seed;
+        ik.clamp(&mut q);
+        let (mut _t, mut jac) = ik.forward_jacobian(&q, w);
+        let (mut e, mut res) = PandaIk::error(target, &_t, w);
+        let mut cost = e.norm_squared();
+        let mut lambda = ik.config.lambda0;
+        let mut iters = 0;
+        while iters < ik.config.max_iterations && !ik.within(&res) && lambda < 1e8 {
+            iters += 1;
+            let jt = jac.transpose();
+            let mut a: SMatrix<f64, 7, 7> = jt * jac;
+            for k in 0..7 {
+                a[(k, k)] += lambda;
+            }
+            let g: SVector<f64, 7> = jt * e;
+            let Some(chol) = a.cholesky() else {
+                lambda *= 4.0;
+                continue;
+            };
+            let dq = chol.solve(&g);
+            let mut q2 = q;
+            for k in 0..7 {
+                q2[k] += dq[k];
+            }
+            ik.clamp(&mut q2);
+            let t2 = ik.forward(&q2);
+            let (e2, res2) = PandaIk::error(target, &t2, w);
+            let cost2 = e2.norm_squared();
+            if cost2 < cost {
+                q = q2;
+                cost = cost2;
+                e = e2;
+                res = res2;
+                (_t, jac) = ik.forward_jacobian(&q, w);
+                lambda = (lambda / 3.0).max(1e-7);
+            } else {
+                lambda *= 4.0;
+            }
+        }
+        (q, res, cost, iters)
+    }
+
+    #[test]
+    fn an_attempt_gives_the_afresh_attempts_numbers_to_the_bit() {
+        // Reachable targets (forward kinematics of random configurations), targets beyond reach
+        // and ones at the limits, from random seeds: the same joints, residuals, cost and
+        // iterations, bit for bit.
+        let ik = solver();
+        let (lower, upper) = ik.limits();
+        let mut rng = ChaCha8Rng::seed_from_u64(3);
+        let mut draw = |rng: &mut ChaCha8Rng| -> Joints {
+            std::array::from_fn(|k| rng.random_range(lower[k]..=upper[k]))
+        };
+        for case in 0..400 {
+            let target = match case % 3 {
+                0 => ik.forward(&draw(&mut rng)),
+                1 => isometry(
+                    [
+                        rng.random_range(-1.5..1.5),
+                        rng.random_range(-1.5..1.5),
+                        rng.random_range(-0.5..1.5),
+                    ],
+                    UnitQuaternion::from_euler_angles(rng.random_range(-3.0..3.0), 0.4, 1.0),
+                ),
+                _ => ik.forward(&upper),
+            };
+            let seed = draw(&mut rng);
+            let a = ik.attempt(&target, seed);
+            let b = attempt_afresh(&ik, &target, seed);
+            assert_eq!(a.0.map(f64::to_bits), b.0.map(f64::to_bits), "case {case}");
+            assert_eq!(a.1.position_m.to_bits(), b.1.position_m.to_bits(), "case {case}");
+            assert_eq!(a.1.rotation_rad.to_bits(), b.1.rotation_rad.to_bits(), "case {case}");
+            assert_eq!((a.2.to_bits(), a.3), (b.2.to_bits(), b.3), "case {case}");
+        }
     }
 
     #[test]

@@ -55,7 +55,8 @@ mod view;
 pub use plan::{ChOrder, EeOrder, PlanConfig, PlanError, PlanTimes, Planner, PoseMap};
 
 pub use cache::{
-    CacheStats, PlanCache, MAX_ENTRIES, MAX_FIELD_BYTES, MAX_INTERNED_BYTES, MAX_PLANS, MAX_STARTS,
+    CacheStats, PlanCache, MAX_DISTANCES, MAX_ENTRIES, MAX_FIELD_BYTES, MAX_INTERNED_BYTES,
+    MAX_PLANS, MAX_STARTS,
 };
 pub use exec::{execute, ArmGuard, ExecError, Execution, SensedWorld};
 pub use features::{

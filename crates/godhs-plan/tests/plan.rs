@@ -428,8 +428,11 @@ fn a_planner_with_a_cache_plans_exactly_what_one_without_plans_and_pays_once() {
     assert_eq!(format!("{plain:?}"), format!("{first:?}"));
     assert_eq!(format!("{plain:?}"), format!("{second:?}"));
     assert!(after_first.ik_misses > 0 && after_first.ik_hits == 0, "{after_first:?}");
+    assert_eq!((after_first.plan_hits, after_first.plan_misses), (0, 1), "{after_first:?}");
+    // The same problem again: the whole plan from the cache, nothing solved or looked up.
+    assert_eq!((after_second.plan_hits, after_second.plan_misses), (1, 1), "{after_second:?}");
     assert_eq!(after_second.ik_misses, after_first.ik_misses, "the second plan solved nothing");
-    assert_eq!(after_second.ik_hits, after_first.ik_misses, "{after_second:?}");
+    assert_eq!(after_second.ik_hits, 0, "{after_second:?}");
     // Another start changes the plan's pose-dependent parts, never its answers' exactness.
     let model = s.world.carrier_model("table").unwrap();
     let views = s.world.scan_viewpoints(&model);
@@ -447,4 +450,7 @@ fn a_planner_with_a_cache_plans_exactly_what_one_without_plans_and_pays_once() {
         elsewhere,
     );
     assert_eq!(format!("{cached:?}"), format!("{uncached:?}"));
+    // Another start is another problem: planned afresh.
+    let after_elsewhere = cache.stats();
+    assert_eq!(after_elsewhere.plan_misses, 2, "{after_elsewhere:?}");
 }

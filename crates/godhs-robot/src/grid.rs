@@ -135,6 +135,8 @@ fn dijkstra(
         }
     }
     let r = g.resolution_m;
+    let (width, height) = (g.width, g.height);
+    let rows = RowOf::new(width, g.len());
     while let Some((dq, idx)) = heap.pop() {
         let d = dq as f64 / 1e6;
         if d > dist[idx] + 1e-9 {
@@ -143,17 +145,30 @@ fn dijkstra(
         if goal(idx) {
             return (dist, Some(idx));
         }
-        let c = g.cell(idx);
+        let (i, j) = rows.cell(idx);
+        // The neighbours inside the grid that can be entered: a diagonal step needs both cells
+        // it passes between.
+        let west = i > 0 && passable[idx - 1];
+        let east = i + 1 < width && passable[idx + 1];
+        let south = j > 0 && passable[idx - width];
+        let north = j + 1 < height && passable[idx + width];
         for (dx, dy, w) in N8 {
-            let Some(n) = g.index((c.0 + dx, c.1 + dy)) else { continue };
-            if !passable[n] {
+            let ok = match (dx, dy) {
+                (1, 0) => east,
+                (-1, 0) => west,
+                (0, 1) => north,
+                (0, -1) => south,
+                (1, 1) => east && north,
+                (1, -1) => east && south,
+                (-1, 1) => west && north,
+                _ => west && south,
+            };
+            if !ok {
                 continue;
             }
-            if dx != 0 && dy != 0 {
-                let (a, b) = (g.index((c.0 + dx, c.1)), g.index((c.0, c.1 + dy)));
-                if !a.is_some_and(|a| passable[a]) || !b.is_some_and(|b| passable[b]) {
-                    continue;
-                }
+            let n = (idx as isize + dx as isize + dy as isize * width as isize) as usize;
+            if !passable[n] {
+                continue;
             }
             let nd = d + w * r;
             if nd + 1e-12 < dist[n] {
@@ -165,17 +180,38 @@ fn dijkstra(
     (dist, None)
 }
 
-/// Bits of a cell index in a radix-heap key (below them, the distance in micrometres).
-const RADIX_CELL_BITS: u32 = 24;
+/// Column and row of a flat index by a multiplication instead of a division (Lemire, Kaser
+/// and Kurz, "Faster remainder by direct computation", 2019: for 32-bit numerators and
+/// divisors, `n / w` is the high 64 bits of `ceil(2^64 / w) * n`), exact; grids of 2^32 cells
+/// or more, or one column wide, divide.
+struct RowOf {
+    width: usize,
+    /// `ceil(2^64 / width)`, or 0: divide.
+    inverse: u64,
+}
+
+impl RowOf {
+    fn new(width: usize, len: usize) -> Self {
+        let fits = width >= 2 && (width as u64) < 1 << 32 && (len as u64) < 1 << 32;
+        Self { width, inverse: if fits { u64::MAX / width as u64 + 1 } else { 0 } }
+    }
+
+    fn cell(&self, idx: usize) -> (usize, usize) {
+        if self.inverse == 0 {
+            return (idx % self.width, idx / self.width);
+        }
+        let j = ((self.inverse as u128 * idx as u128) >> 64) as usize;
+        (idx - j * self.width, j)
+    }
+}
 
 /// Dijkstra's queue: a radix heap where it is exact, else a binary heap.
 ///
 /// A radix heap pops keys in increasing order as long as no key pushed is below the last one
 /// popped, which holds here: a neighbour's distance is the popped one plus at least one cell
-/// side. The key is the distance in micrometres above the cell index, so the order (ties by
-/// index) is the binary heap's. It takes grids of under 2^24 cells whose cell side is at
-/// least 2 micrometres, with distances under 2^40 micrometres (1,100 km); anything else gets
-/// the binary heap.
+/// side. Entries of the same distance come out by cell index, so the order is the binary
+/// heap's (nearest first, ties by index). It takes grids whose cell side is at least
+/// 2 micrometres (a step then raises the key); anything else gets the binary heap.
 enum Queue {
     Radix(RadixHeap),
     Binary(BinaryHeap<Reverse<(u64, usize)>>),
@@ -183,7 +219,7 @@ enum Queue {
 
 impl Queue {
     fn new(g: &GridGeometry) -> Self {
-        if g.len() < 1 << RADIX_CELL_BITS && g.resolution_m >= 2e-6 {
+        if g.resolution_m >= 2e-6 {
             Queue::Radix(RadixHeap::default())
         } else {
             Queue::Binary(BinaryHeap::new())
@@ -192,46 +228,34 @@ impl Queue {
 
     fn push(&mut self, dq: u64, idx: usize) {
         match self {
-            Queue::Radix(h) if dq < 1 << (64 - RADIX_CELL_BITS) => {
-                h.push(dq << RADIX_CELL_BITS | idx as u64);
-            }
-            Queue::Radix(h) => {
-                // A distance past the key's range: the rest of the search on a binary heap.
-                let mut b = BinaryHeap::new();
-                while let Some(k) = h.pop() {
-                    b.push(Reverse((
-                        k >> RADIX_CELL_BITS,
-                        (k & ((1 << RADIX_CELL_BITS) - 1)) as usize,
-                    )));
-                }
-                b.push(Reverse((dq, idx)));
-                *self = Queue::Binary(b);
-            }
+            Queue::Radix(h) => h.push(dq, idx),
             Queue::Binary(b) => b.push(Reverse((dq, idx))),
         }
     }
 
     fn pop(&mut self) -> Option<(u64, usize)> {
         match self {
-            Queue::Radix(h) => {
-                h.pop().map(|k| (k >> RADIX_CELL_BITS, (k & ((1 << RADIX_CELL_BITS) - 1)) as usize))
-            }
+            Queue::Radix(h) => h.pop(),
             Queue::Binary(b) => b.pop().map(|Reverse(x)| x),
         }
     }
 }
 
-/// A monotone priority queue of `u64` keys: bucket `b` holds the keys whose highest bit
-/// differing from the last key popped is bit `b - 1` (bucket 0: equal to it).
+/// A monotone priority queue of `(key, index)`: bucket `b` holds the entries whose key's
+/// highest bit differing from the last key popped is bit `b - 1`; bucket 0 (keys equal to
+/// it) is sorted by index, highest first, when it is filled, and popped from its end. A key
+/// pushed equal to the last popped one (never, in Dijkstra here) joins bucket 0 out of order,
+/// so it is refused in debug builds.
 struct RadixHeap {
     last: u64,
+    popped: bool,
     len: usize,
-    buckets: [Vec<u64>; 65],
+    buckets: [Vec<(u64, usize)>; 65],
 }
 
 impl Default for RadixHeap {
     fn default() -> Self {
-        Self { last: 0, len: 0, buckets: std::array::from_fn(|_| Vec::new()) }
+        Self { last: 0, popped: false, len: 0, buckets: std::array::from_fn(|_| Vec::new()) }
     }
 }
 
@@ -240,31 +264,40 @@ impl RadixHeap {
         (64 - (k ^ self.last).leading_zeros()) as usize
     }
 
-    fn push(&mut self, k: u64) {
-        debug_assert!(k >= self.last, "radix heap: key {k} below the last popped {}", self.last);
+    fn push(&mut self, k: u64, idx: usize) {
+        debug_assert!(
+            k > self.last || !self.popped,
+            "radix heap: key {k} not above the last popped {}",
+            self.last
+        );
         let b = self.bucket(k);
-        self.buckets[b].push(k);
+        self.buckets[b].push((k, idx));
         self.len += 1;
+        if b == 0 {
+            // Only before the first pop (every source at 0): keep bucket 0 in order.
+            self.buckets[0].sort_unstable_by(|a, b| b.1.cmp(&a.1));
+        }
     }
 
-    fn pop(&mut self) -> Option<u64> {
+    fn pop(&mut self) -> Option<(u64, usize)> {
         if self.len == 0 {
             return None;
         }
         if self.buckets[0].is_empty() {
             let i = self.buckets.iter().position(|b| !b.is_empty())?;
-            let moved = std::mem::take(&mut self.buckets[i]);
-            self.last = moved.iter().copied().min()?;
-            for k in &moved {
-                let b = self.bucket(*k);
-                self.buckets[b].push(*k);
+            let mut moved = std::mem::take(&mut self.buckets[i]);
+            self.last = moved.iter().map(|e| e.0).min()?;
+            for e in &moved {
+                let b = self.bucket(e.0);
+                self.buckets[b].push(*e);
             }
-            // Every key moved to a lower bucket: bucket `i` keeps its allocation.
-            let mut moved = moved;
+            // Every entry moved to a lower bucket: bucket `i` keeps its allocation.
             moved.clear();
             self.buckets[i] = moved;
+            self.buckets[0].sort_unstable_by(|a, b| b.1.cmp(&a.1));
         }
         self.len -= 1;
+        self.popped = true;
         self.buckets[0].pop()
     }
 }
@@ -595,22 +628,34 @@ mod tests {
     }
 
     #[test]
+    fn rows_by_multiplication_are_rows_by_division() {
+        let mut x: u64 = 1;
+        for width in [1usize, 2, 3, 7, 64, 299, 300, 1023, 65_537, (1 << 31) + 3] {
+            let rows = RowOf::new(width, 1 << 31);
+            for n in (0..5000).chain((0..5000).map(|_| {
+                x = x.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+                (x >> 33) as usize
+            })) {
+                assert_eq!(rows.cell(n), (n % width, n / width), "{n} / {width}");
+            }
+        }
+        assert_eq!(
+            RowOf::new(10, 1 << 33).cell((1 << 33) - 1),
+            (((1usize << 33) - 1) % 10, ((1usize << 33) - 1) / 10)
+        );
+    }
+
+    #[test]
     fn a_radix_heap_pops_in_order() {
         let mut h = RadixHeap::default();
-        for k in [5u64, 9, 5, 1 << 40, 6] {
-            h.push(k);
+        for (k, i) in [(5u64, 3), (9, 0), (5, 1), (1 << 40, 2), (6, 9), (0, 4), (0, 2)] {
+            h.push(k, i);
         }
-        assert_eq!(h.pop(), Some(5));
-        h.push(7);
-        let out: Vec<u64> = std::iter::from_fn(|| h.pop()).collect();
-        assert_eq!(out, [5, 6, 7, 9, 1 << 40]);
-        // A key past the radix key's range turns the queue into a binary heap, in order.
-        let mut q = Queue::new(&g(4, 4));
-        q.push(3, 2);
-        q.push(1 << 50, 1);
-        q.push(3, 1);
-        let out: Vec<(u64, usize)> = std::iter::from_fn(|| q.pop()).collect();
-        assert_eq!(out, [(3, 1), (3, 2), (1 << 50, 1)]);
+        assert_eq!(h.pop(), Some((0, 2)));
+        h.push(7, 1);
+        assert_eq!(h.pop(), Some((0, 4)));
+        let out: Vec<(u64, usize)> = std::iter::from_fn(|| h.pop()).collect();
+        assert_eq!(out, [(5, 1), (5, 3), (6, 9), (7, 1), (9, 0), (1 << 40, 2)]);
     }
 
     #[test]

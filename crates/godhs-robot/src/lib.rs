@@ -68,7 +68,9 @@ pub use segment::{
     score_segmentation, segment_robot, segment_rooms, Segmentation, SegmentationScore,
     SegmentedRoom, CLOSING_RADIUS_M, MIN_ROOM_M2,
 };
-pub use sensed::{field_from, navigable, occluders, shape_of, ESCAPE_M, WALL_HEIGHT_M};
+pub use sensed::{
+    distances_from, field_from, navigable, occluders, shape_of, ESCAPE_M, WALL_HEIGHT_M,
+};
 pub use solid::{
     body_solid, carrier_optical_shape, open_door_solids, optical_solids, CarrierShape, Owner,
     Solid, SolidSet, SINGLE_DOOR_MAX_M,

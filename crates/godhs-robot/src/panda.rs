@@ -208,9 +208,21 @@ impl PandaChain {
 
     /// Pose of `panda_hand` in the `panda_link0` frame.
     pub fn forward(&self, q: &[f64; 7]) -> Isometry3<f64> {
+        self.forward_with(&self.joint_rotations(q))
+    }
+
+    /// The rotation of each joint at `q` (about its axis, in its frame): what a forward pass
+    /// turns by, for passes at the same `q` that reuse them ([`Self::forward_with`],
+    /// [`Self::forward_jacobian_with`]: the same results as from `q`, to the bit).
+    pub fn joint_rotations(&self, q: &[f64; 7]) -> [UnitQuaternion<f64>; 7] {
+        std::array::from_fn(|k| UnitQuaternion::from_axis_angle(&self.axes[k], q[k]))
+    }
+
+    /// [`Self::forward`] from the joints' rotations ([`Self::joint_rotations`]).
+    pub fn forward_with(&self, rotations: &[UnitQuaternion<f64>; 7]) -> Isometry3<f64> {
         let mut t = Isometry3::identity();
         for k in 0..7 {
-            t = t * self.pre[k] * UnitQuaternion::from_axis_angle(&self.axes[k], q[k]);
+            t = t * self.pre[k] * rotations[k];
         }
         t * self.tool
     }
@@ -231,6 +243,15 @@ impl PandaChain {
     /// Hand pose and the Jacobian with its angular rows weighted by `w` (1: the geometric
     /// Jacobian; linear rows, then angular).
     pub fn forward_jacobian(&self, q: &[f64; 7], w: f64) -> (Isometry3<f64>, SMatrix<f64, 6, 7>) {
+        self.forward_jacobian_with(&self.joint_rotations(q), w)
+    }
+
+    /// [`Self::forward_jacobian`] from the joints' rotations ([`Self::joint_rotations`]).
+    pub fn forward_jacobian_with(
+        &self,
+        rotations: &[UnitQuaternion<f64>; 7],
+        w: f64,
+    ) -> (Isometry3<f64>, SMatrix<f64, 6, 7>) {
         let mut t = Isometry3::identity();
         let mut origins = [Vector3::zeros(); 7];
         let mut zs = [Vector3::zeros(); 7];
@@ -238,7 +259,7 @@ impl PandaChain {
             t *= self.pre[k];
             origins[k] = t.translation.vector;
             zs[k] = t.rotation * self.axes[k].into_inner();
-            t *= UnitQuaternion::from_axis_angle(&self.axes[k], q[k]);
+            t *= rotations[k];
         }
         t *= self.tool;
         let p = t.translation.vector;

@@ -5,7 +5,7 @@
 
 use godhs_scene::{Feature, Point2};
 
-use crate::grid::{dilate, distance_field, GridGeometry};
+use crate::grid::{dilate, distance_field_until, GridGeometry};
 use crate::map::{CellState, OccupancyMap};
 use crate::perception::CarrierSighting;
 use crate::solid::{carrier_optical_shape, CarrierShape, Owner, Solid};
@@ -135,6 +135,45 @@ pub const ESCAPE_M: f64 = 0.15;
 /// Path lengths on `navigable` from a base at `from` to every cell (cells within [`ESCAPE_M`] of
 /// `from` count as passable); infinite everywhere when `from` is off the grid.
 pub fn field_from(g: &GridGeometry, navigable: &[bool], from: Point2) -> Vec<f64> {
+    field_from_until(g, navigable, from, |_| false)
+}
+
+/// [`field_from`]'s lengths at `cells` only (flat indices; infinite for one off the grid), the
+/// same numbers: the search stops once every one of them is settled (a cell's distance does
+/// not change after it is settled, the steps being longer than the distances' rounding).
+pub fn distances_from(
+    g: &GridGeometry,
+    navigable: &[bool],
+    from: Point2,
+    cells: &[usize],
+) -> Vec<f64> {
+    let mut pending = vec![false; g.len()];
+    let mut left = 0usize;
+    for &k in cells {
+        if k < pending.len() && !pending[k] {
+            pending[k] = true;
+            left += 1;
+        }
+    }
+    let pending = std::cell::RefCell::new(pending);
+    let left = std::cell::Cell::new(left);
+    let field = field_from_until(g, navigable, from, |k| {
+        let mut p = pending.borrow_mut();
+        if p[k] {
+            p[k] = false;
+            left.set(left.get() - 1);
+        }
+        left.get() == 0
+    });
+    cells.iter().map(|&k| field.get(k).copied().unwrap_or(f64::INFINITY)).collect()
+}
+
+fn field_from_until(
+    g: &GridGeometry,
+    navigable: &[bool],
+    from: Point2,
+    goal: impl Fn(usize) -> bool,
+) -> Vec<f64> {
     let Some(s) = g.index(g.cell_of(from)) else { return vec![f64::INFINITY; g.len()] };
     let mut passable = navigable.to_vec();
     let c = g.cell_of(from);
@@ -149,7 +188,7 @@ pub fn field_from(g: &GridGeometry, navigable: &[bool], from: Point2) -> Vec<f64
         }
     }
     passable[s] = true;
-    distance_field(g, &passable, &[s])
+    distance_field_until(g, &passable, &[s], goal).0
 }
 
 #[cfg(test)]
@@ -193,6 +232,35 @@ mod tests {
             let c = g.center(g.cell(k));
             let covered = solids.iter().any(|s| inside(s, c));
             assert_eq!(covered, wall.contains(&k), "cell {:?}", g.cell(k));
+        }
+    }
+
+    #[test]
+    fn distances_at_cells_are_the_fields_numbers() {
+        let (m, _) = map();
+        let g = m.geometry;
+        let nav = navigable(&m, &[], &BaseConfig::default(), &[]);
+        let mut x: u64 = 9;
+        let mut next = || {
+            x = x.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            (x >> 33) as usize
+        };
+        for case in 0..60 {
+            let from = g.center(g.cell(next() % g.len()));
+            let field = field_from(&g, &nav, from);
+            // A few cells, repeated ones, one off the grid, or none.
+            let mut cells: Vec<usize> = (0..case % 5).map(|_| next() % g.len()).collect();
+            if case % 7 == 0 {
+                cells.push(usize::MAX);
+                cells.push(cells[0]);
+            }
+            let want: Vec<u64> = cells
+                .iter()
+                .map(|&k| field.get(k).copied().unwrap_or(f64::INFINITY).to_bits())
+                .collect();
+            let got: Vec<u64> =
+                distances_from(&g, &nav, from, &cells).iter().map(|d| d.to_bits()).collect();
+            assert_eq!(got, want, "case {case} from {from:?}");
         }
     }
 }
