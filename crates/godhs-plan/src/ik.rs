@@ -380,7 +380,7 @@ mod tests {
         let ik = solver();
         let (lower, upper) = ik.limits();
         let mut rng = ChaCha8Rng::seed_from_u64(3);
-        let mut draw = |rng: &mut ChaCha8Rng| -> Joints {
+        let draw = |rng: &mut ChaCha8Rng| -> Joints {
             std::array::from_fn(|k| rng.random_range(lower[k]..=upper[k]))
         };
         for case in 0..400 {

@@ -213,14 +213,14 @@ impl RowOf {
 /// heap's (nearest first, ties by index). It takes grids whose cell side is at least
 /// 2 micrometres (a step then raises the key); anything else gets the binary heap.
 enum Queue {
-    Radix(RadixHeap),
+    Radix(Box<RadixHeap>),
     Binary(BinaryHeap<Reverse<(u64, usize)>>),
 }
 
 impl Queue {
     fn new(g: &GridGeometry) -> Self {
         if g.resolution_m >= 2e-6 {
-            Queue::Radix(RadixHeap::default())
+            Queue::Radix(Box::default())
         } else {
             Queue::Binary(BinaryHeap::new())
         }
@@ -275,7 +275,7 @@ impl RadixHeap {
         self.len += 1;
         if b == 0 {
             // Only before the first pop (every source at 0): keep bucket 0 in order.
-            self.buckets[0].sort_unstable_by(|a, b| b.1.cmp(&a.1));
+            self.buckets[0].sort_unstable_by_key(|e| Reverse(e.1));
         }
     }
 
@@ -294,7 +294,7 @@ impl RadixHeap {
             // Every entry moved to a lower bucket: bucket `i` keeps its allocation.
             moved.clear();
             self.buckets[i] = moved;
-            self.buckets[0].sort_unstable_by(|a, b| b.1.cmp(&a.1));
+            self.buckets[0].sort_unstable_by_key(|e| Reverse(e.1));
         }
         self.len -= 1;
         self.popped = true;

@@ -87,6 +87,36 @@ fn the_same_inputs_give_byte_identical_traces() {
 }
 
 #[test]
+fn a_search_answered_from_the_houses_memo_equals_one_on_a_fresh_exploration() {
+    // Warm the shared house's memo with every strategy on two targets, then compare each
+    // search with the same search on an exploration of its own (an empty memo): the same
+    // trace and metrics, to the byte, whatever the memo held.
+    for s in Strategy::ALL {
+        for target in ["orange", "book"] {
+            let _ = run(s, target);
+        }
+    }
+    let warm = flat().plan_cache.stats();
+    assert!(warm.plan_hits > 0 && warm.field_hits > 0 && warm.ik_hits > 0, "{warm:?}");
+    let f = flat();
+    for s in [Strategy::Godhs, Strategy::Coverage, Strategy::Random, Strategy::GodhsPlus] {
+        for target in ["orange", "book"] {
+            let fresh = Explored {
+                robot: f.robot.clone(),
+                referee: f.referee.clone(),
+                plan_cache: Default::default(),
+                ..*f
+            };
+            let cfg = SearchConfig { strategy: s, ..SearchConfig::default() };
+            let alone = search_explored(&fresh, &EmbeddedReasoner, target, &cfg).unwrap();
+            let shared = run(s, target);
+            assert_eq!(to_jsonl(&alone.trace), to_jsonl(&shared.trace), "{s:?} {target}");
+            assert_eq!(stable_metrics(&alone), stable_metrics(&shared), "{s:?} {target}");
+        }
+    }
+}
+
+#[test]
 fn a_run_replayed_from_recorded_answers_equals_the_recorded_run() {
     let dir = std::env::temp_dir().join(format!("godhs-search-replay-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&dir);

@@ -84,8 +84,11 @@ pub struct Simulator {
 /// nothing more is stored.
 #[derive(Debug, Default)]
 struct Routes {
-    map: Mutex<HashMap<(usize, usize), Option<(Vec<usize>, f64)>>>,
+    map: Mutex<HashMap<(usize, usize), Option<Route>>>,
 }
+
+/// A drive's cells from start to goal, and its length in metres.
+type Route = (Vec<usize>, f64);
 
 /// Paths a simulator and its clones keep at most (a val path is a few hundred cells: about
 /// 20 MB at most).
