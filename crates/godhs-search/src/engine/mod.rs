@@ -526,21 +526,11 @@ impl Engine<'_> {
         self.seg.rooms.get(room).map_or(f64::INFINITY, |r| self.field_at(field, r.entry))
     }
 
-    /// Sorts tracks nearest first (ties by track): by the path to each one's approach pose on
-    /// the robot's map (infinite for a carrier with none), searched until every one is known.
+    /// Sorts tracks nearest first (ties by track).
     fn nearest_first(&mut self, tracks: &[String]) -> Vec<String> {
-        let g = self.world.geometry;
-        let cells: Vec<usize> = tracks
-            .iter()
-            .map(|t| self.approach(t).and_then(|p| g.index(g.cell_of(p.position()))))
-            .map(|k| k.unwrap_or(usize::MAX))
-            .collect();
-        let (nav, here) = (&self.world.navigable, self.robot.pose().position());
-        let d = match self.planner.cache() {
-            Some(c) => c.distances_from(&g, nav, here, &cells),
-            None => godhs_robot::distances_from(&g, nav, here, &cells),
-        };
-        let mut v: Vec<(f64, String)> = d.into_iter().zip(tracks.iter().cloned()).collect();
+        let field = self.field_here();
+        let mut v: Vec<(f64, String)> =
+            tracks.iter().map(|t| (self.carrier_distance(&field, t), t.clone())).collect();
         v.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
         v.into_iter().map(|(_, t)| t).collect()
     }
