@@ -68,5 +68,7 @@ pub use order::{
     best, held_karp, lexicographic, local_search, path_length, polar, polar_angle,
     start_aware_polar, EXACT_MAX,
 };
-pub use plan::{reaches, CollisionCounts, PathMetrics, PlanStats, PlannerError, Stop, View, World};
+pub use plan::{
+    reaches, CollisionCounts, Fallback, PathMetrics, PlanStats, PlannerError, Stop, View, World,
+};
 pub use view::{covers, EePose, Occluders, ViewConfig};

@@ -14,8 +14,10 @@
 //!    it at several heights for the sides, low for the bottom, before the opening for the
 //!    inside at five heights from its floor to above its top), each looking at the centroids
 //!    of 0.5 m tiles of the feature and at its centroid;
-//!    kept when the camera is in free space and some chassis candidate passes the geometric
-//!    reachability test ([`reaches`]). Each covers the feature points of [`crate::view::covers`].
+//!    kept when the camera is in free space, some chassis candidate passes the geometric
+//!    reachability test ([`reaches`]) and neither the camera nor the wrist behind it lies
+//!    inside that chassis pose's base. Each covers the feature points of
+//!    [`crate::view::covers`].
 //! 4. **Greedy set cover** of the feature points by EE candidates until
 //!    [`PlanConfig::coverage_target`] of them are covered or no candidate adds any.
 //! 5. **Greedy chassis cover** (deterministic: most uncovered EE poses reached, ties to the
@@ -29,7 +31,24 @@
 //!    candidates that reach it (added to the stops when one does). EE poses still unsolved are dropped
 //!    and steps 4 to 6 repeat once more without them (at most [`PlanConfig::rounds`] rounds), so
 //!    the coverage lost to failed IK is won back where other views can.
-//! 7. **Ordering** ([`PoseMap::ordered`]) of the stops and of the views at each stop.
+//! 7. **Fallback tier**: when steps 2 to 6 leave the feature below the coverage target (the
+//!    ring has no free floor, a table ringed by chairs; no view from it survived IK and the
+//!    collision checks; or its views cover only part), the planner goes on from what the ring
+//!    covered with chassis poses from [`PlanConfig::chassis_max_m`] out to
+//!    [`PlanConfig::far_max_m`] (the ring's lattice, free and reachable cells, which includes
+//!    the gaps between chairs) and camera positions farther from the box (sides 1.1 and 1.4 m,
+//!    bottoms 0.85 and 1.1 m, insides 1.05 and 1.3 m before the opening) and, for tops, rings
+//!    0.5 and 0.9 m above the top and at the arm's highest poses (1.8 m), all looking down.
+//!    Steps 4 to 6 run again over the ring's and the new candidates together (failed views
+//!    stay failed). The cost: a second candidate pass and up to [`PlanConfig::rounds`] more
+//!    rounds, paid only by features the ring leaves short; [`PlanStats::fallback`] says why it
+//!    ran and [`PlanStats::far_views`] what it added. Nothing the ring reached is replaced, so
+//!    a plan is never worse than the ring's.
+//! 8. **Partial views**: a feature below the target is planned with the best views found and
+//!    its coverage reported ([`PoseMap::coverage`], [`PoseMap::coverage_met`]); it fails only
+//!    when no view sees any of it ([`PlanError::NothingReachable`]) or no free floor lies within
+//!    [`PlanConfig::far_max_m`] ([`PlanError::NoChassisPose`]).
+//! 9. **Ordering** ([`PoseMap::ordered`]) of the stops and of the views at each stop.
 //!
 //! The outcome says what was achieved: coverage of the feature's points, whether the target was
 //! met, and counts for every stage. Typed errors cover what cannot be planned at all
@@ -80,10 +99,12 @@ pub struct PlanConfig {
     pub chassis_step_m: f64,
     /// Spacing of camera positions along a ring, metres.
     pub ring_step_m: f64,
-    /// Set-cover / chassis / IK rounds (8: with collisions checked more chosen views fail, and
-    /// each round replaces them; 3 sufficed before). Chosen on the test room's fridge inside
-    /// (`the_inside_views_find_the_orange_in_the_fridge`, our own scene: coverage 43.8% with 3
-    /// rounds, over 80% with 8), not on ProcTHOR houses.
+    /// Set-cover / chassis / IK rounds per tier (each round replaces the chosen views that no
+    /// chassis pose solved). 16, chosen on the first 10 ProcTHOR *train* houses (`godhs bench
+    /// planner --scenes houses-train.jsonl --limit 10`, fallback tier on): 763 of 975 carrier
+    /// features planned with 16 against 739 with 8, coverage of planned features 90.6% with
+    /// both, median planning time 10.3 ms with both (p90 68 against 50 ms). Before, 8 had been
+    /// chosen on our test room's fridge inside (coverage 43.8% with 3 rounds, over 80% with 8).
     pub rounds: usize,
     /// Whether a view's arm configuration must keep the robot's collision margin from the
     /// world's solids, the floor, the base and itself ([`godhs_robot::ArmCollisionModel`]); off
@@ -94,6 +115,15 @@ pub struct PlanConfig {
     /// refused for collisions from one side is often clear from another. 3 is a guess, not
     /// fitted: it did not change that test room's coverage, and no split was scored for it.
     pub extra_chassis_tries: usize,
+    /// The farthest chassis pose of the fallback tier (base centre to box), metres: when the
+    /// ring ([`Self::chassis_min_m`] to [`Self::chassis_max_m`]) leaves the feature below
+    /// [`Self::coverage_target`], the planner goes on from farther out with views farther from
+    /// the carrier and from the arm's highest poses (see the module docs); at most
+    /// [`Self::chassis_max_m`] turns it off. 1.8 m: the camera sits up to 0.9 m ahead of the base
+    /// (the arm's reach), so views from there are still within 1 m of the box, far inside the
+    /// camera's 3 m range, and every obstacle the arm could touch still lies within the
+    /// occluder and obstacle windows. From the geometry, not fitted on any split.
+    pub far_max_m: f64,
 }
 
 impl Default for PlanConfig {
@@ -107,9 +137,10 @@ impl Default for PlanConfig {
             chassis_max_m: 1.0,
             chassis_step_m: 0.15,
             ring_step_m: 0.35,
-            rounds: 8,
+            rounds: 16,
             arm_collisions: true,
             extra_chassis_tries: 3,
+            far_max_m: 1.8,
         }
     }
 }
@@ -119,7 +150,13 @@ impl PlanConfig {
     /// collision checks, 3 rounds, no chassis tries beyond the greedy cover's. For before and
     /// after figures only: its views may drive the arm into the furniture.
     pub fn without_arm_collisions() -> Self {
-        Self { arm_collisions: false, rounds: 3, extra_chassis_tries: 0, ..Self::default() }
+        Self {
+            arm_collisions: false,
+            rounds: 3,
+            extra_chassis_tries: 0,
+            far_max_m: 1.0,
+            ..Self::default()
+        }
     }
 }
 
@@ -204,8 +241,40 @@ pub struct PlanStats {
     pub collisions: CollisionCounts,
     /// Chosen views dropped because no pair solved.
     pub ee_dropped: usize,
-    /// Rounds run.
+    /// Rounds run (both tiers).
     pub rounds: usize,
+    /// Why the fallback tier ran, if it did.
+    pub fallback: Option<Fallback>,
+    /// Chassis candidates of the fallback tier.
+    pub far_chassis_candidates: usize,
+    /// Camera candidates of the fallback tier.
+    pub far_ee_candidates: usize,
+    /// Views of the plan taken from the fallback tier's camera candidates.
+    pub far_views: usize,
+}
+
+/// Why the planner went beyond the ring of chassis poses round a carrier.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Fallback {
+    /// No free floor of the ring is reachable (a table ringed by chairs, a carrier in a
+    /// corner), or none where the arm at home keeps its margin.
+    NoRingPose,
+    /// The ring has poses, but no view from them survived IK and the collision checks.
+    RingNothingReachable,
+    /// The ring's views cover some of the feature, less than the coverage target.
+    RingBelowTarget,
+}
+
+impl Fallback {
+    /// The name used in reports.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Self::NoRingPose => "no_ring_pose",
+            Self::RingNothingReachable => "ring_nothing_reachable",
+            Self::RingBelowTarget => "ring_below_target",
+        }
+    }
 }
 
 /// Refused IK solutions by what the arm would hit.
@@ -564,184 +633,101 @@ impl Planner {
         );
         let mut window = NavWindow::new(world.map, world.navigable, wmin, wmax);
         let mut from_start = window.field_from(sp);
-        let mut chassis = self.chassis_candidates(&window, &from_start, carrier);
+        let ring = (cfg.chassis_min_m, cfg.chassis_max_m);
+        let mut chassis = self.chassis_candidates(&window, &from_start, carrier, ring);
         if chassis.is_empty() {
             // The way from the start may leave the window (round a wall, through a door beyond
             // it): search the whole map before giving up.
             window = NavWindow::whole(world.map, world.navigable);
             from_start = window.field_from(sp);
-            chassis = self.chassis_candidates(&window, &from_start, carrier);
+            chassis = self.chassis_candidates(&window, &from_start, carrier, ring);
         }
-        if chassis.is_empty() {
+        let far_on = cfg.far_max_m > cfg.chassis_max_m;
+        if chassis.is_empty() && !far_on {
             return Err(PlanError::NoChassisPose {
                 carrier: carrier.id.clone(),
                 max_m: cfg.chassis_max_m,
             });
         }
-        let reach_margin = WINDOW_REACH_M;
-        if cfg.arm_collisions {
-            // The arm is at home at every stop (the base drives with it there): a chassis pose
-            // where home does not keep the margin is no stop.
-            chassis.retain(|c| {
-                self.collision.collision(&self.chain, c.pose, &HOME_JOINTS, obstacles).is_none()
+        // The arm is at home at every stop (the base drives with it there): a chassis pose
+        // where home does not keep the margin is no stop.
+        let home_clear = |c: &Chassis| {
+            !cfg.arm_collisions
+                || self.collision.collision(&self.chain, c.pose, &HOME_JOINTS, obstacles).is_none()
+        };
+        chassis.retain(home_clear);
+        if chassis.is_empty() && !far_on {
+            return Err(PlanError::NoChassisPose {
+                carrier: carrier.id.clone(),
+                max_m: cfg.chassis_max_m,
             });
-            if chassis.is_empty() {
-                return Err(PlanError::NoChassisPose {
-                    carrier: carrier.id.clone(),
-                    max_m: cfg.chassis_max_m,
-                });
-            }
         }
         let occluders = Occluders::near(
             world.solids,
-            [bmin[0] - reach_margin, bmin[1] - reach_margin],
-            [bmax[0] + reach_margin, bmax[1] + reach_margin],
+            [bmin[0] - WINDOW_REACH_M, bmin[1] - WINDOW_REACH_M],
+            [bmax[0] + WINDOW_REACH_M, bmax[1] + WINDOW_REACH_M],
             carrier.index,
             own_shape,
         );
-        let cands = self.ee_candidates(carrier, &region, &occluders, &chassis);
+        let positions = camera_positions(carrier, region.feature, cfg.ring_step_m);
+        let mut cands = self.ee_candidates(&positions, &region, &occluders, &chassis);
         times.candidates += clock.elapsed();
         let clock = std::time::Instant::now();
         let n_points = region.points.len();
-        let words = n_points.div_ceil(64);
-        let mut stats = PlanStats {
-            points: n_points,
-            chassis_candidates: chassis.len(),
-            ee_candidates: cands.len(),
-            ..PlanStats::default()
+        let mut st = Cover {
+            stats: PlanStats {
+                points: n_points,
+                chassis_candidates: chassis.len(),
+                ee_candidates: cands.len(),
+                ..PlanStats::default()
+            },
+            covered: vec![0u64; n_points.div_ceil(64)],
+            failed: vec![false; cands.len()],
+            assigned: Vec::new(),
+            stop_order: Vec::new(),
+            ik_failed: 0,
         };
-        let mut covered = vec![0u64; words];
-        let mut failed = vec![false; cands.len()];
-        let mut assigned: Vec<(usize, View)> = Vec::new(); // (chassis index, view)
-        let mut stop_order: Vec<usize> = Vec::new();
-        let mut ik_failed = 0;
-        for _round in 0..cfg.rounds.max(1) {
-            stats.rounds += 1;
-            // 4. Greedy set cover.
-            let mut chosen: Vec<usize> = Vec::new();
-            let mut cov = covered.clone();
-            loop {
-                if count(&cov) as f64 >= cfg.coverage_target * n_points as f64 {
-                    break;
-                }
-                let mut best: Option<(usize, usize)> = None;
-                for (k, c) in cands.iter().enumerate() {
-                    if failed[k] || chosen.contains(&k) {
-                        continue;
-                    }
-                    let gain = gain(&c.bits, &cov);
-                    if gain > 0 && best.is_none_or(|(_, g)| gain > g) {
-                        best = Some((k, gain));
-                    }
-                }
-                let Some((k, _)) = best else { break };
-                chosen.push(k);
-                or_into(&mut cov, &cands[k].bits);
-            }
-            if chosen.is_empty() {
-                break;
-            }
-            stats.ee_selected += chosen.len();
-            // 5. Greedy chassis cover of the chosen views.
-            let mut unreached: Vec<usize> = chosen.clone();
-            let mut picked: Vec<usize> = Vec::new();
-            while !unreached.is_empty() {
-                let mut best: Option<(usize, usize, f64)> = None;
-                for (ci, ch) in chassis.iter().enumerate() {
-                    if picked.contains(&ci) {
-                        continue;
-                    }
-                    let n =
-                        unreached.iter().filter(|&&e| cands[e].reached_by.contains(&ci)).count();
-                    if n == 0 {
-                        continue;
-                    }
-                    let better = match best {
-                        None => true,
-                        Some((_, bn, bd)) => n > bn || (n == bn && ch.drive_m < bd),
-                    };
-                    if better {
-                        best = Some((ci, n, ch.drive_m));
-                    }
-                }
-                let Some((ci, _, _)) = best else { break };
-                picked.push(ci);
-                unreached.retain(|&e| !cands[e].reached_by.contains(&ci));
-            }
-            stats.chassis_selected += picked.len();
-            // 6. IK for every pair; assign each view to the first chassis that solves it.
-            let mut any_failed = false;
-            for &e in &chosen {
-                let mut done = false;
-                // The picked chassis poses that reach the view, then the nearest others that do.
-                let mut tries: Vec<usize> =
-                    picked.iter().copied().filter(|ci| cands[e].reached_by.contains(ci)).collect();
-                let mut others: Vec<usize> =
-                    cands[e].reached_by.iter().copied().filter(|ci| !picked.contains(ci)).collect();
-                others.sort_by(|a, b| {
-                    chassis[*a].drive_m.total_cmp(&chassis[*b].drive_m).then(a.cmp(b))
-                });
-                tries.extend(others.into_iter().take(cfg.extra_chassis_tries));
-                for ci in tries {
-                    let base = chassis[ci].pose;
-                    let seed = assigned
-                        .iter()
-                        .rev()
-                        .find(|(c, _)| *c == ci)
-                        .map_or(HOME_JOINTS, |(_, v)| v.joints);
-                    for roll in [0.0, std::f64::consts::PI] {
-                        let ee = cands[e].ee.rolled(roll);
-                        stats.ik_calls += 1;
-                        let (out, collided) = match memo {
-                            Some((cache, id)) => {
-                                let (out, collided, kinds) = cache.ik(id, base, &ee, &seed, || {
-                                    let mut kinds = CollisionCounts::default();
-                                    let (o, c) =
-                                        self.solve_clear(base, &ee, seed, obstacles, &mut kinds);
-                                    (o, c, kinds)
-                                });
-                                stats.collisions.merge(&kinds);
-                                (out, collided)
-                            }
-                            None => {
-                                self.solve_clear(base, &ee, seed, obstacles, &mut stats.collisions)
-                            }
-                        };
-                        stats.ik_collisions += collided;
-                        if let IkOutcome::Converged { joints, .. } = out {
-                            stats.ik_converged += 1;
-                            let gained = gain(&cands[e].bits, &covered);
-                            if gained > 0 {
-                                or_into(&mut covered, &cands[e].bits);
-                                if !stop_order.contains(&ci) {
-                                    stop_order.push(ci);
-                                }
-                                if !picked.contains(&ci) {
-                                    picked.push(ci);
-                                    stats.chassis_selected += 1;
-                                }
-                                assigned.push((ci, View { ee, joints, covers: gained }));
-                            }
-                            done = true;
-                            break;
-                        }
-                    }
-                    if done {
-                        break;
-                    }
-                }
-                if !done {
-                    failed[e] = true;
-                    any_failed = true;
-                    ik_failed += 1;
-                    stats.ee_dropped += 1;
-                }
-            }
-            if !any_failed || count(&covered) as f64 >= cfg.coverage_target * n_points as f64 {
-                break;
-            }
+        let ring_cands = cands.len();
+        self.cover_rounds(&cands, &chassis, obstacles, memo, usize::MAX, &mut st);
+        let met = |st: &Cover| count(&st.covered) as f64 >= cfg.coverage_target * n_points as f64;
+        if far_on && !met(&st) {
+            // The fallback tier: farther chassis poses, farther and higher views, going on from
+            // what the ring covered.
+            times.ik += clock.elapsed();
+            let clock = std::time::Instant::now();
+            st.stats.fallback = Some(if chassis.is_empty() {
+                Fallback::NoRingPose
+            } else if st.assigned.is_empty() {
+                Fallback::RingNothingReachable
+            } else {
+                Fallback::RingBelowTarget
+            });
+            let far = (cfg.chassis_max_m + 1e-9, cfg.far_max_m);
+            let mut far_chassis = self.chassis_candidates(&window, &from_start, carrier, far);
+            far_chassis.retain(home_clear);
+            st.stats.far_chassis_candidates = far_chassis.len();
+            st.stats.chassis_candidates += far_chassis.len();
+            chassis.extend(far_chassis);
+            let positions = far_camera_positions(carrier, region.feature, cfg.ring_step_m);
+            let far_cands = self.ee_candidates(&positions, &region, &occluders, &chassis);
+            st.stats.far_ee_candidates = far_cands.len();
+            st.stats.ee_candidates += far_cands.len();
+            cands.extend(far_cands);
+            st.failed.resize(cands.len(), false);
+            times.candidates += clock.elapsed();
+            let clock2 = std::time::Instant::now();
+            self.cover_rounds(&cands, &chassis, obstacles, memo, ring_cands, &mut st);
+            times.ik += clock2.elapsed();
+        } else {
+            times.ik += clock.elapsed();
         }
-        times.ik += clock.elapsed();
+        if chassis.is_empty() {
+            return Err(PlanError::NoChassisPose {
+                carrier: carrier.id.clone(),
+                max_m: if far_on { cfg.far_max_m } else { cfg.chassis_max_m },
+            });
+        }
+        let Cover { stats, covered, assigned, stop_order, ik_failed, .. } = st;
         if assigned.is_empty() {
             let z_min = region.points.iter().map(|p| p.p[2]).fold(f64::MAX, f64::min);
             let z_max = region.points.iter().map(|p| p.p[2]).fold(f64::MIN, f64::max);
@@ -847,7 +833,8 @@ impl Planner {
         feature: Feature,
     ) -> Vec<Solid> {
         let (bmin, bmax) = box_bounds(carrier);
-        let reach = WINDOW_REACH_M + self.config.chassis_max_m + ARM_REACH_M;
+        let reach =
+            WINDOW_REACH_M + self.config.chassis_max_m.max(self.config.far_max_m) + ARM_REACH_M;
         let mut solids = Occluders::near(
             world.solids,
             [bmin[0] - reach, bmin[1] - reach],
@@ -860,11 +847,14 @@ impl Planner {
         solids
     }
 
+    /// Free, reachable cells of the lattice whose distance to the carrier's box lies in
+    /// `range` (metres, both ends included), each facing the box.
     fn chassis_candidates(
         &self,
         window: &NavWindow,
         from_start: &[f64],
         carrier: &CarrierModel,
+        range: (f64, f64),
     ) -> Vec<Chassis> {
         let g = &window.geometry;
         let stride = ((self.config.chassis_step_m / g.resolution_m).round() as usize).max(1);
@@ -880,7 +870,7 @@ impl Planner {
                 let l = carrier.to_local([c.x, c.y, 0.0]);
                 let nearest = [l[0].clamp(-hx, hx), l[1].clamp(-hy, hy)];
                 let dist = (l[0] - nearest[0]).hypot(l[1] - nearest[1]);
-                if dist < self.config.chassis_min_m || dist > self.config.chassis_max_m {
+                if dist < range.0 || dist > range.1 {
                     continue;
                 }
                 let w = carrier.to_world([nearest[0], nearest[1], 0.0]);
@@ -891,20 +881,42 @@ impl Planner {
         out
     }
 
+    /// Whether the camera at `ee`, and the wrist behind it, lie outside the body of the base at
+    /// `base` (its footprint box up to its height). A view with either inside the base is
+    /// no view from that pose: its IK would end, every time, in a collision with the base. An
+    /// exact necessary condition, so it only spares IK calls (on the low views into a
+    /// dresser's bottom from a base standing close, 60% of the refused solutions were the base).
+    fn clear_of_base(&self, base: Pose2, ee: &EePose) -> bool {
+        if !self.config.arm_collisions {
+            // Without the collision check nothing is refused, so nothing is spared.
+            return true;
+        }
+        let b = &self.sim.base;
+        let (hx, hy, h) = (b.length_m / 2.0, b.width_m / 2.0, b.body_height_m);
+        let d = ee.direction();
+        let inside = |p: [f64; 3]| {
+            let l = base.inverse_transform(Point2::new(p[0], p[1]));
+            p[2] <= h && l.x.abs() <= hx && l.y.abs() <= hy
+        };
+        let wrist =
+            [ee.x - d[0] * WRIST_BACK_M, ee.y - d[1] * WRIST_BACK_M, ee.z - d[2] * WRIST_BACK_M];
+        !inside(ee.position()) && !inside(wrist)
+    }
+
+    /// Camera candidates at `positions` (step 3).
     fn ee_candidates(
         &self,
-        carrier: &CarrierModel,
+        positions: &[[f64; 3]],
         region: &FeatureRegion,
         occ: &Occluders,
         chassis: &[Chassis],
     ) -> Vec<Candidate> {
-        let positions = camera_positions(carrier, region.feature, self.config.ring_step_m);
         let aims = aim_points(region);
         let cam = &self.config.view.camera;
         let words = region.points.len().div_ceil(64);
         let mut out = Vec::new();
-        for pos in positions {
-            if pos[2] < 0.1 || pos[2] > 1.9 || occ.contains(pos) {
+        for &pos in positions {
+            if pos[2] < 0.1 || pos[2] > CAMERA_TOP_M || occ.contains(pos) {
                 continue;
             }
             let mut near: Vec<([f64; 3], f64)> = aims
@@ -919,7 +931,7 @@ impl Planner {
                 let reached_by: Vec<usize> = chassis
                     .iter()
                     .enumerate()
-                    .filter(|(_, c)| reaches(c.pose, &ee))
+                    .filter(|(_, c)| reaches(c.pose, &ee) && self.clear_of_base(c.pose, &ee))
                     .map(|(k, _)| k)
                     .collect();
                 if reached_by.is_empty() {
@@ -940,6 +952,170 @@ impl Planner {
             }
         }
         out
+    }
+}
+
+/// The state of the set cover over both tiers.
+struct Cover {
+    stats: PlanStats,
+    covered: Vec<u64>,
+    failed: Vec<bool>,
+    /// (chassis index, view).
+    assigned: Vec<(usize, View)>,
+    stop_order: Vec<usize>,
+    ik_failed: usize,
+}
+
+impl Planner {
+    /// Steps 4 to 6, at most [`PlanConfig::rounds`] rounds, going on from `st`. Views from
+    /// candidates at `far_from` or beyond count as the fallback tier's (`usize::MAX`: none).
+    #[allow(clippy::too_many_arguments)]
+    fn cover_rounds(
+        &self,
+        cands: &[Candidate],
+        chassis: &[Chassis],
+        obstacles: &[Solid],
+        memo: Option<(&Arc<PlanCache>, u32)>,
+        far_from: usize,
+        st: &mut Cover,
+    ) {
+        let cfg = &self.config;
+        let n_points = st.stats.points;
+        let target_met = |cov: &[u64]| count(cov) as f64 >= cfg.coverage_target * n_points as f64;
+        for _round in 0..cfg.rounds.max(1) {
+            st.stats.rounds += 1;
+            // 4. Greedy set cover.
+            let mut chosen: Vec<usize> = Vec::new();
+            let mut cov = st.covered.clone();
+            loop {
+                if target_met(&cov) {
+                    break;
+                }
+                let mut best: Option<(usize, usize)> = None;
+                for (k, c) in cands.iter().enumerate() {
+                    if st.failed[k] || chosen.contains(&k) {
+                        continue;
+                    }
+                    let gain = gain(&c.bits, &cov);
+                    if gain > 0 && best.is_none_or(|(_, g)| gain > g) {
+                        best = Some((k, gain));
+                    }
+                }
+                let Some((k, _)) = best else { break };
+                chosen.push(k);
+                or_into(&mut cov, &cands[k].bits);
+            }
+            if chosen.is_empty() {
+                break;
+            }
+            st.stats.ee_selected += chosen.len();
+            // 5. Greedy chassis cover of the chosen views.
+            let mut unreached: Vec<usize> = chosen.clone();
+            let mut picked: Vec<usize> = Vec::new();
+            while !unreached.is_empty() {
+                let mut best: Option<(usize, usize, f64)> = None;
+                for (ci, ch) in chassis.iter().enumerate() {
+                    if picked.contains(&ci) {
+                        continue;
+                    }
+                    let n =
+                        unreached.iter().filter(|&&e| cands[e].reached_by.contains(&ci)).count();
+                    if n == 0 {
+                        continue;
+                    }
+                    let better = match best {
+                        None => true,
+                        Some((_, bn, bd)) => n > bn || (n == bn && ch.drive_m < bd),
+                    };
+                    if better {
+                        best = Some((ci, n, ch.drive_m));
+                    }
+                }
+                let Some((ci, _, _)) = best else { break };
+                picked.push(ci);
+                unreached.retain(|&e| !cands[e].reached_by.contains(&ci));
+            }
+            st.stats.chassis_selected += picked.len();
+            // 6. IK for every pair; assign each view to the first chassis that solves it.
+            let mut any_failed = false;
+            for &e in &chosen {
+                let mut done = false;
+                // The picked chassis poses that reach the view, then the nearest others that do.
+                let mut tries: Vec<usize> =
+                    picked.iter().copied().filter(|ci| cands[e].reached_by.contains(ci)).collect();
+                let mut others: Vec<usize> =
+                    cands[e].reached_by.iter().copied().filter(|ci| !picked.contains(ci)).collect();
+                others.sort_by(|a, b| {
+                    chassis[*a].drive_m.total_cmp(&chassis[*b].drive_m).then(a.cmp(b))
+                });
+                tries.extend(others.into_iter().take(cfg.extra_chassis_tries));
+                for ci in tries {
+                    let base = chassis[ci].pose;
+                    let seed = st
+                        .assigned
+                        .iter()
+                        .rev()
+                        .find(|(c, _)| *c == ci)
+                        .map_or(HOME_JOINTS, |(_, v)| v.joints);
+                    for roll in [0.0, std::f64::consts::PI] {
+                        let ee = cands[e].ee.rolled(roll);
+                        st.stats.ik_calls += 1;
+                        let (out, collided) = match memo {
+                            Some((cache, id)) => {
+                                let (out, collided, kinds) = cache.ik(id, base, &ee, &seed, || {
+                                    let mut kinds = CollisionCounts::default();
+                                    let (o, c) =
+                                        self.solve_clear(base, &ee, seed, obstacles, &mut kinds);
+                                    (o, c, kinds)
+                                });
+                                st.stats.collisions.merge(&kinds);
+                                (out, collided)
+                            }
+                            None => self.solve_clear(
+                                base,
+                                &ee,
+                                seed,
+                                obstacles,
+                                &mut st.stats.collisions,
+                            ),
+                        };
+                        st.stats.ik_collisions += collided;
+                        if let IkOutcome::Converged { joints, .. } = out {
+                            st.stats.ik_converged += 1;
+                            let gained = gain(&cands[e].bits, &st.covered);
+                            if gained > 0 {
+                                or_into(&mut st.covered, &cands[e].bits);
+                                if !st.stop_order.contains(&ci) {
+                                    st.stop_order.push(ci);
+                                }
+                                if !picked.contains(&ci) {
+                                    picked.push(ci);
+                                    st.stats.chassis_selected += 1;
+                                }
+                                if e >= far_from {
+                                    st.stats.far_views += 1;
+                                }
+                                st.assigned.push((ci, View { ee, joints, covers: gained }));
+                            }
+                            done = true;
+                            break;
+                        }
+                    }
+                    if done {
+                        break;
+                    }
+                }
+                if !done {
+                    st.failed[e] = true;
+                    any_failed = true;
+                    st.ik_failed += 1;
+                    st.stats.ee_dropped += 1;
+                }
+            }
+            if !any_failed || target_met(&st.covered) {
+                break;
+            }
+        }
     }
 }
 
@@ -1091,6 +1267,70 @@ fn camera_positions(c: &CarrierModel, feature: Feature, step: f64) -> Vec<[f64; 
                     };
                     // Five heights, so that the shelves of a tall fridge or cupboard are
                     // seen level from heights the arm reaches, not only from its middle.
+                    let q = |f: f64| z0 + (z1 - z0) * f;
+                    for z in [z0 + 0.15, q(0.25), q(0.5), q(0.75), z1 + 0.15] {
+                        out.push(c.to_world([hx + d, y, z.clamp(0.15, 1.8)]));
+                    }
+                }
+            }
+            if c.open_interior {
+                top_views(&mut out);
+            }
+        }
+    }
+    out
+}
+
+/// The highest camera position a candidate may have, metres (the arm's highest poses over the
+/// base: the Panda's shoulder at about 0.93 m plus its reach, less a margin for pitch).
+const CAMERA_TOP_M: f64 = 1.9;
+
+/// Camera positions of the fallback tier (farther from the box than the ring's, and for tops
+/// also from the arm's highest poses looking down).
+fn far_camera_positions(c: &CarrierModel, feature: Feature, step: f64) -> Vec<[f64; 3]> {
+    let (z0, z1) = (c.elevation_m, c.top_z_m());
+    let (hx, hy) = (c.size_m[0] / 2.0, c.size_m[1] / 2.0);
+    let mut out = Vec::new();
+    let high = CAMERA_TOP_M - 0.1;
+    let top_views = |out: &mut Vec<[f64; 3]>| {
+        for d in [0.3, 0.6, 0.9] {
+            for z in [z1 + 0.5, z1 + 0.9, high] {
+                if z <= CAMERA_TOP_M && z > z1 + 0.2 {
+                    out.extend(ring(c, d, z, step));
+                }
+            }
+        }
+    };
+    match feature {
+        Feature::Top => top_views(&mut out),
+        Feature::Sides => {
+            let mut heights: Vec<f64> = [0.3, 0.7, 1.1, 1.5]
+                .into_iter()
+                .filter(|h| *h <= z1 + 0.35 && *h >= z0 - 0.2)
+                .collect();
+            if heights.is_empty() {
+                heights.push(((z0 + z1) / 2.0).clamp(0.3, 1.6));
+            }
+            for d in [1.1, 1.4] {
+                for h in &heights {
+                    out.extend(ring(c, d, *h, step));
+                }
+            }
+        }
+        Feature::Bottom => {
+            for d in [0.85, 1.1] {
+                for h in [0.15, 0.3] {
+                    if h < z1 - 0.06 {
+                        out.extend(ring(c, d, h, step));
+                    }
+                }
+            }
+        }
+        Feature::Inside => {
+            let ny = (((2.0 * hy - 0.2) / step).ceil() as usize).max(1);
+            for d in [1.05, 1.3] {
+                for b in 0..=ny {
+                    let y = -hy + 0.1 + (2.0 * hy - 0.2) * b as f64 / ny as f64;
                     let q = |f: f64| z0 + (z1 - z0) * f;
                     for z in [z0 + 0.15, q(0.25), q(0.5), q(0.75), z1 + 0.15] {
                         out.push(c.to_world([hx + d, y, z.clamp(0.15, 1.8)]));

@@ -3,7 +3,8 @@
 //! outcomes for a boxed-in carrier, a feature out of the arm's
 //! reach and an empty scan, orderings as permutations with the exact one shortest, the time
 //! model agreeing with the simulator (up to the sensed map's longer paths), determinism; every
-//! kept view's arm clear of the world, and the open fridge door blocking views through it.
+//! kept view's arm clear of the world, and the open fridge door blocking views through it; a
+//! table ringed by benches planned from the fallback tier beyond the chassis ring.
 
 use godhs_plan::EePose;
 use godhs_plan::FeatureError;
@@ -186,7 +187,7 @@ fn the_lexicographic_sorts_run_up_and_down_in_z() {
 }
 
 #[test]
-fn a_carrier_boxed_in_has_no_chassis_pose() {
+fn a_carrier_boxed_in_is_seen_from_nowhere() {
     // A cabinet in the corner, walled in on its open sides by two wardrobes.
     let carriers = r#"
       {"id": "cab", "label": "cabinet", "room": "a", "pose": {"x": 0.35, "y": 0.35, "yaw_rad": 0.0},
@@ -209,8 +210,20 @@ fn a_carrier_boxed_in_has_no_chassis_pose() {
         .unwrap();
     assert!(!obs.points.is_empty());
     let shape = s.world.own_shape(&model, Feature::Top);
+    // Beyond the ring there is floor, but the 2 m wardrobes hide the cabinet's top from every
+    // camera the arm can hold there: a typed reason with nothing seen, not a silent skip.
     let e = s
         .planner
+        .plan(s.world.world(), &model, shape.clone(), &obs, Feature::Top, s.sim.start_pose())
+        .unwrap_err();
+    assert!(matches!(e, PlanError::NothingReachable { candidates: 0, .. }), "{e}");
+    // Without the fallback tier, the ring alone has no free floor.
+    let ring_only = Planner::new(
+        &s.sim.config().spec(),
+        PlanConfig { far_max_m: PlanConfig::default().chassis_max_m, ..PlanConfig::default() },
+    )
+    .unwrap();
+    let e = ring_only
         .plan(s.world.world(), &model, shape, &obs, Feature::Top, s.sim.start_pose())
         .unwrap_err();
     assert!(matches!(e, PlanError::NoChassisPose { .. }), "{e}");
@@ -346,7 +359,12 @@ fn every_view_keeps_the_arm_clear_and_the_open_fridge_door_blocks_views_through_
     // Without the check, some kept views put the arm through the door or the fridge.
     let unchecked_planner = Planner::new(
         &s.sim.config().spec(),
-        PlanConfig { arm_collisions: false, ..PlanConfig::default() },
+        // The fallback tier off too: the fridge's inside is planned from the ring, as checked.
+        PlanConfig {
+            arm_collisions: false,
+            far_max_m: PlanConfig::default().chassis_max_m,
+            ..PlanConfig::default()
+        },
     )
     .unwrap();
     let obs = s.sim.focused_scan(&"fridge".into(), Some(&s.world.scan_viewpoints(&model))).unwrap();
@@ -453,4 +471,40 @@ fn a_planner_with_a_cache_plans_exactly_what_one_without_plans_and_pays_once() {
     // Another start is another problem: planned afresh.
     let after_elsewhere = cache.stats();
     assert_eq!(after_elsewhere.plan_misses, 2, "{after_elsewhere:?}");
+}
+
+#[test]
+fn a_table_ringed_by_benches_is_seen_from_beyond_the_ring() {
+    // A dining table boxed in by four low benches 0.85 m deep: no free floor lies within the
+    // chassis ring (1.0 m of the table), but the top can be seen over the benches from farther.
+    let carriers = r#"
+      {"id": "table", "label": "dining table", "room": "a", "pose": {"x": 2.5, "y": 2.0, "yaw_rad": 0.0},
+       "size_m": [1.2, 0.8, 0.75], "openable": false, "features": ["top", "sides"]},
+      {"id": "bn", "label": "bench", "room": "a", "pose": {"x": 2.5, "y": 2.875, "yaw_rad": 0.0},
+       "size_m": [2.9, 0.85, 0.45], "openable": false, "features": ["top"]},
+      {"id": "bs", "label": "bench", "room": "a", "pose": {"x": 2.5, "y": 1.125, "yaw_rad": 0.0},
+       "size_m": [2.9, 0.85, 0.45], "openable": false, "features": ["top"]},
+      {"id": "bw", "label": "bench", "room": "a", "pose": {"x": 1.425, "y": 2.0, "yaw_rad": 0.0},
+       "size_m": [0.85, 0.9, 0.45], "openable": false, "features": ["top"]},
+      {"id": "be", "label": "bench", "room": "a", "pose": {"x": 3.575, "y": 2.0, "yaw_rad": 0.0},
+       "size_m": [0.85, 0.9, 0.45], "openable": false, "features": ["top"]}"#;
+    let mut s = setup(room((0.4, 0.4), carriers, ""));
+    let map = plan(&mut s, "table", Feature::Top).unwrap();
+    assert_eq!(map.stats.fallback, Some(godhs_plan::Fallback::NoRingPose), "{:?}", map.stats);
+    assert!(map.stats.far_views > 0 && map.coverage > 0.5, "{} {:?}", map.coverage, map.stats);
+    for st in &map.stops {
+        assert!(s.sim.true_map().is_navigable(st.base.position()), "{st:?}");
+        // Beyond the ring: more than 1.0 m from the table's box.
+        let dx = ((st.base.x - 2.5).abs() - 0.6).max(0.0);
+        let dy = ((st.base.y - 2.0).abs() - 0.4).max(0.0);
+        assert!(dx.hypot(dy) > 1.0, "{st:?}");
+    }
+    // Without the fallback tier the same top has no chassis pose, as before.
+    s.planner = Planner::new(
+        &s.sim.config().spec(),
+        PlanConfig { far_max_m: PlanConfig::default().chassis_max_m, ..PlanConfig::default() },
+    )
+    .unwrap();
+    let e = plan(&mut s, "table", Feature::Top).unwrap_err();
+    assert!(matches!(e, PlanError::NoChassisPose { .. }), "{e}");
 }
