@@ -30,6 +30,7 @@ mod shard;
 mod simulated;
 mod stats;
 mod summary;
+mod visibility;
 
 pub use compare::{
     compare, comparison_markdown, read_run, sign_test, CompareError, Comparison, EpisodeResult,
@@ -68,5 +69,6 @@ pub use simulated::{
 pub use stats::{bootstrap, clustered, clustered_by_house, Estimate, RESAMPLES};
 pub use summary::{
     checks, summarize, summary_csv, summary_markdown, text_table, Failure, Group, Row, Summary,
-    WallTime, MANY_ROOMS, NOT_FOUND, PAPER_TABLE_I, WALL_PHASES,
+    VisibilityCounts, WallTime, MANY_ROOMS, NOT_FOUND, PAPER_TABLE_I, WALL_PHASES,
 };
+pub use visibility::{visibility, Unseen, Visibility, VisibilityConfig};

@@ -103,6 +103,12 @@ pub struct FeatureResult {
     pub reference_ch_exact: bool,
     /// Metrics per variant, in [`VARIANTS`] order.
     pub variants: Vec<PathMetrics>,
+    /// Why the planner's fallback tier ran ([`godhs_plan::Fallback`]), if it did (planned
+    /// features only).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub fallback: Option<String>,
+    /// Views of the plan from the fallback tier.
+    pub far_views: usize,
 }
 
 /// Runs the protocol on one scene.
@@ -144,6 +150,8 @@ pub fn bench_scene(
             reference_ch_m: 0.0,
             reference_ch_exact: true,
             variants: Vec::new(),
+            fallback: None,
+            far_views: 0,
         };
         let Some(model) = world.carrier_model(c.id.as_str()) else {
             for f in c.features.iter() {
@@ -225,6 +233,8 @@ pub fn bench_scene(
                 reference_ch_m: ch_ref.length_m,
                 reference_ch_exact: ch_ref.exact,
                 variants,
+                fallback: map.stats.fallback.map(|f| f.as_str().to_owned()),
+                far_views: map.stats.far_views,
             });
         }
     }
@@ -318,6 +328,28 @@ pub struct PlannerSummary {
     pub plan_ms_max: f64,
     /// The paper's Table II, for reference: (method, EE, CH, time).
     pub paper: Vec<(String, f64, f64, f64)>,
+    /// The planner's fallback tier by why it ran (planned features; a feature not planned
+    /// went through it too, and is counted under its error in `failures`).
+    pub fallbacks: Vec<FallbackRow>,
+}
+
+/// The fallback tier's figures for one cause.
+#[derive(Debug, Clone, Serialize)]
+pub struct FallbackRow {
+    /// [`godhs_plan::Fallback::as_str`].
+    pub cause: String,
+    /// Planned features whose plan went through the tier for this cause.
+    pub features: usize,
+    /// Of which the tier added at least one view.
+    pub gained: usize,
+    /// Of which the coverage target was met in the end.
+    pub met: usize,
+    /// Views the tier added, summed.
+    pub far_views: usize,
+    /// Mean coverage of these features.
+    pub coverage_mean: f64,
+    /// Median planning time of these features, milliseconds.
+    pub plan_ms_median: f64,
 }
 
 fn mean(v: &[f64]) -> f64 {
@@ -410,7 +442,27 @@ pub fn summarize_planner(
         collisions.merge(&r.collisions);
     }
     let times: Vec<f64> = results.iter().map(|r| r.plan_ms).collect();
+    let mut causes: Vec<&str> = planned.iter().filter_map(|r| r.fallback.as_deref()).collect();
+    causes.sort_unstable();
+    causes.dedup();
+    let fallbacks = causes
+        .into_iter()
+        .map(|cause| {
+            let set: Vec<&&FeatureResult> =
+                planned.iter().filter(|r| r.fallback.as_deref() == Some(cause)).collect();
+            FallbackRow {
+                cause: cause.to_owned(),
+                features: set.len(),
+                gained: set.iter().filter(|r| r.far_views > 0).count(),
+                met: set.iter().filter(|r| r.coverage_met).count(),
+                far_views: set.iter().map(|r| r.far_views).sum(),
+                coverage_mean: mean(&set.iter().map(|r| r.coverage).collect::<Vec<_>>()),
+                plan_ms_median: quantile(&set.iter().map(|r| r.plan_ms).collect::<Vec<_>>(), 0.5),
+            }
+        })
+        .collect();
     PlannerSummary {
+        fallbacks,
         scenes,
         features: results.len(),
         planned: planned.len(),
@@ -538,6 +590,28 @@ pub fn planner_markdown(s: &PlannerSummary) -> String {
         s.plan_ms_p90,
         s.plan_ms_max
     ));
+    if s.fallbacks.is_empty() {
+        out.push_str(
+            "fallback tier (chassis poses beyond the ring): no planned feature needed it\n",
+        );
+    } else {
+        out.push_str(
+            "\nFallback tier (chassis poses beyond the ring, farther and higher views), planned features by why it ran:\n\n| cause | features | gained views | target met | views added | mean coverage | median plan ms |\n| --- | --- | --- | --- | --- | --- | --- |\n",
+        );
+        for f in &s.fallbacks {
+            out.push_str(&format!(
+                "| {} | {} | {} | {} | {} | {:.1}% | {:.1} |\n",
+                f.cause,
+                f.features,
+                f.gained,
+                f.met,
+                f.far_views,
+                100.0 * f.coverage_mean,
+                f.plan_ms_median
+            ));
+        }
+        out.push('\n');
+    }
     if s.arm_collisions {
         let c = &s.collisions;
         out.push_str(&format!(
@@ -643,7 +717,32 @@ mod tests {
                     time_s: 10.0 + k as f64,
                 })
                 .collect(),
+            fallback: None,
+            far_views: 0,
         }
+    }
+
+    #[test]
+    fn the_fallback_tier_is_counted_by_cause() {
+        let mut ring = planned(2, [1.0; 10]);
+        ring.fallback = Some("no_ring_pose".into());
+        ring.far_views = 3;
+        ring.coverage = 0.5;
+        ring.coverage_met = false;
+        let mut short = planned(2, [1.0; 10]);
+        short.fallback = Some("ring_below_target".into());
+        let mut nothing = planned(2, [1.0; 10]);
+        nothing.fallback = Some("ring_below_target".into());
+        nothing.far_views = 1;
+        let s = summarize_planner(&[ring, short, nothing, planned(1, [1.0; 10])], 1, true);
+        let by: Vec<(&str, usize, usize, usize, usize)> = s
+            .fallbacks
+            .iter()
+            .map(|f| (f.cause.as_str(), f.features, f.gained, f.met, f.far_views))
+            .collect();
+        assert_eq!(by, vec![("no_ring_pose", 1, 1, 0, 3), ("ring_below_target", 2, 1, 2, 1)]);
+        let text = planner_markdown(&s);
+        assert!(text.contains("| no_ring_pose | 1 | 1 | 0 | 3 | 50.0% | 1.0 |"), "{text}");
     }
 
     #[test]

@@ -11,9 +11,10 @@ use std::panic::{catch_unwind, AssertUnwindSafe};
 use std::sync::mpsc;
 use std::time::Instant;
 
+use godhs_plan::Planner;
 use godhs_reason::Reasoner;
 use godhs_record::Recorder;
-use godhs_scene::AssetDatabase;
+use godhs_scene::{AssetDatabase, Pose2};
 use godhs_search::{explore_robot, search_explored, Metrics, Outcome, SearchConfig, Strategy};
 use godhs_sim::{SimConfig, Simulator};
 use rayon::prelude::*;
@@ -21,6 +22,7 @@ use serde::{Deserialize, Deserializer, Serialize};
 
 use crate::episodes::{house_seed, mix, pick_targets, Episode, HouseRef};
 use crate::simulated::search_explored_recorded;
+use crate::visibility::{visibility, Visibility, VisibilityConfig};
 
 /// How the failure of a record that reached the wall-clock limit begins (`timed out: ...`).
 pub const TIMED_OUT: &str = "timed out";
@@ -130,6 +132,10 @@ pub struct Record {
     pub wall_ms: f64,
     /// Wall time of the house's exploration, milliseconds (the same on each of its records).
     pub explore_wall_ms: f64,
+    /// The visibility bound's verdict on the episode (the same on each of its records; absent
+    /// when the run did not compute it, and in records of older runs).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub visibility: Option<Visibility>,
 }
 
 impl Record {
@@ -152,6 +158,8 @@ pub struct RunOptions {
     pub search: SearchConfig,
     /// Episodes to record as MCAP files, if any.
     pub record: Option<RecordEpisodes>,
+    /// The visibility bound's sampling, when the run computes it ([`crate::visibility()`]).
+    pub visibility: Option<VisibilityConfig>,
 }
 
 /// Which episodes a benchmark records, and where: one MCAP file per episode and strategy,
@@ -233,6 +241,7 @@ fn failed_house(job: &HouseJob, opts: &RunOptions, why: &str, send: &mut dyn FnM
             metrics: None,
             wall_ms: 0.0,
             explore_wall_ms: 0.0,
+            visibility: None,
         })));
     }
     send(Message::HouseDone { house_no: job.house_no, episodes: 0 });
@@ -264,6 +273,7 @@ pub fn run_house(
     };
     let start = sim.state().base;
     let referee = sim.referee();
+    let spec = sim.config().spec();
     let episodes: Vec<Episode> = match &job.given {
         Some(list) => list.clone(),
         None => pick_targets(&referee, start, opts.targets_per_house, opts.seed, job.house_no)
@@ -291,7 +301,21 @@ pub fn run_house(
         }
     };
     let explore_wall_ms = t.elapsed().as_secs_f64() * 1e3;
+    // The visibility bound sees the ground truth: it runs on the evaluator's handle, apart from
+    // the searches, once per episode.
+    let bound_planner =
+        opts.visibility.as_ref().and_then(|_| Planner::new(&spec, opts.search.plan).ok());
     for ep in &episodes {
+        let verdict = match (&opts.visibility, &bound_planner) {
+            (Some(vc), Some(planner)) => {
+                let from = Pose2::new(ep.start[0], ep.start[1], ep.start[2]);
+                catch_unwind(AssertUnwindSafe(|| {
+                    visibility(&explored.referee, from, planner, &spec.camera, &ep.target, vc)
+                }))
+                .ok()
+            }
+            _ => None,
+        };
         for &strategy in &opts.strategies {
             let cfg = SearchConfig { strategy, seed: ep.seed, ..opts.search.clone() };
             let recorder =
@@ -326,6 +350,7 @@ pub fn run_house(
                 metrics: None,
                 wall_ms,
                 explore_wall_ms,
+                visibility: verdict.clone(),
             };
             match result {
                 Ok(Ok((report, unwritten))) => {

@@ -52,6 +52,13 @@ pub struct Row {
     pub osr: Estimate,
     /// Success rate, percent.
     pub success: Estimate,
+    /// Episodes the visibility bound judged (0 when the run did not compute it).
+    pub bounded: usize,
+    /// Of those, episodes whose target the bound found visible.
+    pub visible: usize,
+    /// Success rate over the visible episodes, percent (absent when none was judged).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub success_visible: Option<Estimate>,
     /// SPL.
     pub spl: Estimate,
     /// Base path of the search, metres.
@@ -120,6 +127,24 @@ pub struct Summary {
     pub wall_s: f64,
     /// Where the wall time went, per strategy, and simulated over wall time per core.
     pub wall: WallTime,
+    /// The visibility bound over the run's episodes, when it was computed.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub visibility: Option<VisibilityCounts>,
+}
+
+/// The visibility bound's verdicts over a run's episodes.
+#[derive(Debug, Clone, Default, Serialize)]
+pub struct VisibilityCounts {
+    /// Episodes judged.
+    pub bounded: usize,
+    /// Of which visible.
+    pub visible: usize,
+    /// Not visible, by why ([`crate::Unseen`], snake case).
+    pub not_visible: BTreeMap<String, usize>,
+    /// Not visible with the IK budget spent (which more IK might have found visible).
+    pub budget_spent: usize,
+    /// The episodes not visible: house, target, why.
+    pub episodes: Vec<(String, String, String)>,
 }
 
 /// Where a run's wall time went: the searches' phases per strategy (mean milliseconds per
@@ -251,8 +276,18 @@ fn row(strategy: Strategy, recs: &[&Record], paired: &BTreeSet<Key>, seed: u64) 
         }
         rooms_searched[n] += 1;
     }
+    let seen: Vec<&&Record> =
+        recs.iter().filter(|r| r.visibility.as_ref().is_some_and(|v| v.visible)).collect();
+    let bounded = recs.iter().filter(|r| r.visibility.is_some()).count();
+    let success_visible = (bounded > 0).then(|| {
+        clustered_by_house(seen.iter().map(|r| (r.episode.house_no, rates(r)[4])), seed ^ 10)
+            .scaled(100.0)
+    });
     Row {
         strategy,
+        bounded,
+        visible: seen.len(),
+        success_visible,
         episodes: recs.len(),
         failed: recs.iter().filter(|r| !r.ok()).count(),
         paired: done.len(),
@@ -325,6 +360,16 @@ pub fn checks(g: &Group) -> Vec<(String, bool)> {
             p.osr.mean <= b.osr.mean,
         ));
     }
+    if let Some(v) = row(Strategy::Oracle).and_then(|r| r.success_visible.map(|e| (e, r))) {
+        let (e, r) = v;
+        out.push((
+            format!(
+                "Oracle success over the {} visible targets {:.2}% at least 99.5% (over all {} episodes {:.2}%)",
+                r.visible, e.mean, r.episodes, r.success.mean
+            ),
+            e.mean >= 99.5,
+        ));
+    }
     if let Some(o) = osr(Strategy::Oracle) {
         let others: Vec<f64> = g
             .rows
@@ -390,6 +435,29 @@ pub fn summarize(
         .collect();
     let checks = checks(&groups[0]);
     let wall = wall_time(records, strategies);
+    let mut judged: BTreeMap<(usize, usize), &Record> = BTreeMap::new();
+    for r in records.iter().filter(|r| r.visibility.is_some()) {
+        judged.entry(key(r)).or_insert(r);
+    }
+    let visibility = (!judged.is_empty()).then(|| {
+        let mut v = VisibilityCounts { bounded: judged.len(), ..VisibilityCounts::default() };
+        for r in judged.values() {
+            let Some(b) = &r.visibility else { continue };
+            if b.visible {
+                v.visible += 1;
+                continue;
+            }
+            let why = b
+                .why
+                .and_then(|w| serde_json::to_value(w).ok())
+                .and_then(|w| w.as_str().map(str::to_owned))
+                .unwrap_or_else(|| "unknown".into());
+            *v.not_visible.entry(why.clone()).or_default() += 1;
+            v.budget_spent += usize::from(b.budget_spent);
+            v.episodes.push((r.episode.house.describe(), r.episode.target.clone(), why));
+        }
+        v
+    });
     Summary {
         provenance,
         houses: houses.len(),
@@ -402,6 +470,7 @@ pub fn summarize(
         checks,
         wall_s,
         wall,
+        visibility,
     }
 }
 
@@ -469,15 +538,20 @@ pub fn summary_markdown(s: &Summary) -> String {
         );
         let _ = writeln!(
             o,
-            "| Method | success (%) | SPL | path (m) | search time (s) | without reasoning (s) | reasoner calls |"
+            "| Method | success (%) | over visible (%) | SPL | path (m) | search time (s) | without reasoning (s) | reasoner calls |"
         );
-        let _ = writeln!(o, "|---|---:|---:|---:|---:|---:|---:|");
+        let _ = writeln!(o, "|---|---:|---:|---:|---:|---:|---:|---:|");
         for r in &g.rows {
             let _ = writeln!(
                 o,
-                "| {} | {} | {} | {} | {} | {} | {} |",
+                "| {} | {} | {} | {} | {} | {} | {} | {} |",
                 r.strategy.as_str(),
                 ci(&r.success, 1),
+                r.success_visible.as_ref().map_or("-".to_owned(), |e| format!(
+                    "{} of {}",
+                    ci(e, 1),
+                    r.visible
+                )),
                 ci(&r.spl, 3),
                 ci(&r.path_m, 1),
                 ci(&r.time_s, 1),
@@ -486,6 +560,24 @@ pub fn summary_markdown(s: &Summary) -> String {
             );
         }
         let _ = writeln!(o);
+    }
+    if let Some(v) = &s.visibility {
+        let why: Vec<String> = v.not_visible.iter().map(|(k, n)| format!("{k} {n}")).collect();
+        let _ = writeln!(
+            o,
+            "Visibility bound (evaluator-side, on the ground truth: some collision-free base pose and arm configuration sees the target; sampled, so a lower bound on what can be seen): {} of {} episodes visible; not visible: {}{}. \"Over visible\" is success over those episodes; the protocol keeps every episode.\n",
+            v.visible,
+            v.bounded,
+            if why.is_empty() { "none".to_owned() } else { why.join(", ") },
+            if v.budget_spent > 0 { format!(" ({} with the IK budget spent)", v.budget_spent) } else { String::new() }
+        );
+        if !v.episodes.is_empty() {
+            let _ = writeln!(o, "| House | target | not visible because |\n|---|---|---|");
+            for (house, target, why) in &v.episodes {
+                let _ = writeln!(o, "| {house} | {target} | {} |", why.replace('_', " "));
+            }
+            let _ = writeln!(o);
+        }
     }
     let w = &s.wall;
     let _ = writeln!(o, "## Where the wall time goes\n");

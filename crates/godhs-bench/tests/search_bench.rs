@@ -8,6 +8,7 @@ use std::sync::OnceLock;
 
 use godhs_bench::explore_in_simulator;
 use godhs_bench::render_svg;
+use godhs_bench::VisibilityConfig;
 use godhs_bench::{choose_episodes, report_html};
 use godhs_bench::{eligible_targets, is_fixture, HouseRef};
 use godhs_bench::{run_benchmark, HouseJob, Message, Provenance, Record, RunOptions};
@@ -28,6 +29,7 @@ fn opts(strategies: &[Strategy], k: usize) -> RunOptions {
         seed: 0,
         search: SearchConfig::default(),
         record: None,
+        visibility: Some(VisibilityConfig::default()),
     }
 }
 
@@ -176,6 +178,15 @@ fn the_summary_tables_follow_the_records() {
     assert!(md.contains("Failed episodes: 2"));
     assert_eq!(summary_csv(&s).lines().count(), 1 + 2 * 2);
     assert!(s.checks.iter().any(|(what, _)| what.starts_with("Oracle OSR")));
+    // The visibility bound judged the 4 episodes that ran (each flat target is in plain view).
+    let v = s.visibility.as_ref().unwrap();
+    assert_eq!((v.bounded, v.visible), (4, 4), "{v:?}");
+    assert_eq!((all.rows[1].bounded, all.rows[1].visible), (4, 4));
+    let sv = all.rows[1].success_visible.as_ref().unwrap();
+    // The Oracle finds every flat target it searched for.
+    assert!((sv.mean - 100.0).abs() < 1e-9, "{sv:?}");
+    assert!(md.contains("over visible (%)") && md.contains("4 of 4 episodes visible"), "{md}");
+    assert!(s.checks.iter().any(|(what, _)| what.starts_with("Oracle success over the 4 visible")));
     let page = report_html(&s, &[]);
     assert!(
         page.starts_with("<!DOCTYPE html>") && page.contains("<svg") && !page.contains("<script")
@@ -291,4 +302,57 @@ fn the_png_has_the_svg_size_and_known_pixels() {
     let y = y + godhs_bench::RENDER_HEADER_PX;
     let w = img.pixel(x.round() as u32, y.round() as u32).unwrap();
     assert!(w.red() < 0x40 && w.green() < 0x40 && w.blue() < 0x40, "{w:?} at {x},{y}");
+}
+
+#[test]
+fn the_visibility_bound_sees_a_cup_on_a_table_but_not_a_book_on_a_tall_wardrobe() {
+    use godhs_bench::{visibility, Unseen};
+    use godhs_plan::{PlanConfig, Planner};
+    // A room with a table and a 2.2 m wardrobe: the cup on the table is in plain view, the book
+    // on the wardrobe's top lies above every camera the arm can hold (1.9 m) near it.
+    let text = r#"{"format": "godhs-scene/1", "name": "room",
+        "robot_start": {"x": 0.6, "y": 0.6, "yaw_rad": 0.0},
+        "rooms": [{"id": "a", "type": "bedroom", "polygon": [[0,0],[5,0],[5,4],[0,4]]}],
+        "doors": [],
+        "carriers": [
+          {"id": "table", "label": "table", "room": "a", "pose": {"x": 2.5, "y": 1.2, "yaw_rad": 0.0},
+           "size_m": [1.0, 0.7, 0.75], "openable": false, "features": ["top", "bottom", "sides"]},
+          {"id": "wardrobe", "label": "wardrobe", "room": "a", "pose": {"x": 4.3, "y": 3.2, "yaw_rad": 0.0},
+           "size_m": [1.0, 0.6, 2.2], "openable": false, "features": ["top"]}],
+        "items": [
+          {"id": "cup", "label": "cup", "carrier": "table", "feature": "top", "position": [2.5, 1.2, 0.8]},
+          {"id": "book", "label": "book", "carrier": "wardrobe", "feature": "top", "position": [4.3, 3.2, 2.25]}]}"#;
+    let scene = godhs_scene::scene_from_str(text, "room.json").unwrap();
+    let sim = Simulator::new(scene, SimConfig::default(), 0).unwrap();
+    let spec = sim.config().spec();
+    let planner = Planner::new(&spec, PlanConfig::default()).unwrap();
+    let referee = sim.referee();
+    let start = sim.state().base;
+    let cfg = VisibilityConfig::default();
+    let bound = |target: &str| visibility(&referee, start, &planner, &spec.camera, target, &cfg);
+
+    let cup = bound("cup");
+    assert!(cup.visible, "{cup:?}");
+    assert_eq!(cup.why, None);
+    assert_eq!(cup.carrier.as_deref(), Some("table"));
+    assert!(cup.ik_calls >= 1 && cup.poses_seeing >= 1, "{cup:?}");
+    // The base that holds the view stands on free floor, off the table.
+    let b = cup.base.unwrap();
+    assert!((b[0] - 2.5).abs() > 0.5 || (b[1] - 1.2).abs() > 0.35, "{b:?}");
+    let cam = cup.camera.unwrap();
+    assert!(cam[2] <= cfg.camera_top_m, "{cam:?}");
+
+    let book = bound("book");
+    assert!(!book.visible, "{book:?}");
+    // Cameras 2 m off and near the top of the arm's reach glimpse it, looking up past the top's
+    // edge, but no base pose holds one of them.
+    assert_eq!(book.why, Some(Unseen::OutOfReach), "{book:?}");
+    assert!(book.poses_seeing > 0 && book.camera.is_none(), "{book:?}");
+    assert!(!book.budget_spent);
+
+    let none = bound("umbrella");
+    assert_eq!((none.visible, none.why), (false, Some(Unseen::NoInstance)));
+
+    // The same inputs, the same verdict.
+    assert_eq!(bound("cup"), cup);
 }

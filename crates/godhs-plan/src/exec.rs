@@ -88,21 +88,13 @@ impl SensedWorld {
     /// wall is seen from the room, not from the next room).
     pub fn scan_viewpoints(&self, carrier: &CarrierModel) -> Vec<Point3> {
         let (hx, hy) = (carrier.size_m[0] / 2.0, carrier.size_m[1] / 2.0);
-        let mid_z = (carrier.elevation_m + carrier.size_m[2] / 2.0).clamp(0.2, 1.8);
         let faces = [[hx + 0.8, 0.0], [-hx - 0.8, 0.0], [0.0, hy + 0.8], [0.0, -hy - 0.8]];
         let mut spots: Vec<Point2> =
             faces.iter().map(|f| carrier.pose.transform(Point2::new(f[0], f[1]))).collect();
         spots.extend(self.approach_pose(carrier).map(|p| p.position()));
-        let walled = |p: Point2| {
-            let c = carrier.pose.position();
-            let (from, d) = ([p.x, p.y, 1.0], [c.x - p.x, c.y - p.y, mid_z - 1.0]);
-            self.set
-                .cast(from, d, 1.0, Some(Owner::Carrier(carrier.index)))
-                .is_some_and(|(_, o)| matches!(o, Owner::Wall(_)))
-        };
         let mut out = Vec::new();
         for p in spots {
-            if !self.is_navigable(p) || walled(p) {
+            if !self.is_navigable(p) || self.walled_off(carrier, p) {
                 continue;
             }
             for z in [0.8, 1.6] {
@@ -112,9 +104,22 @@ impl SensedWorld {
         out
     }
 
+    /// Whether a wall of the map stands between a spot on the floor (at 1 m) and the carrier's
+    /// centre: the spot is in another room than the carrier's face it looks at.
+    fn walled_off(&self, carrier: &CarrierModel, p: Point2) -> bool {
+        let mid_z = (carrier.elevation_m + carrier.size_m[2] / 2.0).clamp(0.2, 1.8);
+        let c = carrier.pose.position();
+        let (from, d) = ([p.x, p.y, 1.0], [c.x - p.x, c.y - p.y, mid_z - 1.0]);
+        self.set
+            .cast(from, d, 1.0, Some(Owner::Carrier(carrier.index)))
+            .is_some_and(|(_, o)| matches!(o, Owner::Wall(_)))
+    }
+
     /// Where the robot goes to see a carrier: the navigable cell within 1.5 m of its box nearest
-    /// to the point 0.7 m before its front, facing the carrier's centre. `None` when the base can
-    /// stand nowhere that close.
+    /// to the point 0.7 m before its front, facing the carrier's centre, from which no wall of
+    /// the map hides the carrier (a sofa 0.75 m from a wall is approached in its own room, not
+    /// from the next room, where its focused scan would see nothing: val house 29). `None` when
+    /// the base can stand nowhere that close, and the nearest cell when every one is walled off.
     pub fn approach_pose(&self, carrier: &CarrierModel) -> Option<Pose2> {
         let g = &self.geometry;
         let (hx, hy) = (carrier.size_m[0] / 2.0, carrier.size_m[1] / 2.0);
@@ -122,7 +127,7 @@ impl SensedWorld {
         let reach = hx.max(hy) + 1.5;
         let lo = g.cell_of(Point2::new(carrier.pose.x - reach, carrier.pose.y - reach));
         let hi = g.cell_of(Point2::new(carrier.pose.x + reach, carrier.pose.y + reach));
-        let mut best: Option<(f64, Point2)> = None;
+        let mut cells: Vec<(f64, Point2)> = Vec::new();
         for j in lo.1..=hi.1 {
             for i in lo.0..=hi.0 {
                 let Some(k) = g.index((i, j)) else { continue };
@@ -135,13 +140,17 @@ impl SensedWorld {
                 if d_box > 1.5 {
                     continue;
                 }
-                let d = c.distance(want);
-                if best.is_none_or(|(b, _)| d < b) {
-                    best = Some((d, c));
-                }
+                cells.push((c.distance(want), c));
             }
         }
-        best.map(|(_, c)| Pose2::new(c.x, c.y, (carrier.pose.y - c.y).atan2(carrier.pose.x - c.x)))
+        // Nearest first, ties in raster order (the sort is stable).
+        cells.sort_by(|a, b| a.0.total_cmp(&b.0));
+        let c = cells
+            .iter()
+            .find(|(_, c)| !self.walled_off(carrier, *c))
+            .or(cells.first())
+            .map(|(_, c)| *c)?;
+        Some(Pose2::new(c.x, c.y, (carrier.pose.y - c.y).atan2(carrier.pose.x - c.x)))
     }
 }
 

@@ -58,10 +58,17 @@ pub fn shape_of(s: &CarrierSighting) -> CarrierShape {
     }
 }
 
+/// A carrier whose box begins higher than this above the floor stands on no floor cell (a
+/// painting or a shelf on a wall): the occupied cells under it are what holds it up.
+pub(crate) const OFF_FLOOR_M: f64 = 0.1;
+
 /// Solids that may hide things from the camera: every carrier of `carriers` as its closed
 /// optical shape (owner `Carrier(k)`, `k` its index in `carriers`), and every row run of
-/// occupied cells of `map` outside all carriers' boxes (grown by one cell) as wall blocks, row
-/// runs with the same columns in consecutive rows merged.
+/// occupied cells of `map` outside the boxes (grown by one cell) of the carriers standing on
+/// the floor as wall blocks, row runs with the same columns in consecutive rows merged. The
+/// cells under a carrier off the floor ([`OFF_FLOOR_M`]) stay walls: a painting does not punch
+/// a hole into the wall it hangs on (val house 29: a sofa was approached through one, from the
+/// next room, and its focused scan saw nothing).
 pub fn occluders(map: &OccupancyMap, carriers: &[CarrierSighting]) -> Vec<Solid> {
     let mut out: Vec<Solid> = Vec::new();
     for (k, s) in carriers.iter().enumerate() {
@@ -70,7 +77,7 @@ pub fn occluders(map: &OccupancyMap, carriers: &[CarrierSighting]) -> Vec<Solid>
     let g = map.geometry;
     let pad = g.resolution_m;
     let under_carrier = |p: Point2| {
-        carriers.iter().any(|s| {
+        carriers.iter().filter(|s| s.elevation_m <= OFF_FLOOR_M).any(|s| {
             let pose = godhs_scene::Pose2::new(s.position[0], s.position[1], s.yaw_rad);
             let l = pose.inverse_transform(p);
             l.x.abs() <= s.size_m[0] / 2.0 + pad && l.y.abs() <= s.size_m[1] / 2.0 + pad
@@ -195,6 +202,7 @@ fn field_from_until(
 mod tests {
     use super::*;
     use crate::grid::GridGeometry;
+    use crate::solid::SolidSet;
 
     /// A 3 m x 2 m map, free, with an L of occupied cells: a wall along y and one along x.
     fn map() -> (OccupancyMap, Vec<usize>) {
@@ -233,6 +241,38 @@ mod tests {
             let covered = solids.iter().any(|s| inside(s, c));
             assert_eq!(covered, wall.contains(&k), "cell {:?}", g.cell(k));
         }
+    }
+
+    #[test]
+    fn a_painting_on_a_wall_leaves_it_a_wall_and_a_cabinet_on_the_floor_takes_its_cells() {
+        let (m, _) = map();
+        let sighting = |track: &str, x: f64, size: [f64; 3], elevation_m: f64| CarrierSighting {
+            track: track.into(),
+            label: track.into(),
+            position: [x, 1.0],
+            yaw_rad: 0.0,
+            size_m: size,
+            elevation_m,
+            openable: false,
+            features: Vec::new(),
+        };
+        // Both boxes over the wall along y (x 1.0 to 1.1) at y 0.6 to 1.4.
+        let painting = sighting("painting", 1.05, [0.03, 0.8, 0.6], 1.0);
+        let cabinet = sighting("cabinet", 1.05, [0.3, 0.8, 0.9], 0.0);
+        // A ray across the wall at 0.5 m, below the painting, through where it hangs.
+        let blocked = |carriers: &[CarrierSighting]| {
+            let set = SolidSet::new(occluders(&m, carriers));
+            !set.line_of_sight([0.5, 1.0, 0.5], [1.6, 1.0, 0.5], 0.0, None)
+        };
+        assert!(blocked(&[]));
+        assert!(blocked(std::slice::from_ref(&painting)), "the wall behind a painting stands");
+        // The cabinet's own optical shape stands where its cells were: still blocked, by it.
+        let set = SolidSet::new(occluders(&m, std::slice::from_ref(&cabinet)));
+        let hit = set.cast([0.5, 1.0, 0.5], [1.0, 0.0, 0.0], 1.1, None).map(|(_, o)| o);
+        assert_eq!(hit, Some(Owner::Carrier(0)));
+        let set = SolidSet::new(occluders(&m, std::slice::from_ref(&painting)));
+        let hit = set.cast([0.5, 1.0, 0.5], [1.0, 0.0, 0.0], 1.1, None).map(|(_, o)| o);
+        assert!(matches!(hit, Some(Owner::Wall(_))), "{hit:?}");
     }
 
     #[test]

@@ -7,7 +7,7 @@ use std::time::Instant;
 
 use anyhow::{Context, Result};
 use clap::Args;
-use godhs_bench::{git_describe, RecordEpisodes};
+use godhs_bench::{git_describe, RecordEpisodes, VisibilityConfig};
 use godhs_bench::{
     merge_shards, read_episodes, read_run_records, Episode, HouseRef, Shard, Summary,
 };
@@ -70,6 +70,11 @@ pub(crate) struct SearchBenchArgs {
     /// Skip the pictures of chosen episodes in report.html.
     #[arg(long)]
     pub no_pictures: bool,
+    /// Skip the visibility bound (whether each episode's target can be seen at all from some
+    /// collision-free base pose and arm configuration; the summary then gives success over all
+    /// episodes only).
+    #[arg(long)]
+    pub no_visibility: bool,
     /// Exit 1 when a target figure of the benchmark is missed.
     #[arg(long)]
     pub check: bool,
@@ -262,6 +267,7 @@ pub(crate) fn run_bench(a: &SearchBenchArgs) -> Result<ExitCode> {
             .into_iter()
             .collect(),
         }),
+        visibility: (!a.no_visibility).then(VisibilityConfig::default),
     };
     let mut provenance =
         Provenance::here(a.seed, reasoner.name(), cache, &base, a.targets_per_house);
