@@ -68,6 +68,16 @@ impl SensedWorld {
         self.geometry.index(self.geometry.cell_of(p)).is_some_and(|k| self.navigable[k])
     }
 
+    /// Marks the cells of `trail` navigable: the base stood there since the world was built
+    /// (a gap between chairs it drove into is a way out again, whatever the inflated map says).
+    pub fn extend_trail(&mut self, trail: &[Point2]) {
+        for p in trail {
+            if let Some(k) = self.geometry.index(self.geometry.cell_of(*p)) {
+                self.navigable[k] = true;
+            }
+        }
+    }
+
     /// The model of tracked carrier `track`, if perception knows it.
     pub fn carrier_model(&self, track: &str) -> Option<CarrierModel> {
         let k = self.carriers.iter().position(|c| c.track == track)?;
@@ -101,14 +111,26 @@ impl SensedWorld {
                 out.push(Point3::new(p.x, p.y, z));
             }
         }
+        if out.is_empty() {
+            // Every spot walled off or blocked: the approach pose, as the robot stands there.
+            if let Some(p) = self.approach_pose(carrier) {
+                out.extend([0.8, 1.6].map(|z| Point3::new(p.x, p.y, z)));
+            }
+        }
         out
     }
 
     /// Whether a wall of the map stands between a spot on the floor (at 1 m) and the carrier's
-    /// centre: the spot is in another room than the carrier's face it looks at.
+    /// centre: the spot is in another room than the carrier's face it looks at. For a carrier
+    /// off the floor (a painting, a shelf on a wall: its box lies in the wall's cells) the ray
+    /// ends 0.1 m before its front instead, in the room it faces.
     fn walled_off(&self, carrier: &CarrierModel, p: Point2) -> bool {
         let mid_z = (carrier.elevation_m + carrier.size_m[2] / 2.0).clamp(0.2, 1.8);
-        let c = carrier.pose.position();
+        let c = if carrier.elevation_m > WALL_MOUNTED_M {
+            carrier.pose.transform(Point2::new(carrier.size_m[0] / 2.0 + 0.1, 0.0))
+        } else {
+            carrier.pose.position()
+        };
         let (from, d) = ([p.x, p.y, 1.0], [c.x - p.x, c.y - p.y, mid_z - 1.0]);
         self.set
             .cast(from, d, 1.0, Some(Owner::Carrier(carrier.index)))
@@ -153,6 +175,10 @@ impl SensedWorld {
         Some(Pose2::new(c.x, c.y, (carrier.pose.y - c.y).atan2(carrier.pose.x - c.x)))
     }
 }
+
+/// A carrier whose box begins higher than this above the floor hangs on a wall or stands on
+/// something ([`SensedWorld::scan_viewpoints`]), metres (the sensed occluders' rule).
+const WALL_MOUNTED_M: f64 = 0.1;
 
 /// Why executing a plan stopped short.
 #[derive(Debug, Clone, PartialEq, thiserror::Error, Serialize)]
@@ -218,8 +244,10 @@ type Joints = [f64; 7];
 /// move the arm to each view and look; `stop_when` sees every view's detections, the robot's
 /// clock after the view and which view it was (`(stop, view)` indices into `stops`), and ends
 /// the execution when it returns true. For the inside of an
-/// openable carrier, the carrier is opened at the first stop within reach of its front, before
-/// any view, and closed again at the end, with the arm home (also when `stop_when` ended it).
+/// openable carrier, the first stop within reach of its front goes first and the carrier is
+/// opened there, before any view (the planner adds such a stop, with no views, when none of the
+/// views' stops is), and closed again at the end, with the arm home (also when `stop_when`
+/// ended it).
 ///
 /// With a `guard`, every arm motion is checked along its joint-space path
 /// ([`ArmCollisionModel::motion_collision`]) before it is sent: a blocked motion between two
@@ -255,14 +283,20 @@ pub fn execute<R: Robot + ?Sized>(
         views_dropped: dropped,
     };
     let mut base = robot.pose();
-    for (si, s) in stops.iter().enumerate() {
+    // The carrier is opened at the first stop within reach of its front, so that stop goes
+    // first; the others keep their order.
+    let first = if needs_open {
+        stops.iter().position(|s| s.base.position().distance(front) <= OPEN_REACH_M).unwrap_or(0)
+    } else {
+        0
+    };
+    let order = std::iter::once(first).chain((0..stops.len()).filter(|&i| i != first));
+    for si in order.take(stops.len()) {
+        let s = &stops[si];
         go_home(robot, guard, base, &mut way)?;
         robot.navigate_to(s.base)?;
         base = s.base;
         if needs_open && !opened {
-            if s.base.position().distance(front) > OPEN_REACH_M {
-                continue;
-            }
             robot.set_open(&carrier.id, true)?;
             opened = true;
         }

@@ -7,9 +7,11 @@
 //!    [`PlanConfig::chassis_max_m`] from the carrier's box, on a lattice of
 //!    [`PlanConfig::chassis_step_m`], reachable from the start; each faces the nearest point of
 //!    the box (the arm is mounted forward). Distances are searched in a window around the box
-//!    and the start, and over the whole map when no candidate is reachable within it (the way
-//!    from the start can leave the window: in val house 38 a dresser 4 m from the robot, whose
-//!    window's way was blocked by a dining table and six chairs, was skipped and never searched).
+//!    and the start, and over the whole map when some free cell of the ring is out of reach
+//!    within it (the way from the start can leave the window: in val house 38 a dresser 4 m
+//!    from the robot, whose window's way was blocked by a dining table and six chairs, was
+//!    skipped and never searched; in val house 99 only a dresser's back was reachable in the
+//!    window, and its inside was skipped).
 //! 3. **EE candidates**: camera positions on rings around the box (above it for the top, beside
 //!    it at several heights for the sides, low for the bottom, before the opening for the
 //!    inside at five heights from its floor to above its top), each looking at the centroids
@@ -48,6 +50,9 @@
 //!    its coverage reported ([`PoseMap::coverage`], [`PoseMap::coverage_met`]); it fails only
 //!    when no view sees any of it ([`PlanError::NothingReachable`]) or no free floor lies within
 //!    [`PlanConfig::far_max_m`] ([`PlanError::NoChassisPose`]).
+//!    For the inside of an openable carrier, when no view's stop is within
+//!    [`godhs_robot::OPEN_REACH_M`] of its front, the nearest such chassis candidate joins the
+//!    plan as a stop without views, where the executor opens it first.
 //! 9. **Ordering** ([`PoseMap::ordered`]) of the stops and of the views at each stop.
 //!
 //! The outcome says what was achieved: coverage of the feature's points, whether the target was
@@ -66,6 +71,7 @@ use godhs_robot::CarrierObservation;
 use godhs_robot::GridGeometry;
 use godhs_robot::RobotSpec;
 use godhs_robot::Solid;
+use godhs_robot::OPEN_REACH_M;
 use godhs_robot::{arm_base_in_world, camera_from_hand, PandaModel, ARM_MOUNT, HOME_JOINTS};
 use godhs_robot::{ArmCollisionModel, Collision, CollisionModelError, PandaChain};
 use godhs_scene::{Feature, Point2, Pose2};
@@ -634,13 +640,18 @@ impl Planner {
         let mut window = NavWindow::new(world.map, world.navigable, wmin, wmax);
         let mut from_start = window.field_from(sp);
         let ring = (cfg.chassis_min_m, cfg.chassis_max_m);
-        let mut chassis = self.chassis_candidates(&window, &from_start, carrier, ring);
-        if chassis.is_empty() {
+        let (mut chassis, cut_off) = self.chassis_candidates(&window, &from_start, carrier, ring);
+        if chassis.is_empty() || cut_off > 0 {
             // The way from the start may leave the window (round a wall, through a door beyond
-            // it): search the whole map before giving up.
-            window = NavWindow::whole(world.map, world.navigable);
-            from_start = window.field_from(sp);
-            chassis = self.chassis_candidates(&window, &from_start, carrier, ring);
+            // it): when free cells of the ring are out of the window's reach, search the whole
+            // map (val house 99: only the dresser's back was reachable in the window, and its
+            // inside was skipped).
+            let whole = NavWindow::whole(world.map, world.navigable);
+            let field = whole.field_from(sp);
+            let (more, _) = self.chassis_candidates(&whole, &field, carrier, ring);
+            if more.len() > chassis.len() {
+                (window, from_start, chassis) = (whole, field, more);
+            }
         }
         let far_on = cfg.far_max_m > cfg.chassis_max_m;
         if chassis.is_empty() && !far_on {
@@ -703,7 +714,7 @@ impl Planner {
                 Fallback::RingBelowTarget
             });
             let far = (cfg.chassis_max_m + 1e-9, cfg.far_max_m);
-            let mut far_chassis = self.chassis_candidates(&window, &from_start, carrier, far);
+            let (mut far_chassis, _) = self.chassis_candidates(&window, &from_start, carrier, far);
             far_chassis.retain(home_clear);
             st.stats.far_chassis_candidates = far_chassis.len();
             st.stats.chassis_candidates += far_chassis.len();
@@ -741,13 +752,29 @@ impl Planner {
                 collided: stats.ik_collisions,
             });
         }
-        let stops: Vec<Stop> = stop_order
+        let mut stops: Vec<Stop> = stop_order
             .iter()
             .map(|&ci| Stop {
                 base: chassis[ci].pose,
                 views: assigned.iter().filter(|(c, _)| *c == ci).map(|(_, v)| *v).collect(),
             })
             .collect();
+        if feature == Feature::Inside && carrier.openable {
+            // The carrier is opened from a stop within reach of its front: when no view's stop
+            // is, the nearest such chassis pose (by drive) joins the plan as a stop with no
+            // views (the executor opens there first).
+            let front = carrier.pose.transform(Point2::new(carrier.size_m[0] / 2.0, 0.0));
+            let in_reach = |p: Pose2| p.position().distance(front) <= OPEN_REACH_M;
+            if !stops.iter().any(|s| in_reach(s.base)) {
+                let open_at = chassis
+                    .iter()
+                    .filter(|c| in_reach(c.pose))
+                    .min_by(|a, b| a.drive_m.total_cmp(&b.drive_m));
+                if let Some(c) = open_at {
+                    stops.push(Stop { base: c.pose, views: Vec::new() });
+                }
+            }
+        }
         let clock = std::time::Instant::now();
         let mut nodes = vec![sp];
         nodes.extend(stops.iter().map(|s| s.base.position()));
@@ -848,22 +875,24 @@ impl Planner {
     }
 
     /// Free, reachable cells of the lattice whose distance to the carrier's box lies in
-    /// `range` (metres, both ends included), each facing the box.
+    /// `range` (metres, both ends included), each facing the box; and how many free cells in
+    /// range the field does not reach.
     fn chassis_candidates(
         &self,
         window: &NavWindow,
         from_start: &[f64],
         carrier: &CarrierModel,
         range: (f64, f64),
-    ) -> Vec<Chassis> {
+    ) -> (Vec<Chassis>, usize) {
         let g = &window.geometry;
         let stride = ((self.config.chassis_step_m / g.resolution_m).round() as usize).max(1);
         let mut out = Vec::new();
+        let mut cut_off = 0;
         let (hx, hy) = (carrier.size_m[0] / 2.0, carrier.size_m[1] / 2.0);
         for j in (0..g.height).step_by(stride) {
             for i in (0..g.width).step_by(stride) {
                 let k = j * g.width + i;
-                if !window.navigable[k] || !from_start[k].is_finite() {
+                if !window.navigable[k] {
                     continue;
                 }
                 let c = g.center((i as i32, j as i32));
@@ -873,12 +902,16 @@ impl Planner {
                 if dist < range.0 || dist > range.1 {
                     continue;
                 }
+                if !from_start[k].is_finite() {
+                    cut_off += 1;
+                    continue;
+                }
                 let w = carrier.to_world([nearest[0], nearest[1], 0.0]);
                 let yaw = (w[1] - c.y).atan2(w[0] - c.x);
                 out.push(Chassis { pose: Pose2::new(c.x, c.y, yaw), drive_m: from_start[k] });
             }
         }
-        out
+        (out, cut_off)
     }
 
     /// Whether the camera at `ee`, and the wrist behind it, lie outside the body of the base at

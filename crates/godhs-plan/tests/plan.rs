@@ -106,6 +106,37 @@ fn the_inside_views_find_the_orange_in_the_fridge() {
 }
 
 #[test]
+fn the_stop_the_carrier_is_opened_from_goes_first_and_no_view_is_skipped() {
+    let mut s = setup(room((3.0, 2.0), FRIDGE, ORANGE));
+    let map = plan(&mut s, "fridge", Feature::Inside).unwrap();
+    let planned = map.ordered(EeOrder::Shortest, ChOrder::Shortest);
+    let model = s.world.carrier_model("fridge").unwrap();
+    // A stop 4 m from the fridge's front, out of reach for opening it, listed first, with the
+    // first stop's views (the arm takes the same configurations there, in the open room).
+    let far = godhs_scene::Pose2::new(4.5, 2.0, std::f64::consts::PI);
+    assert!(s.world.is_navigable(far.position()));
+    let mut stops = vec![godhs_plan::Stop { base: far, views: planned[0].views.clone() }];
+    stops.extend(planned.iter().cloned());
+    let views: usize = stops.iter().map(|st| st.views.len()).sum();
+    let mut orange = 0;
+    let run = execute(&mut s.sim, &model, Feature::Inside, &stops, None, |dets, _, _| {
+        orange += usize::from(dets.iter().any(|d| d.label == "orange"));
+        false
+    })
+    .unwrap();
+    // Opened at the first stop within reach (the first planned one), then the far stop, then
+    // the other planned stops in their order: every view taken, none skipped.
+    assert_eq!(run.views, views);
+    assert!(orange > 0, "{run:?}");
+    let last = if planned.len() > 1 { planned[planned.len() - 1].base } else { far };
+    assert_eq!(s.sim.state().base.position(), last.position());
+    // Only stops out of reach: a typed error before the robot moves.
+    let alone = [godhs_plan::Stop { base: far, views: Vec::new() }];
+    let e = execute(&mut s.sim, &model, Feature::Inside, &alone, None, |_, _, _| false);
+    assert!(matches!(e, Err(godhs_plan::ExecError::CannotOpen(_))), "{e:?}");
+}
+
+#[test]
 fn predicted_time_equals_the_simulators_up_to_the_sensed_paths() {
     let mut s = setup(room((1.0, 1.0), TABLE, ""));
     let map = plan(&mut s, "table", Feature::Sides).unwrap();

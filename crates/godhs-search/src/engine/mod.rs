@@ -165,6 +165,8 @@ pub(crate) struct Engine<'a> {
     explore_coverage: f64,
     deadline: Option<Instant>,
     trail0: usize,
+    /// The length of the robot's trail when `world` last took it in.
+    world_trail: usize,
     /// Probabilities of the last decision's answer, by key (empty when it gave none).
     last_probs: BTreeMap<String, f64>,
     /// Approach poses of carriers, once computed (the map they depend on does not change).
@@ -259,10 +261,12 @@ pub(crate) fn run<'a>(
         explore_coverage: exploration.2,
         deadline: cfg.max_wall_s.map(|s| Instant::now() + Duration::from_secs_f64(s.max(0.0))),
         trail0: 0,
+        world_trail: 0,
         last_probs: BTreeMap::new(),
         approaches: BTreeMap::new(),
     };
     e.trail0 = e.robot.trail().len();
+    e.world_trail = e.trail0;
     e.push(Event::Start {
         t_s: 0.0,
         target: e.target.clone(),
@@ -461,12 +465,18 @@ impl Engine<'_> {
     /// Rebuilds the sensed world when perception tracks carriers it did not before.
     /// Rebuilds the sensed world when perception's carriers changed (a new track, a lost one, a
     /// box re-estimated).
+    /// The cells the base drove through since are navigable too (so a pose the search drove
+    /// into is never a trap it cannot plan out of: val house 0, a gap between chairs).
     fn refresh_world(&mut self) {
         let now = self.robot.carriers();
+        let n = self.robot.trail().len();
         if now != self.world.carriers {
             let (map, trail) = (self.robot.map(), self.robot.trail());
             self.world = SensedWorld::new(map, now, &self.robot.spec().base, trail);
+        } else if n > self.world_trail {
+            self.world.extend_trail(&self.robot.trail()[self.world_trail..]);
         }
+        self.world_trail = n;
     }
 
     /// Records that perception no longer tracks a carrier the search meant to search.
