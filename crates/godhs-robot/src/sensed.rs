@@ -66,7 +66,7 @@ pub(crate) const OFF_FLOOR_M: f64 = 0.1;
 /// optical shape (owner `Carrier(k)`, `k` its index in `carriers`), and every row run of
 /// occupied cells of `map` outside the boxes (grown by one cell) of the carriers standing on
 /// the floor as wall blocks, row runs with the same columns in consecutive rows merged. The
-/// cells under a carrier off the floor ([`OFF_FLOOR_M`]) stay walls: a painting does not punch
+/// cells under a carrier more than 0.1 m off the floor stay walls: a painting does not punch
 /// a hole into the wall it hangs on (val house 29: a sofa was approached through one, from the
 /// next room, and its focused scan saw nothing).
 pub fn occluders(map: &OccupancyMap, carriers: &[CarrierSighting]) -> Vec<Solid> {
