@@ -19,6 +19,7 @@ use serde::Serialize;
 
 use crate::search::{Provenance, Record, TIMED_OUT};
 use crate::stats::{clustered_by_house, Estimate};
+use crate::visibility::Unseen;
 
 /// Houses with at least this many rooms form the second table (the paper's flat had seven).
 pub const MANY_ROOMS: usize = 5;
@@ -447,11 +448,7 @@ pub fn summarize(
                 v.visible += 1;
                 continue;
             }
-            let why = b
-                .why
-                .and_then(|w| serde_json::to_value(w).ok())
-                .and_then(|w| w.as_str().map(str::to_owned))
-                .unwrap_or_else(|| "unknown".into());
+            let why = b.why.map_or("unknown", Unseen::as_str).to_owned();
             *v.not_visible.entry(why.clone()).or_default() += 1;
             v.budget_spent += usize::from(b.budget_spent);
             v.episodes.push((r.episode.house.describe(), r.episode.target.clone(), why));

@@ -89,6 +89,17 @@ pub enum Unseen {
     OutOfReach,
 }
 
+impl Unseen {
+    /// The snake-case name (as serialised).
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Self::NoInstance => "no_instance",
+            Self::NoLineOfSight => "no_line_of_sight",
+            Self::OutOfReach => "out_of_reach",
+        }
+    }
+}
+
 /// The bound's verdict on one episode.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Visibility {
@@ -254,4 +265,16 @@ pub fn visibility(
         out.why = Some(Unseen::OutOfReach);
     }
     out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_names_are_the_serialised_ones() {
+        for u in [Unseen::NoInstance, Unseen::NoLineOfSight, Unseen::OutOfReach] {
+            assert_eq!(serde_json::to_value(u).unwrap(), u.as_str());
+        }
+    }
 }

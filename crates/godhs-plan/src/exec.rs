@@ -12,7 +12,7 @@ use godhs_robot::OccupancyMap;
 use godhs_robot::HOME_JOINTS;
 use godhs_robot::{carrier_optical_shape, Owner, Solid, SolidSet};
 use godhs_robot::{navigable, occluders, shape_of};
-use godhs_robot::{ActionError, NavError, Robot, OPEN_REACH_M};
+use godhs_robot::{ActionError, NavError, Robot, OFF_FLOOR_M, OPEN_REACH_M};
 use godhs_robot::{ArmCollisionModel, PandaChain};
 use godhs_scene::{Feature, Point2, Point3, Pose2};
 use serde::Serialize;
@@ -126,7 +126,7 @@ impl SensedWorld {
     /// ends 0.1 m before its front instead, in the room it faces.
     fn walled_off(&self, carrier: &CarrierModel, p: Point2) -> bool {
         let mid_z = (carrier.elevation_m + carrier.size_m[2] / 2.0).clamp(0.2, 1.8);
-        let c = if carrier.elevation_m > WALL_MOUNTED_M {
+        let c = if carrier.elevation_m > OFF_FLOOR_M {
             carrier.pose.transform(Point2::new(carrier.size_m[0] / 2.0 + 0.1, 0.0))
         } else {
             carrier.pose.position()
@@ -175,10 +175,6 @@ impl SensedWorld {
         Some(Pose2::new(c.x, c.y, (carrier.pose.y - c.y).atan2(carrier.pose.x - c.x)))
     }
 }
-
-/// A carrier whose box begins higher than this above the floor hangs on a wall or stands on
-/// something ([`SensedWorld::scan_viewpoints`]), metres (the sensed occluders' rule).
-const WALL_MOUNTED_M: f64 = 0.1;
 
 /// Why executing a plan stopped short.
 #[derive(Debug, Clone, PartialEq, thiserror::Error, Serialize)]

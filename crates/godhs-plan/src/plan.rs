@@ -638,7 +638,7 @@ impl Planner {
             (bmax[1] + WINDOW_MARGIN_M).max(sp.y + 0.5),
         );
         let mut window = NavWindow::new(world.map, world.navigable, wmin, wmax);
-        let mut from_start = window.field_from(sp);
+        let mut from_start = Arc::new(window.field_from(sp));
         let ring = (cfg.chassis_min_m, cfg.chassis_max_m);
         let (mut chassis, cut_off) = self.chassis_candidates(&window, &from_start, carrier, ring);
         if chassis.is_empty() || cut_off > 0 {
@@ -647,7 +647,11 @@ impl Planner {
             // map (val house 99: only the dresser's back was reachable in the window, and its
             // inside was skipped).
             let whole = NavWindow::whole(world.map, world.navigable);
-            let field = whole.field_from(sp);
+            // The whole map's field from the start, shared by every feature planned from it.
+            let field = match &self.cache {
+                Some(c) => c.field_from(world.map, world.navigable, sp),
+                None => Arc::new(whole.field_from(sp)),
+            };
             let (more, _) = self.chassis_candidates(&whole, &field, carrier, ring);
             if more.len() > chassis.len() {
                 (window, from_start, chassis) = (whole, field, more);
@@ -1241,31 +1245,83 @@ fn ring(c: &CarrierModel, d: f64, z: f64, step: f64) -> Vec<[f64; 3]> {
     out
 }
 
+/// How far from the box a tier's camera positions stand beside it, metres.
+struct Distances {
+    sides: &'static [f64],
+    bottom: &'static [f64],
+    inside: &'static [f64],
+}
+
+/// The ring's camera distances.
+const RING_DISTANCES: Distances =
+    Distances { sides: &[0.45, 0.8], bottom: &[0.35, 0.6], inside: &[0.3, 0.55, 0.8] };
+
+/// The fallback tier's camera distances (farther from the box than the ring's).
+const FAR_DISTANCES: Distances =
+    Distances { sides: &[1.1, 1.4], bottom: &[0.85, 1.1], inside: &[1.05, 1.3] };
+
+/// The highest camera position a candidate may have, metres (the arm's highest poses over the
+/// base: the Panda's shoulder at about 0.93 m plus its reach, less a margin for pitch).
+const CAMERA_TOP_M: f64 = 1.9;
+
 /// Candidate camera positions for a feature.
 fn camera_positions(c: &CarrierModel, feature: Feature, step: f64) -> Vec<[f64; 3]> {
+    positions(c, feature, step, &RING_DISTANCES, ring_top_views)
+}
+
+/// Camera positions of the fallback tier (farther from the box than the ring's, and for tops
+/// also from the arm's highest poses looking down).
+fn far_camera_positions(c: &CarrierModel, feature: Feature, step: f64) -> Vec<[f64; 3]> {
+    positions(c, feature, step, &FAR_DISTANCES, far_top_views)
+}
+
+/// The ring's views of a top: close above its edges, and over a grid on a large top.
+fn ring_top_views(c: &CarrierModel, step: f64, out: &mut Vec<[f64; 3]>) {
+    let z1 = c.top_z_m();
+    let (hx, hy) = (c.size_m[0] / 2.0, c.size_m[1] / 2.0);
+    for d in [0.05, 0.35] {
+        for h in [0.35, 0.6] {
+            out.extend(ring(c, d, z1 + h, step));
+        }
+    }
+    if c.size_m[0] > 0.7 || c.size_m[1] > 0.7 {
+        let nx = ((2.0 * hx / 0.5).floor() as usize).max(1);
+        let ny = ((2.0 * hy / 0.5).floor() as usize).max(1);
+        for a in 0..nx {
+            for b in 0..ny {
+                let x = -hx + 2.0 * hx * (a as f64 + 0.5) / nx as f64;
+                let y = -hy + 2.0 * hy * (b as f64 + 0.5) / ny as f64;
+                out.push(c.to_world([x, y, z1 + 0.5]));
+            }
+        }
+    }
+}
+
+/// The fallback tier's views of a top: farther out, higher, up to the arm's highest poses.
+fn far_top_views(c: &CarrierModel, step: f64, out: &mut Vec<[f64; 3]>) {
+    let z1 = c.top_z_m();
+    for d in [0.3, 0.6, 0.9] {
+        for z in [z1 + 0.5, z1 + 0.9, CAMERA_TOP_M - 0.1] {
+            if z <= CAMERA_TOP_M && z > z1 + 0.2 {
+                out.extend(ring(c, d, z, step));
+            }
+        }
+    }
+}
+
+/// Camera positions for a feature at a tier's distances, with its views of a top.
+fn positions(
+    c: &CarrierModel,
+    feature: Feature,
+    step: f64,
+    dist: &Distances,
+    top_views: fn(&CarrierModel, f64, &mut Vec<[f64; 3]>),
+) -> Vec<[f64; 3]> {
     let (z0, z1) = (c.elevation_m, c.top_z_m());
     let (hx, hy) = (c.size_m[0] / 2.0, c.size_m[1] / 2.0);
     let mut out = Vec::new();
-    let top_views = |out: &mut Vec<[f64; 3]>| {
-        for d in [0.05, 0.35] {
-            for h in [0.35, 0.6] {
-                out.extend(ring(c, d, z1 + h, step));
-            }
-        }
-        if c.size_m[0] > 0.7 || c.size_m[1] > 0.7 {
-            let nx = ((2.0 * hx / 0.5).floor() as usize).max(1);
-            let ny = ((2.0 * hy / 0.5).floor() as usize).max(1);
-            for a in 0..nx {
-                for b in 0..ny {
-                    let x = -hx + 2.0 * hx * (a as f64 + 0.5) / nx as f64;
-                    let y = -hy + 2.0 * hy * (b as f64 + 0.5) / ny as f64;
-                    out.push(c.to_world([x, y, z1 + 0.5]));
-                }
-            }
-        }
-    };
     match feature {
-        Feature::Top => top_views(&mut out),
+        Feature::Top => top_views(c, step, &mut out),
         Feature::Sides => {
             let mut heights: Vec<f64> = [0.3, 0.7, 1.1, 1.5]
                 .into_iter()
@@ -1274,14 +1330,14 @@ fn camera_positions(c: &CarrierModel, feature: Feature, step: f64) -> Vec<[f64; 
             if heights.is_empty() {
                 heights.push(((z0 + z1) / 2.0).clamp(0.3, 1.6));
             }
-            for d in [0.45, 0.8] {
+            for &d in dist.sides {
                 for h in &heights {
                     out.extend(ring(c, d, *h, step));
                 }
             }
         }
         Feature::Bottom => {
-            for d in [0.35, 0.6] {
+            for &d in dist.bottom {
                 for h in [0.15, 0.3] {
                     if h < z1 - 0.06 {
                         out.extend(ring(c, d, h, step));
@@ -1291,13 +1347,9 @@ fn camera_positions(c: &CarrierModel, feature: Feature, step: f64) -> Vec<[f64; 
         }
         Feature::Inside => {
             let ny = (((2.0 * hy - 0.2) / step).ceil() as usize).max(1);
-            for d in [0.3, 0.55, 0.8] {
+            for &d in dist.inside {
                 for b in 0..=ny {
-                    let y = if ny == 0 {
-                        0.0
-                    } else {
-                        -hy + 0.1 + (2.0 * hy - 0.2) * b as f64 / ny as f64
-                    };
+                    let y = -hy + 0.1 + (2.0 * hy - 0.2) * b as f64 / ny as f64;
                     // Five heights, so that the shelves of a tall fridge or cupboard are
                     // seen level from heights the arm reaches, not only from its middle.
                     let q = |f: f64| z0 + (z1 - z0) * f;
@@ -1307,71 +1359,7 @@ fn camera_positions(c: &CarrierModel, feature: Feature, step: f64) -> Vec<[f64; 
                 }
             }
             if c.open_interior {
-                top_views(&mut out);
-            }
-        }
-    }
-    out
-}
-
-/// The highest camera position a candidate may have, metres (the arm's highest poses over the
-/// base: the Panda's shoulder at about 0.93 m plus its reach, less a margin for pitch).
-const CAMERA_TOP_M: f64 = 1.9;
-
-/// Camera positions of the fallback tier (farther from the box than the ring's, and for tops
-/// also from the arm's highest poses looking down).
-fn far_camera_positions(c: &CarrierModel, feature: Feature, step: f64) -> Vec<[f64; 3]> {
-    let (z0, z1) = (c.elevation_m, c.top_z_m());
-    let (hx, hy) = (c.size_m[0] / 2.0, c.size_m[1] / 2.0);
-    let mut out = Vec::new();
-    let high = CAMERA_TOP_M - 0.1;
-    let top_views = |out: &mut Vec<[f64; 3]>| {
-        for d in [0.3, 0.6, 0.9] {
-            for z in [z1 + 0.5, z1 + 0.9, high] {
-                if z <= CAMERA_TOP_M && z > z1 + 0.2 {
-                    out.extend(ring(c, d, z, step));
-                }
-            }
-        }
-    };
-    match feature {
-        Feature::Top => top_views(&mut out),
-        Feature::Sides => {
-            let mut heights: Vec<f64> = [0.3, 0.7, 1.1, 1.5]
-                .into_iter()
-                .filter(|h| *h <= z1 + 0.35 && *h >= z0 - 0.2)
-                .collect();
-            if heights.is_empty() {
-                heights.push(((z0 + z1) / 2.0).clamp(0.3, 1.6));
-            }
-            for d in [1.1, 1.4] {
-                for h in &heights {
-                    out.extend(ring(c, d, *h, step));
-                }
-            }
-        }
-        Feature::Bottom => {
-            for d in [0.85, 1.1] {
-                for h in [0.15, 0.3] {
-                    if h < z1 - 0.06 {
-                        out.extend(ring(c, d, h, step));
-                    }
-                }
-            }
-        }
-        Feature::Inside => {
-            let ny = (((2.0 * hy - 0.2) / step).ceil() as usize).max(1);
-            for d in [1.05, 1.3] {
-                for b in 0..=ny {
-                    let y = -hy + 0.1 + (2.0 * hy - 0.2) * b as f64 / ny as f64;
-                    let q = |f: f64| z0 + (z1 - z0) * f;
-                    for z in [z0 + 0.15, q(0.25), q(0.5), q(0.75), z1 + 0.15] {
-                        out.push(c.to_world([hx + d, y, z.clamp(0.15, 1.8)]));
-                    }
-                }
-            }
-            if c.open_interior {
-                top_views(&mut out);
+                top_views(c, step, &mut out);
             }
         }
     }

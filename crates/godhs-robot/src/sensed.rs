@@ -60,13 +60,13 @@ pub fn shape_of(s: &CarrierSighting) -> CarrierShape {
 
 /// A carrier whose box begins higher than this above the floor stands on no floor cell (a
 /// painting or a shelf on a wall): the occupied cells under it are what holds it up.
-pub(crate) const OFF_FLOOR_M: f64 = 0.1;
+pub const OFF_FLOOR_M: f64 = 0.1;
 
 /// Solids that may hide things from the camera: every carrier of `carriers` as its closed
 /// optical shape (owner `Carrier(k)`, `k` its index in `carriers`), and every row run of
 /// occupied cells of `map` outside the boxes (grown by one cell) of the carriers standing on
 /// the floor as wall blocks, row runs with the same columns in consecutive rows merged. The
-/// cells under a carrier more than 0.1 m off the floor stay walls: a painting does not punch
+/// cells under a carrier off the floor ([`OFF_FLOOR_M`]) stay walls: a painting does not punch
 /// a hole into the wall it hangs on (val house 29: a sofa was approached through one, from the
 /// next room, and its focused scan saw nothing).
 pub fn occluders(map: &OccupancyMap, carriers: &[CarrierSighting]) -> Vec<Solid> {
