@@ -27,7 +27,8 @@
 //!
 //! The first held pose ends the check: the target is visible. A target is not visible when no
 //! sampled pose sees it ([`Unseen::NoLineOfSight`]), when the poses that see it are held by no
-//! arm configuration tried ([`Unseen::OutOfReach`]), or when no instance exists. At most
+//! arm configuration tried ([`Unseen::OutOfReach`]), when no instance exists, or when the start
+//! lies off the house's grid ([`Unseen::NoStart`]). At most
 //! [`VisibilityConfig::ik_budget`] IK problems are solved per instance, so an invisible target
 //! costs a bounded time; a visible target the budget cuts short is reported not visible with
 //! `budget_spent`, which is why the bound is a lower bound on what can be seen (sampled, not
@@ -81,6 +82,8 @@ impl Default for VisibilityConfig {
 pub enum Unseen {
     /// The house holds no instance of it.
     NoInstance,
+    /// The episode's start lies off the house's grid.
+    NoStart,
     /// No sampled camera pose sees any instance (hidden behind solids, or on a top above the
     /// camera's reach).
     NoLineOfSight,
@@ -94,6 +97,7 @@ impl Unseen {
     pub fn as_str(self) -> &'static str {
         match self {
             Self::NoInstance => "no_instance",
+            Self::NoStart => "no_start",
             Self::NoLineOfSight => "no_line_of_sight",
             Self::OutOfReach => "out_of_reach",
         }
@@ -145,7 +149,10 @@ pub fn visibility(
         ik_calls: 0,
         budget_spent: false,
     };
-    let Some(field) = godhs_search::field_from(referee, start) else { return out };
+    let Some(field) = godhs_search::field_from(referee, start) else {
+        out.why = Some(Unseen::NoStart);
+        return out;
+    };
     let map = &referee.truth;
     let g = &map.geometry;
     let carriers = &scene.layout().carriers;
@@ -273,7 +280,7 @@ mod tests {
 
     #[test]
     fn the_names_are_the_serialised_ones() {
-        for u in [Unseen::NoInstance, Unseen::NoLineOfSight, Unseen::OutOfReach] {
+        for u in [Unseen::NoInstance, Unseen::NoStart, Unseen::NoLineOfSight, Unseen::OutOfReach] {
             assert_eq!(serde_json::to_value(u).unwrap(), u.as_str());
         }
     }

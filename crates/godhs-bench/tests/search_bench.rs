@@ -352,6 +352,10 @@ fn the_visibility_bound_sees_a_cup_on_a_table_but_not_a_book_on_a_tall_wardrobe(
 
     let none = bound("umbrella");
     assert_eq!((none.visible, none.why), (false, Some(Unseen::NoInstance)));
+    // From a start off the house's grid: said so, not "no instance".
+    let off = godhs_scene::Pose2::new(-50.0, -50.0, 0.0);
+    let v = visibility(&referee, off, &planner, &spec.camera, "cup", &cfg);
+    assert_eq!((v.visible, v.why), (false, Some(Unseen::NoStart)), "{v:?}");
 
     // The same inputs, the same verdict.
     assert_eq!(bound("cup"), cup);
