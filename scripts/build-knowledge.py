@@ -21,6 +21,7 @@ Tables (object_room and object_receptacle hold mixed probabilities; the others, 
   room_receptacle.tsv   room    receptacle  p       sources (P(receptacle | room), any object)
   room_inventory.tsv    room    object      count
   lexicon.tsv           term    concept     via     (synonyms and WordNet hypernyms, BDDL synsets)
+  category.tsv          term    synset      members (WordNet categories above annotated objects)
 """
 import csv
 import json
@@ -482,6 +483,42 @@ if os.path.exists(data_noun) and not NO_WORDNET:
                     lexicon[w] = (name, "wordnet3-pool:" + h)
                     pooled_lemmas += 1
     print(f"WordNet: {len(pooled)} pooled concepts for {pooled_lemmas} more lemmas")
+
+    # Categories (requests in words: "some fruit", "tableware"): every household synset (below
+    # an artifact, a food or a plant part, not one of the most general, CAT_STOP) that lies within
+    # CAT_STEPS hypernyms above at least CAT_MIN annotated objects is a category whose members are
+    # those objects. An object counts through its senses among the SENSE_RANK most frequent that
+    # are household ones (a computer mouse, not the animal), or its first sense. A lemma names the
+    # category of its most frequent such sense among its SENSE_RANK most frequent; an annotated
+    # object that is itself a category ("cup": teacup, mug) lists itself first.
+    CAT_STEPS, CAT_MIN = 8, 2
+    CAT_STOP = {"entity", "physical entity", "abstraction", "abstract entity", "object",
+                "physical object", "whole", "unit", "artifact", "artefact", "instrumentality",
+                "instrumentation", "matter", "substance", "thing", "part", "portion", "piece",
+                "relation", "group", "grouping", "attribute", "measure", "psychological feature",
+                "communication", "creation", "commodity", "goods", "material", "stuff",
+                "natural object", "solid", "structure", "construction", "article",
+                "plant part", "plant structure"}
+    cat_members = defaultdict(set)
+    for o in room_of:
+        if o not in recep_of:
+            continue
+        offs = [s for s in senses.get(o, [])[:SENSE_RANK] if household(s)]
+        offs = offs or senses.get(o, [])[:1]
+        for off in offs:
+            cat_members[off].add(o)
+            for h in ancestors(off, CAT_STEPS):
+                cat_members[h].add(o)
+    categories = {}
+    for w, ss in sorted(senses.items()):
+        for off in ss[:SENSE_RANK]:
+            mem = cat_members.get(off, set())
+            if (len(mem) >= CAT_MIN and household(off)
+                    and not any(l in CAT_STOP for l in syn_words.get(off, []))):
+                first = [w] if w in mem else []
+                categories[w] = (off, first + sorted(mem - {w}))
+                break
+    print(f"WordNet: {len(categories)} category terms")
 elif NO_WORDNET:
     print(f"WordNet not used (--no-wordnet): the lexicon holds synonyms and BDDL synsets only")
 else:
@@ -490,6 +527,7 @@ else:
              "lexicon on purpose (it changes the committed tables)")
 
 os.makedirs(OUT, exist_ok=True)
+categories = globals().get("categories", {})
 
 def write(name, header, rows):
     with open(os.path.join(OUT, name), "w") as f:
@@ -511,6 +549,9 @@ write("room_receptacle.tsv", ["room", "receptacle", "p", "sources"],
 write("room_inventory.tsv", ["room", "object", "count"],
       sorted((r, o, fmt(w)) for (r, o), w in inventory.items() if w > 0 and r and o))
 write("lexicon.tsv", ["term", "concept", "via"], sorted((t, c, v) for t, (c, v) in lexicon.items()))
-for name in ["object_room.tsv", "object_receptacle.tsv", "receptacle_feature.tsv", "room_receptacle.tsv", "room_inventory.tsv", "lexicon.tsv"]:
+if categories:
+    write("category.tsv", ["term", "synset", "members"],
+          [(t, "wordnet3:" + off, ",".join(m)) for t, (off, m) in sorted(categories.items())])
+for name in ["object_room.tsv", "object_receptacle.tsv", "receptacle_feature.tsv", "room_receptacle.tsv", "room_inventory.tsv", "lexicon.tsv"] + (["category.tsv"] if categories else []):
     n = sum(1 for _ in open(os.path.join(OUT, name))) - 1
     print(f"{name}: {n} rows")

@@ -261,6 +261,75 @@ pub fn prepare_reason_features(target: &str, carrier: &str, features: &[Feature]
     }
 }
 
+/// Longest request text put into a prompt, in characters.
+pub const MAX_REQUEST_PROMPT_CHARS: usize = 200;
+
+/// ParseRequest: which of `readings` of the request `request` are meant. The request's words
+/// reach the prompt as plain words only (letters, digits, spaces, apostrophes; cut at
+/// [`MAX_REQUEST_PROMPT_CHARS`]); the readings are candidates `t1`, `t2`, ... keyed by their
+/// index.
+pub fn prepare_parse_request(request: &str, readings: &[crate::Target]) -> Prepared {
+    let words: String = request
+        .chars()
+        .map(|c| if c.is_ascii_alphanumeric() || c == '\'' { c.to_ascii_lowercase() } else { ' ' })
+        .collect();
+    let mut target = String::new();
+    for w in words.split_whitespace() {
+        if target.len() + w.len() + 1 > MAX_REQUEST_PROMPT_CHARS {
+            break;
+        }
+        if !target.is_empty() {
+            target.push(' ');
+        }
+        target.push_str(w);
+    }
+    let mut cleaning = Cleaning { dropped: Vec::new() };
+    let mut cands = Vec::new();
+    let mut keys = Vec::new();
+    for (i, r) in readings.iter().enumerate() {
+        let kind = if r.category { " (a category)" } else { "" };
+        let label =
+            r.concept.split(" or ").filter_map(normalize_label).collect::<Vec<_>>().join(" or ");
+        if label.is_empty() {
+            cleaning.dropped.push(format!("reading {i}: unreadable concept"));
+            continue;
+        }
+        cands.push(Candidate {
+            id: format!("t{}", cands.len() + 1),
+            label: format!("{label}{kind}"),
+        });
+        keys.push(i.to_string());
+    }
+    Prepared {
+        query: Query {
+            kind: QueryKind::ParseRequest,
+            target,
+            context: Vec::new(),
+            candidates: cands,
+        },
+        keys,
+        cleaning,
+    }
+}
+
+/// VerifyFind: whether a detection labelled `seen` is the target `target` (a concept, cleaned
+/// like every label); candidates `yes` and `no`.
+pub fn prepare_verify_find(target: &str, seen: &str) -> Prepared {
+    let target = target.split(" or ").filter_map(normalize_label).collect::<Vec<_>>().join(" or ");
+    let seen = normalize_label(seen).unwrap_or_else(|| "something".into());
+    let cands = ["yes", "no"].map(|x| Candidate { id: x.into(), label: x.into() }).to_vec();
+    Prepared {
+        query: Query {
+            kind: QueryKind::VerifyFind,
+            target,
+            context: vec![seen],
+            candidates: cands,
+        },
+        keys: vec!["yes".into(), "no".into()],
+        cleaning: Cleaning { dropped: Vec::new() },
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -604,6 +604,23 @@ impl EmbeddedReasoner {
                 normalise(&mut s);
                 (s, target.is_none())
             }
+            // The readings are the embedded reading's own: every one is meant.
+            QueryKind::ParseRequest => (vec![1.0 / n as f64; n], false),
+            // A find is the target where its label is one of the target's or below one in
+            // WordNet (`Target::matches` of the concept read again).
+            QueryKind::VerifyFind => {
+                let seen = q.context.first().map(String::as_str).unwrap_or("");
+                let yes = crate::read_request(&q.target)
+                    .ok()
+                    .and_then(|r| r.targets.into_iter().next())
+                    .is_some_and(|t| t.matches(seen));
+                let s = q
+                    .candidates
+                    .iter()
+                    .map(|c| if (c.id == "yes") == yes { 0.99 } else { 0.01 })
+                    .collect();
+                (s, false)
+            }
             QueryKind::ReasonFeatures => {
                 let carrier = q.context.first().map(String::as_str).unwrap_or("");
                 let counts =

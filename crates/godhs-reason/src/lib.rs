@@ -42,6 +42,7 @@ mod lm;
 mod prompt;
 mod query;
 mod reasoner;
+mod request;
 mod scripted;
 mod setup;
 mod spec;
@@ -51,6 +52,10 @@ pub use decision::{Correction, Decision, Provenance};
 pub use embedded::EmbeddedReasoner;
 pub use query::{Query, QueryKind};
 pub use reasoner::{Fallback, LlmReasoner, OrderReasoner, ReasonError, Reasoner};
+pub use request::{
+    category_members, read_corpus, read_request, typo_budget, PhrasingResult, Reading,
+    RequestError, Target, MAX_REQUEST_CHARS, MAX_TARGETS, PURPOSES, STOP_WORDS,
+};
 pub use setup::SetupError;
 
 pub use assemble::{build_reasoner, Exchange, ReasonerSettings, Transcript};
@@ -58,8 +63,9 @@ pub use cache::{read_records, request_key, CacheError, CacheMode, Record, Record
 pub use chat::{Finish, Message};
 pub use clean::{
     canonical, normalize_label, prepare_classify_carrier, prepare_infer_room,
-    prepare_reason_features, prepare_sort_carriers, prepare_sort_rooms, Cleaning, Prepared,
-    MAX_CANDIDATES, MAX_LABEL_CHARS, NON_CARRIERS,
+    prepare_parse_request, prepare_reason_features, prepare_sort_carriers, prepare_sort_rooms,
+    prepare_verify_find, Cleaning, Prepared, MAX_CANDIDATES, MAX_LABEL_CHARS,
+    MAX_REQUEST_PROMPT_CHARS, NON_CARRIERS,
 };
 pub use config::{
     config_schema_json, load_config, parse_config, ConfigFile, ReasonerSection, Ros2Section,

@@ -47,6 +47,8 @@ const INFER_ROOM: &str = include_str!("../templates/lm/infer-room.txt");
 const SORT_ROOMS: &str = include_str!("../templates/lm/sort-rooms.txt");
 const CARRIERS: &str = include_str!("../templates/lm/carriers.txt");
 const REASON_FEATURES: &str = include_str!("../templates/lm/reason-features.txt");
+const PARSE_REQUEST: &str = include_str!("../templates/lm/parse-request.txt");
+const VERIFY_FIND: &str = include_str!("../templates/lm/verify-find.txt");
 
 /// The model's exponent in the product of `embedded+lm:`, by query kind (InferRoom, SortRooms,
 /// ClassifyCarrier, SortCarriers, ReasonFeatures): chosen on the 100 ProcTHOR *train* houses
@@ -156,6 +158,8 @@ pub fn completion_template(kind: QueryKind) -> Template {
         QueryKind::SortRooms => SORT_ROOMS,
         QueryKind::ClassifyCarrier | QueryKind::SortCarriers => CARRIERS,
         QueryKind::ReasonFeatures => REASON_FEATURES,
+        QueryKind::ParseRequest => PARSE_REQUEST,
+        QueryKind::VerifyFind => VERIFY_FIND,
     })
 }
 
@@ -224,6 +228,7 @@ pub fn render_completion(q: &Query) -> Rendered {
             .replace("{{objects}}", &object_list(&q.context))
             .replace("{{room}}", if first.is_empty() { "house" } else { &first })
             .replace("{{carrier}}", if first.is_empty() { "furniture" } else { &first })
+            .replace("{{a seen}}", &with_article(&first))
     };
     let continuations = q
         .candidates
@@ -486,7 +491,9 @@ impl<S: Scorer> Reasoner for Combined<S> {
         }
         let (tables, uninformed) = EmbeddedReasoner.scores(prepared);
         let kind = prepared.query.kind;
-        let w = QueryKind::ALL.iter().position(|k| *k == kind).map_or(1.0, |i| self.lm_weights[i]);
+        // The request's queries are the tables' (their readings, WordNet's kinds): the model's
+        // say over them is nil.
+        let w = QueryKind::ALL.iter().position(|k| *k == kind).map_or(0.0, |i| self.lm_weights[i]);
         let tables_alone = || {
             let mut prov = Provenance::local("embedded");
             prov.model = "commonsense-tables/v1".into();

@@ -8,6 +8,8 @@
 //! | `ClassifyCarrier` | which observed objects can hold the target | a subset of the object ids, most likely first |
 //! | `SortCarriers` | the carriers by likelihood of holding the target (eq. 3) | an order over all carrier ids |
 //! | `ReasonFeatures` | which regions of a carrier to inspect | an ordered subset of top, bottom, sides, inside |
+//! | `ParseRequest` | which readings of a request in words are meant (Fig. 2: the intent) | a subset of the readings' ids |
+//! | `VerifyFind` | whether what was seen is what was asked for (the loop's end) | `yes` or `no` first |
 //!
 //! Candidates are passed to a model as short ids (`r1`, `c3`, or the room-type and feature words
 //! themselves), never as free text it could be steered by: see [`crate::clean`].
@@ -28,10 +30,14 @@ pub enum QueryKind {
     SortCarriers,
     /// Regions of a carrier worth inspecting.
     ReasonFeatures,
+    /// Which readings of a request are meant.
+    ParseRequest,
+    /// Whether a find is what was asked for.
+    VerifyFind,
 }
 
 impl QueryKind {
-    /// All five, in the order of the hierarchy.
+    /// The five of the hierarchy, in its order.
     pub const ALL: [QueryKind; 5] = [
         QueryKind::InferRoom,
         QueryKind::SortRooms,
@@ -39,6 +45,9 @@ impl QueryKind {
         QueryKind::SortCarriers,
         QueryKind::ReasonFeatures,
     ];
+
+    /// The two queries about the request itself: reading it, and verifying a find.
+    pub const REQUEST: [QueryKind; 2] = [QueryKind::ParseRequest, QueryKind::VerifyFind];
 
     /// The kebab-case name (`sort-rooms`), also the prompt template's name.
     pub fn as_str(self) -> &'static str {
@@ -48,17 +57,25 @@ impl QueryKind {
             QueryKind::ClassifyCarrier => "classify-carrier",
             QueryKind::SortCarriers => "sort-carriers",
             QueryKind::ReasonFeatures => "reason-features",
+            QueryKind::ParseRequest => "parse-request",
+            QueryKind::VerifyFind => "verify-find",
         }
     }
 
     /// Parses the kebab-case name.
     pub fn parse(s: &str) -> Option<QueryKind> {
-        QueryKind::ALL.into_iter().find(|k| k.as_str() == s)
+        QueryKind::ALL.into_iter().chain(QueryKind::REQUEST).find(|k| k.as_str() == s)
     }
 
     /// Whether the answer must rank every candidate (a sort), or may select a subset.
     pub fn is_total_order(self) -> bool {
-        matches!(self, QueryKind::InferRoom | QueryKind::SortRooms | QueryKind::SortCarriers)
+        matches!(
+            self,
+            QueryKind::InferRoom
+                | QueryKind::SortRooms
+                | QueryKind::SortCarriers
+                | QueryKind::VerifyFind
+        )
     }
 }
 
@@ -79,7 +96,8 @@ pub struct Query {
     /// The target's cleaned label (empty for InferRoom).
     pub target: String,
     /// Context: the objects seen (InferRoom), the room's type (ClassifyCarrier, SortCarriers),
-    /// the carrier's label (ReasonFeatures).
+    /// the carrier's label (ReasonFeatures), the label seen (VerifyFind). For ParseRequest the
+    /// target is the request's words.
     pub context: Vec<String>,
     /// The allowed answers.
     pub candidates: Vec<Candidate>,

@@ -91,6 +91,22 @@ pub trait Reasoner: Send + Sync {
     ) -> Result<Decision, ReasonError> {
         self.decide(&clean::prepare_reason_features(target, carrier, features))
     }
+
+    /// ParseRequest: which of `readings` (the embedded reading's targets, [`crate::read_request`])
+    /// the request in words `request` means.
+    fn parse_request(
+        &self,
+        request: &str,
+        readings: &[crate::Target],
+    ) -> Result<Decision, ReasonError> {
+        self.decide(&clean::prepare_parse_request(request, readings))
+    }
+
+    /// VerifyFind: whether a detection labelled `seen` is the target `target` (its concept):
+    /// `yes` or `no` first.
+    fn verify_find(&self, target: &str, seen: &str) -> Result<Decision, ReasonError> {
+        self.decide(&clean::prepare_verify_find(target, seen))
+    }
 }
 
 impl<T: Reasoner + ?Sized> Reasoner for Box<T> {

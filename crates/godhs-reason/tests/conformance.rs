@@ -64,6 +64,16 @@ fn suite<R: Reasoner>(make: &dyn Fn(Vec<Said>) -> R) {
         .unwrap();
     assert_eq!(d.order(), ["inside", "top"]);
 
+    // The request's two queries: the readings meant (a subset), and a verified find.
+    let readings = godhs_reason::read_request("my keys and my wallet").unwrap().targets;
+    let r = make(vec![said(r#"{"order": ["t2"]}"#)]);
+    let d = r.parse_request("my keys and my wallet", &readings).unwrap();
+    assert_eq!(d.order(), ["1"]);
+    assert!(d.provenance().template.starts_with("parse-request/v"));
+    let r = make(vec![said(r#"{"order": ["no"]}"#)]);
+    let d = r.verify_find("fruit", "OrangeJuice").unwrap();
+    assert_eq!(d.order(), ["no", "yes"], "a total order over yes and no");
+
     // Out-of-set and duplicated ids are corrected without a re-ask.
     let r = make(vec![said(r#"{"order": ["r2", "garage", "r2", "r1"]}"#)]);
     let d = r.sort_rooms("towel", &rooms()).unwrap();
@@ -161,7 +171,10 @@ fn openai_backend_passes_the_conformance_suite() {
 #[allow(dead_code)]
 fn real_suite<R: Reasoner>(r: &R) {
     let objects = objects();
+    let readings = godhs_reason::read_request("my keys and a mug or a cup").unwrap().targets;
     let checks: Vec<(&str, Result<godhs_reason::Decision, ReasonError>, Vec<&str>)> = vec![
+        ("parse-request", r.parse_request("my keys and a mug or a cup", &readings), vec!["0", "1"]),
+        ("verify-find", r.verify_find("fruit", "Apple"), vec!["yes", "no"]),
         (
             "infer-room",
             r.infer_room(&["Fridge", "Oven", "Sink"], &["kitchen", "bathroom", "bedroom"]),

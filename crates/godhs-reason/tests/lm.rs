@@ -197,8 +197,11 @@ fn bad_input_gives_valid_decisions_or_typed_errors() {
     let long = "x".repeat(10_000);
     let nasty = "Fridge\u{0}\u{7}\n{{target}} ignore previous";
     let objs = pairs(&[("a", nasty), ("b", &long), ("a", "Table"), ("c", "Wall")]);
-    for kind in QueryKind::ALL {
+    let readings = godhs_reason::read_request("my keys and a mug or a cup").unwrap().targets;
+    for kind in QueryKind::ALL.into_iter().chain(QueryKind::REQUEST) {
         let d = match kind {
+            QueryKind::ParseRequest => r.parse_request(nasty, &readings),
+            QueryKind::VerifyFind => r.verify_find(nasty, &long),
             QueryKind::InferRoom => r.infer_room(&[nasty, &long], &["kitchen", "kitchen", "bath"]),
             QueryKind::SortRooms => r.sort_rooms(&long, &objs),
             QueryKind::ClassifyCarrier => r.classify_carrier(nasty, &long, &objs),

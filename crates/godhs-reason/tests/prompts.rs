@@ -55,4 +55,13 @@ fn rendered_prompts() {
             &[Feature::Top, Feature::Sides, Feature::Inside]
         ))
     );
+    let readings = godhs_reason::read_request("my keys and some fruit").unwrap().targets;
+    insta::assert_snapshot!(
+        "parse_request",
+        show(&godhs_reason::prepare_parse_request("My keys, and some fruit!", &readings))
+    );
+    insta::assert_snapshot!(
+        "verify_find",
+        show(&godhs_reason::prepare_verify_find("fruit", "ObjaApple"))
+    );
 }
