@@ -439,6 +439,48 @@ pub fn resolve_concept<'a, V>(
     None
 }
 
+/// A target's distribution in `table`: its concept's own, or for a category without knowledge of
+/// its own (fruit, [`crate::category_members`]) and for alternatives ("mug or cup") the mean of
+/// its members' distributions, each normalised first: every member weighs the same (no member
+/// is known to be commoner than another; the tables hold no frequencies).
+fn target_dist(
+    target: &str,
+    table: &BTreeMap<String, BTreeMap<String, f64>>,
+    k: &Knowledge,
+) -> Option<BTreeMap<String, f64>> {
+    let parts: Vec<&str> = target.split(" or ").map(str::trim).filter(|p| !p.is_empty()).collect();
+    let members: Vec<String> = if parts.len() > 1 {
+        parts.iter().map(|p| (*p).to_owned()).collect()
+    } else if let Some(m) = crate::category_members(target) {
+        m.to_vec()
+    } else {
+        return resolve_concept(target, table, k).map(|(t, _)| table[t].clone());
+    };
+    let dists: Vec<BTreeMap<String, f64>> = members
+        .iter()
+        .filter_map(|m| {
+            if parts.len() > 1 && m != target {
+                target_dist(m, table, k)
+            } else {
+                resolve_concept(m, table, k).map(|(t, _)| table[t].clone())
+            }
+        })
+        .collect();
+    if dists.is_empty() {
+        return None;
+    }
+    let mut out: BTreeMap<String, f64> = BTreeMap::new();
+    for d in &dists {
+        let total: f64 = d.values().sum();
+        if total > 0.0 {
+            for (key, p) in d {
+                *out.entry(key.clone()).or_default() += p / total / dists.len() as f64;
+            }
+        }
+    }
+    Some(out)
+}
+
 fn room_concept(label: &str) -> String {
     let w = normalize_label(label).unwrap_or_default();
     ROOM_SYNONYMS.iter().find(|(f, _)| *f == w).map_or(w, |(_, t)| (*t).to_owned())
@@ -497,12 +539,12 @@ impl EmbeddedReasoner {
                 let concepts: Vec<String> =
                     q.candidates.iter().map(|c| room_concept(&c.label)).collect();
                 let prior = |r: &String| k.room_prior.get(r).copied().unwrap_or(0.0);
-                let Some((t, _)) = resolve_concept(&q.target, &k.object_room, k) else {
+                let Some(own) = target_dist(&q.target, &k.object_room, k) else {
                     let mut s: Vec<f64> = concepts.iter().map(|r| prior(r) + 0.002).collect();
                     normalise(&mut s);
                     return (s, true);
                 };
-                let dist = passed_on(&k.object_room[t], &concepts);
+                let dist = passed_on(&own, &concepts);
                 let mut s: Vec<f64> = concepts
                     .iter()
                     .map(|r| dist.get(r).copied().unwrap_or(0.0) + 0.02 * prior(r) + 0.002)
@@ -547,8 +589,8 @@ impl EmbeddedReasoner {
                 (s, false)
             }
             QueryKind::ClassifyCarrier | QueryKind::SortCarriers => {
-                let target =
-                    resolve_concept(&q.target, &k.object_recep, k).map(|(t, _)| &k.object_recep[t]);
+                let own = target_dist(&q.target, &k.object_recep, k);
+                let target = own.as_ref();
                 let concepts: Vec<Option<&str>> = q
                     .candidates
                     .iter()

@@ -403,8 +403,8 @@ fn edits_within(a: &str, b: &str, max: usize) -> Option<usize> {
     }
     let w = b.len() + 1;
     let mut d = vec![0usize; (a.len() + 1) * w];
-    for j in 0..w {
-        d[j] = j;
+    for (j, x) in d.iter_mut().enumerate().take(w) {
+        *x = j;
     }
     for i in 1..=a.len() {
         d[i * w] = i;
@@ -513,9 +513,7 @@ pub fn read_request(text: &str) -> Result<Reading, RequestError> {
     let lower = checked.to_lowercase();
     // Separators become their words, so that one split handles both.
     let spaced = lower
-        .replace(',', " and ")
-        .replace(';', " and ")
-        .replace('&', " and ")
+        .replace([',', ';', '&'], " and ")
         .replace('/', " or ")
         .replace(" as well as ", " and ")
         .replace(" plus ", " and ")

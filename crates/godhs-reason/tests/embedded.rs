@@ -225,3 +225,27 @@ fn a_target_whose_usual_places_are_missing_goes_where_the_tables_put_it_next() {
     let p: f64 = d.probabilities().unwrap().iter().sum();
     assert!((p - 1.0).abs() < 1e-9, "{p}");
 }
+
+/// A category without tables of its own ranks for the mixture of its members': fruit goes to
+/// the kitchen and to the fridge, as its members do; alternatives mix the same way.
+#[test]
+fn categories_rank_for_their_members() {
+    let r = godhs_reason::EmbeddedReasoner;
+    let rooms: Vec<(String, String)> = ["bathroom", "bedroom", "kitchen", "garage"]
+        .iter()
+        .map(|t| ((*t).to_owned(), (*t).to_owned()))
+        .collect();
+    let d = r.sort_rooms("fruit", &rooms).unwrap();
+    assert_eq!(d.first(), Some("kitchen"), "{:?}", d.order());
+    assert!(!d.provenance().uninformed);
+    let d = r.sort_rooms("toothbrush or towel", &rooms).unwrap();
+    assert_eq!(d.first(), Some("bathroom"), "{:?}", d.order());
+    let carriers: Vec<(String, String)> =
+        [("b", "bed"), ("f", "fridge"), ("s", "sofa")].iter().map(|(a, b)| ((*a).into(), (*b).into())).collect();
+    let d = r.sort_carriers("fruit", "kitchen", &carriers).unwrap();
+    assert_eq!(d.first(), Some("f"), "{:?}", d.order());
+    let d = r.verify_find("fruit", "ObjaApple").unwrap();
+    assert_eq!(d.first(), Some("yes"));
+    let d = r.verify_find("fruit", "Mug").unwrap();
+    assert_eq!(d.first(), Some("no"));
+}
