@@ -336,8 +336,14 @@ pub fn run_house(
                 });
             let t = Instant::now();
             let result = catch_unwind(AssertUnwindSafe(|| match &recorder {
-                Some(rec) => search_explored_recorded(&explored, reasoner, &ep.target, &cfg, rec)
-                    .map(|(report, written)| (report, written.err())),
+                Some(rec) => search_explored_recorded(
+                    &explored,
+                    reasoner,
+                    &[godhs_reason::Target::exact(&ep.target)],
+                    &cfg,
+                    rec,
+                )
+                .map(|(report, written)| (report, written.err())),
                 None => search_explored(&explored, reasoner, &ep.target, &cfg).map(|r| (r, None)),
             }));
             let wall_ms = t.elapsed().as_secs_f64() * 1e3;

@@ -2,13 +2,13 @@
 //! The simulator is the robot ([`godhs_robot::Robot`]) and hands its referee to the search for
 //! the metrics.
 
-use godhs_reason::Reasoner;
+use godhs_reason::{Reasoner, Target};
 use godhs_scene::Scene;
 use std::path::PathBuf;
 
 use godhs_record::{RecordError, Recorder, RecordingRobot};
 use godhs_search::{
-    explore_robot, search_explored, search_robot_observed, Explored, SearchConfig, SearchError,
+    explore_robot, search_explored, search_goals_observed, Explored, SearchConfig, SearchError,
     SearchReport,
 };
 use godhs_sim::{SimConfig, SimError, Simulator};
@@ -53,13 +53,14 @@ pub struct RecordedSearch {
     pub written: Result<PathBuf, RecordError>,
 }
 
-/// [`search_in_simulator`], recorded: exploration and search written to `recorder` (the true
+/// [`search_in_simulator`] for `goals` (one [`Target::exact`] label, or a request's targets),
+/// recorded: exploration and search written to `recorder` (the true
 /// rooms drawn under `evaluation/`), which is then finished. The same search as without the
 /// recording.
 pub fn search_in_simulator_recorded(
     scene: Scene,
     reasoner: &dyn Reasoner,
-    target: &str,
+    goals: &[Target],
     config: &SearchConfig,
     recorder: &Recorder,
 ) -> Result<RecordedSearch, SimulatedError> {
@@ -69,7 +70,7 @@ pub fn search_in_simulator_recorded(
     let explored = explore_robot(RecordingRobot::new(sim, recorder), referee, config.seed);
     let mut robot = explored.robot.clone();
     let (report, written) =
-        search_and_finish(&mut robot, &explored, reasoner, target, config, recorder)?;
+        search_and_finish(&mut robot, &explored, reasoner, goals, config, recorder)?;
     let Explored { robot, referee, time_s, path_m, coverage, seed, plan_cache } = explored;
     let explored =
         Explored { robot: robot.into_inner(), referee, time_s, path_m, coverage, seed, plan_cache };
@@ -83,13 +84,13 @@ pub fn search_in_simulator_recorded(
 pub fn search_explored_recorded(
     explored: &Explored<Simulator>,
     reasoner: &dyn Reasoner,
-    target: &str,
+    goals: &[Target],
     config: &SearchConfig,
     recorder: &Recorder,
 ) -> Result<(SearchReport, Result<PathBuf, RecordError>), SearchError> {
     recorder.draw_truth(&explored.referee, explored.robot.time_s());
     let mut robot = RecordingRobot::new(explored.robot.clone(), recorder);
-    search_and_finish(&mut robot, explored, reasoner, target, config, recorder)
+    search_and_finish(&mut robot, explored, reasoner, goals, config, recorder)
 }
 
 /// Searches with a recording robot, the recorder observing, then finishes the recording.
@@ -97,11 +98,11 @@ fn search_and_finish<E>(
     robot: &mut RecordingRobot<'_, Simulator>,
     explored: &Explored<E>,
     reasoner: &dyn Reasoner,
-    target: &str,
+    goals: &[Target],
     config: &SearchConfig,
     recorder: &Recorder,
 ) -> Result<(SearchReport, Result<PathBuf, RecordError>), SearchError> {
     let report =
-        search_robot_observed(robot, explored, reasoner, target, config, Some(&mut &*recorder))?;
+        search_goals_observed(robot, explored, reasoner, goals, config, Some(&mut &*recorder))?;
     Ok((report, recorder.finish(&*robot)))
 }

@@ -240,8 +240,10 @@ fn categories_rank_for_their_members() {
     assert!(!d.provenance().uninformed);
     let d = r.sort_rooms("toothbrush or towel", &rooms).unwrap();
     assert_eq!(d.first(), Some("bathroom"), "{:?}", d.order());
-    let carriers: Vec<(String, String)> =
-        [("b", "bed"), ("f", "fridge"), ("s", "sofa")].iter().map(|(a, b)| ((*a).into(), (*b).into())).collect();
+    let carriers: Vec<(String, String)> = [("b", "bed"), ("f", "fridge"), ("s", "sofa")]
+        .iter()
+        .map(|(a, b)| ((*a).into(), (*b).into()))
+        .collect();
     let d = r.sort_carriers("fruit", "kitchen", &carriers).unwrap();
     assert_eq!(d.first(), Some("f"), "{:?}", d.order());
     let d = r.verify_find("fruit", "ObjaApple").unwrap();

@@ -29,7 +29,7 @@ pub fn account(report: &SearchReport) -> String {
         }
     };
     for ev in &report.trace {
-        if !matches!(ev, Event::View { .. }) && !matches!(ev, Event::Found { .. }) {
+        if !matches!(ev, Event::View { .. } | Event::Found { .. } | Event::Verify { .. }) {
             flush(&mut out, &mut feature_views);
         }
         match ev {
@@ -111,12 +111,21 @@ pub fn account(report: &SearchReport) -> String {
                     feature_views = Some((carrier.clone(), feature.clone(), 1, *target_seen));
                 }
             },
-            Event::Found { t_s, label, position, carrier, feature } => {
+            Event::Found { t_s, label, position, carrier, feature, target } => {
                 flush(&mut out, &mut feature_views);
+                let of = target.as_ref().map(|t| format!(" (for {t})")).unwrap_or_default();
                 let _ = writeln!(
                     out,
-                    "{t_s:7.1} s  FOUND {label} at ({:.2}, {:.2}, {:.2}) searching {carrier} {feature}",
+                    "{t_s:7.1} s  FOUND {label}{of} at ({:.2}, {:.2}, {:.2}) searching {carrier} {feature}",
                     position[0], position[1], position[2]
+                );
+            }
+            Event::Verify { t_s, target, label, accepted } => {
+                flush(&mut out, &mut feature_views);
+                let said = if *accepted { "confirmed" } else { "REJECTED, the search goes on" };
+                let _ = writeln!(
+                    out,
+                    "{t_s:7.1} s  verify-find: is the {label} seen the {target} asked for? {said}"
                 );
             }
             Event::ExhaustivePass { t_s, units } => {

@@ -118,6 +118,10 @@ pub struct SearchConfig {
     /// find the target ends `not_found`.
     #[serde(skip_serializing_if = "is_true")]
     pub ground_truth: bool,
+    /// Ask the reasoner to verify each candidate find (VerifyFind) before it ends the search; a
+    /// rejected find does not. On for requests in words (`godhs search --request`), off for the
+    /// exact-label `--target`, whose matches are exact.
+    pub verify_finds: bool,
 }
 
 fn is_true(v: &bool) -> bool {
@@ -152,6 +156,7 @@ impl Default for SearchConfig {
             room_types: DEFAULT_ROOM_TYPES.iter().map(|s| (*s).to_owned()).collect(),
             plan: PlanConfig::default(),
             ground_truth: true,
+            verify_finds: false,
         }
     }
 }

@@ -124,22 +124,76 @@ pub fn search_robot_observed<R: Robot, E>(
     if target.trim().is_empty() {
         return Err(SearchError::EmptyTarget);
     }
+    search_goals_observed(robot, explored, reasoner, &[Target::exact(target)], config, observer)
+}
+
+/// Searches for every one of `goals` (a request in words read by [`godhs_reason::read_request`]
+/// and ParseRequest, or [`Target::exact`] labels) in one run on one map, in the order given
+/// ([`order_goals`] chooses one), telling `observer` of each trace event. Every view is checked
+/// for every goal not yet found; the run ends when all are found or a budget ends.
+pub fn search_goals_observed<R: Robot, E>(
+    robot: &mut R,
+    explored: &Explored<E>,
+    reasoner: &dyn Reasoner,
+    goals: &[Target],
+    config: &SearchConfig,
+    observer: Option<&mut dyn SearchObserver>,
+) -> Result<SearchReport, SearchError> {
+    if goals.is_empty() || goals.iter().any(|g| g.concept.trim().is_empty() || g.labels.is_empty())
+    {
+        return Err(SearchError::EmptyTarget);
+    }
     Ok(engine::run(
         robot,
         &explored.referee,
         (explored.time_s, explored.path_m, explored.coverage, explored.seed),
         reasoner,
-        target,
+        goals,
         config,
         Some(explored.plan_cache.clone()),
         observer.map(|o| o as &mut dyn SearchObserver),
     ))
 }
 
+/// The order in which to search for several goals: the one the reasoner places most surely
+/// first. Each goal's SortRooms over the room types of `config` gives P(room type | goal); goals
+/// are searched by descending largest probability (ties, and reasoners without probabilities, in
+/// the request's order). A goal sure of its room is found in few units, and every view of its
+/// search looks for the others too; a vague one (something to eat) is left to a search that has
+/// already covered ground. One call per goal, not charged to the search.
+pub fn order_goals(
+    goals: &[Target],
+    reasoner: &dyn Reasoner,
+    config: &SearchConfig,
+) -> Vec<Target> {
+    if goals.len() < 2 {
+        return goals.to_vec();
+    }
+    let rooms: Vec<(String, String)> =
+        config.room_types.iter().map(|t| (t.clone(), t.clone())).collect();
+    let sure: Vec<f64> = goals
+        .iter()
+        .map(|g| {
+            reasoner
+                .sort_rooms(&g.concept, &rooms)
+                .ok()
+                .and_then(|d| d.probabilities().and_then(|p| p.first().copied()))
+                .unwrap_or(0.0)
+        })
+        .collect();
+    let mut idx: Vec<usize> = (0..goals.len()).collect();
+    idx.sort_by(|&a, &b| sure[b].total_cmp(&sure[a]).then(a.cmp(&b)));
+    idx.into_iter().map(|i| goals[i].clone()).collect()
+}
+
 pub use account::account;
 pub use config::{UnknownStrategy, CHARGED_REASONING_S, DEFAULT_ROOM_TYPES};
+pub use engine::TargetFind;
+pub use godhs_reason::Target;
 pub use labels::{canonical, matches};
-pub use metrics::{field_from, shortest_in_field, shortest_to_target, TimeSplit};
+pub use metrics::{
+    field_from, shortest_in_field, shortest_in_field_by, shortest_to_target, TimeSplit,
+};
 pub use plus::{
     best_order, expected_cost, index, rank_weights, update_after_miss, ARM_PER_VIEW_S, DETOUR,
     EXACT_CANDIDATES, FEATURE_PRIOR, LEFT_OUT_SHARE, MIN_COST_S, ROOM_SHARE, VIEWS,

@@ -190,9 +190,18 @@ pub fn field_from(referee: &Referee, start: Pose2) -> Option<Vec<f64>> {
 
 /// [`shortest_to_target`] on a field made by [`field_from`].
 pub fn shortest_in_field(referee: &Referee, field: &[f64], target: &str) -> Option<f64> {
+    shortest_in_field_by(referee, field, &|label| matches(target, label))
+}
+
+/// [`shortest_in_field`] to the nearest item whose label `is_target` accepts.
+pub fn shortest_in_field_by(
+    referee: &Referee,
+    field: &[f64],
+    is_target: &dyn Fn(&str) -> bool,
+) -> Option<f64> {
     let g = &referee.truth.geometry;
     let mut best: Option<f64> = None;
-    for item in referee.scene.ground_truth().items.iter().filter(|i| matches(target, &i.label)) {
+    for item in referee.scene.ground_truth().items.iter().filter(|i| is_target(&i.label)) {
         let c = g.cell_of(godhs_scene::Point2::new(item.position.x, item.position.y));
         let r = (1.0 / g.resolution_m).ceil() as i32;
         for j in c.1 - r..=c.1 + r {

@@ -153,6 +153,21 @@ pub enum Event {
         carrier: String,
         /// The feature being searched.
         feature: String,
+        /// Which target of a request of several (absent for one target).
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        target: Option<String>,
+    },
+    /// The reasoner was asked whether a candidate find is what was asked for (VerifyFind); a
+    /// rejected find does not end the search.
+    Verify {
+        /// Simulated time, seconds.
+        t_s: f64,
+        /// The target's concept.
+        target: String,
+        /// The label the detector gave.
+        label: String,
+        /// Whether the reasoner confirmed it (its decision is the `decision` event before).
+        accepted: bool,
     },
     /// godhs-plus chose its next look: the numbers it used.
     Belief {
@@ -214,6 +229,7 @@ impl Event {
             | Event::Skip { t_s, .. }
             | Event::View { t_s, .. }
             | Event::Found { t_s, .. }
+            | Event::Verify { t_s, .. }
             | Event::ExhaustivePass { t_s, .. }
             | Event::Route { t_s, .. }
             | Event::Belief { t_s, .. }

@@ -11,10 +11,10 @@ use std::collections::BTreeMap;
 use godhs_bench::{
     explore_in_simulator, git_describe, search_in_simulator_recorded, SimulatedError,
 };
-use godhs_reason::Transcript;
+use godhs_reason::{read_request, Reasoner, Target, Transcript};
 use godhs_record::Recorder;
 use godhs_robot::segment_robot;
-use godhs_search::{account, search_explored, to_jsonl, SearchConfig, Strategy};
+use godhs_search::{account, order_goals, search_goals_observed, to_jsonl, SearchConfig, Strategy};
 
 use crate::sim_cmd::load_source;
 use crate::{input, write_output, SceneSource, SearchReasonerArgs};
@@ -23,9 +23,18 @@ use crate::{input, write_output, SceneSource, SearchReasonerArgs};
 pub(crate) struct SearchArgs {
     #[command(flatten)]
     pub source: SceneSource,
-    /// What to find (a label, for example `orange` or `cell phone`).
-    #[arg(long)]
-    pub target: String,
+    /// What to find, as an exact label (for example `orange` or `cell phone`).
+    #[arg(long, required_unless_present = "request", conflicts_with = "request")]
+    pub target: Option<String>,
+    /// What to find, in words: "the orange", "something to eat", "a mug or a cup", "my keys and
+    /// my wallet". Read by the reasoner (ParseRequest) and said before the search starts; every
+    /// target is searched for in one run, each find verified (VerifyFind).
+    #[arg(long, value_name = "WORDS")]
+    pub request: Option<String>,
+    /// With --request: stop when a part of the request names nothing the vocabulary knows,
+    /// instead of searching for its exact words.
+    #[arg(long, requires = "request")]
+    pub strict: bool,
     /// godhs (Algorithm 1), coverage, random, oracle, flat, or godhs-plus (cost-aware, beyond the
     /// paper).
     #[arg(long, default_value = "godhs")]
@@ -64,9 +73,69 @@ pub(crate) struct SearchArgs {
     pub json: bool,
 }
 
+/// The targets of `--target` or `--request`, and how the request was read (said before the
+/// search starts).
+fn goals_of(a: &SearchArgs, reasoner: &dyn Reasoner) -> Result<(Vec<Target>, Option<String>)> {
+    let Some(request) = &a.request else {
+        let target = a.target.clone().unwrap_or_default();
+        if target.trim().is_empty() {
+            return Err(input(
+                "--target is empty; name the object to find (for example --target orange)".into(),
+            ));
+        }
+        return Ok((vec![Target::exact(&target)], None));
+    };
+    let reading = read_request(request).map_err(|e| input(format!("--request: {e}")))?;
+    let mut said = String::new();
+    if !reading.unknown.is_empty() {
+        let names = reading.unknown.join("\", \"");
+        if a.strict {
+            return Err(input(format!(
+                "--request: \"{names}\" names nothing the vocabulary knows; say it another way, or leave out --strict to search for its exact words"
+            )));
+        }
+        said += &format!(
+            "not in the vocabulary: \"{names}\"; searching for a detection with exactly that label\n"
+        );
+    }
+    let readings = reading.targets.clone();
+    let chosen: Vec<Target> = match reasoner.parse_request(&reading.text, &readings) {
+        Ok(d) => {
+            let keys: Vec<usize> = d.order().iter().filter_map(|k| k.parse().ok()).collect();
+            let mut out: Vec<Target> =
+                keys.iter().filter_map(|&i| readings.get(i).cloned()).collect();
+            if out.is_empty() {
+                said += "the reasoner chose none of the readings: all are searched for\n";
+                out = readings.clone();
+            }
+            out
+        }
+        Err(e) => {
+            said += &format!(
+                "the reasoner could not read the request ({e}): the embedded reading stands\n"
+            );
+            readings.clone()
+        }
+    };
+    if chosen.is_empty() {
+        return Err(input(format!("--request: \"{}\" names no object", reading.text)));
+    }
+    let cfg = SearchConfig::default();
+    let ordered = order_goals(&chosen, reasoner, &cfg);
+    said += &format!("request \"{}\" read as:\n", reading.text);
+    for (k, t) in ordered.iter().enumerate() {
+        let via = if t.via == "exact" { String::new() } else { format!(" [{}]", t.via) };
+        said += &format!("  {}. {}{via}\n", k + 1, t.describe());
+    }
+    if ordered.len() > 1 {
+        said += "  searched in this order: the target the reasoner places most surely first; every view looks for all\n";
+    }
+    Ok((ordered, Some(said)))
+}
+
 pub(crate) fn run(a: &SearchArgs) -> Result<ExitCode> {
     let strategy = Strategy::parse(&a.strategy).map_err(|e| input(format!("--strategy: {e}")))?;
-    if a.target.trim().is_empty() {
+    if a.target.as_deref().is_some_and(|t| t.trim().is_empty()) {
         return Err(input(
             "--target is empty; name the object to find (for example --target orange)".into(),
         ));
@@ -76,13 +145,23 @@ pub(crate) fn run(a: &SearchArgs) -> Result<ExitCode> {
     }
     let transcript = Arc::new(Transcript::default());
     let (reasoner, _, reasoning_s) = a.reasoner.build(Some(transcript))?;
+    let (goals, said) = goals_of(a, reasoner.as_ref())?;
+    if let Some(said) = &said {
+        if a.json {
+            eprint!("{said}");
+        } else {
+            print!("{said}");
+        }
+    }
+    let named: Vec<&str> = goals.iter().map(|g| g.concept.as_str()).collect();
     let scene = load_source(&a.source)?;
     // The recording's file is created before the search, so a bad path costs nothing.
     let recorder = match &a.record {
         Some(path) => {
             let meta: BTreeMap<String, String> = [
                 ("scene", a.source.scene.display().to_string()),
-                ("target", a.target.clone()),
+                ("target", named.join(" | ")),
+                ("request", a.request.clone().unwrap_or_default()),
                 ("strategy", strategy.as_str().to_owned()),
                 ("reasoner", reasoner.name().to_owned()),
                 ("seed", a.seed.to_string()),
@@ -106,6 +185,7 @@ pub(crate) fn run(a: &SearchArgs) -> Result<ExitCode> {
         reasoning_s_per_call: reasoning_s,
         max_time_s: a.max_time_s,
         max_reasoner_calls: a.max_calls,
+        verify_finds: a.request.is_some(),
         ..SearchConfig::default()
     };
     let start_error = |e: &dyn std::fmt::Display| {
@@ -116,7 +196,7 @@ pub(crate) fn run(a: &SearchArgs) -> Result<ExitCode> {
     };
     let (report, explored, recorded) = match &recorder {
         Some(rec) => {
-            match search_in_simulator_recorded(scene, reasoner.as_ref(), &a.target, &cfg, rec) {
+            match search_in_simulator_recorded(scene, reasoner.as_ref(), &goals, &cfg, rec) {
                 Ok(r) => (r.report, r.explored, Some(r.written)),
                 Err(SimulatedError::Sim(e)) => return Err(start_error(&e)),
                 Err(SimulatedError::Search(e)) => return Err(input(e.to_string())),
@@ -124,8 +204,10 @@ pub(crate) fn run(a: &SearchArgs) -> Result<ExitCode> {
         }
         None => {
             let explored = explore_in_simulator(scene, cfg.seed).map_err(|e| start_error(&e))?;
-            let report = search_explored(&explored, reasoner.as_ref(), &a.target, &cfg)
-                .map_err(|e| input(e.to_string()))?;
+            let mut robot = explored.robot.clone();
+            let report =
+                search_goals_observed(&mut robot, &explored, reasoner.as_ref(), &goals, &cfg, None)
+                    .map_err(|e| input(e.to_string()))?;
             (report, explored, None)
         }
     };
@@ -139,7 +221,22 @@ pub(crate) fn run(a: &SearchArgs) -> Result<ExitCode> {
     if a.json {
         write_output(None, &format!("{:#}\n", serde_json::to_value(&report)?))?;
     } else {
-        write_output(None, &account(&report))?;
+        let mut text = account(&report);
+        if report.finds.len() > 1 {
+            text += "per target:\n";
+            for f in &report.finds {
+                match (&f.found, f.t_s, f.units) {
+                    (Some(l), Some(t), Some(u)) => {
+                        text += &format!(
+                            "  {}: found {l} at {t:.1} s, {u} units searched by then\n",
+                            f.target
+                        )
+                    }
+                    _ => text += &format!("  {}: not found\n", f.target),
+                }
+            }
+        }
+        write_output(None, &text)?;
     }
     match recorded {
         Some(Err(e)) => Err(anyhow::anyhow!(e)),

@@ -81,16 +81,18 @@ mod queries;
 mod random;
 mod strategy;
 mod tally;
-use crate::labels::matches;
 use crate::metrics::{Metrics, Outcome};
 use crate::trace::{r6, DecisionRecord, Event};
+use godhs_reason::Target;
 use tally::compute;
 
 /// What a search produced.
 #[derive(Debug, Clone, serde::Serialize)]
 pub struct SearchReport {
-    /// The target as given.
+    /// The target as given (several: their concepts joined by ` | `).
     pub target: String,
+    /// Each target's find, in search order (one entry for one target).
+    pub finds: Vec<TargetFind>,
     /// The strategy.
     pub strategy: Strategy,
     /// The reasoner's name.
@@ -102,6 +104,19 @@ pub struct SearchReport {
     /// The trace.
     #[serde(skip)]
     pub trace: Vec<Event>,
+}
+
+/// One target's part of a search.
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct TargetFind {
+    /// The target's concept.
+    pub target: String,
+    /// The label found, if it was.
+    pub found: Option<String>,
+    /// Simulated search time at the find, seconds.
+    pub t_s: Option<f64>,
+    /// Units searched by then.
+    pub units: Option<usize>,
 }
 
 /// A target sighting: the detector's label and the position.
@@ -127,7 +142,14 @@ pub(crate) struct Engine<'a> {
     reasoner: &'a dyn Reasoner,
     planner: Planner,
     cfg: SearchConfig,
+    /// The current goal's concept, given to the queries.
     target: String,
+    /// Every target of the request, in the order they are searched for.
+    goals: Vec<Target>,
+    /// The goal searched for now.
+    goal: usize,
+    /// Each goal's verified find, when made: (label, position, carrier, feature).
+    finds: Vec<Option<(String, [f64; 3], String, Feature)>>,
     seg: Segmentation,
     room_types: Vec<String>,
     known: Vec<Known>,
@@ -149,6 +171,8 @@ pub(crate) struct Engine<'a> {
     scans: BTreeMap<String, Option<CarrierObservation>>,
     searched_units: BTreeSet<(String, Feature)>,
     found: Option<(String, [f64; 3], String, Feature)>,
+    /// Each goal's find time and units searched by then.
+    found_at: Vec<Option<(f64, usize)>>,
     stopped: Option<String>,
     /// The robot's fault that stopped the search, if one did.
     faulted: Option<String>,
@@ -180,11 +204,12 @@ pub(crate) fn run<'a>(
     referee: &'a Referee,
     exploration: (f64, f64, f64, u64),
     reasoner: &'a dyn Reasoner,
-    target: &str,
+    goals: &[Target],
     cfg: &SearchConfig,
     plan_cache: Option<Arc<PlanCache>>,
     observer: Option<&'a mut (dyn SearchObserver + 'a)>,
 ) -> SearchReport {
+    let goals: Vec<Target> = goals.to_vec();
     let mut planner =
         Planner::for_arm(&robot.spec(), robot.panda(), robot.arm_collision(), cfg.plan);
     if let Some(c) = plan_cache {
@@ -229,7 +254,10 @@ pub(crate) fn run<'a>(
         reasoner,
         planner,
         cfg: cfg.clone(),
-        target: target.trim().to_owned(),
+        target: goals.first().map(|g| g.concept.trim().to_owned()).unwrap_or_default(),
+        finds: vec![None; goals.len()],
+        goals,
+        goal: 0,
         seg,
         known,
         trace: Vec::new(),
@@ -246,6 +274,7 @@ pub(crate) fn run<'a>(
         scans: BTreeMap::new(),
         searched_units: BTreeSet::new(),
         found: None,
+        found_at: Vec::new(),
         stopped: None,
         faulted: None,
         t0,
@@ -265,11 +294,13 @@ pub(crate) fn run<'a>(
         last_probs: BTreeMap::new(),
         approaches: BTreeMap::new(),
     };
+    e.found_at = vec![None; e.goals.len()];
     e.trail0 = e.robot.trail().len();
     e.world_trail = e.trail0;
+    let named: Vec<String> = e.goals.iter().map(|g| g.concept.trim().to_owned()).collect();
     e.push(Event::Start {
         t_s: 0.0,
-        target: e.target.clone(),
+        target: named.join(" | "),
         strategy: cfg.strategy.as_str().to_owned(),
         reasoner: reasoner.name().to_owned(),
         seed: cfg.seed,
@@ -283,16 +314,46 @@ pub(crate) fn run<'a>(
         rooms: e.seg.rooms.len(),
         carriers: e.known.len(),
     });
-    strategy::of(cfg.strategy).search(&mut e);
-    if !e.done() && cfg.exhaustive_fallback {
-        e.exhaustive();
+    // One goal after the other, in the order given; each view is checked for every goal not yet
+    // found, so a goal seen while searching for another is found then, and units searched for
+    // one goal are not searched again for the next (they were looked at for all).
+    loop {
+        strategy::of(cfg.strategy).search(&mut e);
+        if !e.done() && cfg.exhaustive_fallback {
+            e.exhaustive();
+        }
+        if e.stopped.is_some() {
+            break;
+        }
+        let Some(next) = (0..e.goals.len()).find(|&g| e.finds[g].is_none()) else { break };
+        if next == e.goal {
+            break; // its search ran to the end without a find
+        }
+        e.goal = next;
+        e.target = e.goals[next].concept.trim().to_owned();
+        e.found = None;
+    }
+    // The tally reports on the whole run: found when every goal is, else on the first goal
+    // missing.
+    if let Some(missing) = (0..e.goals.len()).find(|&g| e.finds[g].is_none()) {
+        e.goal = missing;
+        e.target = e.goals[missing].concept.trim().to_owned();
+        e.found = None;
     }
     let (outcome, metrics) = compute(&e);
     let route = route_points(&e.robot.trail()[e.trail0.min(e.robot.trail().len())..]);
     e.push(Event::Route { t_s: e.now(), points: route });
     e.push(Event::End { t_s: r6(e.robot.time_s() - e.t0), outcome: outcome.name().to_owned() });
     SearchReport {
-        target: e.target.clone(),
+        target: named.join(" | "),
+        finds: (0..e.goals.len())
+            .map(|g| TargetFind {
+                target: e.goals[g].concept.clone(),
+                found: e.finds[g].as_ref().map(|f| f.0.clone()),
+                t_s: e.found_at[g].map(|x| x.0),
+                units: e.found_at[g].map(|x| x.1),
+            })
+            .collect(),
         strategy: cfg.strategy,
         reasoner: reasoner.name().to_owned(),
         outcome,
@@ -686,8 +747,12 @@ impl Engine<'_> {
                 s.views.iter().map(|v| (v.ee.position(), b)).collect()
             })
             .collect();
-        let target = self.target.clone();
-        let mut seen: Vec<((usize, usize), usize, Option<Sighting>)> = Vec::new();
+        let pending: Vec<(usize, Target)> = (0..self.goals.len())
+            .filter(|&g| self.finds[g].is_none())
+            .map(|g| (g, self.goals[g].clone()))
+            .collect();
+        let current = self.goal;
+        let mut seen: Vec<((usize, usize), usize, Vec<(usize, Sighting)>)> = Vec::new();
         let mut discovered: Vec<(String, String, [f64; 3])> = Vec::new();
         let mut look_ends: Vec<f64> = Vec::new();
         let mut dropped = 0usize;
@@ -712,17 +777,22 @@ impl Engine<'_> {
                     ok
                 })
                 .collect();
-            let hit = dets
+            // Every pending goal's first match in the view (a candidate find, verified below).
+            let hits: Vec<(usize, Sighting)> = pending
                 .iter()
-                .find(|d| d.kind == DetectionKind::Item && matches(&target, &d.label))
-                .map(|d| (d.label.clone(), d.position));
+                .filter_map(|(g, goal)| {
+                    dets.iter()
+                        .find(|d| d.kind == DetectionKind::Item && goal.matches(&d.label))
+                        .map(|d| (*g, (d.label.clone(), d.position)))
+                })
+                .collect();
             for d in dets.iter().filter(|d| d.kind == DetectionKind::Carrier) {
                 if let Some(t) = &d.track {
                     discovered.push((t.clone(), d.label.clone(), d.position));
                 }
             }
-            let found = hit.is_some();
-            seen.push((at, dets.len(), hit));
+            let found = hits.iter().any(|(g, _)| *g == current);
+            seen.push((at, dets.len(), hits));
             found
         });
         self.wall_looking += looking.elapsed();
@@ -740,7 +810,8 @@ impl Engine<'_> {
         let reasoning = self.calls as f64 * self.cfg.reasoning_s_per_call;
         let look_times: Vec<f64> = look_ends.iter().map(|t| r6(t - self.t0 + reasoning)).collect();
         let now = self.now();
-        for (k, ((si, vi), n, hit)) in seen.iter().enumerate() {
+        let several = self.goals.len() > 1;
+        for (k, ((si, vi), n, hits)) in seen.iter().enumerate() {
             let (cam, base) =
                 cams.get(*si).and_then(|v| v.get(*vi)).copied().unwrap_or(([0.0; 3], [0.0; 3]));
             if let Some(last) = self.last_cam {
@@ -756,17 +827,27 @@ impl Engine<'_> {
                 camera: [r6(cam[0]), r6(cam[1]), r6(cam[2])],
                 base: [r6(base[0]), r6(base[1]), r6(base[2])],
                 detections: *n,
-                target_seen: hit.is_some(),
+                target_seen: hits.iter().any(|(g, _)| *g == current),
             });
-            if let Some((label, pos)) = hit {
+            for (g, (label, pos)) in hits {
+                if self.finds[*g].is_some() || !self.verified(*g, label) {
+                    continue;
+                }
+                // A verified find is made when its verification is (after the feature's views).
+                let t_s = if self.cfg.verify_finds { self.now() } else { t_s };
                 self.push(Event::Found {
                     t_s,
                     label: label.clone(),
                     position: [r6(pos[0]), r6(pos[1]), r6(pos[2])],
                     carrier: track.to_owned(),
                     feature: feature.to_string(),
+                    target: several.then(|| self.goals[*g].concept.clone()),
                 });
-                self.found = Some((label.clone(), *pos, track.to_owned(), feature));
+                self.finds[*g] = Some((label.clone(), *pos, track.to_owned(), feature));
+                self.found_at[*g] = Some((t_s, self.searched_units.len()));
+            }
+            if let Some(f) = self.finds[current].clone() {
+                self.found = Some(f);
                 return true;
             }
         }
@@ -792,6 +873,24 @@ impl Engine<'_> {
             });
         }
         self.done()
+    }
+
+    /// Whether a candidate find of goal `g` labelled `label` stands: without
+    /// [`SearchConfig::verify_finds`] it does; with it, the reasoner's VerifyFind says (a failed
+    /// call confirms: the label matched the target's, and a search must not stall on a
+    /// faulty reasoner). Recorded as a `verify` event.
+    fn verified(&mut self, g: usize, label: &str) -> bool {
+        if !self.cfg.verify_finds {
+            return true;
+        }
+        let concept = self.goals[g].concept.clone();
+        let options = ["yes".to_owned(), "no".to_owned()];
+        let answer = self
+            .ask("verify_find", label, &options, true, false, |r| r.verify_find(&concept, label));
+        let accepted = answer.first().is_none_or(|a| a == "yes");
+        let t_s = self.now();
+        self.push(Event::Verify { t_s, target: concept, label: label.to_owned(), accepted });
+        accepted
     }
 
     /// Carriers first detected during inspection views join the known list.

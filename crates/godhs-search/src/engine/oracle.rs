@@ -6,7 +6,6 @@ use godhs_scene::Feature;
 
 use super::strategy::SearchStrategy;
 use super::Engine;
-use crate::labels::matches;
 
 /// The strategy (see the module docs).
 pub(super) struct Oracle;
@@ -25,7 +24,7 @@ impl Engine<'_> {
             .ground_truth()
             .items
             .iter()
-            .filter(|i| matches(&self.target, &i.label))
+            .filter(|i| self.goals[self.goal].matches(&i.label))
             .filter_map(|i| Some((referee.track_of(i.carrier.as_str())?, i.feature)))
             .collect();
         let field = self.field_here();

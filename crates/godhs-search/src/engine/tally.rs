@@ -1,8 +1,7 @@
 //! The metrics of a finished search (R_r, R_c, R_i, OSR, SPL, the time split), from the
 //! engine's record of what it searched, the robot's log, and the referee's ground truth.
 
-use crate::labels::matches;
-use crate::metrics::{shortest_to_target, Metrics, Outcome, TimeSplit};
+use crate::metrics::{field_from, shortest_in_field_by, Metrics, Outcome, TimeSplit};
 
 use super::Engine;
 
@@ -22,7 +21,8 @@ pub(super) fn compute(e: &Engine<'_>) -> (Outcome, Metrics) {
         .map(|c| c.room.to_string())
         .collect();
     let units_total: usize = layout.carriers.iter().map(|c| c.features.iter().count()).sum();
-    let success = e.found.is_some();
+    // Found when every goal is (the engine leaves `found` unset while one is missing).
+    let success = e.found.is_some() && e.finds.iter().all(Option::is_some);
     let frac =
         |n: usize, d: usize| if success { (n as f64 / d.max(1) as f64).min(1.0) } else { 1.0 };
     let r_r = frac(searched_rooms.len(), layout.rooms.len());
@@ -50,12 +50,16 @@ pub(super) fn compute(e: &Engine<'_>) -> (Outcome, Metrics) {
         + time.scanning_s
         + time.reasoning_s;
     let base_path_m = e.robot.base_path_m() - e.base0;
-    let shortest_m = shortest_to_target(e.referee, e.start, &e.target);
+    let goal = &e.goals[e.goal];
+    // The SPL's shortest path is to one target's nearest instance; a path through several
+    // (a travelling-salesman tour) is not computed, so several goals have no SPL.
+    let shortest_m = field_from(e.referee, e.start)
+        .and_then(|f| shortest_in_field_by(e.referee, &f, &|l| goal.matches(l)));
     let spl = match (success, shortest_m) {
-        (true, Some(l)) => l / base_path_m.max(l).max(1e-9),
+        (true, Some(l)) if e.goals.len() == 1 => l / base_path_m.max(l).max(1e-9),
         _ => 0.0,
     };
-    let present = truth.items.iter().any(|i| matches(&e.target, &i.label));
+    let present = truth.items.iter().any(|i| goal.matches(&i.label));
     let outcome = match (&e.found, &e.stopped) {
         (Some((label, pos, carrier, feature)), _) => Outcome::Found {
             label: label.clone(),
