@@ -487,8 +487,9 @@ if os.path.exists(data_noun) and not NO_WORDNET:
     # Categories (requests in words: "some fruit", "tableware"): every household synset (below
     # an artifact, a food or a plant part, not one of the most general, CAT_STOP) that lies within
     # CAT_STEPS hypernyms above at least CAT_MIN annotated objects is a category whose members are
-    # those objects. An object counts through its senses among the SENSE_RANK most frequent that
-    # are household ones (a computer mouse, not the animal), or its first sense. A lemma names the
+    # those objects. An object counts through its most frequent sense among the SENSE_RANK most
+    # frequent that is a household one (a computer mouse, not the animal; a pen for writing, not
+    # a pig's), or its first sense. A lemma names the
     # category of its most frequent such sense among its SENSE_RANK most frequent; an annotated
     # object that is itself a category ("cup": teacup, mug) lists itself first.
     CAT_STEPS, CAT_MIN = 8, 2
@@ -503,7 +504,7 @@ if os.path.exists(data_noun) and not NO_WORDNET:
     for o in room_of:
         if o not in recep_of:
             continue
-        offs = [s for s in senses.get(o, [])[:SENSE_RANK] if household(s)]
+        offs = [s for s in senses.get(o, [])[:SENSE_RANK] if household(s)][:1]
         offs = offs or senses.get(o, [])[:1]
         for off in offs:
             cat_members[off].add(o)

@@ -18,6 +18,14 @@
 //!    (seed [`house_seed`]) and each search starts from a clone of it, with the episode's seed
 //!    ([`Episode::seed`]) for the Random strategy.
 //!
+//! `--targets` chooses what an episode asks for ([`TargetsKind`]): one label (the above), a
+//! *category* (for each eligible type, the smallest WordNet category above it with
+//! [`CATEGORY_SIZE`] members, [`godhs_reason::categories_above`]; the house's distinct
+//! categories sorted, shuffled the same way and the first `K` taken; any member found ends the
+//! episode), or a *pair* (the shuffled eligible types taken two at a time, `K` pairs; the
+//! episode ends when both are found, searched for in one run in [`godhs_search::order_goals`]'s
+//! order). Every strategy runs the same episodes and stops the same way.
+//!
 //! The chosen episodes are written to `targets.jsonl` ([`Episode`] per line); `godhs bench
 //! search --episodes targets.jsonl` reruns exactly those.
 
@@ -118,12 +126,108 @@ pub struct Episode {
     pub name: String,
     /// True rooms in the house.
     pub rooms: usize,
-    /// The target type, as labelled in the scene.
+    /// The target type, as labelled in the scene (a category: its term; a pair: both labels
+    /// joined by [`PAIR_SEPARATOR`]).
     pub target: String,
+    /// What the episode asks for (absent: one label).
+    #[serde(default, skip_serializing_if = "TargetsKind::is_label")]
+    pub kind: TargetsKind,
     /// Seed of the Random strategy in this episode.
     pub seed: u64,
     /// Start pose: x, y (metres), yaw (radians).
     pub start: [f64; 3],
+}
+
+/// What an episode asks for.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum TargetsKind {
+    /// One item type, by its label (the paper's protocol).
+    #[default]
+    Label,
+    /// A WordNet category above an item type present ("fruit").
+    Category,
+    /// Two item types, both to be found.
+    Pairs,
+}
+
+impl TargetsKind {
+    /// Parses `label`, `category` or `pairs`.
+    pub fn parse(s: &str) -> Option<TargetsKind> {
+        match s {
+            "label" => Some(TargetsKind::Label),
+            "category" => Some(TargetsKind::Category),
+            "pairs" => Some(TargetsKind::Pairs),
+            _ => None,
+        }
+    }
+
+    /// Whether it is the one-label default (left out of written records).
+    pub fn is_label(&self) -> bool {
+        *self == TargetsKind::Label
+    }
+}
+
+/// The sizes of category a category episode may ask for: at least 3 members (a category, not a
+/// synonym) and at most 40 (something a person asks for: fruit has 24, tableware 29; not
+/// "container" with 111). Ours, not fitted.
+pub const CATEGORY_SIZE: std::ops::RangeInclusive<usize> = 3..=40;
+
+/// The separator of a pair's two labels in [`Episode::target`].
+pub const PAIR_SEPARATOR: &str = " | ";
+
+impl Episode {
+    /// The goals of the episode's search: the label, the category, or the pair's two labels.
+    pub fn goals(&self) -> Vec<godhs_reason::Target> {
+        match self.kind {
+            TargetsKind::Label => vec![godhs_reason::Target::exact(&self.target)],
+            TargetsKind::Category => vec![godhs_reason::category_target(&self.target)
+                .unwrap_or_else(|| godhs_reason::Target::exact(&self.target))],
+            TargetsKind::Pairs => {
+                self.target.split(PAIR_SEPARATOR).map(godhs_reason::Target::exact).collect()
+            }
+        }
+    }
+}
+
+/// The protocol's targets of `kind` for house number `house_no` (module docs).
+pub fn pick_targets_of(
+    kind: TargetsKind,
+    referee: &Referee,
+    start: Pose2,
+    k: usize,
+    seed: u64,
+    house_no: usize,
+) -> Vec<String> {
+    let mut rng = ChaCha8Rng::seed_from_u64(mix(seed ^ 0x7461_7267, house_no as u64));
+    let mut eligible = eligible_targets(referee, start);
+    match kind {
+        TargetsKind::Label => pick_targets(referee, start, k, seed, house_no),
+        TargetsKind::Category => {
+            let mut cats: Vec<String> = eligible
+                .iter()
+                .filter_map(|l| {
+                    godhs_reason::categories_above(l)
+                        .into_iter()
+                        .find(|(_, n)| CATEGORY_SIZE.contains(n))
+                        .map(|(c, _)| c)
+                })
+                .collect();
+            cats.sort();
+            cats.dedup();
+            cats.shuffle(&mut rng);
+            cats.truncate(k);
+            cats
+        }
+        TargetsKind::Pairs => {
+            eligible.shuffle(&mut rng);
+            eligible
+                .chunks_exact(2)
+                .take(k)
+                .map(|p| format!("{}{PAIR_SEPARATOR}{}", p[0], p[1]))
+                .collect()
+        }
+    }
 }
 
 /// SplitMix64: a well-mixed seed from the run seed and a number.

@@ -37,8 +37,8 @@ pub use compare::{
     MetricDiff, Run, StrategyDiff, EQUAL_WITHIN, METRICS,
 };
 pub use episodes::{
-    eligible_targets, house_seed, is_fixture, mix, pick_targets, read_episodes, Episode, HouseRef,
-    FIXTURES,
+    eligible_targets, house_seed, is_fixture, mix, pick_targets, pick_targets_of, read_episodes,
+    Episode, HouseRef, TargetsKind, CATEGORY_SIZE, FIXTURES, PAIR_SEPARATOR,
 };
 pub use error::BenchError;
 pub use picture::svg_to_png;

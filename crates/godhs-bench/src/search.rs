@@ -15,12 +15,14 @@ use godhs_plan::Planner;
 use godhs_reason::Reasoner;
 use godhs_record::Recorder;
 use godhs_scene::{AssetDatabase, Pose2};
-use godhs_search::{explore_robot, search_explored, Metrics, Outcome, SearchConfig, Strategy};
+use godhs_search::{
+    explore_robot, search_goals_observed, Metrics, Outcome, SearchConfig, Strategy,
+};
 use godhs_sim::{SimConfig, Simulator};
 use rayon::prelude::*;
 use serde::{Deserialize, Deserializer, Serialize};
 
-use crate::episodes::{house_seed, mix, pick_targets, Episode, HouseRef};
+use crate::episodes::{house_seed, mix, pick_targets_of, Episode, HouseRef};
 use crate::simulated::search_explored_recorded;
 use crate::visibility::{visibility, Visibility, VisibilityConfig};
 
@@ -51,6 +53,9 @@ pub struct Provenance {
     pub reasoning_s_per_call: f64,
     /// Targets per house.
     pub targets_per_house: usize,
+    /// What each episode asks for (absent: one label).
+    #[serde(default, skip_serializing_if = "crate::episodes::TargetsKind::is_label")]
+    pub targets_kind: crate::episodes::TargetsKind,
     /// GODHS's dynamic updates (false: the paper's static order, `--no-dynamic`).
     pub dynamic: bool,
     /// GODHS searches what ClassifyCarrier left out before leaving a likely room (false:
@@ -102,6 +107,7 @@ impl Provenance {
             max_wall_s: cfg.max_wall_s.unwrap_or(f64::INFINITY),
             reasoning_s_per_call: cfg.reasoning_s_per_call,
             targets_per_house: k,
+            targets_kind: crate::episodes::TargetsKind::Label,
             dynamic: cfg.dynamic,
             leftovers: cfg.leftovers,
             shard: None,
@@ -152,6 +158,8 @@ pub struct RunOptions {
     pub strategies: Vec<Strategy>,
     /// Targets per house.
     pub targets_per_house: usize,
+    /// What each episode asks for.
+    pub targets_kind: crate::episodes::TargetsKind,
     /// The run seed.
     pub seed: u64,
     /// The search settings every episode starts from (strategy and seed are set per episode).
@@ -229,6 +237,7 @@ fn failed_house(job: &HouseJob, opts: &RunOptions, why: &str, send: &mut dyn FnM
             name: String::new(),
             rooms: 0,
             target: String::new(),
+            kind: opts.targets_kind,
             seed: 0,
             start: [0.0; 3],
         };
@@ -276,21 +285,29 @@ pub fn run_house(
     let spec = sim.config().spec();
     let episodes: Vec<Episode> = match &job.given {
         Some(list) => list.clone(),
-        None => pick_targets(&referee, start, opts.targets_per_house, opts.seed, job.house_no)
-            .into_iter()
-            .enumerate()
-            .map(|(k, target)| Episode {
-                episode: job.first_episode + k,
-                house_no: job.house_no,
-                explore_seed: seed,
-                house: job.house.clone(),
-                name: name.clone(),
-                rooms,
-                target,
-                seed: mix(opts.seed, (job.first_episode + k) as u64),
-                start: [start.x, start.y, start.yaw_rad],
-            })
-            .collect(),
+        None => pick_targets_of(
+            opts.targets_kind,
+            &referee,
+            start,
+            opts.targets_per_house,
+            opts.seed,
+            job.house_no,
+        )
+        .into_iter()
+        .enumerate()
+        .map(|(k, target)| Episode {
+            episode: job.first_episode + k,
+            house_no: job.house_no,
+            explore_seed: seed,
+            house: job.house.clone(),
+            name: name.clone(),
+            rooms,
+            target,
+            kind: opts.targets_kind,
+            seed: mix(opts.seed, (job.first_episode + k) as u64),
+            start: [start.x, start.y, start.yaw_rad],
+        })
+        .collect(),
     };
     let t = Instant::now();
     let explored = match catch_unwind(AssertUnwindSafe(|| explore_robot(sim, referee, seed))) {
@@ -306,8 +323,9 @@ pub fn run_house(
     let bound_planner =
         opts.visibility.as_ref().and_then(|_| Planner::new(&spec, opts.search.plan).ok());
     for ep in &episodes {
+        // The bound is computed for one label; a category or a pair has none.
         let verdict = match (&opts.visibility, &bound_planner) {
-            (Some(vc), Some(planner)) => {
+            (Some(vc), Some(planner)) if ep.kind == crate::episodes::TargetsKind::Label => {
                 let from = Pose2::new(ep.start[0], ep.start[1], ep.start[2]);
                 catch_unwind(AssertUnwindSafe(|| {
                     visibility(&explored.referee, from, planner, &spec.camera, &ep.target, vc)
@@ -317,7 +335,11 @@ pub fn run_house(
             _ => None,
         };
         for &strategy in &opts.strategies {
-            let cfg = SearchConfig { strategy, seed: ep.seed, ..opts.search.clone() };
+            // Finds of a category or a pair are verified, for every strategy alike.
+            let verify_finds = opts.search.verify_finds || !ep.kind.is_label();
+            let cfg = SearchConfig { strategy, seed: ep.seed, verify_finds, ..opts.search.clone() };
+            // Several goals are searched for in the reasoner's order, the same for every strategy.
+            let goals = godhs_search::order_goals(&ep.goals(), reasoner, &cfg);
             let recorder =
                 opts.record.as_ref().filter(|r| r.strategies.contains(&strategy)).and_then(|r| {
                     let mut meta = r.metadata.clone();
@@ -336,15 +358,13 @@ pub fn run_house(
                 });
             let t = Instant::now();
             let result = catch_unwind(AssertUnwindSafe(|| match &recorder {
-                Some(rec) => search_explored_recorded(
-                    &explored,
-                    reasoner,
-                    &[godhs_reason::Target::exact(&ep.target)],
-                    &cfg,
-                    rec,
-                )
-                .map(|(report, written)| (report, written.err())),
-                None => search_explored(&explored, reasoner, &ep.target, &cfg).map(|r| (r, None)),
+                Some(rec) => search_explored_recorded(&explored, reasoner, &goals, &cfg, rec)
+                    .map(|(report, written)| (report, written.err())),
+                None => {
+                    let mut robot = explored.robot.clone();
+                    search_goals_observed(&mut robot, &explored, reasoner, &goals, &cfg, None)
+                        .map(|r| (r, None))
+                }
             }));
             let wall_ms = t.elapsed().as_secs_f64() * 1e3;
             let mut rec = Record {

@@ -26,6 +26,7 @@ fn opts(strategies: &[Strategy], k: usize) -> RunOptions {
     RunOptions {
         strategies: strategies.to_vec(),
         targets_per_house: k,
+        targets_kind: godhs_bench::TargetsKind::Label,
         seed: 0,
         search: SearchConfig::default(),
         record: None,
@@ -359,4 +360,31 @@ fn the_visibility_bound_sees_a_cup_on_a_table_but_not_a_book_on_a_tall_wardrobe(
 
     // The same inputs, the same verdict.
     assert_eq!(bound("cup"), cup);
+}
+
+/// Category and pair episodes: every strategy runs the same ones; a category is found by any
+/// member, a pair when both are; the kind is written with the episode and a rerun repeats it.
+#[test]
+fn category_and_pair_episodes_run_for_every_strategy() {
+    for kind in [godhs_bench::TargetsKind::Category, godhs_bench::TargetsKind::Pairs] {
+        let o =
+            RunOptions { targets_kind: kind, ..opts(&[Strategy::Godhs, Strategy::Coverage], 2) };
+        let recs = collect(&[flat_job(0)], &o);
+        assert_eq!(recs.len(), 4, "{kind:?}");
+        for r in &recs {
+            assert_eq!(r.episode.kind, kind);
+            assert!(r.visibility.is_none(), "no visibility bound for {kind:?}");
+            let m = r.metrics.as_ref().unwrap();
+            assert!(m.success, "{kind:?} {} {:?}: {:?}", r.episode.target, r.strategy, r.outcome);
+        }
+        if kind == godhs_bench::TargetsKind::Pairs {
+            assert!(recs.iter().all(|r| r.episode.target.contains(godhs_bench::PAIR_SEPARATOR)));
+        } else {
+            let first = &recs[0].episode.target;
+            assert!(godhs_reason::category_target(first).is_some(), "{first} is a category");
+        }
+        let line = serde_json::to_string(&recs[0].episode).unwrap();
+        let back: godhs_bench::Episode = serde_json::from_str(&line).unwrap();
+        assert_eq!(back, recs[0].episode);
+    }
 }

@@ -648,14 +648,15 @@ impl EmbeddedReasoner {
             }
             // The readings are the embedded reading's own: every one is meant.
             QueryKind::ParseRequest => (vec![1.0 / n as f64; n], false),
-            // A find is the target where its label is one of the target's or below one in
-            // WordNet (`Target::matches` of the concept read again).
+            // A find is the target where its label is the target's own, one of the target's
+            // labels or below one in WordNet (`Target::matches` of the concept read again).
             QueryKind::VerifyFind => {
                 let seen = q.context.first().map(String::as_str).unwrap_or("");
-                let yes = crate::read_request(&q.target)
-                    .ok()
-                    .and_then(|r| r.targets.into_iter().next())
-                    .is_some_and(|t| t.matches(seen));
+                let yes = crate::Target::exact(&q.target).matches(seen)
+                    || crate::read_request(&q.target)
+                        .ok()
+                        .and_then(|r| r.targets.into_iter().next())
+                        .is_some_and(|t| t.matches(seen));
                 let s = q
                     .candidates
                     .iter()

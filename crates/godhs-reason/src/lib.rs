@@ -53,8 +53,9 @@ pub use embedded::EmbeddedReasoner;
 pub use query::{Query, QueryKind};
 pub use reasoner::{Fallback, LlmReasoner, OrderReasoner, ReasonError, Reasoner};
 pub use request::{
-    category_members, read_corpus, read_request, typo_budget, PhrasingResult, Reading,
-    RequestError, Target, MAX_REQUEST_CHARS, MAX_TARGETS, PURPOSES, STOP_WORDS,
+    categories_above, category_members, category_target, read_corpus, read_request, typo_budget,
+    PhrasingResult, Reading, RequestError, Target, MAX_REQUEST_CHARS, MAX_TARGETS, PURPOSES,
+    REQUEST_CORPUS, REQUEST_CORPUS_HELD_OUT, STOP_WORDS,
 };
 pub use setup::SetupError;
 

@@ -188,7 +188,8 @@ pub struct Target {
     pub phrase: String,
     /// The concept, given to the other queries ("key", "fruit", "mug or cup").
     pub concept: String,
-    /// What counts as finding it, plain words, the concept's own first.
+    /// What counts as finding it, plain words, the concept's own first (for a head-noun reading,
+    /// the words as said first).
     pub labels: Vec<String>,
     /// Whether a label is a category (fruit), not one kind of thing.
     pub category: bool,
@@ -555,7 +556,15 @@ pub fn read_request(text: &str) -> Result<Reading, RequestError> {
         let mut labels: Vec<String> = Vec::new();
         let mut category = false;
         let mut concepts: Vec<String> = Vec::new();
-        for (_, term, _) in &alternatives {
+        for (alt, term, via) in &alternatives {
+            // A head noun is a guess (a newton's cradle is no cradle): the words as said count
+            // too.
+            if *via == "head noun" {
+                let said = content_words(alt).join(" ");
+                if !labels.contains(&said) {
+                    labels.push(said);
+                }
+            }
             let (ls, cat) = labels_of(term, v);
             category |= cat;
             if !concepts.contains(term) {
@@ -586,6 +595,44 @@ pub fn read_request(text: &str) -> Result<Reading, RequestError> {
         return Err(RequestError::NoObject(checked));
     }
     Ok(Reading { text: checked, targets, unknown })
+}
+
+/// The target of a category term the vocabulary knows ("fruit"): its members as labels, WordNet
+/// hyponyms matched; `None` for a term that is no category.
+pub fn category_target(term: &str) -> Option<Target> {
+    let v = Vocabulary::get();
+    let (labels, category) = labels_of(term, v);
+    (category && v.categories.contains_key(term)).then(|| Target {
+        phrase: term.to_owned(),
+        concept: term.to_owned(),
+        labels,
+        category: true,
+        via: "category".into(),
+        hyponyms: true,
+        known: true,
+    })
+}
+
+/// The categories above a detector's label (its concept among their members), with their sizes,
+/// smallest first (ties alphabetical): "Apple" is fruit, edible fruit, produce, ...
+pub fn categories_above(label: &str) -> Vec<(String, usize)> {
+    let v = Vocabulary::get();
+    let words = crate::clean::normalize_label(label).unwrap_or_default();
+    let Some((concept, _)) = resolve_exact(&words, v) else { return Vec::new() };
+    let concept = v
+        .hypernym
+        .get(&concept)
+        .filter(|_| !v.concepts.contains(&concept))
+        .cloned()
+        .unwrap_or(concept);
+    let mut out: Vec<(String, usize)> = v
+        .categories
+        .iter()
+        .filter(|(t, m)| **t != concept && m.contains(&concept))
+        .map(|(t, m)| (t.clone(), m.len()))
+        .collect();
+    out.sort_by(|a, b| a.1.cmp(&b.1).then(a.0.cmp(&b.0)));
+    out
 }
 
 /// The concept's members where `concept` is a category the vocabulary knows and has no
@@ -656,6 +703,12 @@ mod tests {
         assert_eq!(r.targets[0].concept, "orange");
     }
 }
+
+/// The corpus the embedded reading was developed on: 85 phrasings (determiners, plurals,
+/// possessives, synonyms, categories, purposes, alternatives, two or three objects, typos).
+pub const REQUEST_CORPUS: &str = include_str!("../tests/data/requests.tsv");
+/// 40 phrasings written after the reading was developed and never used to change it.
+pub const REQUEST_CORPUS_HELD_OUT: &str = include_str!("../tests/data/requests-heldout.tsv");
 
 /// One phrasing of a request corpus and how it was read.
 #[derive(Debug, Clone, PartialEq, serde::Serialize)]

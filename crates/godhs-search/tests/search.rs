@@ -400,3 +400,107 @@ fn a_rooms_chosen_carriers_are_scanned_each_time_nearest_first() {
         }
     }
 }
+
+/// The embedded reasoner, but VerifyFind always says no (a scripted model).
+struct Doubter;
+
+impl godhs_reason::Reasoner for Doubter {
+    fn name(&self) -> &str {
+        "doubter"
+    }
+    fn decide(
+        &self,
+        p: &godhs_reason::Prepared,
+    ) -> Result<godhs_reason::Decision, godhs_reason::ReasonError> {
+        if p.query.kind == godhs_reason::QueryKind::VerifyFind {
+            let no = Scripted::new(vec![Reply::Text(r#"{"order": ["no"]}"#.into())]);
+            return LlmReasoner::new(no, "doubt").decide(p);
+        }
+        EmbeddedReasoner.decide(p)
+    }
+}
+
+fn run_goals(
+    goals: &[godhs_reason::Target],
+    reasoner: &dyn godhs_reason::Reasoner,
+) -> SearchReport {
+    let cfg = SearchConfig { verify_finds: true, ..SearchConfig::default() };
+    let mut robot = flat().robot.clone();
+    godhs_search::search_goals_observed(&mut robot, flat(), reasoner, goals, &cfg, None).unwrap()
+}
+
+fn request(words: &str) -> Vec<godhs_reason::Target> {
+    godhs_reason::read_request(words).unwrap().targets
+}
+
+#[test]
+fn a_request_of_two_finds_both_in_one_run() {
+    let r = run_goals(&request("the orange and a cup"), &EmbeddedReasoner);
+    assert!(r.metrics.success, "{:?}", r.outcome);
+    assert_eq!(r.target, "orange | cup");
+    assert_eq!(r.finds.len(), 2);
+    assert!(r.finds.iter().all(|f| f.found.is_some()), "{:?}", r.finds);
+    let founds: Vec<&godhs_search::Event> =
+        r.trace.iter().filter(|e| matches!(e, godhs_search::Event::Found { .. })).collect();
+    assert_eq!(founds.len(), 2);
+    assert!(founds.iter().all(|e| matches!(e, godhs_search::Event::Found { target: Some(_), .. })));
+    assert!(r.metrics.shortest_m.is_some() && r.metrics.spl == 0.0, "no SPL for several targets");
+    // The same inputs give the same trace.
+    assert_eq!(
+        to_jsonl(&r.trace),
+        to_jsonl(&run_goals(&request("the orange and a cup"), &EmbeddedReasoner).trace)
+    );
+}
+
+#[test]
+fn a_category_is_found_by_any_member_and_each_find_is_verified() {
+    let r = run_goals(&request("some fruit"), &EmbeddedReasoner);
+    assert!(r.metrics.success, "{:?}", r.outcome);
+    let verified: Vec<bool> = r
+        .trace
+        .iter()
+        .filter_map(|e| match e {
+            godhs_search::Event::Verify { accepted, .. } => Some(*accepted),
+            _ => None,
+        })
+        .collect();
+    assert_eq!(verified, [true]);
+    // The exact label finds no "fruit": only the request's reading knows its members.
+    let exact = run_goals(&[godhs_reason::Target::exact("fruit")], &EmbeddedReasoner);
+    assert!(!exact.metrics.success);
+}
+
+#[test]
+fn a_rejected_find_does_not_end_the_search() {
+    let r = run_goals(&request("the orange"), &Doubter);
+    assert!(!r.metrics.success, "{:?}", r.outcome);
+    assert!(r
+        .trace
+        .iter()
+        .any(|e| matches!(e, godhs_search::Event::Verify { accepted: false, .. })));
+    let ok = run_goals(&request("the orange"), &EmbeddedReasoner);
+    assert!(r.metrics.units[0] > ok.metrics.units[0], "it searched on after the rejection");
+}
+
+#[test]
+fn a_request_with_a_missing_part_reports_each_target() {
+    let r = run_goals(&request("the orange and a unicorn"), &EmbeddedReasoner);
+    assert!(!r.metrics.success);
+    assert_eq!(r.outcome.name(), "target_absent", "{:?}", r.outcome);
+    let found: Vec<bool> = r.finds.iter().map(|f| f.found.is_some()).collect();
+    assert_eq!(found, [true, false], "{:?}", r.finds);
+}
+
+/// Two exact labels, the second one the vocabulary reads only by its head noun ("newtons
+/// cradle"): verification confirms an exact match.
+#[test]
+fn a_pair_of_exact_labels_is_found_and_confirmed() {
+    let g =
+        [godhs_reason::Target::exact("magazine"), godhs_reason::Target::exact("newtons cradle")];
+    let r = run_goals(&g, &EmbeddedReasoner);
+    assert!(r.metrics.success, "{:?} {:?}", r.outcome, r.finds);
+    assert!(!r
+        .trace
+        .iter()
+        .any(|e| matches!(e, godhs_search::Event::Verify { accepted: false, .. })));
+}

@@ -156,3 +156,71 @@ pub(crate) fn compare(args: &CompareArgs) -> Result<ExitCode> {
     }
     Ok(ExitCode::SUCCESS)
 }
+
+#[derive(Debug, Args)]
+pub(crate) struct RequestsArgs {
+    /// Corpora to read (`request<TAB>target | target` lines, `#` comments); default: the two
+    /// built in (the development corpus and the held-out one).
+    #[arg(long = "corpus", value_name = "FILE.tsv")]
+    pub corpora: Vec<PathBuf>,
+    /// Times each request is parsed for the timing.
+    #[arg(long, default_value_t = 100)]
+    pub repeat: usize,
+}
+
+/// `godhs bench requests`: the share of each corpus parsed as intended, the misses, and the
+/// parse time per request (the vocabulary's one-off load reported apart).
+pub(crate) fn requests(args: &RequestsArgs) -> Result<ExitCode> {
+    use std::time::Instant;
+    if args.repeat == 0 {
+        return Err(crate::input("--repeat must be at least 1".into()));
+    }
+    let t = Instant::now();
+    let _ = godhs_reason::read_request("orange");
+    let load_ms = t.elapsed().as_secs_f64() * 1e3;
+    let corpora: Vec<(String, String)> = if args.corpora.is_empty() {
+        vec![
+            ("built-in development corpus".into(), godhs_reason::REQUEST_CORPUS.into()),
+            ("built-in held-out corpus".into(), godhs_reason::REQUEST_CORPUS_HELD_OUT.into()),
+        ]
+    } else {
+        args.corpora
+            .iter()
+            .map(|p| {
+                std::fs::read_to_string(p)
+                    .map(|t| (p.display().to_string(), t))
+                    .map_err(|e| crate::input(format!("{}: {e}", p.display())))
+            })
+            .collect::<Result<_, _>>()?
+    };
+    let mut out = format!("vocabulary loaded in {load_ms:.1} ms (once per process)\n");
+    for (name, text) in &corpora {
+        let results =
+            godhs_reason::read_corpus(text).map_err(|e| crate::input(format!("{name}: {e}")))?;
+        let right = results.iter().filter(|r| r.correct()).count();
+        let mut times: Vec<f64> = Vec::new();
+        for r in &results {
+            let t = Instant::now();
+            for _ in 0..args.repeat {
+                let _ = godhs_reason::read_request(&r.request);
+            }
+            times.push(t.elapsed().as_secs_f64() * 1e6 / args.repeat as f64);
+        }
+        times.sort_by(f64::total_cmp);
+        let pct = |q: f64| times[((times.len() - 1) as f64 * q).round() as usize];
+        out += &format!(
+            "{name}: {right} of {} read as intended ({:.1}%); parse time per request median {:.0} us, p90 {:.0} us, max {:.0} us\n",
+            results.len(),
+            100.0 * right as f64 / results.len().max(1) as f64,
+            pct(0.5),
+            pct(0.9),
+            pct(1.0)
+        );
+        for r in results.iter().filter(|r| !r.correct()) {
+            out +=
+                &format!("  miss: {:?} intended {:?}, read {:?}\n", r.request, r.intended, r.read);
+        }
+    }
+    write_output(None, &out)?;
+    Ok(ExitCode::SUCCESS)
+}

@@ -7,7 +7,7 @@ use std::time::Instant;
 
 use anyhow::{Context, Result};
 use clap::Args;
-use godhs_bench::{git_describe, RecordEpisodes, VisibilityConfig};
+use godhs_bench::{git_describe, RecordEpisodes, TargetsKind, VisibilityConfig};
 use godhs_bench::{
     merge_shards, read_episodes, read_run_records, Episode, HouseRef, Shard, Summary,
 };
@@ -36,6 +36,12 @@ pub(crate) struct SearchBenchArgs {
     /// Targets picked per house by the protocol.
     #[arg(long, default_value_t = 5)]
     pub targets_per_house: usize,
+    /// What each episode asks for: `label` (one item type, the paper's protocol), `category`
+    /// (a WordNet category above an item type present: fruit, tableware, ...; any member found
+    /// ends it) or `pairs` (two item types, both to be found in one run). Finds of categories
+    /// and pairs are verified (VerifyFind), for every strategy alike.
+    #[arg(long, default_value = "label", value_name = "KIND")]
+    pub targets: String,
     /// Strategies, comma-separated, in table order (godhs-plus may be added).
     #[arg(long, default_value = "godhs,coverage,random,oracle,flat")]
     pub strategies: String,
@@ -185,6 +191,9 @@ pub(crate) fn run_bench(a: &SearchBenchArgs) -> Result<ExitCode> {
     if a.targets_per_house == 0 {
         return Err(input("--targets-per-house must be at least 1".into()));
     }
+    let Some(targets_kind) = TargetsKind::parse(&a.targets) else {
+        return Err(input(format!("--targets {:?}: choose label, category or pairs", a.targets)));
+    };
     let timeout_ok = a.episode_timeout_s.is_finite() && a.episode_timeout_s > 0.0;
     if !timeout_ok {
         return Err(input("--episode-timeout-s must be positive".into()));
@@ -248,11 +257,13 @@ pub(crate) fn run_bench(a: &SearchBenchArgs) -> Result<ExitCode> {
         max_wall_s: Some(a.episode_timeout_s),
         dynamic: !a.no_dynamic,
         leftovers: !a.no_leftovers,
+        verify_finds: !targets_kind.is_label(),
         ..SearchConfig::default()
     };
     let opts = RunOptions {
         strategies: strategies.clone(),
         targets_per_house: a.targets_per_house,
+        targets_kind,
         seed: a.seed,
         search: base.clone(),
         record: a.record_episodes.as_ref().map(|dir| RecordEpisodes {
@@ -272,6 +283,7 @@ pub(crate) fn run_bench(a: &SearchBenchArgs) -> Result<ExitCode> {
     let mut provenance =
         Provenance::here(a.seed, reasoner.name(), cache, &base, a.targets_per_house);
     provenance.shard = shard.map(|s| s.to_string());
+    provenance.targets_kind = targets_kind;
     let total: usize = jobs
         .iter()
         .map(|j| j.given.as_ref().map_or(a.targets_per_house, Vec::len) * strategies.len())

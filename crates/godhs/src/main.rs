@@ -109,6 +109,9 @@ enum BenchCommand {
     /// Writes the summary tables and report of a `bench search` run again from its
     /// episodes.jsonl (a committed run's, gunzipped, or one summarised by an older binary).
     Summarize(bench_search_cmd::SummarizeArgs),
+    /// Requests in words: the share of a corpus of phrasings the embedded reading parses to the
+    /// intended targets (the two built-in corpora by default), the misses, and the parse time.
+    Requests(bench_cmd::RequestsArgs),
 }
 
 #[derive(Debug, Subcommand)]
@@ -384,6 +387,7 @@ fn run(cli: Cli) -> Result<ExitCode> {
         Command::Bench(BenchCommand::Compare(a)) => bench_cmd::compare(&a),
         Command::Bench(BenchCommand::Merge(a)) => bench_search_cmd::run_merge(&a),
         Command::Bench(BenchCommand::Summarize(a)) => bench_search_cmd::run_summarize(&a),
+        Command::Bench(BenchCommand::Requests(a)) => bench_cmd::requests(&a),
         Command::Render(a) => render_cmd::run(&a),
         Command::Record(RecordCommand::Info(a)) => record_cmd::info(&a),
         Command::Model(ModelCommand::Fetch(a)) => model_cmd::run(&a),

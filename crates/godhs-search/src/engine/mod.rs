@@ -122,6 +122,12 @@ pub struct TargetFind {
 /// A target sighting: the detector's label and the position.
 type Sighting = (String, [f64; 3]);
 
+/// A find: the label, the position, the carrier and the feature searched.
+type Find = (String, [f64; 3], String, Feature);
+
+/// One view's record: (stop, view) indices, detections, and each pending goal's sighting.
+type ViewSeen = ((usize, usize), usize, Vec<(usize, Sighting)>);
+
 /// A carrier the searcher knows of.
 #[derive(Debug, Clone)]
 struct Known {
@@ -149,7 +155,7 @@ pub(crate) struct Engine<'a> {
     /// The goal searched for now.
     goal: usize,
     /// Each goal's verified find, when made: (label, position, carrier, feature).
-    finds: Vec<Option<(String, [f64; 3], String, Feature)>>,
+    finds: Vec<Option<Find>>,
     seg: Segmentation,
     room_types: Vec<String>,
     known: Vec<Known>,
@@ -170,7 +176,7 @@ pub(crate) struct Engine<'a> {
     wall_start: Instant,
     scans: BTreeMap<String, Option<CarrierObservation>>,
     searched_units: BTreeSet<(String, Feature)>,
-    found: Option<(String, [f64; 3], String, Feature)>,
+    found: Option<Find>,
     /// Each goal's find time and units searched by then.
     found_at: Vec<Option<(f64, usize)>>,
     stopped: Option<String>,
@@ -752,7 +758,7 @@ impl Engine<'_> {
             .map(|g| (g, self.goals[g].clone()))
             .collect();
         let current = self.goal;
-        let mut seen: Vec<((usize, usize), usize, Vec<(usize, Sighting)>)> = Vec::new();
+        let mut seen: Vec<ViewSeen> = Vec::new();
         let mut discovered: Vec<(String, String, [f64; 3])> = Vec::new();
         let mut look_ends: Vec<f64> = Vec::new();
         let mut dropped = 0usize;
@@ -791,7 +797,9 @@ impl Engine<'_> {
                     discovered.push((t.clone(), d.label.clone(), d.position));
                 }
             }
-            let found = hits.iter().any(|(g, _)| *g == current);
+            // The views stop at the current goal's find only when no other goal is pending: a
+            // unit left half-viewed would never be looked at again for the others.
+            let found = pending.len() == 1 && hits.iter().any(|(g, _)| *g == current);
             seen.push((at, dets.len(), hits));
             found
         });
@@ -846,10 +854,16 @@ impl Engine<'_> {
                 self.finds[*g] = Some((label.clone(), *pos, track.to_owned(), feature));
                 self.found_at[*g] = Some((t_s, self.searched_units.len()));
             }
-            if let Some(f) = self.finds[current].clone() {
-                self.found = Some(f);
-                return true;
+            // One goal: the views stopped at its find. Several: every view is accounted first.
+            if pending.len() == 1 {
+                if let Some(f) = self.finds[current].clone() {
+                    self.found = Some(f);
+                    return true;
+                }
             }
+        }
+        if let Some(f) = self.finds[current].clone() {
+            self.found = Some(f);
         }
         if let Ok(run) = &result {
             if run.views_dropped > 0 {

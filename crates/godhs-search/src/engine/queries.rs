@@ -14,6 +14,10 @@ impl Engine<'_> {
     pub(super) fn infer_rooms(&mut self) {
         let types: Vec<String> = self.cfg.room_types.clone();
         for r in 0..self.seg.rooms.len() {
+            // Typed for an earlier goal of the same run: the type stands.
+            if !self.room_types[r].is_empty() {
+                continue;
+            }
             let labels: Vec<String> =
                 self.seg.rooms[r].objects.iter().map(|o| o.label.clone()).collect();
             if labels.is_empty() {
