@@ -14,7 +14,7 @@ use serde_json::json;
 
 use crate::write_output;
 
-/// The five queries.
+/// The seven queries: the five of the hierarchy and the request's two.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
 pub(crate) enum AskQuery {
     /// Room type from the objects seen (needs --objects; --room-types optional).
@@ -27,6 +27,11 @@ pub(crate) enum AskQuery {
     SortCarriers,
     /// Which regions of a carrier to inspect (needs --target and --carrier; --features optional).
     ReasonFeatures,
+    /// Which readings of a request in words are meant (needs --request; the readings are the
+    /// embedded reading's).
+    ParseRequest,
+    /// Whether a detection is what was asked for (needs --target, the concept, and --seen).
+    VerifyFind,
 }
 
 #[derive(Debug, Args)]
@@ -53,6 +58,12 @@ pub(crate) struct AskArgs {
     /// The room's type, for classify-carrier and sort-carriers.
     #[arg(long, default_value = "room")]
     room_type: String,
+    /// The request in words, for parse-request ("my keys and my wallet").
+    #[arg(long, default_value = "")]
+    request: String,
+    /// The label the detector gave, for verify-find.
+    #[arg(long, default_value = "")]
+    seen: String,
     /// The carrier's label, for reason-features.
     #[arg(long, default_value = "")]
     carrier: String,
@@ -142,6 +153,21 @@ pub(crate) fn ask(a: &AskArgs) -> Result<ExitCode> {
             }
             godhs_reason::prepare_reason_features(&a.target, &a.carrier, &fs)
         }
+        AskQuery::ParseRequest => {
+            let reading = godhs_reason::read_request(&a.request)
+                .map_err(|e| crate::input(format!("--request: {e}")))?;
+            if !reading.unknown.is_empty() {
+                eprintln!("not in the vocabulary: {}", reading.unknown.join(", "));
+            }
+            godhs_reason::prepare_parse_request(&reading.text, &reading.targets)
+        }
+        AskQuery::VerifyFind => {
+            need(
+                !a.target.trim().is_empty() && !a.seen.trim().is_empty(),
+                "verify-find needs --target (the concept asked for) and --seen (the label detected)",
+            )?;
+            godhs_reason::prepare_verify_find(&a.target, &a.seen)
+        }
     };
     let outcome = reasoner.decide(&prepared);
     let exchanges = transcript.exchanges();
@@ -191,7 +217,9 @@ pub(crate) fn ask(a: &AskArgs) -> Result<ExitCode> {
             };
             out.push_str(&format!("\nraw answer {}: {said}\n", k + 1));
         }
-        if reasoner.name().starts_with("embedded") && !prepared.query.target.is_empty() {
+        let hierarchy = godhs_reason::QueryKind::ALL.contains(&prepared.query.kind);
+        if reasoner.name().starts_with("embedded") && hierarchy && !prepared.query.target.is_empty()
+        {
             let (room, recep) =
                 godhs_reason::Knowledge::get().explain_object(&prepared.query.target);
             let show = |r: Option<(&str, &str)>| {

@@ -1014,3 +1014,53 @@ fn bench_search_records_the_chosen_strategies_episodes_and_changes_no_result() {
     assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
     assert!(stderr(&o).contains("not among --strategies"), "{}", stderr(&o));
 }
+
+#[test]
+fn search_reads_a_request_in_words_and_says_how_before_searching() {
+    let o = godhs(&["search", "--scene", "examples/flat.json", "--request", "the orange"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let out = stdout(&o);
+    let read = out.find("read as:").expect("the reading is said");
+    let found = out.find("FOUND orange").expect("the orange is found");
+    assert!(read < found, "{out}");
+    assert!(out.contains("verify-find"), "{out}");
+    let o = godhs(&["search", "--scene", "examples/flat.json", "--request", "some fruit"]);
+    assert!(stdout(&o).contains("fruit (category:"), "{}", stdout(&o));
+    assert!(stdout(&o).contains("outcome: found"), "{}", stdout(&o));
+}
+
+#[test]
+fn bad_requests_get_clear_messages() {
+    let search = |request: &str, extra: &[&str]| {
+        let mut args = vec!["search", "--scene", "examples/flat.json", "--request", request];
+        args.extend_from_slice(extra);
+        godhs(&args)
+    };
+    for (request, says) in
+        [("   ", "empty"), ("the my please", "names no object"), ("\u{7}\u{1b}", "empty")]
+    {
+        let o = search(request, &[]);
+        assert_eq!(o.status.code(), Some(2), "{request:?}");
+        assert!(stderr(&o).contains(says), "{request:?}: {}", stderr(&o));
+    }
+    let long = "orange ".repeat(1500);
+    let o = search(&long, &[]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stderr(&o).contains("characters long"), "{}", stderr(&o));
+    let o = search("a unicorn", &["--strict"]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stderr(&o).contains("unicorn") && stderr(&o).contains("--strict"), "{}", stderr(&o));
+    let o = godhs(&["search", "--scene", "examples/flat.json", "--request", "x", "--target", "y"]);
+    assert_eq!(o.status.code(), Some(2));
+    let o = godhs(&["search", "--scene", "examples/flat.json"]);
+    assert_eq!(o.status.code(), Some(2));
+}
+
+#[test]
+fn bench_requests_reports_the_corpora() {
+    let o = godhs(&["bench", "requests", "--repeat", "1"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(stdout(&o).contains("development corpus: ") && stdout(&o).contains("held-out corpus"));
+    let o = godhs(&["bench", "requests", "--corpus", "no/such.tsv"]);
+    assert_eq!(o.status.code(), Some(2));
+}
