@@ -1,4 +1,5 @@
-//! The search loop: Algorithm 1 and the baselines over one simulator, one reasoner, one target.
+//! The search loop: Algorithm 1 and the baselines over one simulator, one reasoner, and one
+//! target or several (a request's; [`godhs_reason::Target`], each matched by its labels).
 //!
 //! Every strategy shares the same primitive, *looking at one search unit* (a carrier and one of
 //! its features): go to the carrier and focus-scan it (once per carrier), plan the feature's views
@@ -42,6 +43,13 @@
 //! rooms, it goes back over them in the order searched and asks SortCarriers and
 //! ReasonFeatures again about the carriers and features the filters left out (counted as
 //! re-evaluations).
+//!
+//! *Several goals* (ours, for requests in words): the strategy runs for the first goal, then,
+//! once it is found, again for the next one not yet found, from where the robot stands and with
+//! the units already searched skipped (every view was checked for every pending goal, so a goal
+//! seen while searching for another is found then; a unit's views all run while another goal is
+//! pending). With [`SearchConfig::verify_finds`], each candidate find is put to VerifyFind first
+//! and a rejected one does not end the search. The metrics are the whole run's.
 //!
 //! After its own order, a strategy falls through to an *exhaustive pass* over every unit not yet
 //! searched, nearest carrier first ([`SearchConfig::exhaustive_fallback`]), so that a target that
