@@ -142,6 +142,9 @@ pub struct Record {
     /// when the run did not compute it, and in records of older runs).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub visibility: Option<Visibility>,
+    /// Each target's find, for an episode of several (a pair); absent for one target.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub finds: Vec<godhs_search::TargetFind>,
 }
 
 impl Record {
@@ -251,6 +254,7 @@ fn failed_house(job: &HouseJob, opts: &RunOptions, why: &str, send: &mut dyn FnM
             wall_ms: 0.0,
             explore_wall_ms: 0.0,
             visibility: None,
+            finds: Vec::new(),
         })));
     }
     send(Message::HouseDone { house_no: job.house_no, episodes: 0 });
@@ -377,6 +381,7 @@ pub fn run_house(
                 wall_ms,
                 explore_wall_ms,
                 visibility: verdict.clone(),
+                finds: Vec::new(),
             };
             match result {
                 Ok(Ok((report, unwritten))) => {
@@ -387,6 +392,9 @@ pub fn run_house(
                         if budget.starts_with("wall-time") {
                             rec.failure = Some(format!("{TIMED_OUT}: {budget}"));
                         }
+                    }
+                    if report.finds.len() > 1 {
+                        rec.finds = report.finds;
                     }
                     rec.outcome = Some(report.outcome);
                     rec.metrics = Some(report.metrics);
