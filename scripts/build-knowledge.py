@@ -21,7 +21,7 @@ Tables (object_room and object_receptacle hold mixed probabilities; the others, 
   room_receptacle.tsv   room    receptacle  p       sources (P(receptacle | room), any object)
   room_inventory.tsv    room    object      count
   lexicon.tsv           term    concept     via     (synonyms and WordNet hypernyms, BDDL synsets)
-  category.tsv          term    synset      members (WordNet categories above annotated objects)
+  category.tsv          term    synset      members name (WordNet categories above annotated objects)
 """
 import csv
 import json
@@ -519,6 +519,7 @@ if os.path.exists(data_noun) and not NO_WORDNET:
                 first = [w] if w in mem else []
                 categories[w] = (off, first + sorted(mem - {w}))
                 break
+    cat_lemmas = {off: syn_words.get(off, []) for off, _ in categories.values()}
     print(f"WordNet: {len(categories)} category terms")
 elif NO_WORDNET:
     print(f"WordNet not used (--no-wordnet): the lexicon holds synonyms and BDDL synsets only")
@@ -529,6 +530,7 @@ else:
 
 os.makedirs(OUT, exist_ok=True)
 categories = globals().get("categories", {})
+cat_lemmas = globals().get("cat_lemmas", {})
 
 def write(name, header, rows):
     with open(os.path.join(OUT, name), "w") as f:
@@ -551,8 +553,12 @@ write("room_inventory.tsv", ["room", "object", "count"],
       sorted((r, o, fmt(w)) for (r, o), w in inventory.items() if w > 0 and r and o))
 write("lexicon.tsv", ["term", "concept", "via"], sorted((t, c, v) for t, (c, v) in lexicon.items()))
 if categories:
-    write("category.tsv", ["term", "synset", "members"],
-          [(t, "wordnet3:" + off, ",".join(m)) for t, (off, m) in sorted(categories.items())])
+    # A category's name: the first of its synset's lemmas (WordNet's order) that names it, so that
+    # "vegetable, veggie, veg" is the vegetable, not the veg.
+    def cat_name(off):
+        return next((w for w in cat_lemmas.get(off, []) if categories.get(w, (None,))[0] == off), "")
+    write("category.tsv", ["term", "synset", "members", "name"],
+          [(t, "wordnet3:" + off, ",".join(m), cat_name(off)) for t, (off, m) in sorted(categories.items())])
 for name in ["object_room.tsv", "object_receptacle.tsv", "receptacle_feature.tsv", "room_receptacle.tsv", "room_inventory.tsv", "lexicon.tsv"] + (["category.tsv"] if categories else []):
     n = sum(1 for _ in open(os.path.join(OUT, name))) - 1
     print(f"{name}: {n} rows")

@@ -24,7 +24,8 @@
 //! categories sorted, shuffled the same way and the first `K` taken; any member found ends the
 //! episode), or a *pair* (the shuffled eligible types taken two at a time, `K` pairs; the
 //! episode ends when both are found, searched for in one run in [`godhs_search::order_goals`]'s
-//! order). Every strategy runs the same episodes and stops the same way.
+//! order). Every strategy runs the same episodes and stops the same way. The visibility bound
+//! judges a category by its members (matched as the search matches) and a pair by both items.
 //!
 //! The chosen episodes are written to `targets.jsonl` ([`Episode`] per line); `godhs bench
 //! search --episodes targets.jsonl` reruns exactly those.
@@ -168,7 +169,8 @@ impl TargetsKind {
     }
 }
 
-/// The sizes of category a category episode may ask for: at least 3 members (a category, not a
+/// The sizes of category a category episode may ask for (the category named by its synset's
+/// name, [`godhs_reason::categories_above`]): at least 3 members (a category, not a
 /// synonym) and at most 40 (something a person asks for: fruit has 24, tableware 29; not
 /// "container" with 111). Ours, not fitted.
 pub const CATEGORY_SIZE: std::ops::RangeInclusive<usize> = 3..=40;

@@ -71,4 +71,4 @@ pub use summary::{
     checks, summarize, summary_csv, summary_markdown, text_table, Failure, Group, Row, Summary,
     VisibilityCounts, WallTime, MANY_ROOMS, NOT_FOUND, PAPER_TABLE_I, WALL_PHASES,
 };
-pub use visibility::{visibility, Unseen, Visibility, VisibilityConfig};
+pub use visibility::{visibility, visibility_by, Unseen, Visibility, VisibilityConfig};

@@ -24,7 +24,7 @@ use serde::{Deserialize, Deserializer, Serialize};
 
 use crate::episodes::{house_seed, mix, pick_targets_of, Episode, HouseRef};
 use crate::simulated::search_explored_recorded;
-use crate::visibility::{visibility, Visibility, VisibilityConfig};
+use crate::visibility::{visibility_by, Visibility, VisibilityConfig};
 
 /// How the failure of a record that reached the wall-clock limit begins (`timed out: ...`).
 pub const TIMED_OUT: &str = "timed out";
@@ -327,14 +327,24 @@ pub fn run_house(
     let bound_planner =
         opts.visibility.as_ref().and_then(|_| Planner::new(&spec, opts.search.plan).ok());
     for ep in &episodes {
-        // The bound is computed for one label; a category or a pair has none.
+        // The bound of each goal, matched as the search matches (a category by its members); a
+        // pair is visible when both are, and says why the first one that is not is not.
         let verdict = match (&opts.visibility, &bound_planner) {
-            (Some(vc), Some(planner)) if ep.kind == crate::episodes::TargetsKind::Label => {
+            (Some(vc), Some(planner)) => {
                 let from = Pose2::new(ep.start[0], ep.start[1], ep.start[2]);
                 catch_unwind(AssertUnwindSafe(|| {
-                    visibility(&explored.referee, from, planner, &spec.camera, &ep.target, vc)
+                    let each: Vec<crate::Visibility> = ep
+                        .goals()
+                        .iter()
+                        .map(|g| {
+                            let is = |l: &str| g.matches(l);
+                            visibility_by(&explored.referee, from, planner, &spec.camera, &is, vc)
+                        })
+                        .collect();
+                    each.iter().find(|v| !v.visible).or(each.last()).cloned()
                 }))
                 .ok()
+                .flatten()
             }
             _ => None,
         };

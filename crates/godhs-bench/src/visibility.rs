@@ -138,6 +138,19 @@ pub fn visibility(
     target: &str,
     cfg: &VisibilityConfig,
 ) -> Visibility {
+    visibility_by(referee, start, planner, camera, &|label| matches(target, label), cfg)
+}
+
+/// [`visibility`] of the items whose label `is_target` accepts (a category's members, a request's
+/// target).
+pub fn visibility_by(
+    referee: &Referee,
+    start: Pose2,
+    planner: &Planner,
+    camera: &CameraConfig,
+    is_target: &dyn Fn(&str) -> bool,
+    cfg: &VisibilityConfig,
+) -> Visibility {
     let scene = &referee.scene;
     let mut out = Visibility {
         visible: false,
@@ -157,7 +170,7 @@ pub fn visibility(
     let g = &map.geometry;
     let carriers = &scene.layout().carriers;
     let mut any_seen = false;
-    for item in scene.ground_truth().items.iter().filter(|i| matches(target, &i.label)) {
+    for item in scene.ground_truth().items.iter().filter(|i| is_target(&i.label)) {
         if out.why == Some(Unseen::NoInstance) {
             out.why = Some(Unseen::NoLineOfSight);
         }

@@ -373,7 +373,11 @@ fn category_and_pair_episodes_run_for_every_strategy() {
         assert_eq!(recs.len(), 4, "{kind:?}");
         for r in &recs {
             assert_eq!(r.episode.kind, kind);
-            assert!(r.visibility.is_none(), "no visibility bound for {kind:?}");
+            assert!(
+                r.visibility.as_ref().is_some_and(|v| v.visible),
+                "{kind:?}: {:?}",
+                r.visibility
+            );
             let m = r.metrics.as_ref().unwrap();
             assert!(m.success, "{kind:?} {} {:?}: {:?}", r.episode.target, r.strategy, r.outcome);
         }

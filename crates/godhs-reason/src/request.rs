@@ -296,6 +296,8 @@ struct Vocabulary {
     hypernym: BTreeMap<String, String>,
     /// Category term -> members (annotated objects).
     categories: BTreeMap<String, Vec<String>>,
+    /// Category term -> its synset's name (the first of its lemmas that names it).
+    category_name: BTreeMap<String, String>,
     /// Every term, for typo correction: term -> how many rows name it (frequency proxy).
     terms: Vec<String>,
 }
@@ -321,6 +323,10 @@ impl Vocabulary {
             .filter(|r| r.len() >= 3)
             .map(|r| (r[0].to_owned(), r[2].split(',').map(str::to_owned).collect()))
             .collect();
+        let category_name: BTreeMap<String, String> = rows(CATEGORY)
+            .filter(|r| r.len() >= 4 && !r[3].is_empty())
+            .map(|r| (r[0].to_owned(), r[3].to_owned()))
+            .collect();
         let mut terms: Vec<String> = concepts
             .iter()
             .chain(lexicon.keys())
@@ -330,7 +336,7 @@ impl Vocabulary {
             .collect();
         terms.sort();
         terms.dedup();
-        Vocabulary { concepts, lexicon, hypernym, categories, terms }
+        Vocabulary { concepts, lexicon, hypernym, categories, category_name, terms }
     }
 
     fn get() -> &'static Vocabulary {
@@ -613,8 +619,9 @@ pub fn category_target(term: &str) -> Option<Target> {
     })
 }
 
-/// The categories above a detector's label (its concept among their members), with their sizes,
-/// smallest first (ties alphabetical): "Apple" is fruit, edible fruit, produce, ...
+/// The categories above a detector's label (its concept among their members), each by its
+/// synset's name (vegetable, not veg), with their sizes, smallest first (ties alphabetical):
+/// "Apple" is edible fruit, fruit, produce, ...
 pub fn categories_above(label: &str) -> Vec<(String, usize)> {
     let v = Vocabulary::get();
     let words = crate::clean::normalize_label(label).unwrap_or_default();
@@ -629,9 +636,11 @@ pub fn categories_above(label: &str) -> Vec<(String, usize)> {
         .categories
         .iter()
         .filter(|(t, m)| **t != concept && m.contains(&concept))
-        .map(|(t, m)| (t.clone(), m.len()))
+        .map(|(t, m)| (v.category_name.get(t).unwrap_or(t).clone(), m.len()))
+        .filter(|(name, _)| *name != concept)
         .collect();
     out.sort_by(|a, b| a.1.cmp(&b.1).then(a.0.cmp(&b.0)));
+    out.dedup();
     out
 }
 
