@@ -88,3 +88,25 @@ fn a_corrupt_recording_names_the_line() {
         other => panic!("{:?}", other.err()),
     }
 }
+
+/// The request's queries are recorded and replayed like the others.
+#[test]
+fn parse_request_and_verify_find_replay_offline() {
+    let dir = tmp("request");
+    let readings = godhs_reason::read_request("my keys and some fruit").unwrap().targets;
+    let rec = LlmReasoner::new(
+        Recorded::new(Some(model()), "scripted", &dir, CacheMode::Record).unwrap(),
+        "m",
+    );
+    let a = rec.parse_request("my keys and some fruit", &readings).unwrap();
+    let b = rec.verify_find("fruit", "Apple").unwrap();
+    assert_eq!(read_records(&dir).unwrap().len(), 2);
+    let replay = LlmReasoner::new(
+        Recorded::<Scripted>::new(None, "scripted", &dir, CacheMode::Replay).unwrap(),
+        "m",
+    );
+    let a2 = replay.parse_request("my keys and some fruit", &readings).unwrap();
+    let b2 = replay.verify_find("fruit", "Apple").unwrap();
+    assert_eq!((a.order(), b.order()), (a2.order(), b2.order()));
+    assert!(a2.provenance().cache_hit && b2.provenance().cache_hit);
+}
