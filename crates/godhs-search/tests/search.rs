@@ -504,3 +504,24 @@ fn a_pair_of_exact_labels_is_found_and_confirmed() {
         .iter()
         .any(|e| matches!(e, godhs_search::Event::Verify { accepted: false, .. })));
 }
+
+/// Every strategy searches for several goals in one run and finds them.
+#[test]
+fn every_strategy_finds_both_targets_of_a_request() {
+    for s in Strategy::ALL {
+        let cfg = SearchConfig { strategy: s, verify_finds: true, ..SearchConfig::default() };
+        let mut robot = flat().robot.clone();
+        let goals = request("the orange and a cup");
+        let r = godhs_search::search_goals_observed(
+            &mut robot,
+            flat(),
+            &EmbeddedReasoner,
+            &goals,
+            &cfg,
+            None,
+        )
+        .unwrap();
+        assert!(r.metrics.success, "{s:?}: {:?} {:?}", r.outcome, r.finds);
+        assert!(r.metrics.osr > 0.0 && r.metrics.osr <= 1.0, "{s:?}");
+    }
+}
