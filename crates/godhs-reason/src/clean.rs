@@ -330,6 +330,16 @@ pub fn prepare_verify_find(target: &str, seen: &str) -> Prepared {
     }
 }
 
+/// VerifyFind for a search's own target: as [`prepare_verify_find`] for its concept, with the
+/// labels that count as finding it after the label seen in the context (cleaned; not put in the
+/// prompt, which names the concept): a reasoner that matches labels checks the find against the
+/// very target the search matched.
+pub fn prepare_verify_target(target: &crate::Target, seen: &str) -> Prepared {
+    let mut p = prepare_verify_find(&target.concept, seen);
+    p.query.context.extend(target.labels.iter().filter_map(|l| normalize_label(l)));
+    p
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -648,15 +648,17 @@ impl EmbeddedReasoner {
             }
             // The readings are the embedded reading's own: every one is meant.
             QueryKind::ParseRequest => (vec![1.0 / n as f64; n], false),
-            // A find is the target where its label is the target's own, one of the target's
-            // labels or below one in WordNet (`Target::matches` of the concept read again).
+            // A find is the target where its label is the target's own, one of its category's
+            // members or below one in WordNet ([`crate::target_of_concept`]), or one of the
+            // labels the query carries (`prepare_verify_target`) or below one.
             QueryKind::VerifyFind => {
                 let seen = q.context.first().map(String::as_str).unwrap_or("");
-                let yes = crate::Target::exact(&q.target).matches(seen)
-                    || crate::read_request(&q.target)
-                        .ok()
-                        .and_then(|r| r.targets.into_iter().next())
-                        .is_some_and(|t| t.matches(seen));
+                let given = crate::Target {
+                    labels: q.context.iter().skip(1).cloned().collect(),
+                    ..crate::target_of_concept(&q.target)
+                };
+                let yes = crate::target_of_concept(&q.target).matches(seen)
+                    || (q.context.len() > 1 && given.matches(seen));
                 let s = q
                     .candidates
                     .iter()

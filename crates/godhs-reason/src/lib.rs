@@ -53,9 +53,9 @@ pub use embedded::EmbeddedReasoner;
 pub use query::{Query, QueryKind};
 pub use reasoner::{Fallback, LlmReasoner, OrderReasoner, ReasonError, Reasoner};
 pub use request::{
-    categories_above, category_members, category_target, read_corpus, read_request, typo_budget,
-    PhrasingResult, Reading, RequestError, Target, MAX_REQUEST_CHARS, MAX_TARGETS, PURPOSES,
-    REQUEST_CORPUS, REQUEST_CORPUS_HELD_OUT, STOP_WORDS,
+    categories_above, category_members, category_target, read_corpus, read_request,
+    target_of_concept, typo_budget, PhrasingResult, Reading, RequestError, Target,
+    MAX_REQUEST_CHARS, MAX_TARGETS, PURPOSES, REQUEST_CORPUS, REQUEST_CORPUS_HELD_OUT, STOP_WORDS,
 };
 pub use setup::SetupError;
 
@@ -65,8 +65,8 @@ pub use chat::{Finish, Message};
 pub use clean::{
     canonical, normalize_label, prepare_classify_carrier, prepare_infer_room,
     prepare_parse_request, prepare_reason_features, prepare_sort_carriers, prepare_sort_rooms,
-    prepare_verify_find, Cleaning, Prepared, MAX_CANDIDATES, MAX_LABEL_CHARS,
-    MAX_REQUEST_PROMPT_CHARS, NON_CARRIERS,
+    prepare_verify_find, prepare_verify_target, Cleaning, Prepared, MAX_CANDIDATES,
+    MAX_LABEL_CHARS, MAX_REQUEST_PROMPT_CHARS, NON_CARRIERS,
 };
 pub use config::{
     config_schema_json, load_config, parse_config, ConfigFile, ReasonerSection, Ros2Section,

@@ -107,6 +107,12 @@ pub trait Reasoner: Send + Sync {
     fn verify_find(&self, target: &str, seen: &str) -> Result<Decision, ReasonError> {
         self.decide(&clean::prepare_verify_find(target, seen))
     }
+
+    /// VerifyFind for a search's own target ([`clean::prepare_verify_target`]: its labels go
+    /// with the query; the prompt names its concept).
+    fn verify_target(&self, target: &crate::Target, seen: &str) -> Result<Decision, ReasonError> {
+        self.decide(&clean::prepare_verify_target(target, seen))
+    }
 }
 
 impl<T: Reasoner + ?Sized> Reasoner for Box<T> {

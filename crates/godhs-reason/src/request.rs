@@ -619,6 +619,39 @@ pub fn category_target(term: &str) -> Option<Target> {
     })
 }
 
+/// The target a concept names, as the search's queries receive it ("fruit", "mug or cup",
+/// "newtons cradle"): each alternative a category the vocabulary knows by that very term, else its
+/// exact label with the lexicon's hyponyms; its own words always count. What VerifyFind of the
+/// embedded reasoner checks a find against (the request is not read again: "piece of cloth" is
+/// a category, not a cloth).
+pub fn target_of_concept(concept: &str) -> Target {
+    let v = Vocabulary::get();
+    let mut labels: Vec<String> = Vec::new();
+    let mut category = false;
+    for part in concept.split(" or ").map(str::trim).filter(|p| !p.is_empty()) {
+        let (ls, cat) = if v.categories.contains_key(part) {
+            labels_of(part, v)
+        } else {
+            (vec![part.to_owned()], false)
+        };
+        category |= cat;
+        for l in ls {
+            if !labels.contains(&l) {
+                labels.push(l);
+            }
+        }
+    }
+    Target {
+        phrase: concept.to_owned(),
+        concept: concept.to_owned(),
+        labels,
+        category,
+        via: "concept".into(),
+        hyponyms: true,
+        known: true,
+    }
+}
+
 /// The categories above a detector's label (its concept among their members), each by its
 /// synset's name (vegetable, not veg), with their sizes, smallest first (ties alphabetical):
 /// "Apple" is edible fruit, fruit, produce, ...

@@ -250,4 +250,15 @@ fn categories_rank_for_their_members() {
     assert_eq!(d.first(), Some("yes"));
     let d = r.verify_find("fruit", "Mug").unwrap();
     assert_eq!(d.first(), Some("no"));
+    // A category whose words a request would read otherwise ("piece" and "of" are stop words).
+    let cloth = godhs_reason::category_target("piece of cloth").unwrap();
+    let member = cloth.labels.iter().find(|l| l.as_str() != "piece of cloth").unwrap().clone();
+    assert_eq!(r.verify_find("piece of cloth", &member).unwrap().first(), Some("yes"), "{member}");
+    assert_eq!(r.verify_find("mug or cup", "Cup").unwrap().first(), Some("yes"));
+    assert_eq!(r.verify_find("newtons cradle", "NewtonsCradle").unwrap().first(), Some("yes"));
+    // A search's own target: its labels go with the query ("newtons cradle" read by its head
+    // noun, the words as said among its labels).
+    let t = godhs_reason::read_request("a newtons cradle").unwrap().targets.remove(0);
+    assert_eq!(r.verify_target(&t, "NewtonsCradle").unwrap().first(), Some("yes"), "{t:?}");
+    assert_eq!(r.verify_target(&t, "Mug").unwrap().first(), Some("no"));
 }
