@@ -498,6 +498,15 @@ pub fn summary_markdown(s: &Summary) -> String {
     if !off.is_empty() {
         let _ = writeln!(o, "GODHS ablated: {} off.\n", off.join(" and "));
     }
+    match p.targets_kind {
+        crate::episodes::TargetsKind::Label => {}
+        crate::episodes::TargetsKind::Category => {
+            let _ = writeln!(o, "Episodes ask for a category (`--targets category`): the nearest WordNet category above an item present; any member found ends the search, each find verified.\n");
+        }
+        crate::episodes::TargetsKind::Pairs => {
+            let _ = writeln!(o, "Episodes ask for two items (`--targets pairs`): the search ends when both are found, each find verified; the rates, times and calls are the whole run's.\n");
+        }
+    }
     let _ = writeln!(
         o,
         "Rates in percent (lower is better: less of the house searched); every figure is a mean over episodes with its 95% bootstrap interval, houses resampled with their episodes (house-clustered).\n"
@@ -538,6 +547,8 @@ pub fn summary_markdown(s: &Summary) -> String {
             "| Method | success (%) | over visible (%) | SPL | path (m) | search time (s) | without reasoning (s) | reasoner calls |"
         );
         let _ = writeln!(o, "|---|---:|---:|---:|---:|---:|---:|---:|");
+        // A pair's search has no SPL (a shortest tour through both is not computed).
+        let several = s.provenance.targets_kind == crate::episodes::TargetsKind::Pairs;
         for r in &g.rows {
             let _ = writeln!(
                 o,
@@ -549,7 +560,7 @@ pub fn summary_markdown(s: &Summary) -> String {
                     ci(e, 1),
                     r.visible
                 )),
-                ci(&r.spl, 3),
+                if several { "- (several targets)".to_owned() } else { ci(&r.spl, 3) },
                 ci(&r.path_m, 1),
                 ci(&r.time_s, 1),
                 ci(&r.time_without_reasoning_s, 1),
@@ -571,6 +582,7 @@ pub fn summary_markdown(s: &Summary) -> String {
         if !v.episodes.is_empty() {
             let _ = writeln!(o, "| House | target | not visible because |\n|---|---|---|");
             for (house, target, why) in &v.episodes {
+                let target = target.replace('|', "\\|");
                 let _ = writeln!(o, "| {house} | {target} | {} |", why.replace('_', " "));
             }
             let _ = writeln!(o);

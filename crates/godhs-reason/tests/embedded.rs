@@ -262,3 +262,14 @@ fn categories_rank_for_their_members() {
     assert_eq!(r.verify_target(&t, "NewtonsCradle").unwrap().first(), Some("yes"), "{t:?}");
     assert_eq!(r.verify_target(&t, "Mug").unwrap().first(), Some("no"));
 }
+
+/// A category whose term a label cleaner changes ("self-propelled vehicle" loses its hyphen)
+/// is verified against the search's own target.
+#[test]
+fn a_search_target_is_verified_by_its_own_labels() {
+    let r = godhs_reason::EmbeddedReasoner;
+    let t = godhs_reason::category_target("self-propelled vehicle").unwrap();
+    let member = t.labels[1].clone();
+    assert_eq!(r.verify_target(&t, &member).unwrap().first(), Some("yes"), "{member}");
+    assert_eq!(r.verify_target(&t, "Mug").unwrap().first(), Some("no"));
+}

@@ -905,10 +905,11 @@ impl Engine<'_> {
         if !self.cfg.verify_finds {
             return true;
         }
-        let concept = self.goals[g].concept.clone();
+        let goal = self.goals[g].clone();
+        let concept = goal.concept.clone();
         let options = ["yes".to_owned(), "no".to_owned()];
         let answer = self
-            .ask("verify_find", label, &options, true, false, |r| r.verify_find(&concept, label));
+            .ask("verify_find", label, &options, true, false, |r| r.verify_target(&goal, label));
         let accepted = answer.first().is_none_or(|a| a == "yes");
         let t_s = self.now();
         self.push(Event::Verify { t_s, target: concept, label: label.to_owned(), accepted });
