@@ -83,6 +83,13 @@ fn goals_of(a: &SearchArgs, reasoner: &dyn Reasoner) -> Result<(Vec<Target>, Opt
                 "--target is empty; name the object to find (for example --target orange)".into(),
             ));
         }
+        // "--target 'the orange'" is an exact label no detector gives: point to --request.
+        let words: Vec<String> = target.split_whitespace().map(str::to_lowercase).collect();
+        if words.len() > 1 && words.iter().any(|w| godhs_reason::STOP_WORDS.contains(&w.as_str())) {
+            eprintln!(
+                "note: --target is an exact label; for words such as {target:?} use --request {target:?}"
+            );
+        }
         return Ok((vec![Target::exact(&target)], None));
     };
     let reading = read_request(request).map_err(|e| input(format!("--request: {e}")))?;
