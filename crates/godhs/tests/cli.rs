@@ -1026,9 +1026,9 @@ fn search_reads_a_request_in_words_and_says_how_before_searching() {
     assert!(out.contains("verify-find"), "{out}");
     let o = godhs(&["search", "--scene", "examples/flat.json", "--request", "some fruit"]);
     assert!(stdout(&o).contains("fruit (category:"), "{}", stdout(&o));
+    assert!(stdout(&o).contains("outcome: found"), "{}", stdout(&o));
     let o = godhs(&["search", "--scene", "examples/flat.json", "--target", "the orange"]);
     assert!(stderr(&o).contains("use --request"), "{}", stderr(&o));
-    assert!(stdout(&o).contains("outcome: found"), "{}", stdout(&o));
 }
 
 #[test]
