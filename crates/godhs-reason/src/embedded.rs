@@ -449,6 +449,12 @@ fn target_dist(
     k: &Knowledge,
 ) -> Option<BTreeMap<String, f64>> {
     let parts: Vec<&str> = target.split(" or ").map(str::trim).filter(|p| !p.is_empty()).collect();
+    // A concept of the tables' own is answered from them, without the request vocabulary (whose
+    // load, tens of milliseconds once per process, a single-label search does not need).
+    // (Exactly what follows would do: `category_members` is none for a concept with room knowledge.)
+    if parts.len() <= 1 && k.object_room.contains_key(target) {
+        return resolve_concept(target, table, k).map(|(t, _)| table[t].clone());
+    }
     let members: Vec<String> = if parts.len() > 1 {
         parts.iter().map(|p| (*p).to_owned()).collect()
     } else if let Some(m) = crate::category_members(target) {
