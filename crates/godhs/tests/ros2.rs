@@ -36,6 +36,23 @@ fn units(trace: &str) -> Vec<(String, String, String)> {
         .collect()
 }
 
+/// What the search decided, in order: rooms entered, units looked at (a unit's views merged)
+/// and the find. Over DDS the base settles within `ARRIVED_M` of each goal, so which carrier is
+/// nearest for the next focused scan, and how many of a unit's views pass before the find, may
+/// differ from the in-process robot's exact poses (seen on 2026-12-23: 3 of 4 runs scanned the
+/// kitchen in another order and saw the orange one view earlier); the scans are compared as a
+/// set.
+fn decided(u: &[(String, String, String)]) -> Vec<(String, String, String)> {
+    let mut out: Vec<(String, String, String)> = Vec::new();
+    for x in u.iter().filter(|x| x.0 != "scan") {
+        if out.last().is_some_and(|l| l.0 == "view" && x.0 == "view" && l.2 == x.2) {
+            continue;
+        }
+        out.push(x.clone());
+    }
+    out
+}
+
 /// `godhs sim ros2` serving the flat on domain `d` for `serve_s` seconds, with `faults`.
 fn serve_flat(d: &str, serve_s: &str, faults: &[&str]) -> std::process::Child {
     let mut cmd = Command::new(bin());
@@ -81,7 +98,13 @@ fn the_orange_is_found_over_dds_in_the_same_order_as_in_process() {
     let a = units(&std::fs::read_to_string(&in_trace).unwrap());
     let b = units(&std::fs::read_to_string(&ros_trace).unwrap());
     assert!(a.iter().any(|u| u.0 == "found" && u.2.starts_with("fridge")), "{a:?}");
-    assert_eq!(a, b, "in process (left) and over ROS 2 (right)");
+    assert_eq!(decided(&a), decided(&b), "in process (left) and over ROS 2 (right)");
+    let scanned = |u: &[(String, String, String)]| {
+        let mut v: Vec<String> = u.iter().filter(|x| x.0 == "scan").map(|x| x.2.clone()).collect();
+        v.sort();
+        v
+    };
+    assert_eq!(scanned(&a), scanned(&b), "the same carriers scanned: {a:?}\n{b:?}");
     eprintln!("two-process search over DDS: {wall:.2} s wall; {stderr}");
 }
 
