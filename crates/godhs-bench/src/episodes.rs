@@ -201,10 +201,13 @@ pub fn pick_targets_of(
     seed: u64,
     house_no: usize,
 ) -> Vec<String> {
-    let mut rng = ChaCha8Rng::seed_from_u64(mix(seed ^ 0x7461_7267, house_no as u64));
-    let mut eligible = eligible_targets(referee, start);
+    let (mut eligible, mut rng) = (eligible_targets(referee, start), house_rng(seed, house_no));
     match kind {
-        TargetsKind::Label => pick_targets(referee, start, k, seed, house_no),
+        TargetsKind::Label => {
+            eligible.shuffle(&mut rng);
+            eligible.truncate(k);
+            eligible
+        }
         TargetsKind::Category => {
             let mut cats: Vec<String> = eligible
                 .iter()
@@ -269,6 +272,11 @@ pub fn eligible_targets(referee: &Referee, start: Pose2) -> Vec<String> {
         .collect()
 }
 
+/// The target draw's generator of house number `house_no` in a run seeded `seed`.
+fn house_rng(seed: u64, house_no: usize) -> ChaCha8Rng {
+    ChaCha8Rng::seed_from_u64(mix(seed ^ 0x7461_7267, house_no as u64))
+}
+
 /// The protocol's targets for house number `house_no`: `k` eligible types, seeded.
 pub fn pick_targets(
     referee: &Referee,
@@ -278,8 +286,7 @@ pub fn pick_targets(
     house_no: usize,
 ) -> Vec<String> {
     let mut eligible = eligible_targets(referee, start);
-    let mut rng = ChaCha8Rng::seed_from_u64(mix(seed ^ 0x7461_7267, house_no as u64));
-    eligible.shuffle(&mut rng);
+    eligible.shuffle(&mut house_rng(seed, house_no));
     eligible.truncate(k);
     eligible
 }

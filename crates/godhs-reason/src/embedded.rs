@@ -369,7 +369,9 @@ impl Knowledge {
     }
 }
 
-fn singular(w: &str) -> String {
+/// A plural's singular (`boxes` -> `box`, `berries` -> `berry`); the one rule, shared with the
+/// request reading.
+pub(crate) fn singular(w: &str) -> String {
     if let Some(s) = w.strip_suffix("ies") {
         format!("{s}y")
     } else if w.ends_with("ches")

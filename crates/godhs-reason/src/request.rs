@@ -35,6 +35,7 @@ use std::collections::{BTreeMap, BTreeSet};
 use std::sync::LazyLock;
 
 use crate::clean::canonical;
+use crate::embedded::singular;
 
 const LEXICON: &str = include_str!("../knowledge/lexicon.tsv");
 const CATEGORY: &str = include_str!("../knowledge/category.tsv");
@@ -372,22 +373,6 @@ fn checked(text: &str) -> Result<String, RequestError> {
         return Err(RequestError::Empty);
     }
     Ok(s)
-}
-
-fn singular(w: &str) -> String {
-    if let Some(s) = w.strip_suffix("ies").filter(|s| s.len() > 1) {
-        format!("{s}y")
-    } else if w.ends_with("ches")
-        || w.ends_with("shes")
-        || w.ends_with("xes")
-        || w.ends_with("sses")
-    {
-        w[..w.len() - 2].to_owned()
-    } else if let Some(s) = w.strip_suffix('s').filter(|s| !s.ends_with('s') && s.len() > 2) {
-        s.to_owned()
-    } else {
-        w.to_owned()
-    }
 }
 
 /// How many edits a word of `len` letters may be from a known term: none up to 4 letters, one
