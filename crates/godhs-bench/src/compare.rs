@@ -199,7 +199,11 @@ pub fn read_run(path: &Path) -> Result<Run, CompareError> {
             house_no: uint("house_no")?,
             episode: uint("episode")?,
             target,
-            strategy: text_of("strategy")?,
+            // A sweep's records pair per strategy and detector preset.
+            strategy: match v.get("noise").and_then(Value::as_str) {
+                Some(n) if n != "none" => format!("{} ({n})", text_of("strategy")?),
+                _ => text_of("strategy")?,
+            },
             ok,
             values: vals,
         };

@@ -55,20 +55,21 @@ pub use render::{
     explore_and_render, render_svg, render_svg_with, trace_seed, RenderOptions, RENDER_HEADER_PX,
 };
 pub use report::{
-    choose_episodes, osr_chart, report_html, report_pictures, rooms_histogram, Picture,
+    choose_episodes, noise_chart, osr_chart, report_html, report_pictures, rooms_histogram, Picture,
 };
 pub use search::{
-    git_describe, run_benchmark, run_house, HouseJob, Message, Provenance, Record, RecordEpisodes,
-    RunOptions, TIMED_OUT,
+    git_describe, perfect_detector, run_benchmark, run_house, HouseJob, Message, Provenance,
+    Record, RecordEpisodes, RunOptions, TIMED_OUT,
 };
 pub use shard::{merge_shards, read_run_records, MergeError, Merged, Shard};
 pub use simulated::{
-    explore_in_simulator, search_explored_recorded, search_in_simulator,
-    search_in_simulator_recorded, SimulatedError,
+    explore_in_simulator, explore_in_simulator_with, search_explored_recorded, search_in_simulator,
+    search_in_simulator_recorded, simulator_with, SimulatedError,
 };
 pub use stats::{bootstrap, clustered, clustered_by_house, Estimate, RESAMPLES};
 pub use summary::{
-    checks, summarize, summary_csv, summary_markdown, text_table, Failure, Group, Row, Summary,
-    VisibilityCounts, WallTime, MANY_ROOMS, NOT_FOUND, PAPER_TABLE_I, WALL_PHASES,
+    checks, noise_levels, summarize, summary_csv, summary_markdown, text_table, Failure, Group,
+    NoiseRow, Row, Summary, VisibilityCounts, WallTime, MANY_ROOMS, NOT_FOUND, PAPER_TABLE_I,
+    WALL_PHASES,
 };
 pub use visibility::{visibility, visibility_by, Unseen, Visibility, VisibilityConfig};

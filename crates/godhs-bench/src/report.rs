@@ -15,7 +15,7 @@ use rayon::prelude::*;
 use crate::render::render_svg;
 use crate::search::Record;
 use crate::simulated::explore_in_simulator;
-use crate::summary::{Group, Summary};
+use crate::summary::{Group, NoiseRow, Summary};
 
 const COLOURS: [&str; 6] = ["#1f77b4", "#ff7f0e", "#2ca02c", "#d62728", "#9467bd", "#8c564b"];
 
@@ -37,7 +37,8 @@ pub struct Picture {
 pub fn choose_episodes(records: &[Record], strategy: Strategy) -> Vec<(&'static str, &Record)> {
     let mut v: Vec<&Record> = records
         .iter()
-        .filter(|r| r.strategy == strategy && r.ok() && r.metrics.is_some())
+        // A picture searches again with the perfect detector: only such episodes are drawn.
+        .filter(|r| r.strategy == strategy && r.ok() && r.metrics.is_some() && r.noise == "none")
         .collect();
     if v.is_empty() {
         return Vec::new();
@@ -199,6 +200,92 @@ fn table(o: &mut String, g: &Group, s: &Summary) {
     o.push_str("</table>");
 }
 
+/// A line chart of one figure of the robustness sweep against the detector preset, one line per
+/// strategy, with interval whiskers (`which`: `success` or `osr`, percent).
+pub fn noise_chart(rows: &[NoiseRow], which: &str) -> String {
+    let mut levels: Vec<&str> = Vec::new();
+    let mut strategies: Vec<Strategy> = Vec::new();
+    for r in rows {
+        if !levels.contains(&r.noise.as_str()) {
+            levels.push(&r.noise);
+        }
+        if !strategies.contains(&r.strategy) {
+            strategies.push(r.strategy);
+        }
+    }
+    let (w, h, left, top, bottom) = (520.0, 300.0, 50.0, 20.0, 50.0);
+    let value = |r: &NoiseRow| if which == "success" { r.success } else { r.osr };
+    let (lo, hi) = if which == "success" {
+        let min = rows.iter().map(|r| value(r).lo).fold(100.0f64, f64::min);
+        ((min / 10.0).floor() * 10.0, 100.0)
+    } else {
+        let max = rows.iter().map(|r| value(r).hi).fold(0.0f64, f64::max);
+        (0.0, ((max / 10.0).ceil() * 10.0).max(10.0))
+    };
+    let x =
+        |i: usize| left + 30.0 + i as f64 * (w - left - 60.0) / (levels.len().max(2) - 1) as f64;
+    let y = |v: f64| top + (hi - v) / (hi - lo).max(1e-9) * (h - top - bottom);
+    let mut s = format!(
+        r#"<svg xmlns="http://www.w3.org/2000/svg" width="{w:.0}" height="{h:.0}" viewBox="0 0 {w:.0} {h:.0}">"#
+    );
+    for k in 0..=5 {
+        let v = lo + (hi - lo) * k as f64 / 5.0;
+        let _ = write!(
+            s,
+            r##"<line x1="{left}" y1="{y:.1}" x2="{x2}" y2="{y:.1}" stroke="#eee"/><text x="{tx}" y="{ty:.1}" font-size="11" text-anchor="end">{v:.0}</text>"##,
+            y = y(v),
+            x2 = w - 10.0,
+            tx = left - 4.0,
+            ty = y(v) + 4.0
+        );
+    }
+    for (i, l) in levels.iter().enumerate() {
+        let _ = write!(
+            s,
+            r#"<text x="{:.1}" y="{:.1}" font-size="12" text-anchor="middle">{}</text>"#,
+            x(i),
+            h - bottom + 18.0,
+            xml(l)
+        );
+    }
+    for (k, st) in strategies.iter().enumerate() {
+        let colour = COLOURS[k % COLOURS.len()];
+        let pts: Vec<(usize, crate::stats::Estimate)> = levels
+            .iter()
+            .enumerate()
+            .filter_map(|(i, l)| {
+                rows.iter().find(|r| r.noise == *l && r.strategy == *st).map(|r| (i, value(r)))
+            })
+            .collect();
+        let line: Vec<String> =
+            pts.iter().map(|(i, e)| format!("{:.1},{:.1}", x(*i), y(e.mean))).collect();
+        let _ = write!(
+            s,
+            r#"<polyline points="{}" fill="none" stroke="{colour}" stroke-width="2"/>"#,
+            line.join(" ")
+        );
+        for (i, e) in &pts {
+            let _ = write!(
+                s,
+                r#"<line x1="{x:.1}" y1="{a:.1}" x2="{x:.1}" y2="{b:.1}" stroke="{colour}"/><circle cx="{x:.1}" cy="{c:.1}" r="3" fill="{colour}"/>"#,
+                x = x(*i),
+                a = y(e.lo),
+                b = y(e.hi),
+                c = y(e.mean)
+            );
+        }
+        let _ = write!(
+            s,
+            r#"<text x="{:.1}" y="{:.1}" font-size="11" fill="{colour}">{}</text>"#,
+            left + (k % 3) as f64 * 150.0,
+            h - 22.0 + (k / 3) as f64 * 14.0,
+            st.as_str()
+        );
+    }
+    s.push_str("</svg>");
+    s
+}
+
 /// The whole page.
 pub fn report_html(s: &Summary, pictures: &[Picture]) -> String {
     let p = &s.provenance;
@@ -236,6 +323,35 @@ pub fn report_html(s: &Summary, pictures: &[Picture]) -> String {
         table(&mut o, g, s);
         let _ = write!(o, "<h3>OSR per strategy, with 95% interval</h3>{}", osr_chart(g));
         let _ = write!(o, "<h3>Rooms searched per episode</h3>{}", rooms_histogram(g));
+    }
+    if !s.robustness.is_empty() {
+        o.push_str("<h2>Robustness: the same episodes under each detector preset</h2><p>Success (a false find is not one) and OSR against the detector preset (docs/noise.md), per strategy, with 95% house-clustered intervals; the tables above are under the first preset.</p><table><tr><th>Detector</th><th>Method</th><th>episodes</th><th>success (%)</th><th>false finds (%)</th><th>OSR (%)</th><th>search time (s)</th><th>views</th><th>confirming</th><th>looks again</th></tr>");
+        for r in &s.robustness {
+            let c = |e: &crate::stats::Estimate, d: usize| {
+                format!("{:.d$} [{:.d$}, {:.d$}]", e.mean, e.lo, e.hi, d = d)
+            };
+            let _ = write!(
+                o,
+                "<tr><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{:.1}</td><td>{:.2}</td></tr>",
+                xml(&r.noise),
+                r.strategy.as_str(),
+                r.episodes,
+                c(&r.success, 1),
+                c(&r.false_finds, 1),
+                c(&r.osr, 2),
+                c(&r.time_s, 1),
+                c(&r.views, 1),
+                r.confirm_views,
+                r.relooks
+            );
+        }
+        o.push_str("</table>");
+        let _ = write!(
+            o,
+            "<figure>{}<figcaption>Success (%) against the detector preset</figcaption></figure><figure>{}<figcaption>OSR (%) against the detector preset</figcaption></figure>",
+            noise_chart(&s.robustness, "success"),
+            noise_chart(&s.robustness, "osr")
+        );
     }
     if !pictures.is_empty() {
         o.push_str("<h2>Chosen episodes</h2><p>Per strategy the best, median and worst episode by OSR. Red: the search route; grey: exploration; blue triangles: chassis poses; orange dots: camera (EE) positions; numbered rings: carriers in the order searched; green ring: where the target was found; dashed: true rooms; room labels give the inferred type and the true type.</p>");

@@ -18,7 +18,7 @@ use godhs_scene::{AssetDatabase, Pose2};
 use godhs_search::{
     explore_robot, search_goals_observed, Metrics, Outcome, SearchConfig, Strategy,
 };
-use godhs_sim::{SimConfig, Simulator};
+use godhs_sim::{NoiseConfig, SimConfig, Simulator};
 use rayon::prelude::*;
 use serde::{Deserialize, Deserializer, Serialize};
 
@@ -64,6 +64,12 @@ pub struct Provenance {
     /// The part of a split run, `K/N` (`--shard`); absent for a whole run.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub shard: Option<String>,
+    /// The detector presets of the run with their numbers (`--noise`); absent: `none` alone.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub noise: Vec<(String, NoiseConfig)>,
+    /// godhs-plus's objective (absent: `time`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub objective: Option<String>,
 }
 
 /// JSON writes an infinite limit as `null`: read it back as infinite.
@@ -111,6 +117,9 @@ impl Provenance {
             dynamic: cfg.dynamic,
             leftovers: cfg.leftovers,
             shard: None,
+            noise: Vec::new(),
+            objective: (cfg.objective != godhs_search::Objective::Time)
+                .then(|| cfg.objective.as_str().to_owned()),
         }
     }
 }
@@ -145,6 +154,18 @@ pub struct Record {
     /// Each target's find, for an episode of several (a pair); absent for one target.
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub finds: Vec<godhs_search::TargetFind>,
+    /// The detector preset the episode ran under (`none` when absent: records of runs before
+    /// the noise sweep).
+    #[serde(default = "no_noise", skip_serializing_if = "is_no_noise")]
+    pub noise: String,
+}
+
+fn no_noise() -> String {
+    "none".into()
+}
+
+fn is_no_noise(n: &String) -> bool {
+    n == "none"
 }
 
 impl Record {
@@ -171,6 +192,14 @@ pub struct RunOptions {
     pub record: Option<RecordEpisodes>,
     /// The visibility bound's sampling, when the run computes it ([`crate::visibility()`]).
     pub visibility: Option<VisibilityConfig>,
+    /// The detector models the episodes run under, each by its name (`--noise`): every episode
+    /// with every strategy under each, on the same exploration. One, `none`, by default.
+    pub noise: Vec<(String, NoiseConfig)>,
+}
+
+/// The default of [`RunOptions::noise`]: the perfect detector.
+pub fn perfect_detector() -> Vec<(String, NoiseConfig)> {
+    vec![("none".into(), NoiseConfig::default())]
 }
 
 /// Which episodes a benchmark records, and where: one MCAP file per episode and strategy,
@@ -191,6 +220,19 @@ impl RecordEpisodes {
     /// The file of an episode's search with `strategy`.
     pub fn path(&self, episode: usize, strategy: Strategy) -> std::path::PathBuf {
         self.dir.join(format!("episode-{episode:05}-{}.mcap", strategy.as_str()))
+    }
+
+    /// [`Self::path`] under a detector preset: `-NOISE` before the extension unless `none`.
+    pub fn path_under(
+        &self,
+        episode: usize,
+        strategy: Strategy,
+        noise: &str,
+    ) -> std::path::PathBuf {
+        if noise == "none" {
+            return self.path(episode, strategy);
+        }
+        self.dir.join(format!("episode-{episode:05}-{}-{noise}.mcap", strategy.as_str()))
     }
 }
 
@@ -231,7 +273,9 @@ fn panic_text(p: Box<dyn std::any::Any + Send>) -> String {
 }
 
 fn failed_house(job: &HouseJob, opts: &RunOptions, why: &str, send: &mut dyn FnMut(Message)) {
-    for &strategy in &opts.strategies {
+    for (noise, &strategy) in
+        noise_names(opts).flat_map(|n| opts.strategies.iter().map(move |s| (n.clone(), s)))
+    {
         let episode = Episode {
             episode: job.first_episode,
             house_no: job.house_no,
@@ -255,9 +299,16 @@ fn failed_house(job: &HouseJob, opts: &RunOptions, why: &str, send: &mut dyn FnM
             explore_wall_ms: 0.0,
             visibility: None,
             finds: Vec::new(),
+            noise,
         })));
     }
     send(Message::HouseDone { house_no: job.house_no, episodes: 0 });
+}
+
+/// The names of the run's detector presets (`none` alone when it names none).
+fn noise_names(opts: &RunOptions) -> impl Iterator<Item = String> + '_ {
+    let none = opts.noise.is_empty().then(|| "none".to_owned());
+    opts.noise.iter().map(|(n, _)| n.clone()).chain(none)
 }
 
 /// Runs one house: every episode with every strategy.
@@ -284,6 +335,9 @@ pub fn run_house(
         Ok(s) => s,
         Err(e) => return failed_house(job, opts, &format!("the robot cannot start: {e}"), send),
     };
+    // A noisy detector confuses items among WordNet's siblings of their labels.
+    let similar = sim.similar_table(godhs_reason::similar_labels);
+    let sim = sim.with_similar_labels(similar);
     let start = sim.state().base;
     let referee = sim.referee();
     let spec = sim.config().spec();
@@ -348,7 +402,19 @@ pub fn run_house(
             }
             _ => None,
         };
-        for &strategy in &opts.strategies {
+        let presets = if opts.noise.is_empty() { perfect_detector() } else { opts.noise.clone() };
+        for ((noise, model), &strategy) in
+            presets.iter().flat_map(|n| opts.strategies.iter().map(move |s| (n, s)))
+        {
+            // The same exploration under each detector model: only the views' draws differ.
+            let mut noisy;
+            let explored = if model.is_perfect() && noise == "none" {
+                &explored
+            } else {
+                noisy = explored.clone();
+                noisy.robot.set_noise(*model);
+                &noisy
+            };
             // Finds of a category or a pair are verified, for every strategy alike.
             let verify_finds = opts.search.verify_finds || !ep.kind.is_label();
             let cfg = SearchConfig { strategy, seed: ep.seed, verify_finds, ..opts.search.clone() };
@@ -361,8 +427,9 @@ pub fn run_house(
                     meta.insert("episode".into(), ep.episode.to_string());
                     meta.insert("target".into(), ep.target.clone());
                     meta.insert("strategy".into(), strategy.as_str().into());
+                    meta.insert("noise".into(), noise.clone());
                     meta.insert("seed".into(), ep.seed.to_string());
-                    match Recorder::create(&r.path(ep.episode, strategy), &meta) {
+                    match Recorder::create(&r.path_under(ep.episode, strategy, noise), &meta) {
                         Ok(rec) => Some(rec),
                         Err(e) => {
                             send(Message::Note(format!("episode {}: {e}", ep.episode)));
@@ -372,11 +439,11 @@ pub fn run_house(
                 });
             let t = Instant::now();
             let result = catch_unwind(AssertUnwindSafe(|| match &recorder {
-                Some(rec) => search_explored_recorded(&explored, reasoner, &goals, &cfg, rec)
+                Some(rec) => search_explored_recorded(explored, reasoner, &goals, &cfg, rec)
                     .map(|(report, written)| (report, written.err())),
                 None => {
                     let mut robot = explored.robot.clone();
-                    search_goals_observed(&mut robot, &explored, reasoner, &goals, &cfg, None)
+                    search_goals_observed(&mut robot, explored, reasoner, &goals, &cfg, None)
                         .map(|r| (r, None))
                 }
             }));
@@ -392,6 +459,7 @@ pub fn run_house(
                 explore_wall_ms,
                 visibility: verdict.clone(),
                 finds: Vec::new(),
+                noise: noise.clone(),
             };
             match result {
                 Ok(Ok((report, unwritten))) => {

@@ -11,7 +11,7 @@ use godhs_search::{
     explore_robot, search_explored, search_goals_observed, Explored, SearchConfig, SearchError,
     SearchReport,
 };
-use godhs_sim::{SimConfig, SimError, Simulator};
+use godhs_sim::{NoiseConfig, SimConfig, SimError, Simulator};
 
 /// Why a simulated search could not run.
 #[derive(Debug, thiserror::Error)]
@@ -26,7 +26,25 @@ pub enum SimulatedError {
 
 /// Enters `scene` with the default simulated robot (seeded) and explores it.
 pub fn explore_in_simulator(scene: Scene, seed: u64) -> Result<Explored<Simulator>, SimError> {
-    let sim = Simulator::new(scene, SimConfig::default(), seed)?;
+    explore_in_simulator_with(scene, seed, NoiseConfig::default())
+}
+
+/// The default simulated robot in `scene` with the detector model `noise` (confusing items among
+/// WordNet's siblings of their labels, [`godhs_reason::similar_labels`]).
+pub fn simulator_with(scene: Scene, seed: u64, noise: NoiseConfig) -> Result<Simulator, SimError> {
+    let sim = Simulator::new(scene, SimConfig { noise, ..SimConfig::default() }, seed)?;
+    let similar = sim.similar_table(godhs_reason::similar_labels);
+    Ok(sim.with_similar_labels(similar))
+}
+
+/// [`explore_in_simulator`] with the detector model `noise` (exploration itself does not use it:
+/// the same map and carriers under every model).
+pub fn explore_in_simulator_with(
+    scene: Scene,
+    seed: u64,
+    noise: NoiseConfig,
+) -> Result<Explored<Simulator>, SimError> {
+    let sim = simulator_with(scene, seed, noise)?;
     let referee = sim.referee();
     Ok(explore_robot(sim, referee, seed))
 }
@@ -56,15 +74,16 @@ pub struct RecordedSearch {
 /// [`search_in_simulator`] for `goals` (one [`Target::exact`] label, or a request's targets),
 /// recorded: exploration and search written to `recorder` (the true
 /// rooms drawn under `evaluation/`), which is then finished. The same search as without the
-/// recording.
+/// recording. The simulated detector follows `noise`.
 pub fn search_in_simulator_recorded(
     scene: Scene,
     reasoner: &dyn Reasoner,
     goals: &[Target],
     config: &SearchConfig,
+    noise: NoiseConfig,
     recorder: &Recorder,
 ) -> Result<RecordedSearch, SimulatedError> {
-    let sim = Simulator::new(scene, SimConfig::default(), config.seed)?;
+    let sim = simulator_with(scene, config.seed, noise)?;
     let referee = sim.referee();
     recorder.draw_truth(&referee, sim.time_s());
     let explored = explore_robot(RecordingRobot::new(sim, recorder), referee, config.seed);

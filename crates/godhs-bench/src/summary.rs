@@ -88,6 +88,133 @@ pub struct Group {
     pub rows: Vec<Row>,
 }
 
+/// One (detector preset, strategy) row of the robustness sweep (`--noise a,b,c`): every figure
+/// over all the episodes of that preset, failed ones counted as not found, house-clustered
+/// intervals.
+#[derive(Debug, Clone, Serialize)]
+pub struct NoiseRow {
+    /// The detector preset.
+    pub noise: String,
+    /// The strategy.
+    pub strategy: Strategy,
+    /// Episodes.
+    pub episodes: usize,
+    /// Success rate, percent (a false find is not a success).
+    pub success: Estimate,
+    /// Episodes ending on a false find, percent.
+    pub false_finds: Estimate,
+    /// Overall search rate, percent.
+    pub osr: Estimate,
+    /// Simulated search time, seconds (episodes that ran).
+    pub time_s: Estimate,
+    /// Camera views per episode (episodes that ran), confirmations and looks again included.
+    pub views: Estimate,
+    /// Of those, views taken to confirm a detection (mean per episode).
+    pub confirm_views: f64,
+    /// Looks again per episode (mean).
+    pub relooks: f64,
+}
+
+/// The detector presets of a run's records, in the run's order (`none` alone for a run before
+/// the sweep).
+pub fn noise_levels(records: &[Record], provenance: &Provenance) -> Vec<String> {
+    let mut out: Vec<String> = provenance.noise.iter().map(|(n, _)| n.clone()).collect();
+    for r in records {
+        if !out.contains(&r.noise) {
+            out.push(r.noise.clone());
+        }
+    }
+    if out.is_empty() {
+        out.push("none".into());
+    }
+    out
+}
+
+fn noise_rows(
+    records: &[Record],
+    strategies: &[Strategy],
+    levels: &[String],
+    seed: u64,
+) -> Vec<NoiseRow> {
+    let mut out = Vec::new();
+    for (li, level) in levels.iter().enumerate() {
+        for (si, st) in strategies.iter().enumerate() {
+            let recs: Vec<&Record> = records
+                .iter()
+                .filter(|r| r.noise == *level && r.strategy == *st && !r.episode.target.is_empty())
+                .collect();
+            if recs.is_empty() {
+                continue;
+            }
+            let k = seed ^ ((li as u64 + 1) << 16) ^ ((si as u64 + 1) << 8);
+            let rate = |i: usize, j: u64| {
+                clustered_by_house(recs.iter().map(|r| (r.episode.house_no, rates(r)[i])), k ^ j)
+                    .scaled(100.0)
+            };
+            let ran: Vec<(usize, &godhs_search::Metrics)> = recs
+                .iter()
+                .filter(|r| r.ok())
+                .filter_map(|r| r.metrics.as_ref().map(|m| (r.episode.house_no, m)))
+                .collect();
+            let pick = |j: u64, f: &dyn Fn(&godhs_search::Metrics) -> f64| {
+                clustered_by_house(ran.iter().map(|(h, m)| (*h, f(m))), k ^ j)
+            };
+            let mean = |f: &dyn Fn(&godhs_search::Metrics) -> f64| {
+                ran.iter().map(|(_, m)| f(m)).sum::<f64>() / ran.len().max(1) as f64
+            };
+            let false_find = clustered_by_house(
+                recs.iter().map(|r| {
+                    let ff = matches!(r.outcome, Some(godhs_search::Outcome::FalseFind { .. }));
+                    (r.episode.house_no, f64::from(u8::from(ff)))
+                }),
+                k ^ 3,
+            )
+            .scaled(100.0);
+            out.push(NoiseRow {
+                noise: level.clone(),
+                strategy: *st,
+                episodes: recs.len(),
+                success: rate(4, 1),
+                false_finds: false_find,
+                osr: rate(3, 2),
+                time_s: pick(4, &|m| m.time.total_s),
+                views: pick(5, &|m| m.views as f64),
+                confirm_views: mean(&|m| m.confirm_views as f64),
+                relooks: mean(&|m| m.relooks as f64),
+            });
+        }
+    }
+    out
+}
+
+/// The robustness sweep's targets (issue 26) where its rows are there: under `realistic`,
+/// godhs-plus succeeds in at least 99% with no false find and an OSR at most 1.3 times its own
+/// noise-free OSR.
+fn noise_checks(rows: &[NoiseRow]) -> Vec<(String, bool)> {
+    let row = |n: &str, s: Strategy| rows.iter().find(|r| r.noise == n && r.strategy == s);
+    let mut out = Vec::new();
+    if let Some(r) = row("realistic", Strategy::GodhsPlus) {
+        out.push((
+            format!("godhs-plus success under realistic {:.2}% at least 99%", r.success.mean),
+            r.success.mean >= 99.0,
+        ));
+        out.push((
+            format!("godhs-plus false finds under realistic {:.2}% none", r.false_finds.mean),
+            r.false_finds.mean == 0.0,
+        ));
+        if let Some(z) = row("none", Strategy::GodhsPlus) {
+            out.push((
+                format!(
+                    "godhs-plus OSR under realistic {:.2}% at most 1.3 times its noise-free {:.2}%",
+                    r.osr.mean, z.osr.mean
+                ),
+                r.osr.mean <= 1.3 * z.osr.mean,
+            ));
+        }
+    }
+    out
+}
+
 /// A failed episode.
 #[derive(Debug, Clone, Serialize)]
 pub struct Failure {
@@ -128,6 +255,10 @@ pub struct Summary {
     pub wall_s: f64,
     /// Where the wall time went, per strategy, and simulated over wall time per core.
     pub wall: WallTime,
+    /// The robustness sweep: per detector preset and strategy (empty for a run under `none`
+    /// alone). The tables above are the first preset's.
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub robustness: Vec<NoiseRow>,
     /// The visibility bound over the run's episodes, when it was computed.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub visibility: Option<VisibilityCounts>,
@@ -388,30 +519,40 @@ pub fn checks(g: &Group) -> Vec<(String, bool)> {
 
 /// Summarises a run's records.
 pub fn summarize(
-    records: &[Record],
+    all_records: &[Record],
     strategies: &[Strategy],
     provenance: Provenance,
     wall_s: f64,
 ) -> Summary {
+    let seed = provenance.seed;
+    // Under several detector presets, Table I and the rest are the first preset's.
+    let levels = noise_levels(all_records, &provenance);
+    let robustness = if levels.len() > 1 || levels[0] != "none" {
+        noise_rows(all_records, strategies, &levels, seed)
+    } else {
+        Vec::new()
+    };
+    let first: Vec<Record> = all_records.iter().filter(|r| r.noise == levels[0]).cloned().collect();
+    let records = &first[..];
     let all: Vec<&Record> = records.iter().collect();
     let many: Vec<&Record> = records.iter().filter(|r| r.episode.rooms >= MANY_ROOMS).collect();
-    let seed = provenance.seed;
     let groups = vec![
         group("all houses", &all, strategies, seed),
         group(&format!("houses with at least {MANY_ROOMS} rooms"), &many, strategies, seed),
     ];
     let mut outcomes: BTreeMap<String, BTreeMap<String, usize>> = BTreeMap::new();
-    for r in records {
+    for r in all_records {
         let name = match (&r.failure, &r.outcome) {
             (Some(_), _) => "failed",
             (None, Some(o)) => o.name(),
             (None, None) => "failed",
         };
-        *outcomes
-            .entry(r.strategy.as_str().to_owned())
-            .or_default()
-            .entry(name.into())
-            .or_default() += 1;
+        let who = if robustness.is_empty() {
+            r.strategy.as_str().to_owned()
+        } else {
+            format!("{} ({})", r.strategy.as_str(), r.noise)
+        };
+        *outcomes.entry(who).or_default().entry(name.into()).or_default() += 1;
     }
     let wall_timeouts = records
         .iter()
@@ -434,7 +575,8 @@ pub fn summarize(
         .filter(|r| !r.episode.target.is_empty())
         .map(|r| (r.episode.house_no, r.episode.episode))
         .collect();
-    let checks = checks(&groups[0]);
+    let mut checks = checks(&groups[0]);
+    checks.extend(noise_checks(&robustness));
     let wall = wall_time(records, strategies);
     let mut judged: BTreeMap<(usize, usize), &Record> = BTreeMap::new();
     for r in records.iter().filter(|r| r.visibility.is_some()) {
@@ -468,6 +610,7 @@ pub fn summarize(
         wall_s,
         wall,
         visibility,
+        robustness,
     }
 }
 
@@ -587,6 +730,37 @@ pub fn summary_markdown(s: &Summary) -> String {
             }
             let _ = writeln!(o);
         }
+    }
+    if !s.robustness.is_empty() {
+        let levels: Vec<String> = s.provenance.noise.iter().map(|(n, _)| n.clone()).collect();
+        let _ = writeln!(
+            o,
+            "## Robustness: the same episodes under each detector preset ({})\n",
+            levels.join(", ")
+        );
+        let _ = writeln!(o, "The tables above are under `{}`. Presets: docs/noise.md. A false find ends the search on the wrong object and is not a success. Search time and views are over the episodes that ran.\n", levels.first().map_or("none", String::as_str));
+        let _ = writeln!(
+            o,
+            "| Detector | Method | episodes | success (%) | false finds (%) | OSR (%) | search time (s) | views | of which confirming | looks again |"
+        );
+        let _ = writeln!(o, "|---|---|---:|---:|---:|---:|---:|---:|---:|---:|");
+        for r in &s.robustness {
+            let _ = writeln!(
+                o,
+                "| {} | {} | {} | {} | {} | {} | {} | {} | {:.1} | {:.2} |",
+                r.noise,
+                r.strategy.as_str(),
+                r.episodes,
+                ci(&r.success, 1),
+                ci(&r.false_finds, 1),
+                ci(&r.osr, 2),
+                ci(&r.time_s, 1),
+                ci(&r.views, 1),
+                r.confirm_views,
+                r.relooks
+            );
+        }
+        let _ = writeln!(o);
     }
     let w = &s.wall;
     let _ = writeln!(o, "## Where the wall time goes\n");

@@ -31,6 +31,7 @@ fn opts(strategies: &[Strategy], k: usize) -> RunOptions {
         search: SearchConfig::default(),
         record: None,
         visibility: Some(VisibilityConfig::default()),
+        noise: godhs_bench::perfect_detector(),
     }
 }
 

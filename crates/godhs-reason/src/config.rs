@@ -43,6 +43,34 @@ pub struct ConfigFile {
     /// `godhs sim ros2`; checked by `godhs-ros2`, which gives the defaults).
     #[serde(default)]
     pub ros2: Ros2Section,
+    /// The simulated detector's error model (`godhs search`, `godhs bench search`): a preset and
+    /// keys that override its numbers (checked by `godhs_robot::DetectorModel::validate`).
+    #[serde(default)]
+    pub detector: DetectorSection,
+}
+
+/// The `[detector]` table: a preset (`none`, `realistic`, `harsh`; `--noise` wins) and any of
+/// its numbers overridden. Every probability in `[0, 1]`; `false_per_view` in `[0, 20]`;
+/// `position_sigma_m` in `[0, 1]` metres.
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize, JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct DetectorSection {
+    /// The preset the keys below start from (default `none`, a perfect detector).
+    pub preset: Option<String>,
+    /// Probability of missing a fully visible item seen head-on at no distance.
+    pub miss_probability: Option<f64>,
+    /// Miss probability added per metre of distance.
+    pub miss_per_m: Option<f64>,
+    /// Miss probability of a grazing view (90 degrees to the resting surface; from 60 degrees).
+    pub miss_grazing: Option<f64>,
+    /// Miss probability of an item hidden entirely, scaled by its hidden share.
+    pub miss_occluded: Option<f64>,
+    /// Mean number of false detections per view.
+    pub false_per_view: Option<f64>,
+    /// Probability that a detection carries a similar class's label.
+    pub confusion_probability: Option<f64>,
+    /// Standard deviation of the reported position along each axis, metres.
+    pub position_sigma_m: Option<f64>,
 }
 
 /// The `[ros2]` table: every key optional, Nav2's and ros2_control's names by default.

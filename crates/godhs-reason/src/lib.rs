@@ -53,7 +53,7 @@ pub use embedded::EmbeddedReasoner;
 pub use query::{Query, QueryKind};
 pub use reasoner::{Fallback, LlmReasoner, OrderReasoner, ReasonError, Reasoner};
 pub use request::{
-    categories_above, category_members, category_target, read_corpus, read_request,
+    categories_above, category_members, category_target, read_corpus, read_request, similar_labels,
     target_of_concept, typo_budget, PhrasingResult, Reading, RequestError, Target,
     MAX_REQUEST_CHARS, MAX_TARGETS, PURPOSES, REQUEST_CORPUS, REQUEST_CORPUS_HELD_OUT, STOP_WORDS,
 };
@@ -69,7 +69,8 @@ pub use clean::{
     MAX_LABEL_CHARS, MAX_REQUEST_PROMPT_CHARS, NON_CARRIERS,
 };
 pub use config::{
-    config_schema_json, load_config, parse_config, ConfigFile, ReasonerSection, Ros2Section,
+    config_schema_json, load_config, parse_config, ConfigFile, DetectorSection, ReasonerSection,
+    Ros2Section,
 };
 pub use correct::{correct, AnswerError, Corrected, ANSWER_SYNONYMS, MAX_ANSWER_BYTES};
 pub use embedded::{

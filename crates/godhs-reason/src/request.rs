@@ -662,6 +662,25 @@ pub fn categories_above(label: &str) -> Vec<(String, usize)> {
     out
 }
 
+/// Labels a detector may take `label` for: the other members of the smallest WordNet category
+/// above it that has at least two (a mug for a cup, a pear for an apple), alphabetical; empty
+/// for a label the vocabulary does not know. The simulator's detector confuses among these.
+pub fn similar_labels(label: &str) -> Vec<String> {
+    let v = Vocabulary::get();
+    let words = crate::clean::normalize_label(label).unwrap_or_default();
+    let Some((concept, _)) = resolve_exact(&words, v) else { return Vec::new() };
+    let best = v
+        .categories
+        .iter()
+        .filter(|(t, m)| **t != concept && m.len() >= 2 && m.contains(&concept))
+        .min_by(|a, b| a.1.len().cmp(&b.1.len()).then(a.0.cmp(b.0)));
+    let Some((_, members)) = best else { return Vec::new() };
+    let mut out: Vec<String> = members.iter().filter(|m| **m != concept).cloned().collect();
+    out.sort();
+    out.dedup();
+    out
+}
+
 /// The concept's members where `concept` is a category the vocabulary knows and has no
 /// knowledge of its own (fruit; not cup, whose own tables stand): the embedded reasoner ranks for
 /// the mixture of their tables.

@@ -105,6 +105,48 @@ pub fn visible(
     best
 }
 
+/// How much of a target a camera sees: the nearest visible sample's distance and point, and the
+/// share of its sample points hidden (out of the frame, out of range or behind a solid).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Visibility {
+    /// Distance to the nearest visible sample point, metres.
+    pub distance_m: f64,
+    /// That sample point.
+    pub nearest: Point3,
+    /// Share of the target's sample points not visible, in `[0, 1)`.
+    pub hidden_share: f64,
+}
+
+/// Like [`visible`], with the hidden share of the target's samples (every sample's line of
+/// sight is traced, so this costs more).
+pub fn visibility(
+    cfg: &CameraConfig,
+    camera: &CameraPose,
+    target: &Target,
+    occluders: &SolidSet,
+    own: Option<Owner>,
+) -> Option<Visibility> {
+    let eye = camera.translation.vector;
+    let from = [eye.x, eye.y, eye.z];
+    let samples = target.samples();
+    let mut best: Option<(f64, Point3)> = None;
+    let mut seen = 0usize;
+    for p in &samples {
+        let Some(d) = in_frustum(cfg, camera, *p) else { continue };
+        if occluders.line_of_sight(from, [p.x, p.y, p.z], 0.01, own) {
+            seen += 1;
+            if best.is_none_or(|(b, _)| d < b) {
+                best = Some((d, *p));
+            }
+        }
+    }
+    best.map(|(distance_m, nearest)| Visibility {
+        distance_m,
+        nearest,
+        hidden_share: 1.0 - seen as f64 / samples.len().max(1) as f64,
+    })
+}
+
 /// What the detector reports for one object.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Detection {

@@ -26,6 +26,7 @@
 
 mod camera;
 mod collision;
+mod detector;
 mod frontier;
 mod grid;
 mod map;
@@ -44,14 +45,15 @@ pub use robot::{
 };
 
 pub use camera::{
-    camera_looking, camera_looking_at, in_frustum, visible, CameraPose, Detection, DetectionKind,
-    Target,
+    camera_looking, camera_looking_at, in_frustum, visibility, visible, CameraPose, Detection,
+    DetectionKind, Target, Visibility,
 };
 pub use collision::{
     ArmCollisionModel, Collision, CollisionModelError, LinkCapsule, WorldCapsule, ARM_RADIUS_M,
     AXIS_TOLERANCE, CAPSULES_FORMAT, DEFAULT_MARGIN_M, LINKS, MOTION_STEP_M, PANDA_CAPSULES,
     SELF_APART,
 };
+pub use detector::{incidence_to_horizontal, DetectorModel, GRAZING_FROM_RAD, PRESETS};
 pub use frontier::{Frontier, FrontierGoal, FrontierSettings, MOVED_M, SENSING_MARGIN_M};
 pub use grid::{
     components, descend, dilate, distance_field, distance_field_until, erode, fill_holes,

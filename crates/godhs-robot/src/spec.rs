@@ -98,6 +98,10 @@ pub struct RobotSpec {
     pub camera: CameraConfig,
     /// Action durations.
     pub time: TimeModel,
+    /// The hand camera's detector: how likely it is to miss, invent or confuse an item (a
+    /// datasheet the search judges its looks by; perfect by default).
+    #[serde(default)]
+    pub detector: crate::detector::DetectorModel,
 }
 
 impl RobotSpec {

@@ -128,6 +128,18 @@ pub fn account(report: &SearchReport) -> String {
                     "{t_s:7.1} s  verify-find: is the {label} seen the {target} asked for? {said}"
                 );
             }
+            Event::Unconfirmed { t_s, target, label, carrier, feature, .. } => {
+                let _ = writeln!(
+                    out,
+                    "{t_s:7.1} s  a {label} (for {target}) was seen once in {carrier} {feature} and not again (its views looked at twice): not a find, the search goes on"
+                );
+            }
+            Event::LookAgain { t_s, carrier, feature, miss } => {
+                let _ = writeln!(
+                    out,
+                    "{t_s:7.1} s  looking again at {carrier} {feature}: the looks so far would have missed a target there with probability {miss:.2}"
+                );
+            }
             Event::ExhaustivePass { t_s, units } => {
                 let _ = writeln!(out, "{t_s:7.1} s  the strategy's order is exhausted: searching the {units} carrier features left, nearest first");
             }

@@ -102,8 +102,10 @@ pub struct SearchConfig {
     /// clock: a run that reaches it is not reproducible, so benchmarks report it as a timed-out
     /// episode rather than a result.
     pub max_wall_s: Option<f64>,
-    /// Probability that a look at the unit holding the target misses it (godhs-plus's model).
-    /// 0.05 tuned on ProcTHOR train by godhs-plus's OSR (0.2 before: 30.3% -> 29.4%).
+    /// Share of a unit the planned views are taken to leave out: the probability that a look at
+    /// the unit holding the target misses it with a perfect detector (godhs-plus's model; the
+    /// detector's own misses come from [`godhs_robot::RobotSpec::detector`] on top). 0.05 tuned
+    /// on ProcTHOR train by godhs-plus's OSR (0.2 before: 30.3% -> 29.4%).
     pub miss_probability: f64,
     /// Simulated time charged per reasoner call, seconds (0 by default: a robot's clock counts
     /// the real latency; the simulated commands charge [`CHARGED_REASONING_S`]).
@@ -122,6 +124,68 @@ pub struct SearchConfig {
     /// rejected find does not. On for requests in words (`godhs search --request`), off for the
     /// exact-label `--target`, whose matches are exact.
     pub verify_finds: bool,
+    /// What godhs-plus's index divides detection probability by (`--objective`).
+    #[serde(skip_serializing_if = "Objective::is_time")]
+    pub objective: Objective,
+    /// Whether a detection of the target must be seen again from a second view before it is a
+    /// find (see [`Confirm`]).
+    #[serde(skip_serializing_if = "Confirm::is_auto")]
+    pub confirm_finds: Confirm,
+}
+
+/// What godhs-plus minimises in expectation.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Objective {
+    /// Search time: each look costs its estimated seconds (drive, scan, views, opening).
+    #[default]
+    Time,
+    /// The OSR: each look costs what it adds to eq. 8 (its unit's weight, and its carrier's and
+    /// room's when they were not searched yet).
+    Units,
+}
+
+impl Objective {
+    /// Parses `time` or `units`; the error says the choices.
+    pub fn parse(s: &str) -> Result<Objective, String> {
+        match s.trim() {
+            "time" => Ok(Objective::Time),
+            "units" => Ok(Objective::Units),
+            other => Err(format!("`{other}` is not an objective\n  fix: use time or units")),
+        }
+    }
+
+    /// The name on the command line.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Objective::Time => "time",
+            Objective::Units => "units",
+        }
+    }
+
+    fn is_time(&self) -> bool {
+        *self == Objective::Time
+    }
+}
+
+/// When a candidate find needs a second view.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Confirm {
+    /// When the robot's detector model is not perfect ([`godhs_robot::RobotSpec::detector`]): a
+    /// perfect detector reports nothing that is not there.
+    #[default]
+    Auto,
+    /// Always.
+    Always,
+    /// Never: the first detection is the find.
+    Never,
+}
+
+impl Confirm {
+    fn is_auto(&self) -> bool {
+        *self == Confirm::Auto
+    }
 }
 
 fn is_true(v: &bool) -> bool {
@@ -157,6 +221,8 @@ impl Default for SearchConfig {
             plan: PlanConfig::default(),
             ground_truth: true,
             verify_finds: false,
+            objective: Objective::Time,
+            confirm_finds: Confirm::Auto,
         }
     }
 }

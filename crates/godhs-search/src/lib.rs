@@ -27,8 +27,8 @@ mod metrics;
 mod plus;
 mod trace;
 
-pub use config::{SearchConfig, Strategy};
-pub use engine::SearchReport;
+pub use config::{Confirm, Objective, SearchConfig, Strategy};
+pub use engine::{SearchReport, CONFIRM_RADIUS_M, LOOK_AGAIN_MISS, MAX_LOOKS};
 pub use metrics::{Metrics, Outcome};
 
 use std::sync::Arc;
@@ -195,7 +195,8 @@ pub use metrics::{
     field_from, shortest_in_field, shortest_in_field_by, shortest_to_target, TimeSplit,
 };
 pub use plus::{
-    best_order, expected_cost, index, rank_weights, update_after_miss, ARM_PER_VIEW_S, DETOUR,
-    EXACT_CANDIDATES, FEATURE_PRIOR, LEFT_OUT_SHARE, MIN_COST_S, ROOM_SHARE, VIEWS,
+    best_order, expected_cost, index, prior_view_miss, rank_weights, update_after_look,
+    update_after_miss, ARM_PER_VIEW_S, DETOUR, EXACT_CANDIDATES, FEATURE_PRIOR, LEFT_OUT_SHARE,
+    MIN_COST_S, ROOM_SHARE, TYPICAL_VIEW_M, UNITS_TIME_TIE, VIEWS,
 };
 pub use trace::{from_jsonl, r6, to_jsonl, DecisionRecord, Event, TraceError};

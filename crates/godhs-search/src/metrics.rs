@@ -41,6 +41,19 @@ pub enum Outcome {
         /// The feature searched when it was seen.
         feature: String,
     },
+    /// The search ended on a find that is wrong: no instance of the target lies within
+    /// [`crate::CONFIRM_RADIUS_M`] of the found position (beyond the item's own half size). Never
+    /// a success.
+    FalseFind {
+        /// The detector's label.
+        label: String,
+        /// Where the detector put it.
+        position: [f64; 3],
+        /// The carrier searched when it was seen.
+        carrier: String,
+        /// The feature searched when it was seen.
+        feature: String,
+    },
     /// Everything was searched and the target was not seen, though it is in the scene.
     NotFound,
     /// The scene holds no instance of the target (known from the ground truth at the end).
@@ -64,6 +77,7 @@ impl Outcome {
     pub fn name(&self) -> &'static str {
         match self {
             Outcome::Found { .. } => "found",
+            Outcome::FalseFind { .. } => "false_find",
             Outcome::NotFound => "not_found",
             Outcome::TargetAbsent => "target_absent",
             Outcome::Unreachable => "unreachable",
@@ -169,6 +183,20 @@ pub struct Metrics {
     /// search's own bookkeeping).
     #[serde(default)]
     pub wall_search_ms: f64,
+    /// Views taken only to see a detection of the target again (second passes over a unit's
+    /// views; part of `views`).
+    #[serde(default, skip_serializing_if = "is_zero")]
+    pub confirm_views: usize,
+    /// Looks at units already searched (looking again; their views are part of `views`).
+    #[serde(default, skip_serializing_if = "is_zero")]
+    pub relooks: usize,
+    /// Finds that were wrong (of the goals a request has; 0 or 1 for one target).
+    #[serde(default, skip_serializing_if = "is_zero")]
+    pub false_finds: usize,
+}
+
+fn is_zero(v: &usize) -> bool {
+    *v == 0
 }
 
 /// Shortest path from `start` to the nearest navigable cell within 1 m of an instance of

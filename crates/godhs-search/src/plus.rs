@@ -37,9 +37,20 @@
 //!   approach pose (navigation distance, [`godhs_robot::RobotSpec::drive_time_s`]), a focused scan
 //!   if the carrier was not scanned yet, the expected views of the feature ([`VIEWS`]) times the
 //!   arm move and capture, and opening and closing for an inside.
-//! - *Misses*: one probability for every look ([`crate::SearchConfig::miss_probability`],
-//!   default 0.05, chosen on the train houses: the simulator's detector sees whatever is in
-//!   view, so a look misses only an item the planned views leave out).
+//! - *Misses*: a unit's mass is split into the share its views reach (at first `1 -`
+//!   [`crate::SearchConfig::miss_probability`], 0.95, chosen on the train houses for a perfect
+//!   detector, which misses only an item the planned views leave out) and the rest. Where the
+//!   views reach, a look misses with the detector model's probability
+//!   ([`godhs_robot::RobotSpec::detector`]): [`prior_view_miss`] before the unit is planned, the
+//!   views actually taken after ([`update_after_look`]). A unit whose looks were poor keeps mass
+//!   where its views reach and is looked at again when its index says so, up to
+//!   [`crate::MAX_LOOKS`] looks; with a perfect detector a look empties what its views reach, and
+//!   every unit is looked at once.
+//! - *Objective* ([`crate::SearchConfig::objective`]): with `time` the costs are seconds as
+//!   below; with `units` a look costs what it adds to the OSR (eq. 8): the unit's weight
+//!   `w3 / |U|`, plus `w2 / |C|` when its carrier was not searched yet and `w1 / |R|` when its
+//!   room was not, over the units, carriers and rooms the robot knows of (a look again is
+//!   charged a unit's weight), and seconds break ties ([`UNITS_TIME_TIE`]).
 //!
 //! # The choice
 //!
@@ -52,8 +63,8 @@
 //!
 //! # Departures from the theory
 //!
-//! - A unit is looked at once: the simulator's detection is deterministic per view, so a second
-//!   look from the same planned views would see the same; the posterior still records the miss.
+//! - With a perfect detector a unit is looked at once: a second look from the same planned views
+//!   would see the same; the posterior still records the miss.
 //! - A unit that cannot be planned or reached is dropped without an update (it says nothing
 //!   about the target).
 //! - Carriers first seen during inspection views are left to the exhaustive pass that follows.
@@ -115,6 +126,52 @@ pub fn update_after_miss(p: &mut [f64], miss: &[f64], j: usize) {
         }
     }
 }
+
+/// Bayes' rule after a look at `j` that did not see the target, for a unit whose mass lies a
+/// share `covered[j]` where the look's views reach and the rest where they do not, the views
+/// missing a target where they reach with probability `view_miss` (the detector model's). The
+/// look missed with probability `a = 1 - covered (1 - view_miss)`; the unit's mass becomes
+/// `p_j a / (1 - q)`, its covered share `covered view_miss / a`, the others' `p_i / (1 - q)`. With
+/// `view_miss` 0 this is [`update_after_miss`] with `miss = 1 - covered`.
+pub fn update_after_look(p: &mut [f64], covered: &mut [f64], j: usize, view_miss: f64) {
+    let (c, m) = (covered[j].clamp(0.0, 1.0), view_miss.clamp(0.0, 1.0));
+    let a = 1.0 - c * (1.0 - m);
+    let q = p[j] * (1.0 - a);
+    let z = 1.0 - q;
+    if z <= 0.0 {
+        return;
+    }
+    for (i, x) in p.iter_mut().enumerate() {
+        if i == j {
+            *x = *x * a / z;
+        } else {
+            *x /= z;
+        }
+    }
+    covered[j] = if a > 0.0 { c * m / a } else { 0.0 };
+}
+
+/// The detector's miss probability of a look at a feature before its views are planned: at
+/// [`TYPICAL_VIEW_M`], at 45 degrees to a top, at 80 degrees for the rest (views into a cabinet
+/// or under a table look along the surface). Replaced by the planned views' own figure once the
+/// unit was looked at. Estimates, not tuned.
+pub fn prior_view_miss(
+    detector: &godhs_robot::DetectorModel,
+    feature: godhs_scene::Feature,
+) -> f64 {
+    let incidence = match feature {
+        godhs_scene::Feature::Top => 45f64.to_radians(),
+        _ => 80f64.to_radians(),
+    };
+    detector.miss(TYPICAL_VIEW_M, incidence, 0.0)
+}
+
+/// Camera-to-feature distance of a typical view, metres (for [`prior_view_miss`]).
+pub const TYPICAL_VIEW_M: f64 = 0.6;
+
+/// With `--objective units`, the weight of one second of estimated time against one unit of
+/// OSR cost: a tie-breaker only (looks that add the same to the OSR go nearest first).
+pub const UNITS_TIME_TIE: f64 = 1e-6;
 
 /// Weights from a rank order: rank `k` (0-based) of `n` gets `1 / (k + 1)`, normalised.
 pub fn rank_weights(n: usize) -> Vec<f64> {
@@ -309,6 +366,34 @@ mod tests {
                 assert!((g - w).abs() < 1e-12, "{got:?} vs {joint:?}");
             }
         }
+    }
+
+    #[test]
+    fn the_two_part_update_is_bayes_rule_over_where_the_views_reach() {
+        // Brute force over (unit, reached or not): a look at j sees a target where its views
+        // reach with probability 1 - m, never elsewhere. Two looks in a row, then the posterior
+        // share of j's mass where the views reach is compared too.
+        let p = [0.4, 0.3, 0.2];
+        let (c0, m) = (0.9, 0.3);
+        let j = 0;
+        // States: unit 0 reached, unit 0 not reached, unit 1, unit 2, nowhere.
+        let mut joint = [p[0] * c0, p[0] * (1.0 - c0), p[1], p[2], 0.1];
+        let mut got = p.to_vec();
+        let mut covered = vec![c0, 1.0, 1.0];
+        for _ in 0..2 {
+            joint[0] *= m;
+            let z: f64 = joint.iter().sum();
+            joint.iter_mut().for_each(|x| *x /= z);
+            update_after_look(&mut got, &mut covered, j, m);
+            assert!((got[0] - (joint[0] + joint[1])).abs() < 1e-12, "{got:?} {joint:?}");
+            assert!((got[1] - joint[2]).abs() < 1e-12 && (got[2] - joint[3]).abs() < 1e-12);
+            assert!((covered[0] - joint[0] / (joint[0] + joint[1])).abs() < 1e-12);
+        }
+        // A perfect detector: the one-part update with miss 1 - covered.
+        let (mut a, mut b) = (p.to_vec(), p.to_vec());
+        update_after_look(&mut a, &mut [1.0, 0.95, 1.0], 1, 0.0);
+        update_after_miss(&mut b, &[0.05, 0.05, 0.05], 1);
+        assert!(a.iter().zip(&b).all(|(x, y)| (x - y).abs() < 1e-12), "{a:?} vs {b:?}");
     }
 
     #[test]

@@ -169,6 +169,33 @@ pub enum Event {
         /// Whether the reasoner confirmed it (its decision is the `decision` event before).
         accepted: bool,
     },
+    /// A detection of the target was not seen again from a second view of the unit (a second
+    /// pass over its views included): not a find, and the search goes on.
+    Unconfirmed {
+        /// Simulated time, seconds.
+        t_s: f64,
+        /// The target's concept.
+        target: String,
+        /// The label the detector gave.
+        label: String,
+        /// Where the single detection put it.
+        position: [f64; 3],
+        /// The carrier searched.
+        carrier: String,
+        /// The feature searched.
+        feature: String,
+    },
+    /// A unit is looked at again: by the detector model, its looks so far were likely to miss.
+    LookAgain {
+        /// Simulated time, seconds.
+        t_s: f64,
+        /// The carrier.
+        carrier: String,
+        /// The feature.
+        feature: String,
+        /// The probability that every look so far missed a target standing there.
+        miss: f64,
+    },
     /// godhs-plus chose its next look: the numbers it used.
     Belief {
         /// Simulated time, seconds.
@@ -230,6 +257,8 @@ impl Event {
             | Event::View { t_s, .. }
             | Event::Found { t_s, .. }
             | Event::Verify { t_s, .. }
+            | Event::Unconfirmed { t_s, .. }
+            | Event::LookAgain { t_s, .. }
             | Event::ExhaustivePass { t_s, .. }
             | Event::Route { t_s, .. }
             | Event::Belief { t_s, .. }

@@ -25,21 +25,14 @@ impl Default for LidarConfig {
     }
 }
 
-/// Detection noise; every rate is zero by default, and draws come from the simulator's seed.
-#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
-pub struct NoiseConfig {
-    /// Probability of missing a visible object.
-    pub miss_probability: f64,
-    /// Extra miss probability per metre of distance.
-    pub miss_per_m: f64,
-    /// Probability that a detection carries another label of the scene.
-    pub confusion_probability: f64,
-}
+/// Detection noise: the detector model (every rate zero by default; draws come from the
+/// simulator's seed). See [`godhs_robot::DetectorModel`] and its presets.
+pub type NoiseConfig = godhs_robot::DetectorModel;
 
 impl SimConfig {
     /// What the robot's search and planner know of the robot: base, camera, time model.
     pub fn spec(&self) -> RobotSpec {
-        RobotSpec { base: self.base, camera: self.camera, time: self.time }
+        RobotSpec { base: self.base, camera: self.camera, time: self.time, detector: self.noise }
     }
 
     /// See [`RobotSpec::drive_time_s`].

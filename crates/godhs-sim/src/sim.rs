@@ -21,7 +21,10 @@ use crate::maps::{OccupancyMap, TrueMap};
 use crate::world::{Owner, World};
 use godhs_robot::{arm_base_in_world, camera_from_hand, PandaModel, RobotState, HOME_JOINTS};
 use godhs_robot::{descend, distance_field_until};
-use godhs_robot::{visible, CameraPose, Detection, DetectionKind, Target};
+use godhs_robot::{
+    in_frustum, incidence_to_horizontal, visibility, visible, CameraPose, Detection, DetectionKind,
+    Target,
+};
 pub use godhs_robot::{ActionError, NavError, OPEN_REACH_M};
 pub use godhs_robot::{CarrierObservation, CarrierSighting, DoorSighting, LogEntry};
 
@@ -67,6 +70,11 @@ pub struct Simulator {
     seen_carriers: BTreeMap<usize, CarrierSighting>,
     base_path_m: f64,
     item_labels: Vec<String>,
+    /// Labels of the scene's items by the label of the carrier they lie on: what a false
+    /// detection on a carrier of that kind is labelled from.
+    plausible: BTreeMap<String, Vec<String>>,
+    /// Labels the detector may take an item's label for (see [`Simulator::with_similar_labels`]).
+    similar: Arc<BTreeMap<String, Vec<String>>>,
     start: Pose2,
     trail: Vec<Point2>,
     seen_items: Vec<Detection>,
@@ -129,6 +137,16 @@ impl Simulator {
             scene.ground_truth().items.iter().map(|i| i.label.clone()).collect();
         item_labels.sort();
         item_labels.dedup();
+        let mut plausible: BTreeMap<String, Vec<String>> = BTreeMap::new();
+        for item in &scene.ground_truth().items {
+            if let Some(c) = scene.layout().carriers.iter().find(|c| c.id == item.carrier) {
+                plausible.entry(c.label.clone()).or_default().push(item.label.clone());
+            }
+        }
+        for v in plausible.values_mut() {
+            v.sort();
+            v.dedup();
+        }
         let mut sim = Self {
             state: RobotState { base: start, joints: HOME_JOINTS },
             scene,
@@ -145,6 +163,8 @@ impl Simulator {
             seen_carriers: BTreeMap::new(),
             base_path_m: 0.0,
             item_labels,
+            plausible,
+            similar: Arc::default(),
             start,
             trail: vec![start.position()],
             seen_items: Vec::new(),
@@ -448,24 +468,95 @@ impl Simulator {
         }
     }
 
+    /// The table of similar labels the detector confuses items among: for each label, the labels
+    /// it may be taken for (the CLI and the benchmark give WordNet's siblings,
+    /// `godhs_reason::similar_labels`). Without one, or for a label it lacks, a confusion takes
+    /// another item label of the scene.
+    pub fn with_similar_labels(mut self, table: Arc<BTreeMap<String, Vec<String>>>) -> Self {
+        self.similar = table;
+        self
+    }
+
+    /// Replaces the detector model (what later views draw from; exploration's sensing of
+    /// carriers and doors does not use it). The robot's spec reports the new model.
+    pub fn set_noise(&mut self, noise: crate::config::NoiseConfig) {
+        self.config.noise = noise;
+    }
+
+    /// The similar-label table of the scene's item labels from `similar` (a label to the labels
+    /// a detector may take it for), ready for [`Simulator::with_similar_labels`].
+    pub fn similar_table(
+        &self,
+        similar: impl Fn(&str) -> Vec<String>,
+    ) -> Arc<BTreeMap<String, Vec<String>>> {
+        Arc::new(self.item_labels.iter().map(|l| (l.clone(), similar(l))).collect())
+    }
+
+    /// An item's label as the detector gives it: with [`godhs_robot::DetectorModel::confusion_probability`],
+    /// a similar label. Carriers keep theirs (the presets model the detection of small items;
+    /// furniture recognition is taken as reliable).
     fn maybe_confuse(&mut self, label: &str, carrier: bool) -> String {
         let p = self.config.noise.confusion_probability;
-        if p <= 0.0 || !self.rng.random_bool(p.clamp(0.0, 1.0)) {
+        if carrier || p <= 0.0 || !self.rng.random_bool(p.clamp(0.0, 1.0)) {
             return label.to_owned();
         }
-        let pool: Vec<String> = if carrier {
-            let mut v: Vec<String> =
-                self.scene.layout().carriers.iter().map(|c| c.label.clone()).collect();
-            v.sort();
-            v.dedup();
-            v
-        } else {
-            self.item_labels.clone()
+        let similar = self.similar.get(label).filter(|v| !v.is_empty());
+        let pool: Vec<String> = match similar {
+            Some(v) => v.clone(),
+            None => self.item_labels.iter().filter(|l| *l != label).cloned().collect(),
         };
         if pool.is_empty() {
             return label.to_owned();
         }
         pool[self.rng.random_range(0..pool.len())].clone()
+    }
+
+    /// A Poisson draw with mean `mean` (Knuth's method; means here are small).
+    fn poisson(&mut self, mean: f64) -> usize {
+        if mean <= 0.0 {
+            return 0;
+        }
+        let limit = (-mean).exp();
+        let mut k = 0usize;
+        let mut prod: f64 = self.rng.random::<f64>();
+        while prod > limit && k < 64 {
+            k += 1;
+            prod *= self.rng.random::<f64>();
+        }
+        k
+    }
+
+    /// False detections of one view: a Poisson number, each on the top of a carrier in view, in
+    /// the frame, labelled from the items plausible on a carrier of its kind.
+    fn false_detections(&mut self, camera: &CameraPose, carriers: &[usize]) -> Vec<Detection> {
+        let n = self.poisson(self.config.noise.false_per_view);
+        let mut out = Vec::new();
+        if carriers.is_empty() {
+            return out;
+        }
+        for _ in 0..n {
+            let i = carriers[self.rng.random_range(0..carriers.len())];
+            let c = &self.scene.layout().carriers[i];
+            let (u, v): (f64, f64) =
+                (self.rng.random_range(-0.4..0.4), self.rng.random_range(-0.4..0.4));
+            let q = c.pose.transform(Point2::new(u * c.size_m[0], v * c.size_m[1]));
+            let p = Point3::new(q.x, q.y, c.top_z_m() + 0.05);
+            let Some(d) = in_frustum(&self.config.camera, camera, p) else { continue };
+            let pool =
+                self.plausible.get(&c.label).filter(|v| !v.is_empty()).unwrap_or(&self.item_labels);
+            if pool.is_empty() {
+                continue;
+            }
+            let label = pool[self.rng.random_range(0..pool.len())].clone();
+            out.push(Detection {
+                kind: DetectionKind::Item,
+                label,
+                position: [p.x, p.y, p.z],
+                distance_m: d,
+                track: None,
+            });
+        }
+        out
     }
 
     /// Drives the base along cells of the true map's grid (exploration's internal mover),
@@ -705,30 +796,62 @@ impl Simulator {
                 });
             }
         }
+        let n = self.config.noise;
+        let noisy = !n.is_perfect();
+        let eye = camera.translation.vector;
+        let eye = [eye.x, eye.y, eye.z];
+        // Each detection with its hidden share and incidence (zero for carriers and for a
+        // perfect detector, which needs neither).
+        let mut found: Vec<(Detection, f64, f64)> =
+            found.into_iter().map(|d| (d, 0.0, 0.0)).collect();
+        let in_view: Vec<usize> = found
+            .iter()
+            .filter_map(|(d, _, _)| d.track.as_deref())
+            .filter_map(|t| layout.carriers.iter().position(|c| c.id.as_str() == t))
+            .collect();
         for item in &self.scene.ground_truth().items {
             let t = Target {
                 center: item.position,
                 half: [item.size_m[0] / 2.0, item.size_m[1] / 2.0, item.size_m[2] / 2.0],
                 yaw_rad: 0.0,
             };
-            if let Some(d) = visible(&cfg, camera, &t, self.world.optical(), None) {
-                found.push(Detection {
-                    kind: DetectionKind::Item,
-                    label: item.label.clone(),
-                    position: [item.position.x, item.position.y, item.position.z],
-                    distance_m: d,
-                    track: None,
-                });
+            let position = [item.position.x, item.position.y, item.position.z];
+            let seen = if noisy {
+                visibility(&cfg, camera, &t, self.world.optical(), None)
+                    .map(|v| (v.distance_m, v.hidden_share, incidence_to_horizontal(eye, position)))
+            } else {
+                visible(&cfg, camera, &t, self.world.optical(), None).map(|d| (d, 0.0, 0.0))
+            };
+            if let Some((d, hidden, incidence)) = seen {
+                found.push((
+                    Detection {
+                        kind: DetectionKind::Item,
+                        label: item.label.clone(),
+                        position,
+                        distance_m: d,
+                        track: None,
+                    },
+                    hidden,
+                    incidence,
+                ));
             }
         }
-        for mut det in found {
-            let n = self.config.noise;
-            let p_miss = (n.miss_probability + n.miss_per_m * det.distance_m).clamp(0.0, 1.0);
+        for (mut det, hidden, incidence) in found {
+            let p_miss = n.miss(det.distance_m, incidence, hidden);
             if p_miss > 0.0 && self.rng.random_bool(p_miss) {
                 continue;
             }
             det.label = self.maybe_confuse(&det.label, det.kind == DetectionKind::Carrier);
+            if n.position_sigma_m > 0.0 && det.kind == DetectionKind::Item {
+                for v in &mut det.position {
+                    *v += gaussian(&mut self.rng) * n.position_sigma_m;
+                }
+            }
             out.push(det);
+        }
+        if n.false_per_view > 0.0 {
+            let extra = self.false_detections(camera, &in_view);
+            out.extend(extra);
         }
         out
     }

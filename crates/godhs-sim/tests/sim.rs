@@ -40,7 +40,12 @@ const ORANGE: &str = r#"{"id": "orange", "label": "orange", "carrier": "fridge",
 #[test]
 fn same_seed_same_log_byte_for_byte() {
     let mut cfg = SimConfig {
-        noise: NoiseConfig { miss_probability: 0.2, miss_per_m: 0.05, confusion_probability: 0.1 },
+        noise: NoiseConfig {
+            miss_probability: 0.2,
+            miss_per_m: 0.05,
+            confusion_probability: 0.1,
+            ..Default::default()
+        },
         ..Default::default()
     };
     cfg.lidar.range_noise_m = 0.01;
@@ -330,4 +335,37 @@ fn the_arm_does_not_move_into_the_furniture() {
     assert_eq!(sim.state().joints, reach(1.6));
     assert!(sim.move_arm(turned(1.6)).is_ok());
     assert!(sim.move_arm(HOME_JOINTS).is_ok());
+}
+
+#[test]
+fn a_noisier_preset_misses_more_and_reports_ghosts_and_similar_labels() {
+    use godhs_robot::DetectorModel;
+    use std::collections::BTreeMap;
+    use std::sync::Arc;
+    // The open fridge's orange, from 1.1 m: how often each preset reports it over many views.
+    let seen = |preset: &str| {
+        let cfg = SimConfig { noise: DetectorModel::preset(preset).unwrap(), ..Default::default() };
+        let mut sim = Simulator::new(two_rooms(true, (1.6, 1.5), FRIDGE, ORANGE), cfg, 7).unwrap();
+        let table: BTreeMap<String, Vec<String>> =
+            [("orange".to_owned(), vec!["tangerine".to_owned()])].into_iter().collect();
+        sim = sim.with_similar_labels(Arc::new(table));
+        sim.set_open(&CarrierId::from("fridge"), true).unwrap();
+        let cam = camera_looking_at(Point3::new(1.6, 1.5, 1.2), Point3::new(0.5, 1.5, 1.0));
+        let (mut oranges, mut others) = (0, 0);
+        for _ in 0..400 {
+            for d in sim.detect_from(&cam).iter().filter(|d| d.kind == DetectionKind::Item) {
+                if d.label == "orange" && (d.position[0] - 0.5).abs() < 0.3 {
+                    oranges += 1;
+                } else {
+                    assert!(d.label == "tangerine" || d.label == "orange", "{d:?}");
+                    others += 1;
+                }
+            }
+        }
+        (oranges, others)
+    };
+    let (none, realistic, harsh) = (seen("none"), seen("realistic"), seen("harsh"));
+    assert_eq!(none, (400, 0), "the perfect detector sees it every time and nothing else");
+    assert!(realistic.0 < 400 && harsh.0 < realistic.0, "{realistic:?} {harsh:?}");
+    assert!(harsh.1 > 0, "confusions and false detections appear: {harsh:?}");
 }

@@ -47,6 +47,14 @@ pub(crate) struct SearchBenchArgs {
     pub strategies: String,
     #[command(flatten)]
     pub reasoner: SearchReasonerArgs,
+    /// Detector presets, comma-separated: every episode runs with every strategy under each, on
+    /// the same exploration (`none,realistic,harsh` is the robustness sweep; see docs/noise.md).
+    /// Default: the config file's `detector.preset`, else `none`.
+    #[arg(long, value_name = "PRESETS")]
+    pub noise: Option<String>,
+    /// What godhs-plus minimises: time (the default) or units (the OSR).
+    #[arg(long, default_value = "time", value_name = "OBJECTIVE")]
+    pub objective: String,
     /// The run seed (exploration noise, target choice, the Random strategy).
     #[arg(long, default_value_t = 0)]
     pub seed: u64,
@@ -240,6 +248,9 @@ pub(crate) fn run_bench(a: &SearchBenchArgs) -> Result<ExitCode> {
         })?;
         let _ = std::fs::remove_file(&probe);
     }
+    let objective = godhs_search::Objective::parse(&a.objective)
+        .map_err(|e| input(format!("--objective: {e}")))?;
+    let noise = a.reasoner.detectors(a.noise.as_deref())?;
     let (reasoner, spec, reasoning_s) = a.reasoner.build(None)?;
     let cache = if matches!(spec, ReasonerSpec::Replay(_)) { "replay" } else { "off" };
     let jobs = match shard {
@@ -258,6 +269,7 @@ pub(crate) fn run_bench(a: &SearchBenchArgs) -> Result<ExitCode> {
         dynamic: !a.no_dynamic,
         leftovers: !a.no_leftovers,
         verify_finds: !targets_kind.is_label(),
+        objective,
         ..SearchConfig::default()
     };
     let opts = RunOptions {
@@ -279,14 +291,20 @@ pub(crate) fn run_bench(a: &SearchBenchArgs) -> Result<ExitCode> {
             .collect(),
         }),
         visibility: (!a.no_visibility).then(VisibilityConfig::default),
+        noise: noise.clone(),
     };
     let mut provenance =
         Provenance::here(a.seed, reasoner.name(), cache, &base, a.targets_per_house);
     provenance.shard = shard.map(|s| s.to_string());
     provenance.targets_kind = targets_kind;
+    if !(noise.len() == 1 && noise[0].0 == "none") {
+        provenance.noise = noise.clone();
+    }
     let total: usize = jobs
         .iter()
-        .map(|j| j.given.as_ref().map_or(a.targets_per_house, Vec::len) * strategies.len())
+        .map(|j| {
+            j.given.as_ref().map_or(a.targets_per_house, Vec::len) * strategies.len() * noise.len()
+        })
         .sum();
     let bar = ProgressBar::with_draw_target(Some(total as u64), ProgressDrawTarget::stderr());
     bar.set_style(

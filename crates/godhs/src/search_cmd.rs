@@ -9,7 +9,7 @@ use clap::Args;
 use std::collections::BTreeMap;
 
 use godhs_bench::{
-    explore_in_simulator, git_describe, search_in_simulator_recorded, SimulatedError,
+    explore_in_simulator_with, git_describe, search_in_simulator_recorded, SimulatedError,
 };
 use godhs_reason::{read_request, Reasoner, Target, Transcript};
 use godhs_record::Recorder;
@@ -52,6 +52,15 @@ pub(crate) struct SearchArgs {
     /// next room's likeliest carrier).
     #[arg(long)]
     pub no_leftovers: bool,
+    /// The simulated detector: none (perfect, the default), realistic or harsh (misses rising
+    /// with distance, grazing views and occlusion; false detections; confused labels; position
+    /// noise: see docs/noise.md). Overrides `detector.preset` of the config file, whose other
+    /// `[detector]` keys apply over the preset.
+    #[arg(long, value_name = "PRESET")]
+    pub noise: Option<String>,
+    /// What godhs-plus minimises: time (search time, the default) or units (the OSR).
+    #[arg(long, default_value = "time", value_name = "OBJECTIVE")]
+    pub objective: String,
     /// Budget of simulated search time, seconds.
     #[arg(long, default_value_t = 7200.0)]
     pub max_time_s: f64,
@@ -150,6 +159,17 @@ pub(crate) fn run(a: &SearchArgs) -> Result<ExitCode> {
     if a.max_time_s.is_nan() || a.max_time_s <= 0.0 {
         return Err(input("--max-time-s must be positive".into()));
     }
+    let objective = godhs_search::Objective::parse(&a.objective)
+        .map_err(|e| input(format!("--objective: {e}")))?;
+    if a.noise.as_deref().is_some_and(|n| n.contains(',')) {
+        return Err(input(
+            "--noise: a search runs under one preset\n  fix: name one of none, realistic, harsh (a sweep is `godhs bench search --noise none,realistic,harsh`)".into(),
+        ));
+    }
+    let noise = match a.reasoner.detectors(a.noise.as_deref())?.pop() {
+        Some((_, m)) => m,
+        None => godhs_robot::DetectorModel::default(),
+    };
     let transcript = Arc::new(Transcript::default());
     let (reasoner, _, reasoning_s) = a.reasoner.build(Some(transcript))?;
     let (goals, said) = goals_of(a, reasoner.as_ref())?;
@@ -193,6 +213,7 @@ pub(crate) fn run(a: &SearchArgs) -> Result<ExitCode> {
         max_time_s: a.max_time_s,
         max_reasoner_calls: a.max_calls,
         verify_finds: a.request.is_some(),
+        objective,
         ..SearchConfig::default()
     };
     let start_error = |e: &dyn std::fmt::Display| {
@@ -203,14 +224,15 @@ pub(crate) fn run(a: &SearchArgs) -> Result<ExitCode> {
     };
     let (report, explored, recorded) = match &recorder {
         Some(rec) => {
-            match search_in_simulator_recorded(scene, reasoner.as_ref(), &goals, &cfg, rec) {
+            match search_in_simulator_recorded(scene, reasoner.as_ref(), &goals, &cfg, noise, rec) {
                 Ok(r) => (r.report, r.explored, Some(r.written)),
                 Err(SimulatedError::Sim(e)) => return Err(start_error(&e)),
                 Err(SimulatedError::Search(e)) => return Err(input(e.to_string())),
             }
         }
         None => {
-            let explored = explore_in_simulator(scene, cfg.seed).map_err(|e| start_error(&e))?;
+            let explored =
+                explore_in_simulator_with(scene, cfg.seed, noise).map_err(|e| start_error(&e))?;
             let mut robot = explored.robot.clone();
             let report =
                 search_goals_observed(&mut robot, &explored, reasoner.as_ref(), &goals, &cfg, None)

@@ -365,6 +365,9 @@ fn search_rejects_bad_input_with_exit_2() {
         (vec!["--target", "orange", "--max-time-s", "soon"], "invalid value"),
         (vec!["--target", "orange", "--reasoning-s=-1"], "--reasoning-s"),
         (vec!["--target", "orange", "--reasoning-s", "inf"], "--reasoning-s"),
+        (vec!["--target", "orange", "--noise", "noisy"], "not a detector preset"),
+        (vec!["--target", "orange", "--noise", "none,harsh"], "one preset"),
+        (vec!["--target", "orange", "--objective", "fast"], "--objective"),
     ] {
         let mut all = vec!["search", "--scene", "examples/flat.json"];
         all.extend(args);
@@ -374,6 +377,29 @@ fn search_rejects_bad_input_with_exit_2() {
     }
     let o = godhs(&["search", "--scene", "no-such-file.json", "--target", "orange"]);
     assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    // Detector keys out of range, and unknown ones, are refused naming the key and the range.
+    for (toml, needle) in [
+        ("[detector]\npreset = \"realistic\"\nmiss_per_m = 1.5\n", "detector.miss_per_m"),
+        ("[detector]\nposition_sigma_m = -0.1\n", "detector.position_sigma_m"),
+        ("[detector]\nfalse_per_view = 50\n", "[0, 20]"),
+        ("[detector]\npreset = \"blurry\"\n", "detector.preset"),
+        ("[detector]\nmiss_rate = 0.1\n", "miss_rate"),
+    ] {
+        let cfg = tmp("detector.toml");
+        std::fs::write(&cfg, toml).unwrap();
+        let c = cfg.display().to_string();
+        let o = godhs(&[
+            "search",
+            "--scene",
+            "examples/flat.json",
+            "--target",
+            "orange",
+            "--config",
+            &c,
+        ]);
+        assert_eq!(o.status.code(), Some(2), "{toml}: {}", stderr(&o));
+        assert!(stderr(&o).contains(needle), "{toml}: {}", stderr(&o));
+    }
 }
 
 /// `godhs bench search` on the example flat, one target, the given strategies, into `out`.
@@ -392,6 +418,27 @@ fn bench_flat(strategies: &str, out: &Path, extra: &[&str]) -> Output {
     ];
     args.extend_from_slice(extra);
     godhs(&args)
+}
+
+#[test]
+fn bench_sweeps_the_detector_presets_on_the_same_episodes() {
+    let out = tmp("noise-sweep");
+    let o = bench_flat("godhs,godhs-plus", &out, &["--noise", "none,harsh", "--no-pictures"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let records = std::fs::read_to_string(out.join("episodes.jsonl")).unwrap();
+    let lines: Vec<serde_json::Value> =
+        records.lines().map(|l| serde_json::from_str(l).unwrap()).collect();
+    assert_eq!(lines.len(), 4, "1 episode x 2 strategies x 2 presets");
+    let harsh = lines.iter().filter(|r| r["noise"] == "harsh").count();
+    assert_eq!(harsh, 2, "records of the perfect detector carry no noise field");
+    assert_eq!(lines[0]["target"], lines[3]["target"], "the same episode under each preset");
+    let md = std::fs::read_to_string(out.join("summary.md")).unwrap();
+    assert!(md.contains("## Robustness") && md.contains("| harsh | godhs-plus |"), "{md}");
+    let html = std::fs::read_to_string(out.join("report.html")).unwrap();
+    assert!(html.contains("OSR (%) against the detector preset"), "the sweep is plotted");
+    let o = bench_flat("godhs", &tmp("noise-bad"), &["--noise", "none,loud"]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(stderr(&o).contains("loud") && stderr(&o).contains("fix:"), "{}", stderr(&o));
 }
 
 #[test]

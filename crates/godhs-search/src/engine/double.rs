@@ -39,6 +39,14 @@ pub(super) struct Faults {
     /// The base starts 0.28 m from the wall, inside the sensed floor's margin (a real base ends
     /// up so after a map update brings an obstacle nearer).
     pub(super) start_at_the_margin: bool,
+    /// The detector reports no true item at all.
+    pub(super) blind: bool,
+    /// Every view also reports an orange at this point (a false detection that persists).
+    pub(super) ghost: Option<[f64; 3]>,
+    /// Every view also reports an orange at a point of its own, a metre from the last.
+    pub(super) flicker: bool,
+    /// The detector model the spec reports (perfect by default).
+    pub(super) detector: Option<godhs_robot::DetectorModel>,
 }
 
 /// One 6 m x 4 m room, walls all round, seen whole.
@@ -108,7 +116,8 @@ impl Double {
             .collect();
         map.observe_obstacles(&walls);
         let panda = PandaModel::load().unwrap();
-        let spec = RobotSpec::default();
+        let spec =
+            RobotSpec { detector: faults.detector.unwrap_or_default(), ..RobotSpec::default() };
         Self {
             collision: ArmCollisionModel::load(panda.chain(), &spec.base).unwrap(),
             spec,
@@ -239,9 +248,11 @@ impl Robot for Double {
     }
     fn look(&mut self) -> Vec<Detection> {
         let cam = self.camera_pose();
+        let blind = self.faults.blind;
         let mut out: Vec<Detection> = self
             .items
             .iter()
+            .filter(|_| !blind)
             .filter(|(_, _, inside)| inside.is_none_or(|c| self.open.iter().any(|o| o == c)))
             .filter_map(|(label, p, _)| {
                 let d = in_frustum(&self.spec.camera, &cam, Point3::new(p[0], p[1], p[2]))?;
@@ -254,6 +265,20 @@ impl Robot for Double {
                 })
             })
             .collect();
+        let ghost = self.faults.ghost.or_else(|| {
+            // A different place in every view: the log grows with every action.
+            let k = self.log.len() as f64;
+            self.faults.flicker.then(|| [(k * 1.7) % 6.0, (k * 1.1) % 4.0, 0.8])
+        });
+        if let Some(p) = ghost {
+            out.push(Detection {
+                kind: DetectionKind::Item,
+                label: "orange".into(),
+                position: p,
+                distance_m: 1.0,
+                track: None,
+            });
+        }
         if self.faults.nan_detection {
             out.insert(
                 0,
@@ -364,6 +389,23 @@ pub(super) fn search_with(
     seed: u64,
 ) -> SearchReport {
     searched(faults, strategy, target, reasoner, seed).0
+}
+
+/// One search of the double with the embedded reasoner and settings `cfg`.
+pub(super) fn search_config(faults: Faults, target: &str, cfg: &SearchConfig) -> SearchReport {
+    let robot = Double::new(faults);
+    let explored = Explored {
+        referee: robot.referee(),
+        robot,
+        time_s: 0.0,
+        path_m: 0.0,
+        coverage: 1.0,
+        seed: cfg.seed,
+        plan_cache: Default::default(),
+    };
+    let mut robot = explored.robot.clone();
+    search_robot(&mut robot, &explored, &EmbeddedReasoner, target, cfg)
+        .expect("the double searches")
 }
 
 /// One search of the double, and the robot after it.
@@ -582,5 +624,91 @@ mod tests {
         let r = search(faults, Strategy::GodhsPlus, "orange");
         assert!(r.trace.iter().any(|e| matches!(e, Event::Belief { .. })));
         assert!(r.metrics.success, "{:?}", skips(&r));
+    }
+
+    fn noisy() -> Option<godhs_robot::DetectorModel> {
+        godhs_robot::DetectorModel::preset("realistic").ok()
+    }
+
+    #[test]
+    fn with_a_perfect_detector_nothing_is_confirmed_or_looked_again() {
+        for s in [Strategy::Godhs, Strategy::GodhsPlus] {
+            let r = search(Faults::default(), s, "orange");
+            assert!(r.metrics.success);
+            assert_eq!((r.metrics.confirm_views, r.metrics.relooks), (0, 0));
+            assert!(!r
+                .trace
+                .iter()
+                .any(|e| matches!(e, Event::Unconfirmed { .. } | Event::LookAgain { .. })));
+        }
+    }
+
+    #[test]
+    fn under_a_noisy_detector_model_a_find_is_seen_twice_before_it_ends_the_search() {
+        // The double's detector is perfect but its spec says it is not: every find is confirmed.
+        for s in [Strategy::Godhs, Strategy::GodhsPlus, Strategy::Coverage] {
+            let faults = Faults { detector: noisy(), ..Faults::default() };
+            let r = search(faults, s, "orange");
+            assert!(r.metrics.success, "{s:?}: {:?}", r.outcome);
+            let seen = r
+                .trace
+                .iter()
+                .filter(|e| matches!(e, Event::View { target_seen: true, .. }))
+                .count();
+            assert!(seen >= 2, "{s:?}: the find was seen in {seen} views");
+        }
+    }
+
+    #[test]
+    fn a_false_detection_that_persists_is_a_false_find_never_a_success() {
+        // Nothing true is seen; an orange is reported on the table in every view.
+        let faults = Faults { blind: true, ghost: Some([3.0, 2.3, 0.8]), ..Faults::default() };
+        let cfg = SearchConfig { confirm_finds: crate::Confirm::Always, ..SearchConfig::default() };
+        let r = search_config(faults, "orange", &cfg);
+        assert!(matches!(r.outcome, Outcome::FalseFind { .. }), "{:?}", r.outcome);
+        assert!(!r.metrics.success);
+        assert_eq!(r.metrics.false_finds, 1);
+        assert_eq!(r.metrics.osr, 1.0, "a failed search counts the whole house");
+    }
+
+    #[test]
+    fn a_detector_of_only_false_or_no_detections_ends_by_exhaustion_with_a_typed_outcome() {
+        for (flicker, s) in
+            [(true, Strategy::Godhs), (true, Strategy::GodhsPlus), (false, Strategy::GodhsPlus)]
+        {
+            let faults = Faults { blind: true, flicker, detector: noisy(), ..Faults::default() };
+            let r = search(faults, s, "orange");
+            assert!(matches!(r.outcome, Outcome::NotFound), "{s:?}: {:?}", r.outcome);
+            assert!(!r.metrics.success);
+            // Every unit is looked at a bounded number of times.
+            let units = r.metrics.units[1];
+            assert!(r.metrics.relooks <= units * (crate::MAX_LOOKS - 1), "{:?}", r.metrics);
+            if flicker {
+                assert!(r.trace.iter().any(|e| matches!(e, Event::Unconfirmed { .. })));
+            }
+        }
+    }
+
+    #[test]
+    fn godhs_plus_with_the_units_objective_prices_looks_in_osr() {
+        let cfg = SearchConfig {
+            strategy: Strategy::GodhsPlus,
+            objective: crate::Objective::Units,
+            ..SearchConfig::default()
+        };
+        let r = search_config(Faults::default(), "orange", &cfg);
+        assert!(r.metrics.success);
+        let costs: Vec<f64> = r
+            .trace
+            .iter()
+            .filter_map(|e| match e {
+                Event::Belief { cost_s, .. } => Some(*cost_s),
+                _ => None,
+            })
+            .collect();
+        // The first look adds a unit, its carrier and its room: 0.5/9 + 0.3/3 + 0.2/1, about 0.36; then a
+        // unit of a carrier searched costs 0.5/9.
+        assert!(!costs.is_empty() && costs.iter().all(|c| *c > 0.0 && *c < 0.5), "{costs:?}");
+        assert!((costs[0] - (0.5 / 9.0 + 0.3 / 3.0 + 0.2)).abs() < 1e-3, "{costs:?}");
     }
 }

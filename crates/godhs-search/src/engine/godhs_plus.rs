@@ -34,7 +34,9 @@ impl Engine<'_> {
     /// godhs-plus ([`crate::plus`]): the next look maximises detection probability per second
     /// under the posterior, ordered exactly among the best few.
     pub(super) fn godhs_plus(&mut self) {
-        use crate::plus::{best_order, index, update_after_miss, EXACT_CANDIDATES};
+        use crate::plus::{
+            best_order, index, prior_view_miss, update_after_look, EXACT_CANDIDATES,
+        };
         self.infer_rooms();
         let n_rooms = self.seg.rooms.len();
         let all_rooms: Vec<String> = (0..n_rooms).map(|r| r.to_string()).collect();
@@ -111,16 +113,27 @@ impl Engine<'_> {
                 p.push(pc * share);
             }
         }
-        let miss_p = self.cfg.miss_probability.clamp(0.0, 1.0);
+        let detector = self.robot.spec().detector;
+        // Each unit's share of its mass where its views reach, and the detector's miss there.
+        let plan_miss = self.cfg.miss_probability.clamp(0.0, 1.0);
+        let mut covered: Vec<f64> = vec![1.0 - plan_miss; units.len()];
+        let mut view_miss: Vec<f64> =
+            units.iter().map(|u| prior_view_miss(&detector, u.1)).collect();
+        // Units looked at and kept in play for another look.
+        let mut again: BTreeSet<(String, Feature)> = BTreeSet::new();
         let mut reasoned: BTreeSet<String> = BTreeSet::new();
+        let w = self.cfg.weights;
         loop {
             if !self.budget_ok() {
                 return;
             }
-            // Units already searched leave play (their mass stays outside: "elsewhere").
-            let searched: Vec<bool> =
-                units.iter().map(|u| self.searched_units.contains(u)).collect();
-            drop_where(&mut units, &mut p, |i| searched[i]);
+            // Units already searched leave play (their mass stays outside: "elsewhere"), unless
+            // kept for another look.
+            let gone: Vec<bool> = units
+                .iter()
+                .map(|u| self.searched_units.contains(u) && !again.contains(u))
+                .collect();
+            drop_where(&mut units, &mut [&mut p, &mut covered, &mut view_miss], |i| gone[i]);
             if units.is_empty() {
                 return;
             }
@@ -140,10 +153,63 @@ impl Engine<'_> {
             // Units that cannot be reached are dropped (no information, no update).
             if cost.iter().any(|c| !c.is_finite()) {
                 let keep: Vec<bool> = cost.iter().map(|c| c.is_finite()).collect();
-                drop_where(&mut units, &mut p, |i| !keep[i]);
+                drop_where(&mut units, &mut [&mut p, &mut covered, &mut view_miss], |i| !keep[i]);
                 continue;
             }
-            let miss = vec![miss_p; units.len()];
+            let miss: Vec<f64> =
+                covered.iter().zip(&view_miss).map(|(c, m)| 1.0 - c * (1.0 - m)).collect();
+            // With the units objective, a look costs what it adds to the OSR (see `plus`).
+            let osr = (self.cfg.objective == crate::Objective::Units).then(|| {
+                let n_units: usize =
+                    self.known.iter().map(|k| self.features_of(&k.track).len()).sum();
+                let carriers: BTreeSet<&str> =
+                    self.searched_units.iter().map(|(c, _)| c.as_str()).collect();
+                let rooms: BTreeSet<usize> = self
+                    .known
+                    .iter()
+                    .filter(|k| carriers.contains(k.track.as_str()))
+                    .map(|k| k.room)
+                    .collect();
+                let info: Vec<(bool, Option<usize>, bool)> = units
+                    .iter()
+                    .map(|u| {
+                        let room = room_of_track.get(&u.0).copied();
+                        let searched = self.searched_units.contains(u);
+                        (
+                            carriers.contains(u.0.as_str()),
+                            room.filter(|r| !rooms.contains(r)),
+                            searched,
+                        )
+                    })
+                    .collect();
+                (
+                    w[2] / n_units.max(1) as f64,
+                    w[1] / self.known.len().max(1) as f64,
+                    w[0] / n_rooms.max(1) as f64,
+                    info,
+                )
+            });
+            let osr_cost = |prev: Option<usize>, k: usize| -> f64 {
+                let Some((unit_w, carrier_w, room_w, info)) = &osr else { return 0.0 };
+                let (carrier_done, new_room, _) = info[k];
+                let same_carrier = prev.is_some_and(|j| units[j].0 == units[k].0);
+                let same_room = prev.is_some_and(|j| {
+                    room_of_track.get(&units[j].0) == room_of_track.get(&units[k].0)
+                });
+                let mut c = *unit_w;
+                if !carrier_done && !same_carrier {
+                    c += carrier_w;
+                }
+                if new_room.is_some() && !same_room {
+                    c += room_w;
+                }
+                c
+            };
+            if osr.is_some() {
+                for (k, c) in cost.iter_mut().enumerate() {
+                    *c = osr_cost(None, k) + crate::plus::UNITS_TIME_TIE * *c;
+                }
+            }
             let mut by_index: Vec<usize> = (0..units.len()).collect();
             by_index.sort_by(|&x, &y| {
                 index(p[y], miss[y], cost[y])
@@ -151,7 +217,7 @@ impl Engine<'_> {
                     .then(x.cmp(&y))
             });
             let cands: Vec<usize> = by_index.iter().copied().take(EXACT_CANDIDATES).collect();
-            let step = |prev: Option<usize>, k: usize| -> f64 {
+            let seconds = |prev: Option<usize>, k: usize| -> f64 {
                 match prev {
                     None => cost[k],
                     Some(j) if units[j].0 == units[k].0 => look_only[k],
@@ -162,6 +228,15 @@ impl Engine<'_> {
                             _ => f64::INFINITY,
                         };
                         spec.drive_time_s(crate::plus::DETOUR * d, 0.0) + look_only[k]
+                    }
+                }
+            };
+            let step = |prev: Option<usize>, k: usize| -> f64 {
+                match (&osr, prev) {
+                    (None, _) => seconds(prev, k),
+                    (Some(_), None) => cost[k],
+                    (Some(_), Some(_)) => {
+                        osr_cost(prev, k) + crate::plus::UNITS_TIME_TIE * seconds(prev, k)
                     }
                 }
             };
@@ -207,30 +282,63 @@ impl Engine<'_> {
                 exact: by_index.first() != Some(&j),
             });
             let views_before = self.views;
-            if self.look(&track, feature) {
+            let unit = (track.clone(), feature);
+            let stop = if again.contains(&unit) {
+                self.look_again(&track, feature)
+            } else {
+                self.look(&track, feature)
+            };
+            if stop {
                 return;
             }
-            if self.views > views_before {
-                update_after_miss(&mut p, &miss, j);
+            let looked = self.views > views_before;
+            let seen_miss = self.last_look_miss;
+            // A look that saw the target once (not confirmed) did not miss: no update, and the
+            // unit stays in play to be looked at again.
+            if looked && self.last_look_unconfirmed {
+                let looks = self.unit_looks.get(&unit).copied().unwrap_or(0);
+                if looks < super::MAX_LOOKS {
+                    again.insert(unit);
+                    continue;
+                }
             }
-            units.remove(j);
-            p.remove(j);
+            if looked {
+                update_after_look(&mut p, &mut covered, j, seen_miss);
+                view_miss[j] = seen_miss;
+            }
+            // Kept for another look while its views can still find something there.
+            let looks = self.unit_looks.get(&unit).copied().unwrap_or(0);
+            if looked && looks < super::MAX_LOOKS && covered[j] * (1.0 - view_miss[j]) > 1e-9 {
+                again.insert(unit);
+            } else {
+                again.remove(&unit);
+                units.remove(j);
+                p.remove(j);
+                covered.remove(j);
+                view_miss.remove(j);
+            }
         }
     }
 }
 
-/// Removes the units (and their probabilities) at the indices `gone` names.
-fn drop_where(units: &mut Vec<(String, Feature)>, p: &mut Vec<f64>, gone: impl Fn(usize) -> bool) {
+/// Removes the units (and their numbers in each of `values`) at the indices `gone` names.
+fn drop_where(
+    units: &mut Vec<(String, Feature)>,
+    values: &mut [&mut Vec<f64>],
+    gone: impl Fn(usize) -> bool,
+) {
     let mut k = 0;
     units.retain(|_| {
         k += 1;
         !gone(k - 1)
     });
-    let mut k = 0;
-    p.retain(|_| {
-        k += 1;
-        !gone(k - 1)
-    });
+    for v in values.iter_mut() {
+        let mut k = 0;
+        v.retain(|_| {
+            k += 1;
+            !gone(k - 1)
+        });
+    }
 }
 
 /// A carrier's feature split: with no answer, [`crate::plus::FEATURE_PRIOR`] over its features;

@@ -133,8 +133,25 @@ type Sighting = (String, [f64; 3]);
 /// A find: the label, the position, the carrier and the feature searched.
 type Find = (String, [f64; 3], String, Feature);
 
-/// One view's record: (stop, view) indices, detections, and each pending goal's sighting.
-type ViewSeen = ((usize, usize), usize, Vec<(usize, Sighting)>);
+/// One view's record: (stop, view) indices, detections, each pending goal's sighting, the finds
+/// it made (confirmed where confirmation is on), and the pass over the unit's views.
+type ViewSeen = ((usize, usize), usize, Vec<(usize, Sighting)>, Vec<(usize, Sighting)>, usize);
+
+/// GODHS looks again at a unit whose looks so far missed a target there with at least this
+/// probability by the detector model (set by reasoning, not tuned: one look in ten that would
+/// have missed; the `realistic` preset's views at arm's length miss about one in ten).
+pub const LOOK_AGAIN_MISS: f64 = 0.1;
+
+/// Most looks at one unit (the first included), for GODHS's looking again and godhs-plus's.
+pub const MAX_LOOKS: usize = 3;
+
+/// A detection of a pending goal not yet seen again: goal, label, position, (stop, view), pass.
+type Candidate = (usize, String, [f64; 3], (usize, usize), usize);
+
+/// How close a second detection must lie to the first to confirm it, metres: three standard
+/// deviations of the `harsh` preset's position noise (0.05 m per axis) over the difference of
+/// two draws, about 0.26 m, rounded up.
+pub const CONFIRM_RADIUS_M: f64 = 0.3;
 
 /// A carrier the searcher knows of.
 #[derive(Debug, Clone)]
@@ -209,7 +226,30 @@ pub(crate) struct Engine<'a> {
     last_probs: BTreeMap<String, f64>,
     /// Approach poses of carriers, once computed (the map they depend on does not change).
     approaches: BTreeMap<String, Option<Pose2>>,
+    /// Views taken only to see a detection again (second passes over a unit's views).
+    confirm_views: usize,
+    /// Looks at units already searched (looking again).
+    relooks: usize,
+    /// The detector model's miss probability of the last look (see `look`).
+    last_look_miss: f64,
+    /// Per unit searched: the probability that every look at it missed a target there, by the
+    /// detector model.
+    unit_miss: BTreeMap<(String, Feature), f64>,
+    /// Units in the order first searched.
+    search_order: Vec<(String, Feature)>,
+    /// Per unit: the looks that took views.
+    unit_looks: BTreeMap<(String, Feature), usize>,
+    /// Units whose last look saw the current goal once and never again (looked at again first).
+    unconfirmed: BTreeSet<(String, Feature)>,
+    /// Whether the last look saw the current goal once and never again.
+    last_look_unconfirmed: bool,
+    /// Each unit's plan of its first look (arm obstacles, pose map, ordered stops), for looking
+    /// again (kept only when the detector can miss).
+    plans: BTreeMap<(String, Feature), Arc<UnitPlan>>,
 }
+
+/// A unit's plan: the arm's obstacles, the pose map and its stops in execution order.
+type UnitPlan = (Vec<godhs_robot::Solid>, godhs_plan::PoseMap, Vec<godhs_plan::Stop>);
 
 /// Runs one search on an explored simulator (see [`crate::search`]).
 #[allow(clippy::too_many_arguments)]
@@ -307,6 +347,15 @@ pub(crate) fn run<'a>(
         world_trail: 0,
         last_probs: BTreeMap::new(),
         approaches: BTreeMap::new(),
+        confirm_views: 0,
+        relooks: 0,
+        last_look_miss: 1.0,
+        unit_miss: BTreeMap::new(),
+        search_order: Vec::new(),
+        unit_looks: BTreeMap::new(),
+        unconfirmed: BTreeSet::new(),
+        last_look_unconfirmed: false,
+        plans: BTreeMap::new(),
     };
     e.found_at = vec![None; e.goals.len()];
     e.trail0 = e.robot.trail().len();
@@ -333,6 +382,9 @@ pub(crate) fn run<'a>(
     // one goal are not searched again for the next (they were looked at for all).
     loop {
         strategy::of(cfg.strategy).search(&mut e);
+        if !e.done() && cfg.strategy == Strategy::Godhs {
+            e.look_again_pass();
+        }
         if !e.done() && cfg.exhaustive_fallback {
             e.exhaustive();
         }
@@ -698,10 +750,50 @@ impl Engine<'_> {
         if self.searched_units.contains(&(track.to_owned(), feature)) {
             return self.done();
         }
+        self.look_unit(track, feature, false)
+    }
+
+    /// Looks at a unit searched before again (see [`Engine::look_again_pass`]); whether to stop.
+    fn look_again(&mut self, track: &str, feature: Feature) -> bool {
+        if !self.searched_units.contains(&(track.to_owned(), feature)) {
+            return self.look(track, feature);
+        }
+        self.look_unit(track, feature, true)
+    }
+
+    /// Whether candidate finds need a second view ([`crate::Confirm`]).
+    fn confirming(&self) -> bool {
+        match self.cfg.confirm_finds {
+            crate::Confirm::Always => true,
+            crate::Confirm::Never => false,
+            crate::Confirm::Auto => !self.robot.spec().detector.is_perfect(),
+        }
+    }
+
+    /// The probability, by the detector model, that the looks at a unit so far all missed a
+    /// target standing there (1 for a unit not looked at).
+    fn unit_miss_of(&self, track: &str, feature: Feature) -> f64 {
+        self.unit_miss.get(&(track.to_owned(), feature)).copied().unwrap_or(1.0)
+    }
+
+    fn look_unit(&mut self, track: &str, feature: Feature, again: bool) -> bool {
         if !self.budget_ok() {
             return true;
         }
-        self.searched_units.insert((track.to_owned(), feature));
+        if again {
+            self.relooks += 1;
+            let t_s = self.now();
+            let miss = r6(self.unit_miss_of(track, feature));
+            self.push(Event::LookAgain {
+                t_s,
+                carrier: track.to_owned(),
+                feature: feature.to_string(),
+                miss,
+            });
+        } else {
+            self.searched_units.insert((track.to_owned(), feature));
+            self.search_order.push((track.to_owned(), feature));
+        }
         self.refresh_world();
         let Some(model) = self.carrier_model(track) else {
             self.untracked(track, &feature.to_string());
@@ -711,28 +803,41 @@ impl Engine<'_> {
             return self.done();
         }
         let Some(Some(obs)) = self.scans.get(track).cloned() else { return false };
-        let shape = self.world.own_shape(&model, feature);
-        let t = Instant::now();
-        let obstacles = self.planner.arm_obstacles(self.world.world(), &model, &shape, feature);
-        let world = self.world.world();
-        let planned = self.planner.plan_among_timed(
-            world,
-            &model,
-            shape,
-            &obstacles,
-            &obs,
-            feature,
-            self.robot.pose(),
-            &mut self.plan_times,
-        );
-        let ordering = Instant::now();
-        let planned = planned.map(|m| {
-            let stops = m.ordered(EeOrder::Shortest, ChOrder::Shortest);
-            (m, stops)
-        });
-        self.plan_times.ordering += ordering.elapsed();
-        self.wall_plan += t.elapsed();
-        let (map, stops) = match planned {
+        let unit = (track.to_owned(), feature);
+        // A look again takes the views of the unit's last look (the miss it was judged by).
+        let planned = match self.plans.get(&unit).filter(|_| again) {
+            Some(p) => Ok((**p).clone()),
+            None => {
+                let shape = self.world.own_shape(&model, feature);
+                let t = Instant::now();
+                let obstacles =
+                    self.planner.arm_obstacles(self.world.world(), &model, &shape, feature);
+                let world = self.world.world();
+                let planned = self.planner.plan_among_timed(
+                    world,
+                    &model,
+                    shape,
+                    &obstacles,
+                    &obs,
+                    feature,
+                    self.robot.pose(),
+                    &mut self.plan_times,
+                );
+                let ordering = Instant::now();
+                let planned = planned.map(|m| {
+                    let stops = m.ordered(EeOrder::Shortest, ChOrder::Shortest);
+                    (obstacles, m, stops)
+                });
+                self.plan_times.ordering += ordering.elapsed();
+                self.wall_plan += t.elapsed();
+                // Kept for looking again only where looks can miss.
+                if let (Ok(p), false) = (&planned, self.robot.spec().detector.is_perfect()) {
+                    self.plans.insert(unit.clone(), Arc::new(p.clone()));
+                }
+                planned
+            }
+        };
+        let (obstacles, map, stops) = match planned {
             Ok(p) => p,
             Err(e) => {
                 let t_s = self.now();
@@ -766,51 +871,102 @@ impl Engine<'_> {
             .map(|g| (g, self.goals[g].clone()))
             .collect();
         let current = self.goal;
+        let confirm = self.confirming();
         let mut seen: Vec<ViewSeen> = Vec::new();
         let mut discovered: Vec<(String, String, [f64; 3])> = Vec::new();
         let mut look_ends: Vec<f64> = Vec::new();
         let mut dropped = 0usize;
-        let memo = self.planner.cache().map(|c| (&**c, c.obstacles_id(&obstacles)));
-        let guard = self.cfg.plan.arm_collisions.then_some(ArmGuard {
-            model: self.planner.collision_model(),
-            chain: self.planner.chain(),
-            solids: &obstacles,
-            memo,
-        });
+        // Detections of a pending goal not yet seen again: (goal, label, position, view, pass).
+        let mut candidates: Vec<Candidate> = Vec::new();
+        let mut confirmed: BTreeSet<usize> = BTreeSet::new();
         let looking = Instant::now();
-        let result = execute(&mut *self.robot, &model, feature, &stops, guard, |all, t_end, at| {
-            look_ends.push(t_end);
-            // A detection with non-finite numbers says nothing: dropped and counted.
-            let dets: Vec<&godhs_robot::Detection> = all
-                .iter()
-                .filter(|d| {
-                    let ok = d.position.iter().all(|v| v.is_finite())
-                        && d.distance_m.is_finite()
-                        && d.distance_m >= 0.0;
-                    dropped += usize::from(!ok);
-                    ok
-                })
-                .collect();
-            // Every pending goal's first match in the view (a candidate find, verified below).
-            let hits: Vec<(usize, Sighting)> = pending
-                .iter()
-                .filter_map(|(g, goal)| {
-                    dets.iter()
-                        .find(|d| d.kind == DetectionKind::Item && goal.matches(&d.label))
-                        .map(|d| (*g, (d.label.clone(), d.position)))
-                })
-                .collect();
-            for d in dets.iter().filter(|d| d.kind == DetectionKind::Carrier) {
-                if let Some(t) = &d.track {
-                    discovered.push((t.clone(), d.label.clone(), d.position));
+        let mut result = None;
+        // A second pass over the unit's views only to see an unconfirmed detection again.
+        for pass in 0..2 {
+            if pass == 1 {
+                let open = candidates.iter().any(|c| !confirmed.contains(&c.0));
+                if !confirm || !open || !self.budget_ok() {
+                    break;
                 }
             }
-            // The views stop at the current goal's find only when no other goal is pending: a
-            // unit left half-viewed would never be looked at again for the others.
-            let found = pending.len() == 1 && hits.iter().any(|(g, _)| *g == current);
-            seen.push((at, dets.len(), hits));
-            found
-        });
+            let memo = self.planner.cache().map(|c| (&**c, c.obstacles_id(&obstacles)));
+            let guard = self.cfg.plan.arm_collisions.then_some(ArmGuard {
+                model: self.planner.collision_model(),
+                chain: self.planner.chain(),
+                solids: &obstacles,
+                memo,
+            });
+            let run =
+                execute(&mut *self.robot, &model, feature, &stops, guard, |all, t_end, at| {
+                    look_ends.push(t_end);
+                    // A detection with non-finite numbers says nothing: dropped and counted.
+                    let dets: Vec<&godhs_robot::Detection> = all
+                        .iter()
+                        .filter(|d| {
+                            let ok = d.position.iter().all(|v| v.is_finite())
+                                && d.distance_m.is_finite()
+                                && d.distance_m >= 0.0;
+                            dropped += usize::from(!ok);
+                            ok
+                        })
+                        .collect();
+                    // Every pending goal's first match in the view.
+                    let hits: Vec<(usize, Sighting)> = pending
+                        .iter()
+                        .filter_map(|(g, goal)| {
+                            dets.iter()
+                                .find(|d| d.kind == DetectionKind::Item && goal.matches(&d.label))
+                                .map(|d| (*g, (d.label.clone(), d.position)))
+                        })
+                        .collect();
+                    for d in dets.iter().filter(|d| d.kind == DetectionKind::Carrier) {
+                        if let Some(t) = &d.track {
+                            discovered.push((t.clone(), d.label.clone(), d.position));
+                        }
+                    }
+                    // A candidate find: at once without confirmation; with it, when a detection
+                    // from another view of the unit, or from any view of the second pass (the
+                    // arm has moved away and back: a new image), lies within CONFIRM_RADIUS_M of
+                    // an earlier one.
+                    let mut finds: Vec<(usize, Sighting)> = Vec::new();
+                    for (g, (label, pos)) in &hits {
+                        if !confirm {
+                            finds.push((*g, (label.clone(), *pos)));
+                            continue;
+                        }
+                        if confirmed.contains(g) {
+                            continue;
+                        }
+                        let again = candidates.iter().find(|c| {
+                            c.0 == *g
+                                && dist3(c.2, *pos) <= CONFIRM_RADIUS_M
+                                && (c.3 != at || c.4 < pass)
+                        });
+                        match again {
+                            Some(c) => {
+                                confirmed.insert(*g);
+                                let mid = [
+                                    (c.2[0] + pos[0]) / 2.0,
+                                    (c.2[1] + pos[1]) / 2.0,
+                                    (c.2[2] + pos[2]) / 2.0,
+                                ];
+                                finds.push((*g, (label.clone(), mid)));
+                            }
+                            None => candidates.push((*g, label.clone(), *pos, at, pass)),
+                        }
+                    }
+                    // The views stop at the current goal's find only when no other goal is pending:
+                    // a unit left half-viewed would never be looked at again for the others.
+                    let found = pending.len() == 1 && finds.iter().any(|(g, _)| *g == current);
+                    seen.push((at, dets.len(), hits, finds, pass));
+                    found
+                });
+            let stop = !matches!(&run, Ok(r) if !r.stopped_early);
+            result = Some(run);
+            if stop {
+                break;
+            }
+        }
         self.wall_looking += looking.elapsed();
         self.add_discovered(discovered);
         if dropped > 0 {
@@ -822,12 +978,36 @@ impl Engine<'_> {
                 reason: format!("{dropped} detections with non-finite values were dropped"),
             });
         }
+        // How likely the views taken were to miss a target standing in the unit (the detector
+        // model's part; the planned views' gaps are the belief's `miss_probability`).
+        let spot = feature_point(&model, feature);
+        let detector = self.robot.spec().detector;
+        let (mut weighted, mut covers) = (0.0, 0usize);
+        for ((si, vi), ..) in &seen {
+            let Some(v) = stops.get(*si).and_then(|s| s.views.get(*vi)) else { continue };
+            let eye = v.ee.position();
+            let d = dist3(eye, spot);
+            let m = detector.miss(d, godhs_robot::incidence_to_horizontal(eye, spot), 0.0);
+            weighted += m * v.covers as f64;
+            covers += v.covers;
+        }
+        // A look whose views all failed says nothing (its unit keeps its earlier figure).
+        if covers > 0 {
+            let mean = weighted / covers as f64;
+            let times = (covers as f64 / map.covered.max(1) as f64).max(1.0);
+            let look_miss = mean.powf(times);
+            self.last_look_miss = look_miss;
+            *self.unit_miss.entry((track.to_owned(), feature)).or_insert(1.0) *= look_miss;
+            *self.unit_looks.entry((track.to_owned(), feature)).or_insert(0) += 1;
+        } else {
+            self.last_look_miss = 1.0;
+        }
         // The robot's clock at the end of each look.
         let reasoning = self.calls as f64 * self.cfg.reasoning_s_per_call;
         let look_times: Vec<f64> = look_ends.iter().map(|t| r6(t - self.t0 + reasoning)).collect();
         let now = self.now();
         let several = self.goals.len() > 1;
-        for (k, ((si, vi), n, hits)) in seen.iter().enumerate() {
+        for (k, ((si, vi), n, hits, finds, pass)) in seen.iter().enumerate() {
             let (cam, base) =
                 cams.get(*si).and_then(|v| v.get(*vi)).copied().unwrap_or(([0.0; 3], [0.0; 3]));
             if let Some(last) = self.last_cam {
@@ -835,6 +1015,7 @@ impl Engine<'_> {
             }
             self.last_cam = Some(cam);
             self.views += 1;
+            self.confirm_views += usize::from(*pass > 0);
             let t_s = look_times.get(k).copied().unwrap_or(now);
             self.push(Event::View {
                 t_s,
@@ -845,7 +1026,7 @@ impl Engine<'_> {
                 detections: *n,
                 target_seen: hits.iter().any(|(g, _)| *g == current),
             });
-            for (g, (label, pos)) in hits {
+            for (g, (label, pos)) in finds {
                 if self.finds[*g].is_some() || !self.verified(*g, label) {
                     continue;
                 }
@@ -870,10 +1051,32 @@ impl Engine<'_> {
                 }
             }
         }
+        // Detections never seen again: said, and the search goes on (the unit is looked at
+        // again first: it showed something).
+        let mut said: BTreeSet<usize> = BTreeSet::new();
+        self.unconfirmed.remove(&unit);
+        self.last_look_unconfirmed = false;
+        for (g, label, pos, ..) in &candidates {
+            if confirmed.contains(g) || self.finds[*g].is_some() || !said.insert(*g) {
+                continue;
+            }
+            if *g == current {
+                self.unconfirmed.insert(unit.clone());
+                self.last_look_unconfirmed = true;
+            }
+            self.push(Event::Unconfirmed {
+                t_s: now,
+                target: self.goals[*g].concept.clone(),
+                label: label.clone(),
+                position: [r6(pos[0]), r6(pos[1]), r6(pos[2])],
+                carrier: track.to_owned(),
+                feature: feature.to_string(),
+            });
+        }
         if let Some(f) = self.finds[current].clone() {
             self.found = Some(f);
         }
-        if let Ok(run) = &result {
+        if let Some(Ok(run)) = &result {
             if run.views_dropped > 0 {
                 self.push(Event::Skip {
                     t_s: now,
@@ -886,7 +1089,7 @@ impl Engine<'_> {
                 });
             }
         }
-        if let Err(e) = result {
+        if let Some(Err(e)) = result {
             self.push(Event::Skip {
                 t_s: now,
                 carrier: track.to_owned(),
@@ -937,6 +1140,44 @@ impl Engine<'_> {
         false
     }
 
+    /// GODHS's looking again: after its ordered pass, each unit whose last look saw the target
+    /// once and never again, then each whose looks were likely to have missed a target standing
+    /// there (the detector model's probability above [`LOOK_AGAIN_MISS`]), is looked at again,
+    /// in the order first searched, until none is left or each has had [`MAX_LOOKS`]. Nothing
+    /// happens with a perfect detector.
+    fn look_again_pass(&mut self) {
+        if self.robot.spec().detector.is_perfect() {
+            return;
+        }
+        loop {
+            if self.done() {
+                return;
+            }
+            let turns_left =
+                |u: &(String, Feature)| self.unit_looks.get(u).copied().unwrap_or(0) < MAX_LOOKS;
+            // A unit that showed the target once comes first; then poor looks, in search order.
+            let next = self
+                .search_order
+                .iter()
+                .find(|u| self.unconfirmed.contains(*u) && turns_left(u))
+                .or_else(|| {
+                    self.search_order.iter().find(|u| {
+                        self.unit_miss.get(*u).is_some_and(|m| *m > LOOK_AGAIN_MISS)
+                            && turns_left(u)
+                    })
+                });
+            let Some((track, feature)) = next.cloned() else { return };
+            let before = self.unit_looks.get(&(track.clone(), feature)).copied().unwrap_or(0);
+            if self.look_again(&track, feature) {
+                return;
+            }
+            // A look that took no view leaves the count: end that unit's turns.
+            if self.unit_looks.get(&(track.clone(), feature)).copied().unwrap_or(0) == before {
+                self.unit_looks.insert((track, feature), MAX_LOOKS);
+            }
+        }
+    }
+
     /// Every unit not yet searched, nearest carrier first.
     fn exhaustive(&mut self) {
         let units: usize = self
@@ -977,6 +1218,20 @@ impl Engine<'_> {
                 return;
             }
         }
+    }
+}
+
+/// Where a target in a carrier's feature is taken to stand when a view's miss probability is
+/// judged: the middle of the feature's region (above the top, mid-height inside, just above the
+/// floor under it, the box's centre for its sides).
+fn feature_point(model: &CarrierModel, feature: Feature) -> [f64; 3] {
+    let (x, y) = (model.pose.x, model.pose.y);
+    let top = model.elevation_m + model.size_m[2];
+    match feature {
+        Feature::Top => [x, y, top + 0.05],
+        Feature::Inside => [x, y, model.elevation_m + model.size_m[2] / 2.0],
+        Feature::Bottom => [x, y, 0.05],
+        Feature::Sides => [x, y, model.elevation_m + model.size_m[2] / 2.0],
     }
 }
 

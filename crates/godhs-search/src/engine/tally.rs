@@ -21,8 +21,27 @@ pub(super) fn compute(e: &Engine<'_>) -> (Outcome, Metrics) {
         .map(|c| c.room.to_string())
         .collect();
     let units_total: usize = layout.carriers.iter().map(|c| c.features.iter().count()).sum();
-    // Found when every goal is (the engine leaves `found` unset while one is missing).
-    let success = e.found.is_some() && e.finds.iter().all(Option::is_some);
+    // A find is false when no instance of its goal lies near where it was made.
+    let wrong = |g: usize, pos: &[f64; 3]| {
+        !truth.items.iter().any(|i| {
+            let half = i.size_m.iter().fold(0.0f64, |a, b| a.max(*b)) / 2.0;
+            let d = ((i.position.x - pos[0]).powi(2)
+                + (i.position.y - pos[1]).powi(2)
+                + (i.position.z - pos[2]).powi(2))
+            .sqrt();
+            e.goals[g].matches(&i.label) && d <= crate::CONFIRM_RADIUS_M + half
+        })
+    };
+    let false_finds: Vec<&super::Find> = e
+        .finds
+        .iter()
+        .enumerate()
+        .filter_map(|(g, f)| f.as_ref().filter(|f| e.cfg.ground_truth && wrong(g, &f.1)))
+        .collect();
+    // Found when every goal is (the engine leaves `found` unset while one is missing), and
+    // rightly.
+    let success =
+        e.found.is_some() && e.finds.iter().all(Option::is_some) && false_finds.is_empty();
     let frac =
         |n: usize, d: usize| if success { (n as f64 / d.max(1) as f64).min(1.0) } else { 1.0 };
     let r_r = frac(searched_rooms.len(), layout.rooms.len());
@@ -61,6 +80,15 @@ pub(super) fn compute(e: &Engine<'_>) -> (Outcome, Metrics) {
     };
     let present = truth.items.iter().any(|i| goal.matches(&i.label));
     let outcome = match (&e.found, &e.stopped) {
+        _ if !false_finds.is_empty() => {
+            let (label, pos, carrier, feature) = false_finds[0];
+            Outcome::FalseFind {
+                label: label.clone(),
+                position: [r6(pos[0]), r6(pos[1]), r6(pos[2])],
+                carrier: carrier.clone(),
+                feature: feature.to_string(),
+            }
+        }
         (Some((label, pos, carrier, feature)), _) => Outcome::Found {
             label: label.clone(),
             position: [r6(pos[0]), r6(pos[1]), r6(pos[2])],
@@ -115,6 +143,9 @@ pub(super) fn compute(e: &Engine<'_>) -> (Outcome, Metrics) {
         wall_segmentation_ms: e.wall_segmentation.as_secs_f64() * 1e3,
         wall_looking_ms: e.wall_looking.as_secs_f64() * 1e3,
         wall_search_ms: e.wall_start.elapsed().as_secs_f64() * 1e3,
+        confirm_views: e.confirm_views,
+        relooks: e.relooks,
+        false_finds: false_finds.len(),
     };
     (outcome, metrics)
 }
