@@ -34,16 +34,14 @@
 //!
 //! # The presets
 //!
-//! `none` is the perfect detector every figure before 0.7 was measured with. `realistic` and
+//! `none` is the perfect detector every figure before was measured with. `realistic` and
 //! `harsh` are documented assumptions, not measurements of one detector: open-vocabulary
-//! detectors' published scores on COCO and LVIS are average precisions over whole images, not
-//! recall per object at a given distance, and no figure we could find splits recall by distance
-//! or viewing angle. What they rest on: COCO's own size split (its small, medium and large
-//! objects) shows every modern detector scoring far lower on small objects than on large ones,
-//! and a household item 2 m from a 640-pixel camera with a 60-degree field of view is a small
-//! COCO object (under 32 x 32 pixels for a 0.1 m item), while at 0.5 m it is a medium one. So
-//! `realistic` misses 5% of items at arm's length head-on and about 17% at 2 m, `harsh` 15% and
-//! 35%: a detector whose recall on the robot's own close views is about 0.9, and one about 0.75.
+//! detectors' published scores are average precisions over whole images, and no figure we could
+//! find splits recall by distance or viewing angle. What they rest on is COCO's split by object
+//! size: detectors recall small objects (under 32 x 32 pixels) far worse than medium and large
+//! ones, and a 0.1 m item is a medium object for the hand camera (640 pixels over 60 degrees) at
+//! 0.6 m and a small one at 2 m. `realistic` misses 8% of items seen head-on at 0.6 m and 16% at
+//! 2 m; `harsh` 21% and 35%, with one false detection every five views.
 //! See `docs/noise.md`.
 
 use serde::{Deserialize, Serialize};
