@@ -15,7 +15,7 @@ use rayon::prelude::*;
 use crate::render::render_svg;
 use crate::search::Record;
 use crate::simulated::explore_in_simulator;
-use crate::summary::{Group, NoiseRow, Summary};
+use crate::summary::{ci, Group, NoiseRow, Summary};
 
 const COLOURS: [&str; 6] = ["#1f77b4", "#ff7f0e", "#2ca02c", "#d62728", "#9467bd", "#8c564b"];
 
@@ -327,20 +327,17 @@ pub fn report_html(s: &Summary, pictures: &[Picture]) -> String {
     if !s.robustness.is_empty() {
         o.push_str("<h2>Robustness: the same episodes under each detector preset</h2><p>Success (a false find is not one) and OSR against the detector preset (docs/noise.md), per strategy, with 95% house-clustered intervals; the tables above are under the first preset.</p><table><tr><th>Detector</th><th>Method</th><th>episodes</th><th>success (%)</th><th>false finds (%)</th><th>OSR (%)</th><th>search time (s)</th><th>views</th><th>confirming</th><th>looks again</th></tr>");
         for r in &s.robustness {
-            let c = |e: &crate::stats::Estimate, d: usize| {
-                format!("{:.d$} [{:.d$}, {:.d$}]", e.mean, e.lo, e.hi, d = d)
-            };
             let _ = write!(
                 o,
                 "<tr><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{:.1}</td><td>{:.2}</td></tr>",
                 xml(&r.noise),
                 r.strategy.as_str(),
                 r.episodes,
-                c(&r.success, 1),
-                c(&r.false_finds, 1),
-                c(&r.osr, 2),
-                c(&r.time_s, 1),
-                c(&r.views, 1),
+                ci(&r.success, 1),
+                ci(&r.false_finds, 1),
+                ci(&r.osr, 2),
+                ci(&r.time_s, 1),
+                ci(&r.views, 1),
                 r.confirm_views,
                 r.relooks
             );

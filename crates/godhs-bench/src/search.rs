@@ -18,7 +18,7 @@ use godhs_scene::{AssetDatabase, Pose2};
 use godhs_search::{
     explore_robot, search_goals_observed, Metrics, Outcome, SearchConfig, Strategy,
 };
-use godhs_sim::{NoiseConfig, SimConfig, Simulator};
+use godhs_sim::NoiseConfig;
 use rayon::prelude::*;
 use serde::{Deserialize, Deserializer, Serialize};
 
@@ -273,8 +273,8 @@ fn panic_text(p: Box<dyn std::any::Any + Send>) -> String {
 }
 
 fn failed_house(job: &HouseJob, opts: &RunOptions, why: &str, send: &mut dyn FnMut(Message)) {
-    for (noise, &strategy) in
-        noise_names(opts).flat_map(|n| opts.strategies.iter().map(move |s| (n.clone(), s)))
+    for ((noise, _), &strategy) in
+        presets(opts).into_iter().flat_map(|n| opts.strategies.iter().map(move |s| (n.clone(), s)))
     {
         let episode = Episode {
             episode: job.first_episode,
@@ -305,10 +305,13 @@ fn failed_house(job: &HouseJob, opts: &RunOptions, why: &str, send: &mut dyn FnM
     send(Message::HouseDone { house_no: job.house_no, episodes: 0 });
 }
 
-/// The names of the run's detector presets (`none` alone when it names none).
-fn noise_names(opts: &RunOptions) -> impl Iterator<Item = String> + '_ {
-    let none = opts.noise.is_empty().then(|| "none".to_owned());
-    opts.noise.iter().map(|(n, _)| n.clone()).chain(none)
+/// The run's detector presets (the perfect detector alone when it names none).
+fn presets(opts: &RunOptions) -> Vec<(String, NoiseConfig)> {
+    if opts.noise.is_empty() {
+        perfect_detector()
+    } else {
+        opts.noise.clone()
+    }
 }
 
 /// Runs one house: every episode with every strategy.
@@ -331,13 +334,11 @@ pub fn run_house(
         .as_ref()
         .and_then(|g| g.first())
         .map_or_else(|| house_seed(opts.seed, job.house_no), |e| e.explore_seed);
-    let sim = match Simulator::new(scene, SimConfig::default(), seed) {
+    // Each preset is set on a copy of the explored robot below.
+    let sim = match crate::simulated::simulator_with(scene, seed, NoiseConfig::default()) {
         Ok(s) => s,
         Err(e) => return failed_house(job, opts, &format!("the robot cannot start: {e}"), send),
     };
-    // A noisy detector confuses items among WordNet's siblings of their labels.
-    let similar = sim.similar_table(godhs_reason::similar_labels);
-    let sim = sim.with_similar_labels(similar);
     let start = sim.state().base;
     let referee = sim.referee();
     let spec = sim.config().spec();
@@ -380,6 +381,7 @@ pub fn run_house(
     // the searches, once per episode.
     let bound_planner =
         opts.visibility.as_ref().and_then(|_| Planner::new(&spec, opts.search.plan).ok());
+    let presets = presets(opts);
     for ep in &episodes {
         // The bound of each goal, matched as the search matches (a category by its members); a
         // pair is visible when both are, and says why the first one that is not is not.
@@ -402,7 +404,6 @@ pub fn run_house(
             }
             _ => None,
         };
-        let presets = if opts.noise.is_empty() { perfect_detector() } else { opts.noise.clone() };
         for ((noise, model), &strategy) in
             presets.iter().flat_map(|n| opts.strategies.iter().map(move |s| (n, s)))
         {

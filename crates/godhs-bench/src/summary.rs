@@ -614,7 +614,7 @@ pub fn summarize(
     }
 }
 
-fn ci(e: &Estimate, digits: usize) -> String {
+pub(crate) fn ci(e: &Estimate, digits: usize) -> String {
     format!("{:.d$} [{:.d$}, {:.d$}]", e.mean, e.lo, e.hi, d = digits)
 }
 

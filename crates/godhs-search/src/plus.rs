@@ -111,20 +111,26 @@ pub fn index(p: f64, miss: f64, cost_s: f64) -> f64 {
 
 /// Bayes' rule after a look at `j` that did not see the target.
 pub fn update_after_miss(p: &mut [f64], miss: &[f64], j: usize) {
-    let q = p[j] * (1.0 - miss[j]);
-    let z = 1.0 - q;
+    condition_on_miss(p, j, miss[j]);
+}
+
+/// Conditions the belief on a look at `j` that missed with probability `a` when the target was
+/// there: `p_j <- p_j a / (1 - q)`, the others `/ (1 - q)`, `q = p_j (1 - a)`. Whether it could.
+fn condition_on_miss(p: &mut [f64], j: usize, a: f64) -> bool {
+    let z = 1.0 - p[j] * (1.0 - a);
     if z <= 0.0 {
         // The target was certainly there and certainly seen: a miss is impossible. Keep the
         // belief as it is rather than divide by zero.
-        return;
+        return false;
     }
     for (i, x) in p.iter_mut().enumerate() {
         if i == j {
-            *x = *x * miss[j] / z;
+            *x = *x * a / z;
         } else {
             *x /= z;
         }
     }
+    true
 }
 
 /// Bayes' rule after a look at `j` that did not see the target, for a unit whose mass lies a
@@ -136,17 +142,8 @@ pub fn update_after_miss(p: &mut [f64], miss: &[f64], j: usize) {
 pub fn update_after_look(p: &mut [f64], covered: &mut [f64], j: usize, view_miss: f64) {
     let (c, m) = (covered[j].clamp(0.0, 1.0), view_miss.clamp(0.0, 1.0));
     let a = 1.0 - c * (1.0 - m);
-    let q = p[j] * (1.0 - a);
-    let z = 1.0 - q;
-    if z <= 0.0 {
+    if !condition_on_miss(p, j, a) {
         return;
-    }
-    for (i, x) in p.iter_mut().enumerate() {
-        if i == j {
-            *x = *x * a / z;
-        } else {
-            *x /= z;
-        }
     }
     covered[j] = if a > 0.0 { c * m / a } else { 0.0 };
 }

@@ -393,19 +393,24 @@ pub(super) fn search_with(
 
 /// One search of the double with the embedded reasoner and settings `cfg`.
 pub(super) fn search_config(faults: Faults, target: &str, cfg: &SearchConfig) -> SearchReport {
+    let explored = explored(faults, cfg.seed);
+    let mut robot = explored.robot.clone();
+    search_robot(&mut robot, &explored, &EmbeddedReasoner, target, cfg)
+        .expect("the double searches")
+}
+
+/// The double as exploration leaves it (it is seen whole from the start).
+fn explored(faults: Faults, seed: u64) -> Explored<Double> {
     let robot = Double::new(faults);
-    let explored = Explored {
+    Explored {
         referee: robot.referee(),
         robot,
         time_s: 0.0,
         path_m: 0.0,
         coverage: 1.0,
-        seed: cfg.seed,
+        seed,
         plan_cache: Default::default(),
-    };
-    let mut robot = explored.robot.clone();
-    search_robot(&mut robot, &explored, &EmbeddedReasoner, target, cfg)
-        .expect("the double searches")
+    }
 }
 
 /// One search of the double, and the robot after it.
@@ -416,16 +421,7 @@ pub(super) fn searched(
     reasoner: &dyn Reasoner,
     seed: u64,
 ) -> (SearchReport, Double) {
-    let robot = Double::new(faults);
-    let explored = Explored {
-        referee: robot.referee(),
-        robot,
-        time_s: 0.0,
-        path_m: 0.0,
-        coverage: 1.0,
-        seed,
-        plan_cache: Default::default(),
-    };
+    let explored = explored(faults, seed);
     let mut robot = explored.robot.clone();
     let cfg = SearchConfig { strategy, seed, ..SearchConfig::default() };
     let report =

@@ -295,7 +295,7 @@ impl Engine<'_> {
             let seen_miss = self.last_look_miss;
             // A look that saw the target once (not confirmed) did not miss: no update, and the
             // unit stays in play to be looked at again.
-            if looked && self.last_look_unconfirmed {
+            if looked && self.unconfirmed.contains(&unit) {
                 let looks = self.unit_looks.get(&unit).copied().unwrap_or(0);
                 if looks < super::MAX_LOOKS {
                     again.insert(unit);

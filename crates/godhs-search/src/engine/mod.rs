@@ -241,8 +241,6 @@ pub(crate) struct Engine<'a> {
     unit_looks: BTreeMap<(String, Feature), usize>,
     /// Units whose last look saw the current goal once and never again (looked at again first).
     unconfirmed: BTreeSet<(String, Feature)>,
-    /// Whether the last look saw the current goal once and never again.
-    last_look_unconfirmed: bool,
     /// Each unit's plan of its first look (arm obstacles, pose map, ordered stops), for looking
     /// again (kept only when the detector can miss).
     plans: BTreeMap<(String, Feature), Arc<UnitPlan>>,
@@ -354,7 +352,6 @@ pub(crate) fn run<'a>(
         search_order: Vec::new(),
         unit_looks: BTreeMap::new(),
         unconfirmed: BTreeSet::new(),
-        last_look_unconfirmed: false,
         plans: BTreeMap::new(),
     };
     e.found_at = vec![None; e.goals.len()];
@@ -1055,14 +1052,12 @@ impl Engine<'_> {
         // again first: it showed something).
         let mut said: BTreeSet<usize> = BTreeSet::new();
         self.unconfirmed.remove(&unit);
-        self.last_look_unconfirmed = false;
         for (g, label, pos, ..) in &candidates {
             if confirmed.contains(g) || self.finds[*g].is_some() || !said.insert(*g) {
                 continue;
             }
             if *g == current {
                 self.unconfirmed.insert(unit.clone());
-                self.last_look_unconfirmed = true;
             }
             self.push(Event::Unconfirmed {
                 t_s: now,
