@@ -923,21 +923,18 @@ impl Planner {
     /// no view from that pose: its IK would end, every time, in a collision with the base. An
     /// exact necessary condition, so it only spares IK calls (on the low views into a
     /// dresser's bottom from a base standing close, 60% of the refused solutions were the base).
-    fn clear_of_base(&self, base: Pose2, ee: &EePose) -> bool {
+    fn clear_of_base(&self, base: &BaseReach, ee: &EeReach) -> bool {
         if !self.config.arm_collisions {
             // Without the collision check nothing is refused, so nothing is spared.
             return true;
         }
         let b = &self.sim.base;
         let (hx, hy, h) = (b.length_m / 2.0, b.width_m / 2.0, b.body_height_m);
-        let d = ee.direction();
         let inside = |p: [f64; 3]| {
-            let l = base.inverse_transform(Point2::new(p[0], p[1]));
+            let l = base.local(p);
             p[2] <= h && l.x.abs() <= hx && l.y.abs() <= hy
         };
-        let wrist =
-            [ee.x - d[0] * WRIST_BACK_M, ee.y - d[1] * WRIST_BACK_M, ee.z - d[2] * WRIST_BACK_M];
-        !inside(ee.position()) && !inside(wrist)
+        !inside(ee.position) && !inside(ee.wrist)
     }
 
     /// Camera candidates at `positions` (step 3).
@@ -951,6 +948,7 @@ impl Planner {
         let aims = aim_points(region);
         let cam = &self.config.view.camera;
         let words = region.points.len().div_ceil(64);
+        let bases: Vec<BaseReach> = chassis.iter().map(|c| BaseReach::new(c.pose)).collect();
         let mut out = Vec::new();
         for &pos in positions {
             if pos[2] < 0.1 || pos[2] > CAMERA_TOP_M || occ.contains(pos) {
@@ -965,10 +963,11 @@ impl Planner {
             near.truncate(4);
             for (aim, _) in near {
                 let ee = EePose::looking_at(pos, aim);
-                let reached_by: Vec<usize> = chassis
+                let at = EeReach::new(&ee);
+                let reached_by: Vec<usize> = bases
                     .iter()
                     .enumerate()
-                    .filter(|(_, c)| reaches(c.pose, &ee) && self.clear_of_base(c.pose, &ee))
+                    .filter(|(_, b)| b.reaches(&at) && self.clear_of_base(b, &at))
                     .map(|(k, _)| k)
                     .collect();
                 if reached_by.is_empty() {
@@ -1210,22 +1209,70 @@ const WRIST_BACK_M: f64 = 0.107 + godhs_robot::CAMERA_OFFSET_M;
 /// the shoulder (the upper arm and forearm are 0.33 and 0.39 m), the camera must not look back
 /// at the shoulder, and it must lie within joint 1's swing (+-166 degrees) of the base's heading.
 pub fn reaches(base: Pose2, ee: &EePose) -> bool {
-    let m = base.transform(Point2::new(ARM_MOUNT[0], ARM_MOUNT[1]));
-    let shoulder = [m.x, m.y, ARM_MOUNT[2] + SHOULDER_M];
-    let d = ee.direction();
-    let wrist =
-        [ee.x - d[0] * WRIST_BACK_M, ee.y - d[1] * WRIST_BACK_M, ee.z - d[2] * WRIST_BACK_M];
-    let r = dist3(wrist, shoulder);
-    if !(0.12..=0.80).contains(&r) {
-        return false;
+    BaseReach::new(base).reaches(&EeReach::new(ee))
+}
+
+/// What [`reaches`] and the base-clearance test need of a chassis pose, computed once for all
+/// the camera candidates tested against it (the sine and cosine of its heading, the shoulder).
+/// The tests give the same answers, to the bit, as computing these afresh for every pair.
+#[derive(Debug, Clone, Copy)]
+struct BaseReach {
+    pose: Pose2,
+    sin: f64,
+    cos: f64,
+    /// The arm's mount on the floor plan.
+    mount: Point2,
+    shoulder: [f64; 3],
+}
+
+impl BaseReach {
+    fn new(pose: Pose2) -> Self {
+        let (sin, cos) = pose.yaw_rad.sin_cos();
+        let mount = pose.transform(Point2::new(ARM_MOUNT[0], ARM_MOUNT[1]));
+        let shoulder = [mount.x, mount.y, ARM_MOUNT[2] + SHOULDER_M];
+        Self { pose, sin, cos, mount, shoulder }
     }
-    let out = [ee.x - shoulder[0], ee.y - shoulder[1], ee.z - shoulder[2]];
-    let on = (out[0] * out[0] + out[1] * out[1] + out[2] * out[2]).sqrt().max(1e-9);
-    if (d[0] * out[0] + d[1] * out[1] + d[2] * out[2]) / on < -0.3 {
-        return false;
+
+    /// [`reaches`] for this base.
+    fn reaches(&self, ee: &EeReach) -> bool {
+        let r = dist3(ee.wrist, self.shoulder);
+        if !(0.12..=0.80).contains(&r) {
+            return false;
+        }
+        let (p, d, shoulder) = (ee.position, ee.direction, self.shoulder);
+        let out = [p[0] - shoulder[0], p[1] - shoulder[1], p[2] - shoulder[2]];
+        let on = (out[0] * out[0] + out[1] * out[1] + out[2] * out[2]).sqrt().max(1e-9);
+        if (d[0] * out[0] + d[1] * out[1] + d[2] * out[2]) / on < -0.3 {
+            return false;
+        }
+        let heading = (p[1] - self.mount.y).atan2(p[0] - self.mount.x);
+        godhs_scene::normalize_angle(heading - self.pose.yaw_rad).abs() <= 166f64.to_radians()
     }
-    let heading = (ee.y - m.y).atan2(ee.x - m.x);
-    godhs_scene::normalize_angle(heading - base.yaw_rad).abs() <= 166f64.to_radians()
+
+    /// A world point in the base's frame ([`Pose2::inverse_transform`] with the stored sine
+    /// and cosine).
+    fn local(&self, world: [f64; 3]) -> Point2 {
+        let (s, c) = (self.sin, self.cos);
+        let (dx, dy) = (world[0] - self.pose.x, world[1] - self.pose.y);
+        Point2::new(c * dx + s * dy, -s * dx + c * dy)
+    }
+}
+
+/// What [`reaches`] needs of a camera pose: its position, view direction and wrist.
+#[derive(Debug, Clone, Copy)]
+struct EeReach {
+    position: [f64; 3],
+    direction: [f64; 3],
+    wrist: [f64; 3],
+}
+
+impl EeReach {
+    fn new(ee: &EePose) -> Self {
+        let d = ee.direction();
+        let wrist =
+            [ee.x - d[0] * WRIST_BACK_M, ee.y - d[1] * WRIST_BACK_M, ee.z - d[2] * WRIST_BACK_M];
+        Self { position: [ee.x, ee.y, ee.z], direction: d, wrist }
+    }
 }
 
 /// Positions along the ring at offset `d` around the box (carrier frame), every `step`.

@@ -205,22 +205,27 @@ impl RowOf {
     }
 }
 
-/// Dijkstra's queue: a radix heap where it is exact, else a binary heap.
+/// Dijkstra's queue: buckets of keys where they are exact, else a binary heap.
 ///
-/// A radix heap pops keys in increasing order as long as no key pushed is below the last one
-/// popped, which holds here: a neighbour's distance is the popped one plus at least one cell
-/// side. Entries of the same distance come out by cell index, so the order is the binary
-/// heap's (nearest first, ties by index). It takes grids whose cell side is at least
-/// 2 micrometres (a step then raises the key); anything else gets the binary heap.
+/// Every key pushed is at least one cell side above the last one popped (a neighbour's
+/// distance is the popped one plus a step), so keys come in bands: [`BucketQueue`] keeps them
+/// in buckets of a quarter to half a cell side and sorts a bucket when it is reached. Entries of the same
+/// distance come out by cell index, so the order is the binary heap's (nearest first, ties by
+/// index) and the field is the same to the bit. It takes grids whose cell side is at least
+/// 4 micrometres (a bucket is then at least 2 wide); anything else gets the binary heap.
 enum Queue {
-    Radix(Box<RadixHeap>),
+    Bucket(BucketQueue),
     Binary(BinaryHeap<Reverse<(u64, usize)>>),
 }
 
 impl Queue {
     fn new(g: &GridGeometry) -> Self {
-        if g.resolution_m >= 2e-6 {
-            Queue::Radix(Box::default())
+        let side_um = g.resolution_m * 1e6;
+        if (4.0..1e15).contains(&side_um) {
+            // Buckets of a power of two between a quarter and half a side: a diagonal step
+            // (1.42 sides) spans at most six of them beyond the current one.
+            let shift = ((side_um / 2.0) as u64).ilog2();
+            Queue::Bucket(BucketQueue::new(shift, 7))
         } else {
             Queue::Binary(BinaryHeap::new())
         }
@@ -228,77 +233,89 @@ impl Queue {
 
     fn push(&mut self, dq: u64, idx: usize) {
         match self {
-            Queue::Radix(h) => h.push(dq, idx),
+            Queue::Bucket(h) => h.push(dq, idx),
             Queue::Binary(b) => b.push(Reverse((dq, idx))),
         }
     }
 
     fn pop(&mut self) -> Option<(u64, usize)> {
         match self {
-            Queue::Radix(h) => h.pop(),
+            Queue::Bucket(h) => h.pop(),
             Queue::Binary(b) => b.pop().map(|Reverse(x)| x),
         }
     }
 }
 
-/// A monotone priority queue of `(key, index)`: bucket `b` holds the entries whose key's
-/// highest bit differing from the last key popped is bit `b - 1`; bucket 0 (keys equal to
-/// it) is sorted by index, highest first, when it is filled, and popped from its end. A key
-/// pushed equal to the last popped one (never, in Dijkstra here) joins bucket 0 out of order,
-/// so it is refused in debug builds.
-struct RadixHeap {
-    last: u64,
-    popped: bool,
-    len: usize,
-    buckets: [Vec<(u64, usize)>; 65],
+/// A monotone priority queue of `(key, index)`, popped smallest first (ties by index): bucket
+/// `n` holds the keys in `[n w, (n + 1) w)`, `w = 2^shift`. The buckets after the current one
+/// lie in a ring of slots (`span` rounded up to a power of two); a key beyond the ring waits in
+/// an overflow heap until its bucket comes up. The current bucket is sorted when it is reached and popped from its end; a key pushed
+/// into it (never, in Dijkstra here: a step is longer than a bucket) is inserted in order.
+struct BucketQueue {
+    shift: u32,
+    /// Ring slots minus one (a power of two minus one).
+    mask: u64,
+    /// Bucket number of `current`.
+    at: u64,
+    /// The current bucket, sorted largest first.
+    current: Vec<(u64, usize)>,
+    /// Buckets `at + 1 ..= at + ring.len()`, slot `n & mask` for bucket `n`.
+    ring: Vec<Vec<(u64, usize)>>,
+    in_ring: usize,
+    overflow: BinaryHeap<Reverse<(u64, usize)>>,
 }
 
-impl Default for RadixHeap {
-    fn default() -> Self {
-        Self { last: 0, popped: false, len: 0, buckets: std::array::from_fn(|_| Vec::new()) }
-    }
-}
-
-impl RadixHeap {
-    fn bucket(&self, k: u64) -> usize {
-        (64 - (k ^ self.last).leading_zeros()) as usize
+impl BucketQueue {
+    fn new(shift: u32, span: usize) -> Self {
+        let slots = span.max(1).next_power_of_two();
+        Self {
+            shift: shift.min(63),
+            mask: slots as u64 - 1,
+            at: 0,
+            current: Vec::new(),
+            ring: (0..slots).map(|_| Vec::new()).collect(),
+            in_ring: 0,
+            overflow: BinaryHeap::new(),
+        }
     }
 
     fn push(&mut self, k: u64, idx: usize) {
-        debug_assert!(
-            k > self.last || !self.popped,
-            "radix heap: key {k} not above the last popped {}",
-            self.last
-        );
-        let b = self.bucket(k);
-        self.buckets[b].push((k, idx));
-        self.len += 1;
-        if b == 0 {
-            // Only before the first pop (every source at 0): keep bucket 0 in order.
-            self.buckets[0].sort_unstable_by_key(|e| Reverse(e.1));
+        let n = k >> self.shift;
+        if n <= self.at {
+            // Into the current bucket, in order (a key below it cannot come from Dijkstra's
+            // monotone pushes; it too goes here, so nothing is lost).
+            let e = (k, idx);
+            let at = self.current.partition_point(|x| *x > e);
+            self.current.insert(at, e);
+        } else if n - self.at <= self.ring.len() as u64 {
+            self.ring[(n & self.mask) as usize].push((k, idx));
+            self.in_ring += 1;
+        } else {
+            self.overflow.push(Reverse((k, idx)));
         }
     }
 
     fn pop(&mut self) -> Option<(u64, usize)> {
-        if self.len == 0 {
-            return None;
-        }
-        if self.buckets[0].is_empty() {
-            let i = self.buckets.iter().position(|b| !b.is_empty())?;
-            let mut moved = std::mem::take(&mut self.buckets[i]);
-            self.last = moved.iter().map(|e| e.0).min()?;
-            for e in &moved {
-                let b = self.bucket(e.0);
-                self.buckets[b].push(*e);
+        while self.current.is_empty() {
+            if self.in_ring == 0 {
+                // Skip the empty buckets up to the overflow's first.
+                let Reverse((k, _)) = *self.overflow.peek()?;
+                self.at = self.at.max((k >> self.shift).saturating_sub(1));
             }
-            // Every entry moved to a lower bucket: bucket `i` keeps its allocation.
-            moved.clear();
-            self.buckets[i] = moved;
-            self.buckets[0].sort_unstable_by_key(|e| Reverse(e.1));
+            self.at += 1;
+            let slot = (self.at & self.mask) as usize;
+            std::mem::swap(&mut self.current, &mut self.ring[slot]);
+            self.in_ring -= self.current.len();
+            while let Some(&Reverse((k, idx))) = self.overflow.peek() {
+                if k >> self.shift > self.at {
+                    break;
+                }
+                self.overflow.pop();
+                self.current.push((k, idx));
+            }
+            self.current.sort_unstable_by(|a, b| b.cmp(a));
         }
-        self.len -= 1;
-        self.popped = true;
-        self.buckets[0].pop()
+        self.current.pop()
     }
 }
 
@@ -602,7 +619,7 @@ mod tests {
     }
 
     #[test]
-    fn the_radix_heap_gives_the_binary_heaps_fields_to_the_bit() {
+    fn the_bucket_queue_gives_the_binary_heaps_fields_to_the_bit() {
         // Mazes of random density, one to three sources, stops at a goal or none, on grids of
         // 1 m, 5 cm and 7 mm cells, from a fixed LCG.
         let mut x: u64 = 11;
@@ -619,7 +636,7 @@ mod tests {
             let goal = (case % 4 == 0).then(|| next() % geo.len());
             let stop = |k: usize| Some(k) == goal;
             let radix = dijkstra(&geo, &pass, &sources, stop, Queue::new(&geo));
-            assert!(matches!(Queue::new(&geo), Queue::Radix(_)));
+            assert!(matches!(Queue::new(&geo), Queue::Bucket(_)));
             let binary = dijkstra(&geo, &pass, &sources, stop, Queue::Binary(BinaryHeap::new()));
             let bits = |d: &[f64]| d.iter().map(|v| v.to_bits()).collect::<Vec<_>>();
             assert_eq!(bits(&radix.0), bits(&binary.0), "case {case}");
@@ -646,16 +663,55 @@ mod tests {
     }
 
     #[test]
-    fn a_radix_heap_pops_in_order() {
-        let mut h = RadixHeap::default();
-        for (k, i) in [(5u64, 3), (9, 0), (5, 1), (1 << 40, 2), (6, 9), (0, 4), (0, 2)] {
+    fn a_bucket_queue_pops_in_order() {
+        // Buckets 4 wide, a ring of 2: keys in the current bucket, the ring, the overflow and
+        // far beyond, pushed before and between pops.
+        let mut h = BucketQueue::new(2, 2);
+        for (k, i) in [(5u64, 3), (9, 0), (5, 1), (1 << 40, 2), (6, 9), (0, 4), (0, 2), (30, 1)] {
             h.push(k, i);
         }
         assert_eq!(h.pop(), Some((0, 2)));
+        h.push(3, 7);
         h.push(7, 1);
         assert_eq!(h.pop(), Some((0, 4)));
+        assert_eq!(h.pop(), Some((3, 7)));
+        h.push(29, 0);
         let out: Vec<(u64, usize)> = std::iter::from_fn(|| h.pop()).collect();
-        assert_eq!(out, [(5, 1), (5, 3), (6, 9), (7, 1), (9, 0), (1 << 40, 2)]);
+        assert_eq!(out, [(5, 1), (5, 3), (6, 9), (7, 1), (9, 0), (29, 0), (30, 1), (1 << 40, 2)]);
+        assert_eq!(h.pop(), None);
+    }
+
+    #[test]
+    fn a_bucket_queue_matches_a_binary_heap_on_random_monotone_pushes() {
+        let mut x: u64 = 7;
+        let mut next = || {
+            x = x.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            x >> 33
+        };
+        for case in 0..200 {
+            let (shift, span) = ((next() % 4) as u32, (next() % 5) as usize);
+            let (w, mut h) = (1u64 << shift, BucketQueue::new(shift, span));
+            let mut b = BinaryHeap::new();
+            let mut last = 0u64;
+            for _ in 0..300 {
+                if next() % 3 == 0 {
+                    let (p, q) = (h.pop(), b.pop().map(|Reverse(e)| e));
+                    assert_eq!(p, q, "case {case}");
+                    if let Some((k, _)) = p {
+                        last = k;
+                    }
+                } else {
+                    let k = last + next() % (w * (span as u64 + 3));
+                    let i = (next() % 50) as usize;
+                    h.push(k, i);
+                    b.push(Reverse((k, i)));
+                }
+            }
+            while let Some(Reverse(e)) = b.pop() {
+                assert_eq!(h.pop(), Some(e), "case {case}");
+            }
+            assert_eq!(h.pop(), None);
+        }
     }
 
     #[test]
