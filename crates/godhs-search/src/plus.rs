@@ -41,7 +41,8 @@
 //!   [`crate::SearchConfig::miss_probability`], 0.95, chosen on the train houses for a perfect
 //!   detector, which misses only an item the planned views leave out) and the rest. Where the
 //!   views reach, a look misses with the detector model's probability
-//!   ([`godhs_robot::RobotSpec::detector`]): [`prior_view_miss`] before the unit is planned, the
+//!   ([`godhs_robot::RobotSpec::detector`]), with the share of a target expected hidden from a
+//!   view of the feature kind ([`HIDDEN_SHARE`]): [`prior_view_miss`] before the unit is planned, the
 //!   views actually taken after ([`update_after_look`]). A unit whose looks were poor keeps mass
 //!   where its views reach and is looked at again when its index says so, up to
 //!   [`crate::MAX_LOOKS`] looks; with a perfect detector a look empties what its views reach, and
@@ -150,8 +151,9 @@ pub fn update_after_look(p: &mut [f64], covered: &mut [f64], j: usize, view_miss
 
 /// The detector's miss probability of a look at a feature before its views are planned: at
 /// [`TYPICAL_VIEW_M`], at 45 degrees to a top, at 80 degrees for the rest (views into a cabinet
-/// or under a table look along the surface). Replaced by the planned views' own figure once the
-/// unit was looked at. Estimates, not tuned.
+/// or under a table look along the surface), with the feature kind's [`hidden_share`]. Replaced
+/// by the planned views' own figure once the unit was looked at. Distances and angles are
+/// estimates, not tuned.
 pub fn prior_view_miss(
     detector: &godhs_robot::DetectorModel,
     feature: godhs_scene::Feature,
@@ -160,7 +162,27 @@ pub fn prior_view_miss(
         godhs_scene::Feature::Top => 45f64.to_radians(),
         _ => 80f64.to_radians(),
     };
-    detector.miss(TYPICAL_VIEW_M, incidence, 0.0)
+    detector.miss(TYPICAL_VIEW_M, incidence, hidden_share(feature))
+}
+
+/// The share of a target the searcher expects hidden from a view (behind another item, at the
+/// frame's edge), by feature kind: it cannot see how hidden a target it has not found would be,
+/// so it takes a mean. Chosen on the ProcTHOR **train** houses from the Oracle's first looks
+/// under `realistic` (`scripts/look-calibration` on `godhs bench search --strategies oracle
+/// --noise none,realistic`, git b260595): a top's first look failed 35.2% of 372 times, so a look
+/// sees nothing 19.5% of the time, where a typical view without hiding misses 8.4%: hidden share
+/// 0.20; an inside's failed 40.7% of 91 (a look 23.0%, a typical view 23.7% already): 0. Bottoms
+/// and sides had 0 and 4 such looks; they take the top's figure (surfaces seen from outside).
+pub const HIDDEN_SHARE: [(godhs_scene::Feature, f64); 4] = [
+    (godhs_scene::Feature::Top, 0.2),
+    (godhs_scene::Feature::Inside, 0.0),
+    (godhs_scene::Feature::Bottom, 0.2),
+    (godhs_scene::Feature::Sides, 0.2),
+];
+
+/// [`HIDDEN_SHARE`] of `feature`.
+pub fn hidden_share(feature: godhs_scene::Feature) -> f64 {
+    HIDDEN_SHARE.iter().find(|(f, _)| *f == feature).map_or(0.0, |(_, h)| *h)
 }
 
 /// Camera-to-feature distance of a typical view, metres (for [`prior_view_miss`]).

@@ -53,10 +53,13 @@ pub(crate) struct Ros2SearchArgs {
 }
 
 /// Connects to the robot (the map, carriers, pose and joints all come within the map timeout)
-/// and says what it found.
-fn connect(settings: &Ros2Settings) -> Result<Ros2Robot> {
-    let robot = Ros2Robot::connect(settings.clone(), SimConfig::default().spec())
-        .map_err(|e| input(format!("ros2: {e}")))?;
+/// and says what it found. `detector` is what the search takes the robot's detector to be (the
+/// `[detector]` table of godhs.toml): its misses drive confirmation and looking again.
+fn connect(settings: &Ros2Settings, detector: godhs_robot::DetectorModel) -> Result<Ros2Robot> {
+    let mut spec = SimConfig::default().spec();
+    spec.detector = detector;
+    let robot =
+        Ros2Robot::connect(settings.clone(), spec).map_err(|e| input(format!("ros2: {e}")))?;
     eprintln!(
         "connected on domain {}: map {} x {} cells, {} carriers, {} doorways, clock {:.1} s",
         settings.domain_id,
@@ -130,7 +133,9 @@ impl RobotSearchArgs {
         }
         let settings = settings(self.reasoner.config())?;
         let (reasoner, _, reasoning_s) = self.reasoner.build(Some(Arc::default()))?;
-        let robot = connect(&settings)?;
+        // One model: the file's `[detector]` (a perfect one when it has none).
+        let detector = self.reasoner.detectors(None)?.pop().map(|(_, m)| m).unwrap_or_default();
+        let robot = connect(&settings, detector)?;
         let (referee, ground_truth) = referee_for(self, &robot, self.seed)?;
         let config = SearchConfig {
             seed: self.seed,

@@ -253,6 +253,37 @@ fn a_robot_that_cannot_open_carriers_skips_insides_and_says_so() {
 }
 
 #[test]
+fn a_search_told_its_detector_misses_confirms_its_find() {
+    // The served detector is perfect; the search takes it to be `realistic` (the [detector]
+    // table), so the orange it sees must be seen again before it counts.
+    let (code, stdout, stderr, trace) =
+        search_with(&[], "\n[detector]\npreset = \"realistic\"\n", 10);
+    assert_eq!(code, Some(0), "{stdout}\n{stderr}");
+    assert!(stdout.contains("outcome: found"), "{stdout}");
+    // A perfect model ends the search at the first view that shows the orange.
+    let seen = trace.matches("\"target_seen\":true").count();
+    assert!(seen >= 2, "the find was seen again before it counted ({seen} views): {trace}");
+}
+
+#[test]
+fn a_bad_detector_table_is_refused_before_waiting_for_a_robot() {
+    let dir = tempfile_dir("ros2-bad-detector");
+    let cfg = dir.join("godhs.toml");
+    std::fs::write(&cfg, "[ros2]\nmap_timeout_s = 60.0\n[detector]\nmiss_per_m = 2.0\n").unwrap();
+    let t0 = std::time::Instant::now();
+    let out = Command::new(bin())
+        .args(["ros2", "search", "--target", "orange", "--config"])
+        .arg(&cfg)
+        .env("ROS_DOMAIN_ID", domain(11))
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{stderr}");
+    assert!(stderr.contains("miss_per_m"), "{stderr}");
+    assert!(t0.elapsed().as_secs_f64() < 30.0, "refused without waiting for the map");
+}
+
+#[test]
 fn find_object_is_offered_as_an_action_with_feedback_and_a_result() {
     let d = domain(6);
     let mut sim = serve_flat(&d, "90", &[]);

@@ -143,7 +143,11 @@ type ViewSeen = ((usize, usize), usize, Vec<(usize, Sighting)>, Vec<(usize, Sigh
 pub const LOOK_AGAIN_MISS: f64 = 0.1;
 
 /// Most looks at one unit (the first included), for GODHS's looking again and godhs-plus's.
-pub const MAX_LOOKS: usize = 3;
+/// Chosen on the ProcTHOR **train** houses under `realistic` (500 episodes, GODHS and
+/// godhs-plus, with [`crate::HIDDEN_SHARE`], git b260595 and after): at 3 looks godhs-plus
+/// succeeded in 93.2% (OSR 29.16%) and GODHS in 92.6%, at 5 in 94.0% (OSR 28.45%) and 93.4%.
+/// Only 3 and 5 were tried.
+pub const MAX_LOOKS: usize = 5;
 
 /// A detection of a pending goal not yet seen again: goal, label, position, (stop, view), pass.
 type Candidate = (usize, String, [f64; 3], (usize, usize), usize);
@@ -976,7 +980,8 @@ impl Engine<'_> {
             });
         }
         // How likely the views taken were to miss a target standing in the unit (the detector
-        // model's part; the planned views' gaps are the belief's `miss_probability`).
+        // model's part, with the share of a target expected hidden from a view of the feature
+        // kind; the planned views' gaps are the belief's `miss_probability`).
         let spot = feature_point(&model, feature);
         let detector = self.robot.spec().detector;
         let (mut weighted, mut covers) = (0.0, 0usize);
@@ -984,7 +989,8 @@ impl Engine<'_> {
             let Some(v) = stops.get(*si).and_then(|s| s.views.get(*vi)) else { continue };
             let eye = v.ee.position();
             let d = dist3(eye, spot);
-            let m = detector.miss(d, godhs_robot::incidence_to_horizontal(eye, spot), 0.0);
+            let incidence = godhs_robot::incidence_to_horizontal(eye, spot);
+            let m = detector.miss(d, incidence, crate::plus::hidden_share(feature));
             weighted += m * v.covers as f64;
             covers += v.covers;
         }
