@@ -178,7 +178,9 @@ fn search_against(faults: &[&str], offset: u32) -> (Option<i32>, String, String,
 fn search_with(faults: &[&str], keys: &str, offset: u32) -> (Option<i32>, String, String, String) {
     let dir = tempfile_dir(&format!("ros2-fault-{offset}"));
     let cfg = dir.join("godhs.toml");
-    std::fs::write(&cfg, format!("[ros2]\nresponse_timeout_s = 2.0\nmap_timeout_s = 20.0\n{keys}"))
+    // The server explores the flat before it publishes: on a slow or loaded machine that took
+    // over 20 s here once. A healthy run returns as soon as the map and carriers arrive.
+    std::fs::write(&cfg, format!("[ros2]\nresponse_timeout_s = 2.0\nmap_timeout_s = 60.0\n{keys}"))
         .unwrap();
     let d = domain(offset);
     let mut server = serve_flat(&d, "60", faults);
