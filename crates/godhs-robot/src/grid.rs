@@ -209,9 +209,9 @@ impl RowOf {
 ///
 /// Every key pushed is at least one cell side above the last one popped (a neighbour's
 /// distance is the popped one plus a step), so keys come in bands: [`BucketQueue`] keeps them
-/// in buckets of a quarter to half a cell side and sorts a bucket when it is reached. Entries of the same
-/// distance come out by cell index, so the order is the binary heap's (nearest first, ties by
-/// index) and the field is the same to the bit. It takes grids whose cell side is at least
+/// in buckets of a quarter to half a cell side and sorts a bucket when it is reached. Entries
+/// of the same distance come out by cell index, so the order is the binary heap's (nearest
+/// first, ties by index) and the field is the same to the bit. It takes grids whose cell side is at least
 /// 4 micrometres (a bucket is then at least 2 wide); anything else gets the binary heap.
 enum Queue {
     Bucket(BucketQueue),
@@ -249,8 +249,9 @@ impl Queue {
 /// A monotone priority queue of `(key, index)`, popped smallest first (ties by index): bucket
 /// `n` holds the keys in `[n w, (n + 1) w)`, `w = 2^shift`. The buckets after the current one
 /// lie in a ring of slots (`span` rounded up to a power of two); a key beyond the ring waits in
-/// an overflow heap until its bucket comes up. The current bucket is sorted when it is reached and popped from its end; a key pushed
-/// into it (never, in Dijkstra here: a step is longer than a bucket) is inserted in order.
+/// an overflow heap until its bucket comes up. The current bucket is sorted when it is reached
+/// and popped from its end; a key pushed into it (never, in Dijkstra here: a step is longer
+/// than a bucket) is inserted in order.
 struct BucketQueue {
     shift: u32,
     /// Ring slots minus one (a power of two minus one).

@@ -42,9 +42,9 @@
 //!   detector, which misses only an item the planned views leave out) and the rest. Where the
 //!   views reach, a look misses with the detector model's probability
 //!   ([`godhs_robot::RobotSpec::detector`]), with the share of a target expected hidden from a
-//!   view of the feature kind ([`HIDDEN_SHARE`]): [`prior_view_miss`] before the unit is planned, the
-//!   views actually taken after ([`update_after_look`]). A unit whose looks were poor keeps mass
-//!   where its views reach and is looked at again when its index says so, up to
+//!   view of the feature kind ([`HIDDEN_SHARE`]): [`prior_view_miss`] before the unit is
+//!   planned, the views actually taken after ([`update_after_look`]). A unit whose looks were
+//!   poor keeps mass where its views reach and is looked at again when its index says so, up to
 //!   [`crate::MAX_LOOKS`] looks; with a perfect detector a look empties what its views reach, and
 //!   every unit is looked at once.
 //! - *Objective* ([`crate::SearchConfig::objective`]): with `time` the costs are seconds as

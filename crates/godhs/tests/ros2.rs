@@ -108,24 +108,32 @@ fn the_orange_is_found_over_dds_in_the_same_order_as_in_process() {
     eprintln!("two-process search over DDS: {wall:.2} s wall; {stderr}");
 }
 
-#[test]
-fn with_no_robot_the_search_stops_in_time_naming_the_map_topic() {
-    let dir = tempfile_dir("ros2-none");
+/// Runs `ros2 search` for the orange on the flat with `toml` as its godhs.toml, on a domain of
+/// its own where no robot answers; its exit code, stderr and wall seconds.
+fn search_without_robot(name: &str, toml: &str, offset: u32) -> (Option<i32>, String, f64) {
+    let dir = tempfile_dir(name);
     let cfg = dir.join("godhs.toml");
-    std::fs::write(&cfg, "[ros2]\nmap_timeout_s = 2.0\n").unwrap();
+    std::fs::write(&cfg, toml).unwrap();
     let t0 = std::time::Instant::now();
     let out = Command::new(bin())
         .args(["ros2", "search", "--target", "orange", "--config"])
         .arg(&cfg)
         .arg("--scene")
         .arg(flat())
-        .env("ROS_DOMAIN_ID", domain(1))
+        .env("ROS_DOMAIN_ID", domain(offset))
         .output()
         .unwrap();
-    let stderr = String::from_utf8_lossy(&out.stderr);
-    assert_eq!(out.status.code(), Some(2), "{stderr}");
+    let stderr = String::from_utf8_lossy(&out.stderr).into_owned();
+    (out.status.code(), stderr, t0.elapsed().as_secs_f64())
+}
+
+#[test]
+fn with_no_robot_the_search_stops_in_time_naming_the_map_topic() {
+    let (code, stderr, wall_s) =
+        search_without_robot("ros2-none", "[ros2]\nmap_timeout_s = 2.0\n", 1);
+    assert_eq!(code, Some(2), "{stderr}");
     assert!(stderr.contains("/map") && stderr.contains("fix:"), "{stderr}");
-    assert!(t0.elapsed().as_secs_f64() < 30.0);
+    assert!(wall_s < 30.0);
 }
 
 #[test]
@@ -269,20 +277,11 @@ fn a_search_told_its_detector_misses_confirms_its_find() {
 
 #[test]
 fn a_bad_detector_table_is_refused_before_waiting_for_a_robot() {
-    let dir = tempfile_dir("ros2-bad-detector");
-    let cfg = dir.join("godhs.toml");
-    std::fs::write(&cfg, "[ros2]\nmap_timeout_s = 60.0\n[detector]\nmiss_per_m = 2.0\n").unwrap();
-    let t0 = std::time::Instant::now();
-    let out = Command::new(bin())
-        .args(["ros2", "search", "--target", "orange", "--config"])
-        .arg(&cfg)
-        .env("ROS_DOMAIN_ID", domain(11))
-        .output()
-        .unwrap();
-    let stderr = String::from_utf8_lossy(&out.stderr);
-    assert_eq!(out.status.code(), Some(2), "{stderr}");
+    let toml = "[ros2]\nmap_timeout_s = 60.0\n[detector]\nmiss_per_m = 2.0\n";
+    let (code, stderr, wall_s) = search_without_robot("ros2-bad-detector", toml, 11);
+    assert_eq!(code, Some(2), "{stderr}");
     assert!(stderr.contains("miss_per_m"), "{stderr}");
-    assert!(t0.elapsed().as_secs_f64() < 30.0, "refused without waiting for the map");
+    assert!(wall_s < 30.0, "refused without waiting for the map");
 }
 
 #[test]
