@@ -73,18 +73,90 @@ impl NavWindow {
     }
 
     /// The matrix of path lengths between `points` (symmetrised by the smaller direction).
+    ///
+    /// Each point's search stops once the other points' cells are settled
+    /// ([`godhs_robot::distances_from`]): the numbers of [`Self::field_from`] read at them.
     pub fn matrix(&self, points: &[Point2]) -> Vec<Vec<f64>> {
-        let fields: Vec<Vec<f64>> = points.iter().map(|p| self.field_from(*p)).collect();
+        let g = &self.geometry;
+        let cells: Vec<Option<usize>> = points.iter().map(|p| g.index(g.cell_of(*p))).collect();
+        let on_grid: Vec<usize> = cells.iter().flatten().copied().collect();
+        // from[a][b]: the length from `points[a]` to `points[b]`'s cell.
+        let from: Vec<Vec<f64>> = points
+            .iter()
+            .map(|p| {
+                let d = godhs_robot::distances_from(g, &self.navigable, *p, &on_grid);
+                let mut at = d.into_iter();
+                cells
+                    .iter()
+                    .map(|c| match c {
+                        Some(_) => at.next().unwrap_or(f64::INFINITY),
+                        None => f64::INFINITY,
+                    })
+                    .collect()
+            })
+            .collect();
         let n = points.len();
         let mut m = vec![vec![0.0; n]; n];
         for a in 0..n {
             for b in 0..n {
                 if a != b {
-                    let d = self.at(&fields[a], points[b]).min(self.at(&fields[b], points[a]));
-                    m[a][b] = d;
+                    m[a][b] = from[a][b].min(from[b][a]);
                 }
             }
         }
         m
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use rand::{Rng, SeedableRng};
+    use rand_chacha::ChaCha8Rng;
+
+    use super::*;
+
+    /// The matrix read from whole fields, as it was built before the searches stopped early.
+    fn from_fields(w: &NavWindow, points: &[Point2]) -> Vec<Vec<f64>> {
+        let fields: Vec<Vec<f64>> = points.iter().map(|p| w.field_from(*p)).collect();
+        let n = points.len();
+        let mut m = vec![vec![0.0; n]; n];
+        for a in 0..n {
+            for b in 0..n {
+                if a != b {
+                    m[a][b] = w.at(&fields[a], points[b]).min(w.at(&fields[b], points[a]));
+                }
+            }
+        }
+        m
+    }
+
+    #[test]
+    fn the_matrix_is_the_whole_fields_numbers_to_the_bit() {
+        let mut rng = ChaCha8Rng::seed_from_u64(7);
+        for trial in 0..60 {
+            let r = [0.05, 0.1, 0.25][trial % 3];
+            let geometry = GridGeometry {
+                x0: -1.0,
+                y0: 0.5,
+                resolution_m: r,
+                width: rng.random_range(5..60),
+                height: rng.random_range(5..60),
+            };
+            let navigable: Vec<bool> = (0..geometry.len()).map(|_| rng.random_bool(0.7)).collect();
+            let w = NavWindow { geometry, navigable };
+            let (x1, y1) = (-1.0 + geometry.width as f64 * r, 0.5 + geometry.height as f64 * r);
+            // Points inside the window, and a few off it.
+            let points: Vec<Point2> = (0..rng.random_range(1..9))
+                .map(|_| {
+                    Point2::new(rng.random_range(-1.5..x1 + 0.5), rng.random_range(0.0..y1 + 0.5))
+                })
+                .collect();
+            let got = w.matrix(&points);
+            let want = from_fields(&w, &points);
+            let bits = |m: &Vec<Vec<f64>>| -> Vec<Vec<u64>> {
+                m.iter().map(|row| row.iter().map(|d| d.to_bits()).collect()).collect()
+            };
+            assert_eq!(bits(&got), bits(&want), "trial {trial}: {points:?}");
+        }
     }
 }

@@ -77,9 +77,62 @@ pub fn in_frustum(cfg: &CameraConfig, camera: &CameraPose, p: Point3) -> Option<
     if local.x <= 0.0 || d < cfg.near_m || d > cfg.far_m {
         return None;
     }
-    let h = local.y.atan2(local.x).abs();
-    let v = local.z.atan2(local.x).abs();
-    (h <= cfg.hfov_rad / 2.0 && v <= cfg.vfov_rad / 2.0).then_some(d)
+    let (tan_h, tan_v) = half_tangents(cfg);
+    (within_half_angle(local.y, local.x, cfg.hfov_rad / 2.0, tan_h)
+        && within_half_angle(local.z, local.x, cfg.vfov_rad / 2.0, tan_v))
+    .then_some(d)
+}
+
+/// Half angles up to this take the tangent test of [`within_half_angle`] (wider ones, near a
+/// right angle, always take the arc tangent).
+const TANGENT_TEST_MAX_RAD: f64 = 1.4;
+
+/// Relative band around the frustum's edge inside which [`within_half_angle`] takes the arc
+/// tangent: far wider than the tangent's and the product's rounding (a few units in the last
+/// place, about 1e-15), and narrow enough that almost every point is decided without it.
+const EDGE_BAND: f64 = 1e-9;
+
+/// `atan2(a, x).abs() <= half` for `x > 0`, the same answer to the bit, mostly without the arc
+/// tangent: for `0 < half <= 1.4` it is `|a| <= x tan(half)`, and a point clearly inside or
+/// outside that (by [`EDGE_BAND`] of it) is decided by the comparison; one in the band, and
+/// every point of a wider or degenerate half angle, by the arc tangent as before. (Within the
+/// band's margin the arc tangent, correct to an ulp or so, cannot disagree with the exact
+/// comparison: at a half angle `h` the band moves the angle by about `1e-9 sin h cos h`,
+/// millions of ulps of `h` for every `h` up to 1.4.)
+fn within_half_angle(a: f64, x: f64, half: f64, tan_half: f64) -> bool {
+    if half > 0.0 && half <= TANGENT_TEST_MAX_RAD {
+        let edge = x * tan_half;
+        if edge.is_normal() {
+            let s = a.abs();
+            if s <= edge * (1.0 - EDGE_BAND) {
+                return true;
+            }
+            if s >= edge * (1.0 + EDGE_BAND) {
+                return false;
+            }
+        }
+    }
+    a.atan2(x).abs() <= half
+}
+
+/// `tan(hfov / 2)` and `tan(vfov / 2)` of `cfg`, computed once per thread for the last fields
+/// of view asked (every camera of a run has the same).
+fn half_tangents(cfg: &CameraConfig) -> (f64, f64) {
+    use std::cell::Cell;
+    /// The fields of view's bits and their half tangents.
+    type Memo = Option<([u64; 2], (f64, f64))>;
+    thread_local! {
+        static LAST: Cell<Memo> = const { Cell::new(None) };
+    }
+    let key = [cfg.hfov_rad.to_bits(), cfg.vfov_rad.to_bits()];
+    LAST.with(|last| match last.get() {
+        Some((k, t)) if k == key => t,
+        _ => {
+            let t = ((cfg.hfov_rad / 2.0).tan(), (cfg.vfov_rad / 2.0).tan());
+            last.set(Some((key, t)));
+            t
+        }
+    })
 }
 
 /// The distance to the nearest visible sample point of `target`, if any is visible.
@@ -172,4 +225,65 @@ pub enum DetectionKind {
     Item,
     /// Furniture or an appliance.
     Carrier,
+}
+
+#[cfg(test)]
+mod tests {
+    use rand::{Rng, SeedableRng};
+    use rand_chacha::ChaCha8Rng;
+
+    use super::*;
+
+    #[test]
+    fn the_tangent_test_answers_as_the_arc_tangent_does_on_and_near_the_edge() {
+        let mut rng = ChaCha8Rng::seed_from_u64(11);
+        let mut checked = 0;
+        for _ in 0..20_000 {
+            let half = match rng.random_range(0..4) {
+                0 => rng.random_range(1e-6..0.1),
+                1 => rng.random_range(0.1..1.4),
+                2 => rng.random_range(1.4..3.2),
+                _ => [0.0, -0.5, std::f64::consts::FRAC_PI_2, 30f64.to_radians()]
+                    [rng.random_range(0..4)],
+            };
+            let x = 10f64.powf(rng.random_range(-4.0..2.0));
+            let edge = x * half.tan();
+            // Points on the edge, a few ulps either side, in the band and clearly off it.
+            let rel = [
+                0.0, 1e-16, -1e-16, 3e-16, -3e-16, 1e-12, -1e-12, 5e-10, -5e-10, 2e-9, -2e-9, 0.3,
+                -0.3,
+            ];
+            for r in rel {
+                for sign in [1.0, -1.0] {
+                    let a = sign * edge * (1.0 + r);
+                    let want = a.atan2(x).abs() <= half;
+                    assert_eq!(
+                        within_half_angle(a, x, half, half.tan()),
+                        want,
+                        "a {a} x {x} half {half}"
+                    );
+                    checked += 1;
+                }
+            }
+            let a = rng.random_range(-100.0..100.0);
+            assert_eq!(within_half_angle(a, x, half, half.tan()), a.atan2(x).abs() <= half);
+        }
+        assert!(checked > 100_000);
+    }
+
+    #[test]
+    fn in_frustum_sees_ahead_and_not_beside_or_behind() {
+        let cfg = CameraConfig::default();
+        let cam = camera_looking(Point3::new(0.0, 0.0, 1.0), 0.0, 0.0);
+        assert!(in_frustum(&cfg, &cam, Point3::new(1.0, 0.0, 1.0)).is_some());
+        assert!(in_frustum(&cfg, &cam, Point3::new(-1.0, 0.0, 1.0)).is_none());
+        let wide = (cfg.hfov_rad / 2.0 + 0.01).tan();
+        assert!(in_frustum(&cfg, &cam, Point3::new(1.0, wide, 1.0)).is_none());
+        let narrow = (cfg.hfov_rad / 2.0 - 0.01).tan();
+        assert!(in_frustum(&cfg, &cam, Point3::new(1.0, narrow, 1.0)).is_some());
+        // Another field of view on the same thread: the tangents follow it.
+        let tight = CameraConfig { hfov_rad: 0.2, ..cfg };
+        assert!(in_frustum(&tight, &cam, Point3::new(1.0, narrow, 1.0)).is_none());
+        assert!(in_frustum(&cfg, &cam, Point3::new(1.0, narrow, 1.0)).is_some());
+    }
 }
