@@ -225,10 +225,11 @@ impl Queue {
             // Buckets of a power of two between a quarter and half a side: a diagonal step
             // (1.42 sides) spans at most six of them beyond the current one.
             let shift = ((side_um / 2.0) as u64).ilog2();
-            Queue::Bucket(BucketQueue::new(shift, 7))
-        } else {
-            Queue::Binary(BinaryHeap::new())
+            if (g.len() as u128) <= BucketQueue::index_limit(shift) {
+                return Queue::Bucket(BucketQueue::new(shift, 7));
+            }
         }
+        Queue::Binary(BinaryHeap::new())
     }
 
     fn push(&mut self, dq: u64, idx: usize) {
@@ -249,21 +250,26 @@ impl Queue {
 /// A monotone priority queue of `(key, index)`, popped smallest first (ties by index): bucket
 /// `n` holds the keys in `[n w, (n + 1) w)`, `w = 2^shift`. The buckets after the current one
 /// lie in a ring of slots (`span` rounded up to a power of two); a key beyond the ring waits in
-/// an overflow heap until its bucket comes up. The current bucket is sorted when it is reached
-/// and popped from its end; a key pushed into it (never, in Dijkstra here: a step is longer
-/// than a bucket) is inserted in order.
+/// an overflow heap until its bucket comes up. Within a bucket an entry is one `u64`, the key's
+/// low `shift` bits above the index (the bucket gives the rest), so that a bucket sorts as plain
+/// integers, in the order of `(key, index)`; indices must be below `2^(64 - shift)`
+/// ([`Queue::new`] checks the grid). The current bucket is sorted when it is reached and popped
+/// from its end; a key pushed into it (never, in Dijkstra here: a step is longer than a bucket)
+/// is inserted in order, and one below it waits in `late`, popped first.
 struct BucketQueue {
     shift: u32,
     /// Ring slots minus one (a power of two minus one).
     mask: u64,
     /// Bucket number of `current`.
     at: u64,
-    /// The current bucket, sorted largest first.
-    current: Vec<(u64, usize)>,
-    /// Buckets `at + 1 ..= at + ring.len()`, slot `n & mask` for bucket `n`.
-    ring: Vec<Vec<(u64, usize)>>,
+    /// The current bucket, packed, sorted largest first.
+    current: Vec<u64>,
+    /// Buckets `at + 1 ..= at + ring.len()`, packed, slot `n & mask` for bucket `n`.
+    ring: Vec<Vec<u64>>,
     in_ring: usize,
     overflow: BinaryHeap<Reverse<(u64, usize)>>,
+    /// Keys pushed below the current bucket, sorted largest first.
+    late: Vec<(u64, usize)>,
 }
 
 impl BucketQueue {
@@ -277,19 +283,46 @@ impl BucketQueue {
             ring: (0..slots).map(|_| Vec::new()).collect(),
             in_ring: 0,
             overflow: BinaryHeap::new(),
+            late: Vec::new(),
         }
+    }
+
+    /// The largest index an entry can carry, plus one.
+    fn index_limit(shift: u32) -> u128 {
+        1u128 << (64 - shift.min(63))
+    }
+
+    /// `(key, index)` as one `u64` within its bucket.
+    fn pack(&self, k: u64, idx: usize) -> u64 {
+        if self.shift == 0 {
+            return idx as u64;
+        }
+        let low = k & ((1u64 << self.shift) - 1);
+        (low << (64 - self.shift)) | idx as u64
+    }
+
+    fn unpack(&self, e: u64) -> (u64, usize) {
+        let idx_bits = 64 - self.shift;
+        let low = if self.shift == 0 { 0 } else { e >> idx_bits };
+        let idx = e & (u64::MAX >> self.shift);
+        ((self.at << self.shift) | low, idx as usize)
     }
 
     fn push(&mut self, k: u64, idx: usize) {
         let n = k >> self.shift;
-        if n <= self.at {
-            // Into the current bucket, in order (a key below it cannot come from Dijkstra's
-            // monotone pushes; it too goes here, so nothing is lost).
+        if n < self.at {
+            // Below the current bucket: cannot come from Dijkstra's monotone pushes, kept in
+            // order all the same, so nothing is lost.
             let e = (k, idx);
+            let at = self.late.partition_point(|x| *x > e);
+            self.late.insert(at, e);
+        } else if n == self.at {
+            let e = self.pack(k, idx);
             let at = self.current.partition_point(|x| *x > e);
             self.current.insert(at, e);
         } else if n - self.at <= self.ring.len() as u64 {
-            self.ring[(n & self.mask) as usize].push((k, idx));
+            let e = self.pack(k, idx);
+            self.ring[(n & self.mask) as usize].push(e);
             self.in_ring += 1;
         } else {
             self.overflow.push(Reverse((k, idx)));
@@ -297,6 +330,9 @@ impl BucketQueue {
     }
 
     fn pop(&mut self) -> Option<(u64, usize)> {
+        if let Some(e) = self.late.pop() {
+            return Some(e);
+        }
         while self.current.is_empty() {
             if self.in_ring == 0 {
                 // Skip the empty buckets up to the overflow's first.
@@ -312,11 +348,13 @@ impl BucketQueue {
                     break;
                 }
                 self.overflow.pop();
-                self.current.push((k, idx));
+                let e = self.pack(k, idx);
+                self.current.push(e);
             }
             self.current.sort_unstable_by(|a, b| b.cmp(a));
         }
-        self.current.pop()
+        let e = self.current.pop()?;
+        Some(self.unpack(e))
     }
 }
 
@@ -680,6 +718,19 @@ mod tests {
         let out: Vec<(u64, usize)> = std::iter::from_fn(|| h.pop()).collect();
         assert_eq!(out, [(5, 1), (5, 3), (6, 9), (7, 1), (9, 0), (29, 0), (30, 1), (1 << 40, 2)]);
         assert_eq!(h.pop(), None);
+    }
+
+    #[test]
+    fn a_bucket_queue_keeps_keys_pushed_below_its_bucket_in_order() {
+        let mut h = BucketQueue::new(2, 2);
+        h.push(13, 1);
+        h.push(14, 0);
+        assert_eq!(h.pop(), Some((13, 1)));
+        h.push(2, 5);
+        h.push(1, 9);
+        h.push(12, 3);
+        let out: Vec<(u64, usize)> = std::iter::from_fn(|| h.pop()).collect();
+        assert_eq!(out, [(1, 9), (2, 5), (12, 3), (14, 0)]);
     }
 
     #[test]
