@@ -66,8 +66,12 @@
 //!
 //! - With a perfect detector a unit is looked at once: a second look from the same planned views
 //!   would see the same; the posterior still records the miss.
-//! - A unit that cannot be planned or reached is dropped without an update (it says nothing
-//!   about the target).
+//! - A unit that cannot be planned, or whose carrier the drive cannot reach, is dropped without
+//!   an update (it says nothing about the target). Where the sensed map has no path to a
+//!   carrier's approach pose (its inflation can close a doorway the base fits through), the
+//!   cost takes the straight line times [`DETOUR`] and the drive decides; a carrier with no
+//!   approach pose keeps its mass and waits, and when no unit has a cost, the exhaustive pass
+//!   takes over.
 //! - Carriers first seen during inspection views are left to the exhaustive pass that follows.
 //! - Costs are estimates made before planning; the real plan may take more or fewer views.
 

@@ -47,6 +47,9 @@ pub(super) struct Faults {
     pub(super) flicker: bool,
     /// The detector model the spec reports (perfect by default).
     pub(super) detector: Option<godhs_robot::DetectorModel>,
+    /// The sensed map holds a wall of one cell across the room at this x, from y = 0 to this
+    /// y (a doorway its inflation closed, say); the base drives past it all the same.
+    pub(super) sensed_wall: Option<(f64, f64)>,
 }
 
 /// One 6 m x 4 m room, walls all round, seen whole.
@@ -115,6 +118,15 @@ impl Double {
             })
             .collect();
         map.observe_obstacles(&walls);
+        if let Some((x, y_max)) = faults.sensed_wall {
+            let across: Vec<usize> = (0..g.len())
+                .filter(|&k| {
+                    let c = g.center(g.cell(k));
+                    (c.x - x).abs() < 0.03 && c.y <= y_max
+                })
+                .collect();
+            map.observe_obstacles(&across);
+        }
         let panda = PandaModel::load().unwrap();
         let spec =
             RobotSpec { detector: faults.detector.unwrap_or_default(), ..RobotSpec::default() };

@@ -139,22 +139,32 @@ impl Engine<'_> {
             }
             let spec = self.robot.spec();
             let field = self.field_here();
+            let here = self.robot.pose();
             let mut approach: Vec<Option<Pose2>> = Vec::with_capacity(units.len());
             let mut look_only: Vec<f64> = Vec::with_capacity(units.len());
             let mut cost: Vec<f64> = Vec::with_capacity(units.len());
             for (t, f) in &units {
                 let a = self.approach(t);
-                let d = a.map_or(f64::INFINITY, |q| self.field_at(&field, [q.x, q.y]));
+                // Where the sensed map has no path (a doorway it inflated shut, a pocket around
+                // the base), the straight line times DETOUR: the drive will tell.
+                let d = a.map_or(f64::INFINITY, |q| {
+                    let d = self.field_at(&field, [q.x, q.y]);
+                    if d.is_finite() {
+                        d
+                    } else {
+                        crate::plus::DETOUR * (q.x - here.x).hypot(q.y - here.y)
+                    }
+                });
                 let look = self.look_cost_s(t, *f);
                 approach.push(a);
                 look_only.push(look);
                 cost.push(spec.drive_time_s(d, 0.0) + look);
             }
-            // Units that cannot be reached are dropped (no information, no update).
-            if cost.iter().any(|c| !c.is_finite()) {
-                let keep: Vec<bool> = cost.iter().map(|c| c.is_finite()).collect();
-                drop_where(&mut units, &mut [&mut p, &mut covered, &mut view_miss], |i| !keep[i]);
-                continue;
+            // Units that cannot be reached from here wait, their mass kept (no information, no
+            // update): the sensed map may let the robot reach them from where it goes next. When
+            // none can be reached, the belief has nothing more to offer.
+            if !cost.iter().any(|c| c.is_finite()) {
+                return;
             }
             let miss: Vec<f64> =
                 covered.iter().zip(&view_miss).map(|(c, m)| 1.0 - c * (1.0 - m)).collect();
@@ -216,7 +226,12 @@ impl Engine<'_> {
                     .total_cmp(&index(p[x], miss[x], cost[x]))
                     .then(x.cmp(&y))
             });
-            let cands: Vec<usize> = by_index.iter().copied().take(EXACT_CANDIDATES).collect();
+            let cands: Vec<usize> = by_index
+                .iter()
+                .copied()
+                .filter(|&k| cost[k].is_finite())
+                .take(EXACT_CANDIDATES)
+                .collect();
             let seconds = |prev: Option<usize>, k: usize| -> f64 {
                 match prev {
                     None => cost[k],
@@ -374,6 +389,26 @@ mod tests {
     use super::super::double::{search_with, units, Faults, Prefer};
     use crate::trace::Event;
     use crate::Strategy;
+
+    #[test]
+    fn a_carrier_the_sensed_map_walls_off_is_still_chosen_by_the_belief() {
+        // The sensed floor has a wall across the room between the start and the cabinet (the
+        // orange's); the base drives past it.
+        let faults = Faults { sensed_wall: Some((1.5, 4.5)), ..Faults::default() };
+        let prefer = vec!["cabinet", "inside", "table", "counter", "top"];
+        let r = search_with(faults, Strategy::GodhsPlus, "orange", &Prefer(prefer), 0);
+        let chosen: Vec<String> = r
+            .trace
+            .iter()
+            .filter_map(|e| match e {
+                Event::Belief { carrier, .. } => Some(carrier.clone()),
+                _ => None,
+            })
+            .collect();
+        assert!(chosen.iter().any(|c| c == "cabinet"), "{chosen:?}");
+        assert!(!r.trace.iter().any(|e| matches!(e, Event::ExhaustivePass { .. })));
+        assert!(r.metrics.success);
+    }
 
     #[test]
     fn godhs_plus_chooses_each_look_by_its_index_and_updates_its_belief_after_a_miss() {
