@@ -30,7 +30,8 @@
 //!   room (for reasoners without probabilities, and one-carrier rooms).
 //!   ReasonFeatures splits a carrier's mass over its features, asked when the carrier first
 //!   comes up (until then the split is [`FEATURE_PRIOR`]); features it leaves out keep
-//!   [`LEFT_OUT_SHARE`] of the mass between them. Reasoners that give probabilities (the embedded
+//!   [`LEFT_OUT_SHARE`] of the mass between them ([`LEFT_OUT_SHARE_UNITS`] with the units
+//!   objective). Reasoners that give probabilities (the embedded
 //!   one) are used as they are; for answers without them (chat backends), rank `k` of `n` gets
 //!   weight `1 / (k + 1)`, normalised ([`rank_weights`]).
 //! - *Costs* from the map and the time model: driving from where the robot is to the carrier's
@@ -83,10 +84,27 @@ pub use godhs_reason::FEATURE_PRIOR;
 /// 31.2% at 1), 100 re-checked it (`docs/experiments/search.md`).
 pub const ROOM_SHARE: f64 = 0.8;
 
-/// Share of a carrier's mass left to the features ReasonFeatures did not choose. This and the
-/// cost model's constants below were set when godhs-plus was written (121eaba) and not tuned on
-/// a benchmark since.
+/// Share of a carrier's mass left to the features ReasonFeatures did not choose, with the time
+/// objective. Set when godhs-plus was written (121eaba); checked on ProcTHOR train (100 houses,
+/// 5 targets each, godhs-plus, git a9ce54d) against 0.01: without noise success 97.0% against
+/// 96.6%, OSR 23.97% against 23.79%, search time 305 s against 275 s; under `realistic` success
+/// 95.4% against 94.6%, OSR 27.20% against 27.12%. Kept for the success.
 pub const LEFT_OUT_SHARE: f64 = 0.1;
+
+/// [`LEFT_OUT_SHARE`] with the units objective, where a look at another feature of a carrier
+/// already searched costs a third of a new carrier's first: chosen on ProcTHOR train (100
+/// houses, 5 targets each, godhs-plus `--objective units`, no noise, git a9ce54d) by the OSR:
+/// 21.50% at 0.1, 20.90% at 0.01 (GODHS 20.91%); before a9ce54d, 0.03 and 0.01 gave the same
+/// (21.66%) and 0.3 was worse (25.2% over the first 115 episodes).
+pub const LEFT_OUT_SHARE_UNITS: f64 = 0.01;
+
+/// The left-out share for `objective`: [`LEFT_OUT_SHARE`] or [`LEFT_OUT_SHARE_UNITS`].
+pub fn left_out_share(objective: crate::Objective) -> f64 {
+    match objective {
+        crate::Objective::Time => LEFT_OUT_SHARE,
+        crate::Objective::Units => LEFT_OUT_SHARE_UNITS,
+    }
+}
 
 /// Expected views per feature: top, inside, bottom, sides.
 pub const VIEWS: [(godhs_scene::Feature, f64); 4] = [

@@ -122,6 +122,7 @@ impl Engine<'_> {
         // Units looked at and kept in play for another look.
         let mut again: BTreeSet<(String, Feature)> = BTreeSet::new();
         let mut reasoned: BTreeSet<String> = BTreeSet::new();
+        let left_out = crate::plus::left_out_share(self.cfg.objective);
         let w = self.cfg.weights;
         loop {
             if !self.budget_ok() {
@@ -270,7 +271,7 @@ impl Engine<'_> {
                         .zip(w)
                         .filter_map(|(n, w)| Feature::parse(n).map(|f| (f, w)))
                         .collect();
-                    let split = feature_split(&feats, Some(&chosen));
+                    let split = feature_split(&feats, Some((&chosen, left_out)));
                     let mass: f64 =
                         units.iter().zip(&p).filter(|(u, _)| u.0 == track).map(|(_, x)| *x).sum();
                     for (i, u) in units.iter().enumerate() {
@@ -357,22 +358,22 @@ fn drop_where(
 }
 
 /// A carrier's feature split: with no answer, [`crate::plus::FEATURE_PRIOR`] over its features;
-/// with ReasonFeatures' chosen features and weights, those share all but
-/// [`crate::plus::LEFT_OUT_SHARE`] of the mass by weight and the others the rest equally.
-fn feature_split(feats: &[Feature], chosen: Option<&[(Feature, f64)]>) -> Vec<f64> {
-    use crate::plus::LEFT_OUT_SHARE;
+/// with ReasonFeatures' chosen features and weights and the share left out
+/// ([`crate::plus::left_out_share`]), those share all but that share of the mass by weight and
+/// the others the rest equally.
+fn feature_split(feats: &[Feature], chosen: Option<(&[(Feature, f64)], f64)>) -> Vec<f64> {
     use godhs_reason::feature_prior;
     let mut w: Vec<f64> = match chosen {
         None => feats.iter().map(|f| feature_prior(*f)).collect(),
-        Some(ch) => {
+        Some((ch, left_out)) => {
             let total: f64 = ch.iter().map(|c| c.1).sum::<f64>().max(f64::MIN_POSITIVE);
             let left = feats.iter().filter(|f| !ch.iter().any(|c| c.0 == **f)).count();
-            let keep = if left == 0 { 1.0 } else { 1.0 - LEFT_OUT_SHARE };
+            let keep = if left == 0 { 1.0 } else { 1.0 - left_out };
             feats
                 .iter()
                 .map(|f| match ch.iter().find(|c| c.0 == *f) {
                     Some(c) => keep * c.1 / total,
-                    None => LEFT_OUT_SHARE / left as f64,
+                    None => left_out / left as f64,
                 })
                 .collect()
         }
