@@ -81,7 +81,9 @@ pub use godhs_reason::FEATURE_PRIOR;
 
 /// Weight of the room view in a carrier's prior (the rest is the house-wide SortCarriers). Tuned
 /// on ProcTHOR train by godhs-plus's OSR: 40 houses chose it (OSR 31.7% at 0.5, 31.1% at 0.8,
-/// 31.2% at 1), 100 re-checked it (`docs/experiments/search.md`).
+/// 31.2% at 1), 100 re-checked it (`docs/experiments/search.md`). Re-checked for
+/// `--objective units` on the 100 train houses, no noise (git ec30999): OSR 21.49% at 0.6,
+/// 20.90% at 0.8, 21.01% at 0.9, 21.23% at 1.
 pub const ROOM_SHARE: f64 = 0.8;
 
 /// Share of a carrier's mass left to the features ReasonFeatures did not choose, with the time
