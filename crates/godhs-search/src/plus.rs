@@ -70,9 +70,8 @@
 //! - A unit that cannot be planned, or whose carrier the drive cannot reach, is dropped without
 //!   an update (it says nothing about the target). Where the sensed map has no path to a
 //!   carrier's approach pose (its inflation can close a doorway the base fits through), the
-//!   cost takes the straight line times [`DETOUR`] and the drive decides; a carrier with no
-//!   approach pose keeps its mass and waits, and when no unit has a cost, the exhaustive pass
-//!   takes over.
+//!   cost takes the straight line times [`DETOUR`] and the drive decides. A carrier with no
+//!   approach pose is dropped the same way.
 //! - Carriers first seen during inspection views are left to the exhaustive pass that follows.
 //! - Costs are estimates made before planning; the real plan may take more or fewer views.
 

@@ -161,11 +161,11 @@ impl Engine<'_> {
                 look_only.push(look);
                 cost.push(spec.drive_time_s(d, 0.0) + look);
             }
-            // Units that cannot be reached from here wait, their mass kept (no information, no
-            // update): the sensed map may let the robot reach them from where it goes next. When
-            // none can be reached, the belief has nothing more to offer.
-            if !cost.iter().any(|c| c.is_finite()) {
-                return;
+            // Units of a carrier with no approach pose are dropped (no information, no update).
+            if cost.iter().any(|c| !c.is_finite()) {
+                let keep: Vec<bool> = cost.iter().map(|c| c.is_finite()).collect();
+                drop_where(&mut units, &mut [&mut p, &mut covered, &mut view_miss], |i| !keep[i]);
+                continue;
             }
             let miss: Vec<f64> =
                 covered.iter().zip(&view_miss).map(|(c, m)| 1.0 - c * (1.0 - m)).collect();
@@ -227,12 +227,7 @@ impl Engine<'_> {
                     .total_cmp(&index(p[x], miss[x], cost[x]))
                     .then(x.cmp(&y))
             });
-            let cands: Vec<usize> = by_index
-                .iter()
-                .copied()
-                .filter(|&k| cost[k].is_finite())
-                .take(EXACT_CANDIDATES)
-                .collect();
+            let cands: Vec<usize> = by_index.iter().copied().take(EXACT_CANDIDATES).collect();
             let seconds = |prev: Option<usize>, k: usize| -> f64 {
                 match prev {
                     None => cost[k],
