@@ -146,8 +146,10 @@ pub const LOOK_AGAIN_MISS: f64 = 0.1;
 /// Chosen on the ProcTHOR **train** houses under `realistic` (500 episodes, GODHS and
 /// godhs-plus, with [`crate::HIDDEN_SHARE`], git b260595 and after): at 3 looks godhs-plus
 /// succeeded in 93.2% (OSR 29.16%) and GODHS in 92.6%, at 5 in 94.0% (OSR 28.45%) and 93.4%.
-/// Only 3 and 5 were tried.
-pub const MAX_LOOKS: usize = 5;
+/// Checked again at git ee46572: godhs-plus at 5 looks 95.4% (OSR 27.20%, 668 s), at 8 96.0%
+/// (26.88%, 732 s), at 12 96.0% (26.88%, 756 s); GODHS 93.4% at 5 and at 8 (its bar to look
+/// again, [`LOOK_AGAIN_MISS`], stops it first). 8 has 12's success in less time.
+pub const MAX_LOOKS: usize = 8;
 
 /// A detection of a pending goal not yet seen again: goal, label, position, (stop, view), pass.
 type Candidate = (usize, String, [f64; 3], (usize, usize), usize);
