@@ -163,8 +163,8 @@ impl Engine<'_> {
             }
             // Units of a carrier with no approach pose are dropped (no information, no update).
             if cost.iter().any(|c| !c.is_finite()) {
-                let keep: Vec<bool> = cost.iter().map(|c| c.is_finite()).collect();
-                drop_where(&mut units, &mut [&mut p, &mut covered, &mut view_miss], |i| !keep[i]);
+                let values = &mut [&mut p, &mut covered, &mut view_miss];
+                drop_where(&mut units, values, |i| !cost[i].is_finite());
                 continue;
             }
             let miss: Vec<f64> =
