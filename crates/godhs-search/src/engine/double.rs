@@ -43,8 +43,13 @@ pub(super) struct Faults {
     pub(super) blind: bool,
     /// Every view also reports an orange at this point (a false detection that persists).
     pub(super) ghost: Option<[f64; 3]>,
-    /// Every view also reports an orange at a point of its own, a metre from the last.
+    /// Every view also reports an orange at a point of its own: the cells of a 0.4 m grid, row
+    /// after row, never the same twice (no two within [`crate::CONFIRM_RADIUS_M`]; after 150
+    /// views the rows lie past the room's far wall).
     pub(super) flicker: bool,
+    /// Of the views that frame the orange, only every this-many-th reports it (the first, the
+    /// one after this many more, ...): a detector that sees it once in a while.
+    pub(super) sparse: Option<usize>,
     /// The detector model the spec reports (perfect by default).
     pub(super) detector: Option<godhs_robot::DetectorModel>,
     /// The sensed map holds a wall of one cell across the room at this x, from y = 0 to this
@@ -70,6 +75,10 @@ pub(super) struct Double {
     trail: Vec<Point2>,
     log: Vec<LogEntry>,
     scans: usize,
+    /// Views so far that framed the orange (for [`Faults::sparse`]).
+    in_frame: usize,
+    /// Views so far with a flickering false detection (for [`Faults::flicker`]).
+    flickers: usize,
     faults: Faults,
 }
 
@@ -158,6 +167,8 @@ impl Double {
             trail: vec![Point2::new(3.0, 0.6)],
             log: Vec::new(),
             scans: 0,
+            in_frame: 0,
+            flickers: 0,
             faults,
         }
     }
@@ -254,6 +265,8 @@ impl Robot for Double {
         }
         if open {
             self.open.push(track.into());
+        } else {
+            self.open.retain(|o| o != track);
         }
         self.record("open", self.spec.time.open_close_s, 0.0, track.into());
         Ok(())
@@ -277,10 +290,20 @@ impl Robot for Double {
                 })
             })
             .collect();
+        if let Some(every) = self.faults.sparse.filter(|_| out.iter().any(|d| d.label == "orange"))
+        {
+            let k = self.in_frame;
+            self.in_frame += 1;
+            if !k.is_multiple_of(every.max(1)) {
+                out.retain(|d| d.label != "orange");
+            }
+        }
         let ghost = self.faults.ghost.or_else(|| {
-            // A different place in every view: the log grows with every action.
-            let k = self.log.len() as f64;
-            self.faults.flicker.then(|| [(k * 1.7) % 6.0, (k * 1.1) % 4.0, 0.8])
+            self.faults.flicker.then(|| {
+                let k = self.flickers;
+                self.flickers += 1;
+                [0.2 + 0.4 * (k % 15) as f64, 0.2 + 0.4 * (k / 15) as f64, 0.8]
+            })
         });
         if let Some(p) = ghost {
             out.push(Detection {
@@ -664,6 +687,39 @@ mod tests {
                 .filter(|e| matches!(e, Event::View { target_seen: true, .. }))
                 .count();
             assert!(seen >= 2, "{s:?}: the find was seen in {seen} views");
+        }
+    }
+
+    #[test]
+    fn a_target_seen_once_in_each_of_two_looks_is_confirmed_by_the_second() {
+        // The orange is reported in one view of four that frame it: never twice in one look.
+        for s in [Strategy::Godhs, Strategy::GodhsPlus] {
+            let faults = Faults { detector: noisy(), sparse: Some(4), ..Faults::default() };
+            let r = search(faults, s, "orange");
+            assert!(r.metrics.success, "{s:?}: {:?}", r.outcome);
+            let t = &r.trace;
+            let unconfirmed = t.iter().position(|e| matches!(e, Event::Unconfirmed { .. }));
+            let found = t.iter().position(|e| matches!(e, Event::Found { .. })).unwrap();
+            // The look that found it: a look again at the unit of the sighting, after it.
+            let plan = t[..found].iter().rposition(|e| matches!(e, Event::Plan { .. })).unwrap();
+            let unit = |e: &Event| match e {
+                Event::Unconfirmed { carrier, feature, .. }
+                | Event::LookAgain { carrier, feature, .. } => {
+                    Some((carrier.clone(), feature.clone()))
+                }
+                _ => None,
+            };
+            let Some(u) = unconfirmed.filter(|u| *u < plan) else {
+                panic!("{s:?}: no sighting before the look that found it")
+            };
+            assert!(plan > 0 && unit(&t[plan - 1]).is_some(), "{s:?}: not a look again");
+            assert_eq!(unit(&t[plan - 1]), unit(&t[u]), "{s:?}");
+            // That look saw it in one view only: the earlier look's sighting confirmed it.
+            let seen = t[plan..found]
+                .iter()
+                .filter(|e| matches!(e, Event::View { target_seen: true, .. }))
+                .count();
+            assert_eq!(seen, 1, "{s:?}");
         }
     }
 

@@ -154,6 +154,9 @@ pub const MAX_LOOKS: usize = 8;
 /// A detection of a pending goal not yet seen again: goal, label, position, (stop, view), pass.
 type Candidate = (usize, String, [f64; 3], (usize, usize), usize);
 
+/// The (stop, view) of a sighting made by an earlier look at the unit: no view of this one.
+const EARLIER_LOOK: (usize, usize) = (usize::MAX, usize::MAX);
+
 /// How close a second detection must lie to the first to confirm it, metres: three standard
 /// deviations of the `harsh` preset's position noise (0.05 m per axis) over the difference of
 /// two draws, about 0.26 m, rounded up.
@@ -247,6 +250,11 @@ pub(crate) struct Engine<'a> {
     unit_looks: BTreeMap<(String, Feature), usize>,
     /// Units whose last look saw the current goal once and never again (looked at again first).
     unconfirmed: BTreeSet<(String, Feature)>,
+    /// Per unit: detections of pending goals its last look saw once and never again (the next
+    /// look's detection near one confirms it: the robot has driven away and back, a new image;
+    /// only the last look's, so that detections scattered at random over many looks do not
+    /// pair up by chance).
+    sightings: BTreeMap<(String, Feature), Vec<Candidate>>,
     /// Each unit's plan of its first look (arm obstacles, pose map, ordered stops), for looking
     /// again (kept only when the detector can miss).
     plans: BTreeMap<(String, Feature), Arc<UnitPlan>>,
@@ -358,6 +366,7 @@ pub(crate) fn run<'a>(
         search_order: Vec::new(),
         unit_looks: BTreeMap::new(),
         unconfirmed: BTreeSet::new(),
+        sightings: BTreeMap::new(),
         plans: BTreeMap::new(),
     };
     e.found_at = vec![None; e.goals.len()];
@@ -879,15 +888,24 @@ impl Engine<'_> {
         let mut discovered: Vec<(String, String, [f64; 3])> = Vec::new();
         let mut look_ends: Vec<f64> = Vec::new();
         let mut dropped = 0usize;
-        // Detections of a pending goal not yet seen again: (goal, label, position, view, pass).
-        let mut candidates: Vec<Candidate> = Vec::new();
+        // Detections of a pending goal not yet seen again: (goal, label, position, view, pass);
+        // first those of the unit's earlier looks (their view is no view of this look).
+        let mut candidates: Vec<Candidate> = self
+            .sightings
+            .get(&unit)
+            .into_iter()
+            .flatten()
+            .filter(|c| self.finds.get(c.0).is_some_and(|f| f.is_none()))
+            .map(|c| (c.0, c.1.clone(), c.2, EARLIER_LOOK, 0))
+            .collect();
+        let earlier = candidates.len();
         let mut confirmed: BTreeSet<usize> = BTreeSet::new();
         let looking = Instant::now();
         let mut result = None;
         // A second pass over the unit's views only to see an unconfirmed detection again.
         for pass in 0..2 {
             if pass == 1 {
-                let open = candidates.iter().any(|c| !confirmed.contains(&c.0));
+                let open = candidates[earlier..].iter().any(|c| !confirmed.contains(&c.0));
                 if !confirm || !open || !self.budget_ok() {
                     break;
                 }
@@ -1060,7 +1078,17 @@ impl Engine<'_> {
         // again first: it showed something).
         let mut said: BTreeSet<usize> = BTreeSet::new();
         self.unconfirmed.remove(&unit);
-        for (g, label, pos, ..) in &candidates {
+        let kept: Vec<Candidate> = candidates[earlier..]
+            .iter()
+            .filter(|c| !confirmed.contains(&c.0) && self.finds[c.0].is_none())
+            .map(|c| (c.0, c.1.clone(), c.2, EARLIER_LOOK, 0))
+            .collect();
+        if kept.is_empty() {
+            self.sightings.remove(&unit);
+        } else {
+            self.sightings.insert(unit.clone(), kept);
+        }
+        for (g, label, pos, ..) in &candidates[earlier..] {
             if confirmed.contains(g) || self.finds[*g].is_some() || !said.insert(*g) {
                 continue;
             }
