@@ -28,7 +28,9 @@ mod plus;
 mod trace;
 
 pub use config::{Confirm, Objective, SearchConfig, Strategy};
-pub use engine::{SearchReport, CONFIRM_RADIUS_M, LOOK_AGAIN_MISS, MAX_LOOKS};
+pub use engine::{
+    confirm_radius_m, SearchReport, CONFIRM_FLOOR_M, CONFIRM_RADIUS_M, LOOK_AGAIN_MISS, MAX_LOOKS,
+};
 pub use metrics::{Metrics, Outcome};
 
 use std::sync::Arc;

@@ -50,6 +50,9 @@ pub(super) struct Faults {
     /// Of the views that frame the orange, only every this-many-th reports it (the first, the
     /// one after this many more, ...): a detector that sees it once in a while.
     pub(super) sparse: Option<usize>,
+    /// The k-th report of the orange lies k times this far off its place along x (no two
+    /// reports nearer than this).
+    pub(super) jitter: Option<f64>,
     /// The detector model the spec reports (perfect by default).
     pub(super) detector: Option<godhs_robot::DetectorModel>,
     /// The sensed map holds a wall of one cell across the room at this x, from y = 0 to this
@@ -296,6 +299,12 @@ impl Robot for Double {
             self.in_frame += 1;
             if !k.is_multiple_of(every.max(1)) {
                 out.retain(|d| d.label != "orange");
+            }
+        }
+        if let Some(j) = self.faults.jitter {
+            for d in out.iter_mut().filter(|d| d.label == "orange") {
+                d.position[0] += j * self.in_frame as f64;
+                self.in_frame += 1;
             }
         }
         let ghost = self.faults.ghost.or_else(|| {
@@ -720,6 +729,31 @@ mod tests {
                 .filter(|e| matches!(e, Event::View { target_seen: true, .. }))
                 .count();
             assert_eq!(seen, 1, "{s:?}");
+        }
+    }
+
+    #[test]
+    fn the_confirmation_radius_follows_the_detectors_position_noise() {
+        use godhs_robot::DetectorModel;
+        let r = |name: &str| crate::confirm_radius_m(&DetectorModel::preset(name).unwrap());
+        assert!((r("realistic") - 0.113).abs() < 1e-3, "{}", r("realistic"));
+        assert!((r("harsh") - 0.283).abs() < 1e-3, "{}", r("harsh"));
+        assert_eq!(r("none"), crate::CONFIRM_FLOOR_M);
+        for sigma in [1.0, f64::NAN, f64::INFINITY] {
+            let d = DetectorModel { position_sigma_m: sigma, ..DetectorModel::default() };
+            assert_eq!(crate::confirm_radius_m(&d), crate::CONFIRM_RADIUS_M, "{sigma}");
+        }
+        // Reports of the orange 0.2 m apart or more: the first two within harsh's radius, none
+        // within realistic's.
+        for (preset, confirmed) in [("harsh", true), ("realistic", false)] {
+            let detector = DetectorModel::preset(preset).ok();
+            let faults = Faults { detector, jitter: Some(0.2), ..Faults::default() };
+            let r = search(faults, Strategy::Godhs, "orange");
+            assert_eq!(r.metrics.success, confirmed, "{preset}: {:?}", r.outcome);
+            if !confirmed {
+                assert!(matches!(r.outcome, Outcome::NotFound), "{preset}: {:?}", r.outcome);
+                assert!(r.trace.iter().any(|e| matches!(e, Event::Unconfirmed { .. })));
+            }
         }
     }
 

@@ -157,10 +157,28 @@ type Candidate = (usize, String, [f64; 3], (usize, usize), usize);
 /// The (stop, view) of a sighting made by an earlier look at the unit: no view of this one.
 const EARLIER_LOOK: (usize, usize) = (usize::MAX, usize::MAX);
 
-/// How close a second detection must lie to the first to confirm it, metres: three standard
-/// deviations of the `harsh` preset's position noise (0.05 m per axis) over the difference of
-/// two draws, about 0.26 m, rounded up.
+/// How close a find must lie to an instance of the target (beyond the item's half size) not to
+/// be a false find, metres; the widest a confirmation may reach ([`confirm_radius_m`]): three
+/// standard deviations of the `harsh` preset's position noise (0.05 m per axis) over the
+/// difference of two draws, about 0.26 m, rounded up.
 pub const CONFIRM_RADIUS_M: f64 = 0.3;
+
+/// The narrowest a confirmation reaches, metres (a detector that states no position noise).
+pub const CONFIRM_FLOOR_M: f64 = 0.1;
+
+/// How close a second detection must lie to the first to confirm it, metres, by the detector
+/// model's position noise `sigma` per axis: the difference of two draws has `sigma sqrt(2)` per
+/// axis, and a true pair lies beyond four of those with probability about 0.001 (in three
+/// dimensions); within [[`CONFIRM_FLOOR_M`], [`CONFIRM_RADIUS_M`]]. `realistic`: 0.113 m,
+/// `harsh`: 0.283 m. The narrower, the less often two false detections pair up by chance.
+pub fn confirm_radius_m(detector: &godhs_robot::DetectorModel) -> f64 {
+    let r = 4.0 * std::f64::consts::SQRT_2 * detector.position_sigma_m;
+    if r.is_finite() {
+        r.clamp(CONFIRM_FLOOR_M, CONFIRM_RADIUS_M)
+    } else {
+        CONFIRM_RADIUS_M
+    }
+}
 
 /// A carrier the searcher knows of.
 #[derive(Debug, Clone)]
@@ -884,6 +902,7 @@ impl Engine<'_> {
             .collect();
         let current = self.goal;
         let confirm = self.confirming();
+        let radius = confirm_radius_m(&self.robot.spec().detector);
         let mut seen: Vec<ViewSeen> = Vec::new();
         let mut discovered: Vec<(String, String, [f64; 3])> = Vec::new();
         let mut look_ends: Vec<f64> = Vec::new();
@@ -947,8 +966,8 @@ impl Engine<'_> {
                     }
                     // A candidate find: at once without confirmation; with it, when a detection
                     // from another view of the unit, or from any view of the second pass (the
-                    // arm has moved away and back: a new image), lies within CONFIRM_RADIUS_M of
-                    // an earlier one.
+                    // arm has moved away and back: a new image), lies within `radius` of an
+                    // earlier one (or of one of the unit's last look).
                     let mut finds: Vec<(usize, Sighting)> = Vec::new();
                     for (g, (label, pos)) in &hits {
                         if !confirm {
@@ -959,9 +978,7 @@ impl Engine<'_> {
                             continue;
                         }
                         let again = candidates.iter().find(|c| {
-                            c.0 == *g
-                                && dist3(c.2, *pos) <= CONFIRM_RADIUS_M
-                                && (c.3 != at || c.4 < pass)
+                            c.0 == *g && dist3(c.2, *pos) <= radius && (c.3 != at || c.4 < pass)
                         });
                         match again {
                             Some(c) => {
