@@ -620,6 +620,16 @@ def find(target, seconds):
         for r in res_r.take(N=10):
             if r.seq_low == 2:
                 res = r.result
+                # DDS does not order feedback and result (two topics): take the feedback still in
+                # flight, as godhs's own client does (FEEDBACK_GRACE_S in dds/find.rs).
+                quiet = time.time() + 0.3
+                while time.time() < quiet:
+                    for f in fb_r.take(N=50):
+                        fb = f.feedback
+                        print(json.dumps({"feedback": {"level": fb.level, "room": fb.room, "carrier": fb.carrier,
+                                                       "feature": fb.feature, "event": fb.event}}), flush=True)
+                        quiet = time.time() + 0.3
+                    time.sleep(0.01)
                 print(json.dumps({"result": {"status": r.status, "found": res.found, "outcome": res.outcome,
                                              "carrier": res.carrier, "feature": res.feature},
                                   "first_feedback_s": first, "wall_s": time.time() - t0}), flush=True)

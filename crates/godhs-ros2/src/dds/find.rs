@@ -6,7 +6,7 @@
 //! is sent as feedback (the level being searched: room, carrier, feature, item) and drawn as
 //! markers, as it is made.
 
-use std::time::Instant;
+use std::time::{Duration, Instant};
 
 use futures::FutureExt;
 use godhs_msgs::{
@@ -21,6 +21,12 @@ use super::{
     action_server_qos, mapping, node, ros_name, setup, stream_qos, type_name, Ros2Error, Ros2Robot,
 };
 use crate::settings::Ros2Settings;
+
+/// How long a client still takes feedback after the result came: feedback and result travel
+/// on different topics, which DDS does not order, so the last feedback may come a little after
+/// the result (seen once in the interop tests over loopback). A wait, not a deadline: each
+/// feedback that comes restarts it.
+const FEEDBACK_GRACE_S: f64 = 0.3;
 
 type FindServer = AsyncActionServer<FindObjectGoal, FindObjectResult, FindObjectFeedback>;
 
@@ -322,7 +328,8 @@ pub struct FindDone {
 }
 
 /// Sends one `find_object` goal and waits (at most `timeout_s`) for its result, handing each
-/// feedback to `on_feedback` as it comes.
+/// feedback to `on_feedback` as it comes, including feedback that comes just after the result
+/// (within [`FEEDBACK_GRACE_S`]).
 pub fn find_object(
     settings: &Ros2Settings,
     goal: FindObjectGoal,
@@ -363,7 +370,7 @@ pub fn find_object(
         let feedback = client.feedback_stream(id).fuse();
         let result = client.async_request_result(id).fuse();
         futures::pin_mut!(feedback, result);
-        loop {
+        let outcome = loop {
             futures::select! {
                 fb = feedback.select_next_some() => {
                     if let Ok(fb) = fb {
@@ -373,7 +380,25 @@ pub fn find_object(
                 }
                 r = result => break r,
             }
+        };
+        // Feedback and result travel on different topics, which DDS does not order: the last
+        // feedback (the find) may land after the result. Take what is still in flight.
+        let grace = Duration::from_secs_f64(FEEDBACK_GRACE_S);
+        loop {
+            let next = smol::future::or(async { Some(feedback.next().await) }, async {
+                smol::Timer::after(grace).await;
+                None
+            });
+            match next.await {
+                Some(Some(Ok(fb))) => {
+                    first.get_or_insert_with(|| t0.elapsed().as_secs_f64());
+                    on_feedback(&fb);
+                }
+                Some(Some(Err(_))) => {}
+                Some(None) | None => break,
+            }
         }
+        outcome
     })
     .ok_or_else(|| timeout("no result in time", timeout_s))?;
     let (_, result) = outcome
