@@ -78,7 +78,8 @@ pub(super) struct Double {
     trail: Vec<Point2>,
     log: Vec<LogEntry>,
     scans: usize,
-    /// Views so far that framed the orange (for [`Faults::sparse`]).
+    /// Views so far that framed the orange (for [`Faults::sparse`]), or reports of it (for
+    /// [`Faults::jitter`]).
     in_frame: usize,
     /// Views so far with a flickering false detection (for [`Faults::flicker`]).
     flickers: usize,

@@ -271,7 +271,7 @@ pub(crate) struct Engine<'a> {
     /// Per unit: detections of pending goals its last look saw once and never again (the next
     /// look's detection near one confirms it: the robot has driven away and back, a new image;
     /// only the last look's, so that detections scattered at random over many looks do not
-    /// pair up by chance).
+    /// pair up by chance). Kept with their view as [`EARLIER_LOOK`].
     sightings: BTreeMap<(String, Feature), Vec<Candidate>>,
     /// Each unit's plan of its first look (arm obstacles, pose map, ordered stops), for looking
     /// again (kept only when the detector can miss).
@@ -915,7 +915,7 @@ impl Engine<'_> {
             .into_iter()
             .flatten()
             .filter(|c| self.finds.get(c.0).is_some_and(|f| f.is_none()))
-            .map(|c| (c.0, c.1.clone(), c.2, EARLIER_LOOK, 0))
+            .cloned()
             .collect();
         let earlier = candidates.len();
         let mut confirmed: BTreeSet<usize> = BTreeSet::new();
