@@ -197,9 +197,10 @@ pub use metrics::{
     field_from, shortest_in_field, shortest_in_field_by, shortest_to_target, TimeSplit,
 };
 pub use plus::{
-    best_order, expected_cost, hidden_share, index, left_out_share, prior_view_miss, rank_weights,
-    update_after_look, update_after_miss, ARM_PER_VIEW_S, DETOUR, EXACT_CANDIDATES, FEATURE_PRIOR,
-    HIDDEN_SHARE, LEFT_OUT_SHARE, LEFT_OUT_SHARE_UNITS, MIN_COST_S, ROOM_SHARE, TYPICAL_VIEW_M,
-    UNITS_TIME_TIE, VIEWS,
+    best_order, expected_cost, false_report_chance, hidden_share, index, left_out_share,
+    prior_view_miss, rank_weights, update_after_look, update_after_miss, update_after_report,
+    ARM_PER_VIEW_S, DETOUR, EXACT_CANDIDATES, FEATURE_PRIOR, HIDDEN_SHARE, LEFT_OUT_SHARE,
+    LEFT_OUT_SHARE_UNITS, MIN_COST_S, MIN_FALSE_REPORT, ROOM_SHARE, TYPICAL_VIEW_M, UNITS_TIME_TIE,
+    VIEWS,
 };
 pub use trace::{from_jsonl, r6, to_jsonl, DecisionRecord, Event, TraceError};

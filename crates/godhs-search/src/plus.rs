@@ -47,7 +47,9 @@
 //!   planned, the views actually taken after ([`update_after_look`]). A unit whose looks were
 //!   poor keeps mass where its views reach and is looked at again when its index says so, up to
 //!   [`crate::MAX_LOOKS`] looks; with a perfect detector a look empties what its views reach, and
-//!   every unit is looked at once.
+//!   every unit is looked at once. A look that reported the target once without confirming it
+//!   is evidence for the unit, weighed against the chance of a false report the detector model
+//!   allows at most ([`update_after_report`], [`false_report_chance`]).
 //! - *Objective* ([`crate::SearchConfig::objective`]): with `time` the costs are seconds as
 //!   below; with `units` a look costs what it adds to the OSR (eq. 8): the unit's weight
 //!   `w3 / |U|`, plus `w2 / |C|` when its carrier was not searched yet and `w1 / |R|` when its
@@ -171,6 +173,59 @@ pub fn update_after_look(p: &mut [f64], covered: &mut [f64], j: usize, view_miss
     }
     covered[j] = if a > 0.0 { c * m / a } else { 0.0 };
 }
+
+/// Bayes' rule after a look at `j` that reported the target once and did not see it again (an
+/// unconfirmed sighting), with the same split as [`update_after_look`]. The report is likely
+/// where the views reach and the target stands, `1 - view_miss (1 - false_report)` (seen, or
+/// missed and reported falsely); anywhere else it is a false report, `false_report`
+/// ([`false_report_chance`]). The unit's reached mass is weighed by the first, the rest of the
+/// belief by the second, and all renormalised: the unit gains mass and is looked at again
+/// sooner. A report counts for at least as much as no report (`false_report` is held at or
+/// below the first); a look with nothing reached, or a belief with no mass, is left as it was.
+pub fn update_after_report(
+    p: &mut [f64],
+    covered: &mut [f64],
+    j: usize,
+    view_miss: f64,
+    false_report: f64,
+) {
+    let (c, m) = (covered[j].clamp(0.0, 1.0), view_miss.clamp(0.0, 1.0));
+    let here = 1.0 - m * (1.0 - false_report.clamp(0.0, 1.0));
+    let elsewhere = false_report.clamp(0.0, here);
+    let reached = p[j] * c * here;
+    let z = reached + (1.0 - p[j] * c) * elsewhere;
+    if c <= 0.0 || !z.is_finite() || z <= 0.0 {
+        return;
+    }
+    for (i, x) in p.iter_mut().enumerate() {
+        if i == j {
+            *x = (reached + *x * (1.0 - c) * elsewhere) / z;
+        } else {
+            *x *= elsewhere / z;
+        }
+    }
+    covered[j] = if p[j] > 0.0 { (reached / z / p[j]).clamp(0.0, 1.0) } else { 0.0 };
+}
+
+/// The chance that a look of `views` views reports the target though it is not where the views
+/// reach, at most: every false detection the detector model expects in those views
+/// (`false_per_view` each) taken to carry the target's label, plus one confusion of a similar
+/// item for it (`confusion_probability`). An upper bound, so that a report is never taken for
+/// more than it is worth: the detector draws a false detection's label from those plausible for
+/// the carrier, which the searcher does not know. Within [`MIN_FALSE_REPORT`] and 1.
+pub fn false_report_chance(detector: &godhs_robot::DetectorModel, views: usize) -> f64 {
+    let f = detector.false_per_view * views as f64 + detector.confusion_probability;
+    if f.is_nan() {
+        1.0
+    } else {
+        f.clamp(MIN_FALSE_REPORT, 1.0)
+    }
+}
+
+/// The least [`false_report_chance`]: a report is never taken as certain (with a detector model
+/// that declares no false detections, a report weighs at most 100 to 1). Set by reasoning, not
+/// tuned; with the `realistic` and `harsh` presets the chance is above it in every look.
+pub const MIN_FALSE_REPORT: f64 = 0.01;
 
 /// The detector's miss probability of a look at a feature before its views are planned: at
 /// [`TYPICAL_VIEW_M`], at 45 degrees to a top, at 80 degrees for the rest (views into a cabinet
@@ -436,6 +491,60 @@ mod tests {
         update_after_look(&mut a, &mut [1.0, 0.95, 1.0], 1, 0.0);
         update_after_miss(&mut b, &[0.05, 0.05, 0.05], 1);
         assert!(a.iter().zip(&b).all(|(x, y)| (x - y).abs() < 1e-12), "{a:?} vs {b:?}");
+    }
+
+    #[test]
+    fn a_report_is_bayes_rule_with_the_false_report_chance() {
+        // Brute force over the same states: a report comes with probability 1 - m (1 - f)
+        // where the views reach the target, f anywhere else. A report, then a miss.
+        let p = [0.2, 0.3, 0.4];
+        let (c0, m, f) = (0.8, 0.4, 0.15);
+        let mut joint = [p[0] * c0, p[0] * (1.0 - c0), p[1], p[2], 0.1];
+        let like = [1.0 - m * (1.0 - f), f, f, f, f];
+        joint.iter_mut().zip(like).for_each(|(x, l)| *x *= l);
+        let z: f64 = joint.iter().sum();
+        joint.iter_mut().for_each(|x| *x /= z);
+        let mut got = p.to_vec();
+        let mut covered = vec![c0, 1.0, 1.0];
+        update_after_report(&mut got, &mut covered, 0, m, f);
+        assert!((got[0] - (joint[0] + joint[1])).abs() < 1e-12, "{got:?} {joint:?}");
+        assert!((got[1] - joint[2]).abs() < 1e-12 && (got[2] - joint[3]).abs() < 1e-12);
+        assert!((covered[0] - joint[0] / (joint[0] + joint[1])).abs() < 1e-12);
+        assert!(got[0] > 2.0 * p[0], "a report should weigh: {got:?}");
+        joint[0] *= m;
+        let z: f64 = joint.iter().sum();
+        joint.iter_mut().for_each(|x| *x /= z);
+        update_after_look(&mut got, &mut covered, 0, m);
+        assert!((got[0] - (joint[0] + joint[1])).abs() < 1e-12, "{got:?} {joint:?}");
+    }
+
+    #[test]
+    fn a_report_certain_to_come_anyway_leaves_the_belief() {
+        for f in [1.0, 3.0] {
+            let mut got = vec![0.2, 0.3, 0.4];
+            let mut covered = vec![0.8, 1.0, 1.0];
+            update_after_report(&mut got, &mut covered, 0, 0.4, f);
+            let same = got.iter().zip([0.2, 0.3, 0.4]).all(|(g, w)| (g - w).abs() < 1e-12);
+            assert!(same && (covered[0] - 0.8).abs() < 1e-12, "f {f}: {got:?} {covered:?}");
+        }
+        // Nothing reached: nothing learnt.
+        let mut got = vec![0.2, 0.3];
+        update_after_report(&mut got, &mut [0.0, 1.0], 0, 0.4, 0.1);
+        assert_eq!(got, vec![0.2, 0.3]);
+    }
+
+    #[test]
+    fn the_false_report_chance_counts_every_false_detection_and_a_confusion() {
+        let realistic = godhs_robot::DetectorModel::preset("realistic").unwrap();
+        let f = false_report_chance(&realistic, 2);
+        let want = 2.0 * realistic.false_per_view + realistic.confusion_probability;
+        assert!((f - want).abs() < 1e-12, "{f}");
+        assert!(false_report_chance(&realistic, 4) > f);
+        assert_eq!(false_report_chance(&realistic, 1000), 1.0);
+        let perfect = godhs_robot::DetectorModel::preset("none").unwrap();
+        assert_eq!(false_report_chance(&perfect, 5), MIN_FALSE_REPORT);
+        let broken = godhs_robot::DetectorModel { false_per_view: f64::NAN, ..realistic };
+        assert_eq!(false_report_chance(&broken, 2), 1.0);
     }
 
     #[test]

@@ -734,6 +734,40 @@ mod tests {
     }
 
     #[test]
+    fn godhs_plus_takes_a_sighting_as_evidence_for_its_unit() {
+        // The report weighs for its unit (plus::update_after_report): the look after it is a
+        // look again at the unit, with more of the belief's mass on it than the look that made
+        // the report had.
+        let faults = Faults { detector: noisy(), sparse: Some(4), ..Faults::default() };
+        let r = search(faults, Strategy::GodhsPlus, "orange");
+        let t = &r.trace;
+        let belief = |e: &Event| match e {
+            Event::Belief { carrier, feature, p, .. } => {
+                Some((carrier.clone(), feature.clone(), *p))
+            }
+            _ => None,
+        };
+        let mut checked = 0;
+        for (k, e) in t.iter().enumerate() {
+            let Event::Unconfirmed { carrier, feature, .. } = e else { continue };
+            let before = t[..k].iter().rev().find_map(belief).expect("a look made the report");
+            let Some(after) = t[k..].iter().find_map(belief) else { continue };
+            assert_eq!(
+                (&after.0, &after.1),
+                (carrier, feature),
+                "the look after the sighting at {k}"
+            );
+            assert_eq!((&before.0, &before.1), (carrier, feature));
+            assert!(
+                after.2 > before.2,
+                "the sighting at {k} did not weigh: {before:?} then {after:?}"
+            );
+            checked += 1;
+        }
+        assert!(checked > 0, "no sighting was followed by a look: {:?}", r.outcome);
+    }
+
+    #[test]
     fn the_confirmation_radius_follows_the_detectors_position_noise() {
         use godhs_robot::DetectorModel;
         let r = |name: &str| crate::confirm_radius_m(&DetectorModel::preset(name).unwrap());

@@ -35,7 +35,8 @@ impl Engine<'_> {
     /// under the posterior, ordered exactly among the best few.
     pub(super) fn godhs_plus(&mut self) {
         use crate::plus::{
-            best_order, index, prior_view_miss, update_after_look, EXACT_CANDIDATES,
+            best_order, false_report_chance, index, prior_view_miss, update_after_look,
+            update_after_report, EXACT_CANDIDATES,
         };
         self.infer_rooms();
         let n_rooms = self.seg.rooms.len();
@@ -304,11 +305,15 @@ impl Engine<'_> {
             }
             let looked = self.views > views_before;
             let seen_miss = self.last_look_miss;
-            // A look that saw the target once (not confirmed) did not miss: no update, and the
-            // unit stays in play to be looked at again.
+            // A look that saw the target once (not confirmed) did not miss: the report is
+            // evidence for the unit, which stays in play to be looked at again.
             if looked && self.unconfirmed.contains(&unit) {
                 let looks = self.unit_looks.get(&unit).copied().unwrap_or(0);
                 if looks < super::MAX_LOOKS {
+                    let views = self.views - views_before;
+                    let false_report = false_report_chance(&self.robot.spec().detector, views);
+                    update_after_report(&mut p, &mut covered, j, seen_miss, false_report);
+                    view_miss[j] = seen_miss;
                     again.insert(unit);
                     continue;
                 }
