@@ -189,9 +189,11 @@ pub fn update_after_report(
     view_miss: f64,
     false_report: f64,
 ) {
-    let (c, m) = (covered[j].clamp(0.0, 1.0), view_miss.clamp(0.0, 1.0));
-    let here = 1.0 - m * (1.0 - false_report.clamp(0.0, 1.0));
-    let elsewhere = false_report.clamp(0.0, here);
+    // A NaN says nothing: a view that misses everything, a report that comes anyway.
+    let unit = |x: f64| if x.is_nan() { 1.0 } else { x.clamp(0.0, 1.0) };
+    let (c, m, f) = (covered[j].clamp(0.0, 1.0), unit(view_miss), unit(false_report));
+    let here = 1.0 - m * (1.0 - f);
+    let elsewhere = f.min(here);
     let reached = p[j] * c * here;
     let z = reached + (1.0 - p[j] * c) * elsewhere;
     if c <= 0.0 || !z.is_finite() || z <= 0.0 {
@@ -527,10 +529,21 @@ mod tests {
             let same = got.iter().zip([0.2, 0.3, 0.4]).all(|(g, w)| (g - w).abs() < 1e-12);
             assert!(same && (covered[0] - 0.8).abs() < 1e-12, "f {f}: {got:?} {covered:?}");
         }
-        // Nothing reached: nothing learnt.
+        // Nothing reached, or numbers that say nothing: nothing learnt, no panic.
         let mut got = vec![0.2, 0.3];
         update_after_report(&mut got, &mut [0.0, 1.0], 0, 0.4, 0.1);
         assert_eq!(got, vec![0.2, 0.3]);
+        for (m, f) in [(f64::NAN, 0.1), (0.4, f64::NAN), (f64::NAN, f64::NAN)] {
+            let mut got = vec![0.2, 0.3];
+            update_after_report(&mut got, &mut [0.8, 1.0], 0, m, f);
+            assert!(
+                (got[0] - 0.2).abs() < 1e-12 && (got[1] - 0.3).abs() < 1e-12,
+                "{m} {f}: {got:?}"
+            );
+        }
+        let mut got = vec![0.2, 0.3];
+        update_after_report(&mut got, &mut [f64::NAN, 1.0], 0, 0.4, 0.1);
+        assert!(got.iter().all(|x| x.is_finite()), "{got:?}");
     }
 
     #[test]
