@@ -609,25 +609,26 @@ def find(target, seconds):
     if not accepted:
         sys.exit(1)
     res_w.write(FindGetResultRequest(guid=guid, seq_high=0, seq_low=2, goal_id=goal_id))
+
+    def show(fb):
+        print(json.dumps({"feedback": {"level": fb.level, "room": fb.room, "carrier": fb.carrier,
+                                       "feature": fb.feature, "event": fb.event}}), flush=True)
+
     first = None
     while time.time() < end:
         for f in fb_r.take(N=50):
             if first is None:
                 first = time.time() - t0
-            fb = f.feedback
-            print(json.dumps({"feedback": {"level": fb.level, "room": fb.room, "carrier": fb.carrier,
-                                           "feature": fb.feature, "event": fb.event}}), flush=True)
+            show(f.feedback)
         for r in res_r.take(N=10):
             if r.seq_low == 2:
                 res = r.result
                 # DDS does not order feedback and result (two topics): take the feedback still in
                 # flight, as godhs's own client does (FEEDBACK_GRACE_S in dds/find.rs).
                 quiet = time.time() + 0.3
-                while time.time() < quiet:
+                while time.time() < min(quiet, end):
                     for f in fb_r.take(N=50):
-                        fb = f.feedback
-                        print(json.dumps({"feedback": {"level": fb.level, "room": fb.room, "carrier": fb.carrier,
-                                                       "feature": fb.feature, "event": fb.event}}), flush=True)
+                        show(f.feedback)
                         quiet = time.time() + 0.3
                     time.sleep(0.01)
                 print(json.dumps({"result": {"status": r.status, "found": res.found, "outcome": res.outcome,

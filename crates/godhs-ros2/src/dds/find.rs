@@ -6,7 +6,7 @@
 //! is sent as feedback (the level being searched: room, carrier, feature, item) and drawn as
 //! markers, as it is made.
 
-use std::time::{Duration, Instant};
+use std::time::Instant;
 
 use futures::FutureExt;
 use godhs_msgs::{
@@ -365,42 +365,38 @@ pub fn find_object(
             "{name} rejected the goal (an empty target, an unknown strategy, or a search already running)"
         )));
     }
+    let feedback = client.feedback_stream(id).fuse();
+    let result = client.async_request_result(id).fuse();
+    futures::pin_mut!(feedback, result);
     let mut first = None;
+    let mut take = |fb: &FindObjectFeedback| {
+        first.get_or_insert_with(|| t0.elapsed().as_secs_f64());
+        on_feedback(fb);
+    };
+    let waiting = Instant::now();
     let outcome = super::within(timeout_s, async {
-        let feedback = client.feedback_stream(id).fuse();
-        let result = client.async_request_result(id).fuse();
-        futures::pin_mut!(feedback, result);
-        let outcome = loop {
+        loop {
             futures::select! {
                 fb = feedback.select_next_some() => {
                     if let Ok(fb) = fb {
-                        first.get_or_insert_with(|| t0.elapsed().as_secs_f64());
-                        on_feedback(&fb);
+                        take(&fb);
                     }
                 }
                 r = result => break r,
             }
-        };
-        // Feedback and result travel on different topics, which DDS does not order: the last
-        // feedback (the find) may land after the result. Take what is still in flight.
-        let grace = Duration::from_secs_f64(FEEDBACK_GRACE_S);
-        loop {
-            let next = smol::future::or(async { Some(feedback.next().await) }, async {
-                smol::Timer::after(grace).await;
-                None
-            });
-            match next.await {
-                Some(Some(Ok(fb))) => {
-                    first.get_or_insert_with(|| t0.elapsed().as_secs_f64());
-                    on_feedback(&fb);
-                }
-                Some(Some(Err(_))) => {}
-                Some(None) | None => break,
-            }
         }
-        outcome
     })
     .ok_or_else(|| timeout("no result in time", timeout_s))?;
+    // Feedback and result travel on different topics, which DDS does not order: the last
+    // feedback (the find) may land after the result. Take what is still in flight, within the
+    // same `timeout_s`.
+    while waiting.elapsed().as_secs_f64() < timeout_s {
+        match super::within(FEEDBACK_GRACE_S, feedback.next()) {
+            Some(Some(Ok(fb))) => take(&fb),
+            Some(Some(Err(_))) => {}
+            Some(None) | None => break,
+        }
+    }
     let (_, result) = outcome
         .map_err(|e| Ros2Error::Setup(format!("{name}: the result could not be read: {e:?}")))?;
     Ok(FindDone { result, first_feedback_s: first, wall_s: t0.elapsed().as_secs_f64() })
