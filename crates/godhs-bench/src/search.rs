@@ -70,6 +70,9 @@ pub struct Provenance {
     /// godhs-plus's objective (absent: `time`).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub objective: Option<String>,
+    /// How unconfirmed detections are confirmed (absent: `again`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub confirm_view: Option<String>,
 }
 
 /// JSON writes an infinite limit as `null`: read it back as infinite.
@@ -120,6 +123,8 @@ impl Provenance {
             noise: Vec::new(),
             objective: (cfg.objective != godhs_search::Objective::Time)
                 .then(|| cfg.objective.as_str().to_owned()),
+            confirm_view: (cfg.confirm_view != godhs_search::ConfirmView::Again)
+                .then(|| cfg.confirm_view.as_str().to_owned()),
         }
     }
 }

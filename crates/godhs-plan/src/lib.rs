@@ -14,7 +14,8 @@
 //! 4. `order`: the paper's sorts (lexicographic EE, polar CH by eq. 7) and ours (start-aware
 //!    polar, exact Held-Karp up to 12 poses, 2-opt / Or-opt above), over navigation distances
 //!    (`nav`) for the base;
-//! 5. `exec`: the planner's picture of what a robot sensed, and running an ordered plan on a
+//! 5. `aim`: one confirming view aimed at a reported point, from another pose;
+//! 6. `exec`: the planner's picture of what a robot sensed, and running an ordered plan on a
 //!    [`godhs_robot::Robot`].
 //!
 //! ```
@@ -43,6 +44,7 @@
 //! assert_eq!(run.views, map.view_count());
 //! ```
 
+mod aim;
 mod cache;
 mod exec;
 mod features;
@@ -52,6 +54,10 @@ mod order;
 mod plan;
 mod view;
 
+pub use aim::{
+    Aim, AimError, AIM_APART_M, AIM_AZIMUTH_STEP_DEG, AIM_CHASSIS_TRIES, AIM_DISTANCES_M,
+    AIM_ELEVATIONS_DEG, AIM_IK_TRIES, AIM_TRIES_PER_RING,
+};
 pub use plan::{ChOrder, EeOrder, PlanConfig, PlanError, PlanTimes, Planner, PoseMap};
 
 pub use cache::{

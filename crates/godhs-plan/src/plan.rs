@@ -408,7 +408,7 @@ fn seeds(seed: &Joints) -> Vec<Joints> {
 }
 
 /// Margin round a carrier's box within which occluders and arm obstacles are gathered, metres.
-const WINDOW_REACH_M: f64 = 1.5;
+pub(crate) const WINDOW_REACH_M: f64 = 1.5;
 
 /// How far the arm reaches from its mount, metres (the Panda: 0.855 m; rounded up).
 const ARM_REACH_M: f64 = 0.9;
@@ -666,10 +666,7 @@ impl Planner {
         }
         // The arm is at home at every stop (the base drives with it there): a chassis pose
         // where home does not keep the margin is no stop.
-        let home_clear = |c: &Chassis| {
-            !cfg.arm_collisions
-                || self.collision.collision(&self.chain, c.pose, &HOME_JOINTS, obstacles).is_none()
-        };
+        let home_clear = |c: &Chassis| self.home_clear(c.pose, obstacles);
         chassis.retain(home_clear);
         if chassis.is_empty() && !far_on {
             return Err(PlanError::NoChassisPose {
@@ -881,7 +878,7 @@ impl Planner {
     /// Free, reachable cells of the lattice whose distance to the carrier's box lies in
     /// `range` (metres, both ends included), each facing the box; and how many free cells in
     /// range the field does not reach.
-    fn chassis_candidates(
+    pub(crate) fn chassis_candidates(
         &self,
         window: &NavWindow,
         from_start: &[f64],
@@ -918,12 +915,19 @@ impl Planner {
         (out, cut_off)
     }
 
+    /// Whether the arm at home on `base` keeps the margin from `obstacles` (always, without the
+    /// arm collision check): a chassis pose where it does not is no stop.
+    pub(crate) fn home_clear(&self, base: Pose2, obstacles: &[Solid]) -> bool {
+        !self.config.arm_collisions
+            || self.collision.collision(&self.chain, base, &HOME_JOINTS, obstacles).is_none()
+    }
+
     /// Whether the camera at `ee`, and the wrist behind it, lie outside the body of the base at
     /// `base` (its footprint box up to its height). A view with either inside the base is
     /// no view from that pose: its IK would end, every time, in a collision with the base. An
     /// exact necessary condition, so it only spares IK calls (on the low views into a
     /// dresser's bottom from a base standing close, 60% of the refused solutions were the base).
-    fn clear_of_base(&self, base: &BaseReach, ee: &EeReach) -> bool {
+    pub(crate) fn clear_of_base(&self, base: &BaseReach, ee: &EeReach) -> bool {
         if !self.config.arm_collisions {
             // Without the collision check nothing is refused, so nothing is spared.
             return true;
@@ -1156,7 +1160,7 @@ impl Planner {
 }
 
 /// Bounds of a carrier's box in the plane.
-fn box_bounds(c: &CarrierModel) -> ([f64; 2], [f64; 2]) {
+pub(crate) fn box_bounds(c: &CarrierModel) -> ([f64; 2], [f64; 2]) {
     let (hx, hy) = (c.size_m[0] / 2.0, c.size_m[1] / 2.0);
     let mut lo = [f64::MAX; 2];
     let mut hi = [f64::MIN; 2];
@@ -1169,9 +1173,9 @@ fn box_bounds(c: &CarrierModel) -> ([f64; 2], [f64; 2]) {
 }
 
 #[derive(Debug, Clone)]
-struct Chassis {
-    pose: Pose2,
-    drive_m: f64,
+pub(crate) struct Chassis {
+    pub(crate) pose: Pose2,
+    pub(crate) drive_m: f64,
 }
 
 #[derive(Debug, Clone)]
@@ -1195,7 +1199,7 @@ fn or_into(acc: &mut [u64], bits: &[u64]) {
     }
 }
 
-fn dist3(a: [f64; 3], b: [f64; 3]) -> f64 {
+pub(crate) fn dist3(a: [f64; 3], b: [f64; 3]) -> f64 {
     ((a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2) + (a[2] - b[2]).powi(2)).sqrt()
 }
 
@@ -1216,7 +1220,7 @@ pub fn reaches(base: Pose2, ee: &EePose) -> bool {
 /// the camera candidates tested against it (the sine and cosine of its heading, the shoulder).
 /// The tests give the same answers, to the bit, as computing these afresh for every pair.
 #[derive(Debug, Clone, Copy)]
-struct BaseReach {
+pub(crate) struct BaseReach {
     pose: Pose2,
     sin: f64,
     cos: f64,
@@ -1226,7 +1230,7 @@ struct BaseReach {
 }
 
 impl BaseReach {
-    fn new(pose: Pose2) -> Self {
+    pub(crate) fn new(pose: Pose2) -> Self {
         let (sin, cos) = pose.yaw_rad.sin_cos();
         let mount = pose.transform(Point2::new(ARM_MOUNT[0], ARM_MOUNT[1]));
         let shoulder = [mount.x, mount.y, ARM_MOUNT[2] + SHOULDER_M];
@@ -1234,7 +1238,7 @@ impl BaseReach {
     }
 
     /// [`reaches`] for this base.
-    fn reaches(&self, ee: &EeReach) -> bool {
+    pub(crate) fn reaches(&self, ee: &EeReach) -> bool {
         let r = dist3(ee.wrist, self.shoulder);
         if !(0.12..=0.80).contains(&r) {
             return false;
@@ -1260,14 +1264,14 @@ impl BaseReach {
 
 /// What [`reaches`] needs of a camera pose: its position, view direction and wrist.
 #[derive(Debug, Clone, Copy)]
-struct EeReach {
+pub(crate) struct EeReach {
     position: [f64; 3],
     direction: [f64; 3],
     wrist: [f64; 3],
 }
 
 impl EeReach {
-    fn new(ee: &EePose) -> Self {
+    pub(crate) fn new(ee: &EePose) -> Self {
         let d = ee.direction();
         let wrist =
             [ee.x - d[0] * WRIST_BACK_M, ee.y - d[1] * WRIST_BACK_M, ee.z - d[2] * WRIST_BACK_M];
@@ -1309,7 +1313,7 @@ const FAR_DISTANCES: Distances =
 
 /// The highest camera position a candidate may have, metres (the arm's highest poses over the
 /// base: the Panda's shoulder at about 0.93 m plus its reach, less a margin for pitch).
-const CAMERA_TOP_M: f64 = 1.9;
+pub(crate) const CAMERA_TOP_M: f64 = 1.9;
 
 /// Candidate camera positions for a feature.
 fn camera_positions(c: &CarrierModel, feature: Feature, step: f64) -> Vec<[f64; 3]> {

@@ -539,3 +539,113 @@ fn a_table_ringed_by_benches_is_seen_from_beyond_the_ring() {
     let e = plan(&mut s, "table", Feature::Top).unwrap_err();
     assert!(matches!(e, PlanError::NoChassisPose { .. }), "{e}");
 }
+
+/// The aimed view of `point` on `id`'s `feature`, reported from `from`, checked: the camera at
+/// one of the aim's distances from the point and looking straight at it, far enough from
+/// `from`, the arm's joints putting it there within their limits and clear of the look's
+/// obstacles, the base on free floor. Returns the stop.
+fn aimed(
+    s: &mut Setup,
+    id: &str,
+    feature: Feature,
+    point: [f64; 3],
+    from: [f64; 3],
+) -> godhs_plan::Stop {
+    let model = s.world.carrier_model(id).unwrap();
+    let shape = s.world.own_shape(&model, feature);
+    let obstacles = s.planner.arm_obstacles(s.world.world(), &model, &shape, feature);
+    let detector = godhs_robot::DetectorModel::preset("realistic").unwrap();
+    let aim = godhs_plan::Aim { point, reported_from: from };
+    let start = s.world.approach_pose(&model).unwrap();
+    let stop = s
+        .planner
+        .aimed_view(s.world.world(), &model, shape, &obstacles, feature, aim, &detector, start)
+        .unwrap();
+    assert_eq!(stop.views.len(), 1);
+    let v = &stop.views[0];
+    let eye = v.ee.position();
+    let d =
+        ((eye[0] - point[0]).powi(2) + (eye[1] - point[1]).powi(2) + (eye[2] - point[2]).powi(2))
+            .sqrt();
+    assert!(godhs_plan::AIM_DISTANCES_M.iter().any(|a| (a - d).abs() < 1e-6), "{d}");
+    let dir = v.ee.direction();
+    let along = (0..3).map(|k| dir[k] * (point[k] - eye[k]) / d).sum::<f64>();
+    assert!(along > 1.0 - 1e-9, "the camera looks {along} along the way to the point");
+    let apart = (0..3).map(|k| (eye[k] - from[k]).powi(2)).sum::<f64>().sqrt();
+    assert!(apart >= godhs_plan::AIM_APART_M, "{apart}");
+    let hand = s.planner.ik().forward(&v.joints);
+    let cam = arm_base_in_world(stop.base) * camera_from_hand(hand);
+    assert!((cam.translation.vector - v.ee.camera().translation.vector).norm() <= 1e-3);
+    assert!(cam.rotation.angle_to(&v.ee.camera().rotation) <= 1e-2);
+    assert!(s.sim.panda().within_limits(&v.joints));
+    let chain = s.sim.panda().chain().clone();
+    let hit = s.planner.collision_model().collision(&chain, stop.base, &v.joints, &obstacles);
+    assert!(hit.is_none(), "{hit:?}");
+    assert!(s.sim.true_map().is_navigable(stop.base.position()), "{stop:?}");
+    stop
+}
+
+#[test]
+fn an_aimed_view_looks_straight_at_the_point_from_another_pose() {
+    let mut s = setup(room((1.0, 1.0), TABLE, ""));
+    let top = s.world.carrier_model("table").unwrap().to_world([0.1, 0.2, 0.76]);
+    // Reported from the aim's first camera position (nearest, steepest, azimuth 0): that one
+    // and those round it within the aim's spacing are left out.
+    let (d, el) = (godhs_plan::AIM_DISTANCES_M[0], godhs_plan::AIM_ELEVATIONS_DEG[0].to_radians());
+    let from = [top[0] + d * el.cos(), top[1], top[2] + d * el.sin()];
+    let stop = aimed(&mut s, "table", Feature::Top, top, from);
+    // The nearest distance and a steep view are reachable over an open table.
+    let eye = stop.views[0].ee.position();
+    assert!(eye[2] - top[2] > 0.3, "{eye:?}");
+    // The same request, the same view.
+    let again = aimed(&mut s, "table", Feature::Top, top, from);
+    assert_eq!(format!("{stop:?}"), format!("{again:?}"));
+}
+
+#[test]
+fn an_aimed_view_into_the_fridge_opens_it_and_sees_the_orange() {
+    let mut s = setup(room((3.0, 2.0), FRIDGE, ORANGE));
+    let orange = [0.4, 2.0, 0.9];
+    // Reported from straight in front of the fridge's opening.
+    let stop = aimed(&mut s, "fridge", Feature::Inside, orange, [1.3, 2.0, 0.9]);
+    let model = s.world.carrier_model("fridge").unwrap();
+    let front = model.pose.transform(godhs_scene::Point2::new(model.size_m[0] / 2.0, 0.0));
+    assert!(stop.base.position().distance(front) <= godhs_robot::OPEN_REACH_M);
+    let mut seen = false;
+    let run = execute(&mut s.sim, &model, Feature::Inside, &[stop], None, |dets, _, _| {
+        seen = dets.iter().any(|d| d.kind == DetectionKind::Item && d.label == "orange");
+        seen
+    })
+    .unwrap();
+    assert!(seen && run.views == 1, "{run:?}");
+}
+
+#[test]
+fn a_point_no_camera_can_look_at_is_a_typed_outcome() {
+    let s = setup(room((1.0, 1.0), TABLE, ""));
+    let model = s.world.carrier_model("table").unwrap();
+    let shape = s.world.own_shape(&model, Feature::Top);
+    let obstacles = s.planner.arm_obstacles(s.world.world(), &model, &shape, Feature::Top);
+    let detector = godhs_robot::DetectorModel::default();
+    let start = s.world.approach_pose(&model).unwrap();
+    // 3 m above the table: every camera position round it is above the arm's highest view.
+    let high = model.to_world([0.0, 0.0, 3.0]);
+    for point in [high, [f64::NAN, 2.0, 0.8]] {
+        let aim = godhs_plan::Aim { point, reported_from: [0.0; 3] };
+        let e = s.planner.aimed_view(
+            s.world.world(),
+            &model,
+            shape.clone(),
+            &obstacles,
+            Feature::Top,
+            aim,
+            &detector,
+            start,
+        );
+        assert!(
+            matches!(e, Err(godhs_plan::AimError::NoView { positions: 0, .. })),
+            "{point:?}: {e:?}"
+        );
+        assert!(e.unwrap_err().to_string().contains("no camera pose sees the point"));
+    }
+}

@@ -131,6 +131,10 @@ pub struct SearchConfig {
     /// find (see [`Confirm`]).
     #[serde(skip_serializing_if = "Confirm::is_auto")]
     pub confirm_finds: Confirm,
+    /// Which view a look takes to confirm a detection none of its views saw again (see
+    /// [`ConfirmView`]).
+    #[serde(skip_serializing_if = "ConfirmView::is_again")]
+    pub confirm_view: ConfirmView,
 }
 
 /// What godhs-plus minimises in expectation.
@@ -188,6 +192,48 @@ impl Confirm {
     }
 }
 
+/// The view that confirms a detection a look's views did not see again (`--confirm-view`).
+///
+/// `again` is the default: on the train houses (500 episodes, `godhs bench search --strategies
+/// godhs,godhs-plus --noise realistic,harsh`, with and without `--confirm-view aimed`) the aimed
+/// view helped GODHS (under `harsh` success 84.8% -> 88.8%, no false find either way) but not
+/// godhs-plus (under `realistic` 96.6% -> 96.2%; under `harsh` false finds 0.4% -> 1.2%), whose
+/// figures are the ones a robot is sent out with; docs/experiments/noise.md has the run.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum ConfirmView {
+    /// The unit's planned views again (the arm moves away and back: a new image from the same
+    /// poses).
+    #[default]
+    Again,
+    /// One view aimed at the reported point from another pose ([`godhs_plan::Planner::aimed_view`]),
+    /// for each goal with such a detection; the unit's views again where none can be planned.
+    Aimed,
+}
+
+impl ConfirmView {
+    fn is_again(&self) -> bool {
+        *self == ConfirmView::Again
+    }
+
+    /// Parses `again` or `aimed`; the error says the choices.
+    pub fn parse(s: &str) -> Result<ConfirmView, String> {
+        match s.trim() {
+            "again" => Ok(ConfirmView::Again),
+            "aimed" => Ok(ConfirmView::Aimed),
+            other => Err(format!("`{other}` is not a confirming view\n  fix: use again or aimed")),
+        }
+    }
+
+    /// The name on the command line.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            ConfirmView::Again => "again",
+            ConfirmView::Aimed => "aimed",
+        }
+    }
+}
+
 fn is_true(v: &bool) -> bool {
     *v
 }
@@ -223,6 +269,7 @@ impl Default for SearchConfig {
             verify_finds: false,
             objective: Objective::Time,
             confirm_finds: Confirm::Auto,
+            confirm_view: ConfirmView::Again,
         }
     }
 }

@@ -27,7 +27,7 @@ mod metrics;
 mod plus;
 mod trace;
 
-pub use config::{Confirm, Objective, SearchConfig, Strategy};
+pub use config::{Confirm, ConfirmView, Objective, SearchConfig, Strategy};
 pub use engine::{
     confirm_radius_m, SearchReport, CONFIRM_FLOOR_M, CONFIRM_RADIUS_M, LOOK_AGAIN_MISS, MAX_LOOKS,
 };

@@ -55,6 +55,10 @@ pub(crate) struct SearchBenchArgs {
     /// What godhs-plus minimises: time (the default) or units (the OSR).
     #[arg(long, default_value = "time", value_name = "OBJECTIVE")]
     pub objective: String,
+    /// How a detection no other view of its look saw is confirmed: again (the unit's views
+    /// once more, the default) or aimed (one view aimed at it from another pose).
+    #[arg(long, default_value = "again", value_name = "VIEW")]
+    pub confirm_view: String,
     /// The run seed (exploration noise, target choice, the Random strategy).
     #[arg(long, default_value_t = 0)]
     pub seed: u64,
@@ -250,6 +254,8 @@ pub(crate) fn run_bench(a: &SearchBenchArgs) -> Result<ExitCode> {
     }
     let objective = godhs_search::Objective::parse(&a.objective)
         .map_err(|e| input(format!("--objective: {e}")))?;
+    let confirm_view = godhs_search::ConfirmView::parse(&a.confirm_view)
+        .map_err(|e| input(format!("--confirm-view: {e}")))?;
     let noise = a.reasoner.detectors(a.noise.as_deref())?;
     let (reasoner, spec, reasoning_s) = a.reasoner.build(None)?;
     let cache = if matches!(spec, ReasonerSpec::Replay(_)) { "replay" } else { "off" };
@@ -270,6 +276,7 @@ pub(crate) fn run_bench(a: &SearchBenchArgs) -> Result<ExitCode> {
         leftovers: !a.no_leftovers,
         verify_finds: !targets_kind.is_label(),
         objective,
+        confirm_view,
         ..SearchConfig::default()
     };
     let opts = RunOptions {

@@ -61,6 +61,10 @@ pub(crate) struct SearchArgs {
     /// What godhs-plus minimises: time (search time, the default) or units (the OSR).
     #[arg(long, default_value = "time", value_name = "OBJECTIVE")]
     pub objective: String,
+    /// How a detection no other view of its look saw is confirmed: again (the unit's views
+    /// once more, the default) or aimed (one view aimed at it from another pose).
+    #[arg(long, default_value = "again", value_name = "VIEW")]
+    pub confirm_view: String,
     /// Budget of simulated search time, seconds.
     #[arg(long, default_value_t = 7200.0)]
     pub max_time_s: f64,
@@ -161,6 +165,8 @@ pub(crate) fn run(a: &SearchArgs) -> Result<ExitCode> {
     }
     let objective = godhs_search::Objective::parse(&a.objective)
         .map_err(|e| input(format!("--objective: {e}")))?;
+    let confirm_view = godhs_search::ConfirmView::parse(&a.confirm_view)
+        .map_err(|e| input(format!("--confirm-view: {e}")))?;
     if a.noise.as_deref().is_some_and(|n| n.contains(',')) {
         return Err(input(
             "--noise: a search runs under one preset\n  fix: name one of none, realistic, harsh (a sweep is `godhs bench search --noise none,realistic,harsh`)".into(),
@@ -214,6 +220,7 @@ pub(crate) fn run(a: &SearchArgs) -> Result<ExitCode> {
         max_reasoner_calls: a.max_calls,
         verify_finds: a.request.is_some(),
         objective,
+        confirm_view,
         ..SearchConfig::default()
     };
     let start_error = |e: &dyn std::fmt::Display| {

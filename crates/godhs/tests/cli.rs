@@ -368,6 +368,7 @@ fn search_rejects_bad_input_with_exit_2() {
         (vec!["--target", "orange", "--noise", "noisy"], "not a detector preset"),
         (vec!["--target", "orange", "--noise", "none,harsh"], "one preset"),
         (vec!["--target", "orange", "--objective", "fast"], "--objective"),
+        (vec!["--target", "orange", "--confirm-view", "twice"], "use again or aimed"),
     ] {
         let mut all = vec!["search", "--scene", "examples/flat.json"];
         all.extend(args);

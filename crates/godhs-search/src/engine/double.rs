@@ -50,6 +50,9 @@ pub(super) struct Faults {
     /// Of the views that frame the orange, only every this-many-th reports it (the first, the
     /// one after this many more, ...): a detector that sees it once in a while.
     pub(super) sparse: Option<usize>,
+    /// With [`Faults::sparse`], a view whose camera lies within this distance of the orange
+    /// reports it every time (a detector that sees well from close by).
+    pub(super) close_m: Option<f64>,
     /// The k-th report of the orange lies k times this far off its place along x (no two
     /// reports nearer than this).
     pub(super) jitter: Option<f64>,
@@ -298,7 +301,18 @@ impl Robot for Double {
         {
             let k = self.in_frame;
             self.in_frame += 1;
-            if !k.is_multiple_of(every.max(1)) {
+            let eye = cam.translation.vector;
+            let close = self.faults.close_m.is_some_and(|m| {
+                self.items.iter().any(|(label, p, _)| {
+                    *label == "orange"
+                        && ((eye.x - p[0]).powi(2)
+                            + (eye.y - p[1]).powi(2)
+                            + (eye.z - p[2]).powi(2))
+                        .sqrt()
+                            <= m
+                })
+            });
+            if !close && !k.is_multiple_of(every.max(1)) {
                 out.retain(|d| d.label != "orange");
             }
         }
@@ -730,6 +744,60 @@ mod tests {
                 .filter(|e| matches!(e, Event::View { target_seen: true, .. }))
                 .count();
             assert_eq!(seen, 1, "{s:?}");
+        }
+    }
+
+    #[test]
+    fn a_sighting_no_other_view_saw_is_settled_by_a_view_aimed_at_it() {
+        // The orange is reported by the first view that frames it and then only from within
+        // 0.65 m: the unit's views, taken again, never see it twice.
+        let faults = || Faults {
+            detector: noisy(),
+            sparse: Some(usize::MAX),
+            close_m: Some(0.65),
+            ..Faults::default()
+        };
+        for s in [Strategy::Godhs, Strategy::GodhsPlus] {
+            let aimed = search_config(
+                faults(),
+                "orange",
+                &SearchConfig {
+                    strategy: s,
+                    confirm_view: crate::ConfirmView::Aimed,
+                    ..SearchConfig::default()
+                },
+            );
+            assert!(aimed.metrics.success, "{s:?}: {:?} {:?}", aimed.outcome, skips(&aimed));
+            let t = &aimed.trace;
+            let found = t.iter().position(|e| matches!(e, Event::Found { .. })).unwrap();
+            let Event::Found { position, .. } = &t[found] else { unreachable!() };
+            // Found in the look that made the sighting, by its confirming view, which looks at the
+            // sighting from one of the aim's distances.
+            let plan = t[..found].iter().rposition(|e| matches!(e, Event::Plan { .. })).unwrap();
+            assert!(!t[..plan].iter().any(|e| matches!(e, Event::Unconfirmed { .. })), "{s:?}");
+            let views: Vec<[f64; 3]> = t[plan..found]
+                .iter()
+                .filter_map(|e| match e {
+                    Event::View { camera, target_seen: true, .. } => Some(*camera),
+                    _ => None,
+                })
+                .collect();
+            assert_eq!(views.len(), 2, "{s:?}");
+            let d = |a: [f64; 3], b: [f64; 3]| {
+                (0..3).map(|k| (a[k] - b[k]).powi(2)).sum::<f64>().sqrt()
+            };
+            assert!(d(views[1], *position) <= 0.65, "{s:?}: {views:?} {position:?}");
+            assert!(d(views[1], views[0]) >= godhs_plan::AIM_APART_M, "{s:?}: {views:?}");
+            assert_eq!(aimed.metrics.confirm_views, 1, "{s:?}");
+            // Taking the unit's views again instead never sees it twice in one look.
+            let cfg = SearchConfig {
+                strategy: s,
+                confirm_view: crate::ConfirmView::Again,
+                ..SearchConfig::default()
+            };
+            let again = search_config(faults(), "orange", &cfg);
+            assert!(!again.metrics.success, "{s:?}: {:?}", again.outcome);
+            assert!(again.trace.iter().any(|e| matches!(e, Event::Unconfirmed { .. })), "{s:?}");
         }
     }
 

@@ -65,7 +65,7 @@ use crate::SearchObserver;
 use godhs_plan::CarrierModel;
 use godhs_plan::PlanCache;
 use godhs_plan::{execute, ArmGuard, SensedWorld};
-use godhs_plan::{ChOrder, EeOrder, PlanTimes, Planner};
+use godhs_plan::{ChOrder, EeOrder, PlanTimes, Planner, Stop};
 use godhs_reason::{Decision, ReasonError, Reasoner};
 use godhs_robot::CarrierObservation;
 use godhs_robot::DetectionKind;
@@ -889,13 +889,6 @@ impl Engine<'_> {
             views: map.view_count(),
             coverage: r6(map.coverage),
         });
-        let cams: Vec<Vec<([f64; 3], [f64; 3])>> = stops
-            .iter()
-            .map(|s| {
-                let b = [s.base.x, s.base.y, s.base.yaw_rad];
-                s.views.iter().map(|v| (v.ee.position(), b)).collect()
-            })
-            .collect();
         let pending: Vec<(usize, Target)> = (0..self.goals.len())
             .filter(|&g| self.finds[g].is_none())
             .map(|g| (g, self.goals[g].clone()))
@@ -921,14 +914,38 @@ impl Engine<'_> {
         let mut confirmed: BTreeSet<usize> = BTreeSet::new();
         let looking = Instant::now();
         let mut result = None;
-        // A second pass over the unit's views only to see an unconfirmed detection again.
+        // The stops taken: the unit's, then any aimed confirming views (the views' `(stop, view)`
+        // indices are into this).
+        let mut all_stops: Vec<Stop> = stops;
+        let planned_stops = all_stops.len();
+        let mut aim_failures: Vec<String> = Vec::new();
+        // A second pass only to see an unconfirmed detection again: a view aimed at it, else
+        // the unit's views again.
         for pass in 0..2 {
+            let mut from = 0;
             if pass == 1 {
                 let open = candidates[earlier..].iter().any(|c| !confirmed.contains(&c.0));
                 if !confirm || !open || !self.budget_ok() {
                     break;
                 }
+                if self.cfg.confirm_view == crate::ConfirmView::Aimed {
+                    let aimed = self.aimed_views(
+                        &model,
+                        feature,
+                        &obstacles,
+                        &candidates[earlier..],
+                        &confirmed,
+                        &all_stops,
+                        &mut aim_failures,
+                    );
+                    if !aimed.is_empty() {
+                        from = all_stops.len();
+                        all_stops.extend(aimed);
+                    }
+                }
             }
+            let run_stops: &[Stop] =
+                if from > 0 { &all_stops[from..] } else { &all_stops[..planned_stops] };
             let memo = self.planner.cache().map(|c| (&**c, c.obstacles_id(&obstacles)));
             let guard = self.cfg.plan.arm_collisions.then_some(ArmGuard {
                 model: self.planner.collision_model(),
@@ -937,7 +954,8 @@ impl Engine<'_> {
                 memo,
             });
             let run =
-                execute(&mut *self.robot, &model, feature, &stops, guard, |all, t_end, at| {
+                execute(&mut *self.robot, &model, feature, run_stops, guard, |all, t_end, at| {
+                    let at = (at.0 + from, at.1);
                     look_ends.push(t_end);
                     // A detection with non-finite numbers says nothing: dropped and counted.
                     let dets: Vec<&godhs_robot::Detection> = all
@@ -1006,7 +1024,24 @@ impl Engine<'_> {
             }
         }
         self.wall_looking += looking.elapsed();
+        let stops = all_stops;
+        let cams: Vec<Vec<([f64; 3], [f64; 3])>> = stops
+            .iter()
+            .map(|s| {
+                let b = [s.base.x, s.base.y, s.base.yaw_rad];
+                s.views.iter().map(|v| (v.ee.position(), b)).collect()
+            })
+            .collect();
         self.add_discovered(discovered);
+        for reason in aim_failures {
+            let t_s = self.now();
+            self.push(Event::Skip {
+                t_s,
+                carrier: track.to_owned(),
+                feature: feature.to_string(),
+                reason,
+            });
+        }
         if dropped > 0 {
             let t_s = self.now();
             self.push(Event::Skip {
@@ -1146,6 +1181,51 @@ impl Engine<'_> {
             });
         }
         self.done()
+    }
+
+    /// Aimed confirming views ([`godhs_plan::Planner::aimed_view`]) from where the robot
+    /// stands: one for each goal's first detection of this look not seen again, aimed at it
+    /// from a pose other than the view's that made it. Where one cannot be planned, why is
+    /// added to `failures` (when none can, the unit's views are taken again).
+    #[allow(clippy::too_many_arguments)]
+    fn aimed_views(
+        &mut self,
+        model: &CarrierModel,
+        feature: Feature,
+        obstacles: &[godhs_robot::Solid],
+        open: &[Candidate],
+        confirmed: &BTreeSet<usize>,
+        stops: &[Stop],
+        failures: &mut Vec<String>,
+    ) -> Vec<Stop> {
+        let t = Instant::now();
+        let detector = self.robot.spec().detector;
+        let mut goals: BTreeSet<usize> = BTreeSet::new();
+        let mut out = Vec::new();
+        for (g, _, point, (si, vi), _) in open {
+            if confirmed.contains(g) || !goals.insert(*g) {
+                continue;
+            }
+            let Some(view) = stops.get(*si).and_then(|s| s.views.get(*vi)) else { continue };
+            let aim = godhs_plan::Aim { point: *point, reported_from: view.ee.position() };
+            let shape = self.world.own_shape(model, feature);
+            let start = self.robot.pose();
+            match self.planner.aimed_view(
+                self.world.world(),
+                model,
+                shape,
+                obstacles,
+                feature,
+                aim,
+                &detector,
+                start,
+            ) {
+                Ok(stop) => out.push(stop),
+                Err(e) => failures.push(format!("no aimed confirming view: {e}")),
+            }
+        }
+        self.wall_plan += t.elapsed();
+        out
     }
 
     /// Whether a candidate find of goal `g` labelled `label` stands: without
