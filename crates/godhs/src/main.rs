@@ -297,6 +297,52 @@ impl ReasonerArgs {
     }
 }
 
+/// The detector models `noise` names (a comma-separated list of presets; absent: the config
+/// file's `detector.preset`, else `none`), each with the file's `[detector]` keys applied over
+/// it and checked: `(name, model)` in the order given. `path` names the file in errors.
+pub fn detector_models(
+    file: &godhs_reason::ConfigFile,
+    path: Option<&PathBuf>,
+    noise: Option<&str>,
+) -> Result<Vec<(String, godhs_robot::DetectorModel)>> {
+    let section = &file.detector;
+    let from_file = section.preset.clone().unwrap_or_else(|| "none".into());
+    let (names, flag) = match noise {
+        Some(n) => (n.to_owned(), "--noise"),
+        None => (from_file, "detector.preset"),
+    };
+    let mut out = Vec::new();
+    for name in names.split(',').map(str::trim) {
+        let mut m =
+            godhs_robot::DetectorModel::preset(name).map_err(|e| input(format!("{flag}: {e}")))?;
+        let keys = [
+            (&mut m.miss_probability, section.miss_probability),
+            (&mut m.miss_per_m, section.miss_per_m),
+            (&mut m.miss_grazing, section.miss_grazing),
+            (&mut m.miss_occluded, section.miss_occluded),
+            (&mut m.false_per_view, section.false_per_view),
+            (&mut m.confusion_probability, section.confusion_probability),
+            (&mut m.position_sigma_m, section.position_sigma_m),
+        ];
+        for (slot, v) in keys {
+            if let Some(v) = v {
+                *slot = v;
+            }
+        }
+        m.validate().map_err(|e| {
+            let file = path.map(|p| p.display().to_string()).unwrap_or_default();
+            input(format!("{file}: {e}"))
+        })?;
+        if out.iter().any(|(n, _): &(String, _)| n == name) {
+            return Err(input(format!(
+                "{flag}: `{name}` is named twice\n  fix: name each preset once"
+            )));
+        }
+        out.push((name.to_owned(), m));
+    }
+    Ok(out)
+}
+
 /// The reasoner flags of the commands that search in simulation (`search`, `bench search`):
 /// the reasoner, and the simulated time charged for each of its calls.
 #[derive(Debug, Args)]
@@ -310,50 +356,13 @@ pub struct SearchReasonerArgs {
 }
 
 impl SearchReasonerArgs {
-    /// The detector models `noise` names (a comma-separated list of presets; absent: the config
-    /// file's `detector.preset`, else `none`), each with the file's `[detector]` keys applied
-    /// over it and checked: `(name, model)` in the order given.
+    /// The detector models `noise` names, with the config file's `[detector]` keys (see
+    /// [`detector_models`]).
     pub fn detectors(
         &self,
         noise: Option<&str>,
     ) -> Result<Vec<(String, godhs_robot::DetectorModel)>> {
-        let file = self.reasoner.file()?;
-        let section = &file.detector;
-        let from_file = section.preset.clone().unwrap_or_else(|| "none".into());
-        let (names, flag) = match noise {
-            Some(n) => (n.to_owned(), "--noise"),
-            None => (from_file, "detector.preset"),
-        };
-        let mut out = Vec::new();
-        for name in names.split(',').map(str::trim) {
-            let mut m = godhs_robot::DetectorModel::preset(name)
-                .map_err(|e| input(format!("{flag}: {e}")))?;
-            let keys = [
-                (&mut m.miss_probability, section.miss_probability),
-                (&mut m.miss_per_m, section.miss_per_m),
-                (&mut m.miss_grazing, section.miss_grazing),
-                (&mut m.miss_occluded, section.miss_occluded),
-                (&mut m.false_per_view, section.false_per_view),
-                (&mut m.confusion_probability, section.confusion_probability),
-                (&mut m.position_sigma_m, section.position_sigma_m),
-            ];
-            for (slot, v) in keys {
-                if let Some(v) = v {
-                    *slot = v;
-                }
-            }
-            m.validate().map_err(|e| {
-                let file = self.config().map(|p| p.display().to_string()).unwrap_or_default();
-                input(format!("{file}: {e}"))
-            })?;
-            if out.iter().any(|(n, _): &(String, _)| n == name) {
-                return Err(input(format!(
-                    "{flag}: `{name}` is named twice\n  fix: name each preset once"
-                )));
-            }
-            out.push((name.to_owned(), m));
-        }
-        Ok(out)
+        detector_models(&self.reasoner.file()?, self.config(), noise)
     }
 
     /// The config file named, if any.

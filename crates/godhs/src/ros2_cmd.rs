@@ -273,9 +273,15 @@ pub(crate) struct SimRos2Args {
     /// Seed of the simulator.
     #[arg(long, default_value_t = 0)]
     pub seed: u64,
-    /// A godhs.toml whose `[ros2]` table names the topics, actions and domain.
+    /// A godhs.toml whose `[ros2]` table names the topics, actions and domain, and whose
+    /// `[detector]` table, if any, the served detector follows.
     #[arg(long)]
     pub config: Option<PathBuf>,
+    /// The served detector: none (perfect, the default), realistic or harsh (docs/noise.md);
+    /// overrides `detector.preset` of the config file, whose other `[detector]` keys apply over
+    /// it. Give the search the same model (its `[detector]` table) so that it confirms finds.
+    #[arg(long, value_name = "PRESET")]
+    pub noise: Option<String>,
     /// Stop serving after this many seconds of wall time (default: serve until killed).
     #[arg(long)]
     pub serve_s: Option<f64>,
@@ -300,8 +306,20 @@ pub(crate) fn sim(a: &SimRos2Args) -> Result<ExitCode> {
     check_serve_s(a.serve_s)?;
     let faults = godhs_ros2::Faults::parse(&a.fault).map_err(input)?;
     let settings = settings(a.config.as_ref())?;
+    if a.noise.as_deref().is_some_and(|n| n.contains(',')) {
+        return Err(input(
+            "--noise: a served detector follows one preset\n  fix: name one of none, realistic, harsh".into(),
+        ));
+    }
+    let file = match &a.config {
+        Some(p) => godhs_reason::load_config(p).map_err(|e| input(e.to_string()))?,
+        None => Default::default(),
+    };
+    let (detector, noise) = crate::detector_models(&file, a.config.as_ref(), a.noise.as_deref())?
+        .pop()
+        .unwrap_or_else(|| ("none".into(), Default::default()));
     let scene = load_source(&a.source)?;
-    let sim = Simulator::new(scene, SimConfig::default(), a.seed).map_err(|e| {
+    let sim = godhs_bench::simulator_with(scene, a.seed, noise).map_err(|e| {
         input(format!(
             "{}: {e}\n  fix: move the scene's robot_start onto free floor",
             a.source.scene.display()
@@ -316,11 +334,12 @@ pub(crate) fn sim(a: &SimRos2Args) -> Result<ExitCode> {
     );
     let (coverage, explore_s) = server.explore();
     eprintln!(
-        "serving {} on domain {} (explored: {:.0}% of the floor, {:.1} s); {} and {} are up",
+        "serving {} on domain {} (explored: {:.0}% of the floor, {:.1} s; detector {}); {} and {} are up",
         a.source.scene.display(),
         settings.domain_id,
         100.0 * coverage,
         explore_s,
+        if noise.is_perfect() { "perfect".to_owned() } else { detector },
         settings.navigate_action,
         settings.arm_action
     );

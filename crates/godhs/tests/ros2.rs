@@ -276,6 +276,57 @@ fn a_search_told_its_detector_misses_confirms_its_find() {
 }
 
 #[test]
+fn a_served_detector_that_misses_is_searched_with_its_model() {
+    // The simulator serves `realistic` and the search is told so (the same [detector] table):
+    // every find is seen twice, and a bad preset is refused before anything is served.
+    let dir = tempfile_dir("ros2-served-noise");
+    let cfg = dir.join("godhs.toml");
+    std::fs::write(&cfg, "[ros2]\nresponse_timeout_s = 2.0\nmap_timeout_s = 60.0\n[detector]\npreset = \"realistic\"\n").unwrap();
+    let d = domain(12);
+    let mut server = Command::new(bin())
+        .args(["sim", "ros2", "--serve-s", "90", "--config"])
+        .arg(&cfg)
+        .arg("--scene")
+        .arg(flat())
+        .env("ROS_DOMAIN_ID", &d)
+        .stderr(Stdio::null())
+        .spawn()
+        .unwrap();
+    let trace = dir.join("trace.jsonl");
+    let out = Command::new(bin())
+        .args(["ros2", "search", "--target", "orange", "--config"])
+        .arg(&cfg)
+        .arg("--trace")
+        .arg(&trace)
+        .arg("--scene")
+        .arg(flat())
+        .env("ROS_DOMAIN_ID", &d)
+        .output()
+        .unwrap();
+    let _ = server.kill();
+    let _ = server.wait();
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert_eq!(out.status.code(), Some(0), "{stdout}\n{}", String::from_utf8_lossy(&out.stderr));
+    assert!(stdout.contains("outcome:"), "{stdout}");
+    let trace = std::fs::read_to_string(&trace).unwrap_or_default();
+    if stdout.contains("outcome: found") {
+        let seen = trace.matches("\"target_seen\":true").count();
+        assert!(seen >= 2, "the find was seen again before it counted ({seen} views): {trace}");
+    }
+    for (flag, needle) in [("blurry", "not a detector preset"), ("none,harsh", "one preset")] {
+        let o = Command::new(bin())
+            .args(["sim", "ros2", "--serve-s", "1", "--noise", flag, "--scene"])
+            .arg(flat())
+            .env("ROS_DOMAIN_ID", domain(13))
+            .output()
+            .unwrap();
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "{flag}: {err}");
+        assert!(err.contains(needle), "{flag}: {err}");
+    }
+}
+
+#[test]
 fn a_bad_detector_table_is_refused_before_waiting_for_a_robot() {
     let toml = "[ros2]\nmap_timeout_s = 60.0\n[detector]\nmiss_per_m = 2.0\n";
     let (code, stderr, wall_s) = search_without_robot("ros2-bad-detector", toml, 11);
