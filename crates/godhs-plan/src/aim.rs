@@ -33,7 +33,6 @@ use godhs_scene::{Feature, Point2, Pose2};
 
 use crate::features::CarrierModel;
 use crate::ik::IkOutcome;
-use crate::nav::{NavWindow, WINDOW_MARGIN_M};
 use crate::plan::{
     box_bounds, dist3, BaseReach, CollisionCounts, EeReach, Planner, Stop, View, World,
     CAMERA_TOP_M, WINDOW_REACH_M,
@@ -120,30 +119,8 @@ impl Planner {
     ) -> Result<Stop, AimError> {
         let cfg = &self.config;
         let (bmin, bmax) = box_bounds(carrier);
-        let sp = start.position();
-        let wmin = Point2::new(
-            (bmin[0] - WINDOW_MARGIN_M).min(sp.x - 0.5),
-            (bmin[1] - WINDOW_MARGIN_M).min(sp.y - 0.5),
-        );
-        let wmax = Point2::new(
-            (bmax[0] + WINDOW_MARGIN_M).max(sp.x + 0.5),
-            (bmax[1] + WINDOW_MARGIN_M).max(sp.y + 0.5),
-        );
         let ring = (cfg.chassis_min_m, cfg.chassis_max_m);
-        let window = NavWindow::new(world.map, world.navigable, wmin, wmax);
-        let field = window.field_from(sp);
-        let (mut chassis, cut_off) = self.chassis_candidates(&window, &field, carrier, ring);
-        if chassis.is_empty() || cut_off > 0 {
-            let whole = NavWindow::whole(world.map, world.navigable);
-            let field = match self.cache() {
-                Some(c) => c.field_from(world.map, world.navigable, sp),
-                None => std::sync::Arc::new(whole.field_from(sp)),
-            };
-            let (more, _) = self.chassis_candidates(&whole, &field, carrier, ring);
-            if more.len() > chassis.len() {
-                chassis = more;
-            }
-        }
+        let (_, _, mut chassis) = self.ring_chassis(world, carrier, start, ring);
         chassis.retain(|c| self.home_clear(c.pose, obstacles));
         if feature == Feature::Inside && carrier.openable {
             let front = carrier.pose.transform(Point2::new(carrier.size_m[0] / 2.0, 0.0));

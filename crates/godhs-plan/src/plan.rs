@@ -629,34 +629,8 @@ impl Planner {
         let region = region?;
         let (bmin, bmax) = box_bounds(carrier);
         let sp = start.position();
-        let wmin = Point2::new(
-            (bmin[0] - WINDOW_MARGIN_M).min(sp.x - 0.5),
-            (bmin[1] - WINDOW_MARGIN_M).min(sp.y - 0.5),
-        );
-        let wmax = Point2::new(
-            (bmax[0] + WINDOW_MARGIN_M).max(sp.x + 0.5),
-            (bmax[1] + WINDOW_MARGIN_M).max(sp.y + 0.5),
-        );
-        let mut window = NavWindow::new(world.map, world.navigable, wmin, wmax);
-        let mut from_start = Arc::new(window.field_from(sp));
         let ring = (cfg.chassis_min_m, cfg.chassis_max_m);
-        let (mut chassis, cut_off) = self.chassis_candidates(&window, &from_start, carrier, ring);
-        if chassis.is_empty() || cut_off > 0 {
-            // The way from the start may leave the window (round a wall, through a door beyond
-            // it): when free cells of the ring are out of the window's reach, search the whole
-            // map (val house 99: only the dresser's back was reachable in the window, and its
-            // inside was skipped).
-            let whole = NavWindow::whole(world.map, world.navigable);
-            // The whole map's field from the start, shared by every feature planned from it.
-            let field = match &self.cache {
-                Some(c) => c.field_from(world.map, world.navigable, sp),
-                None => Arc::new(whole.field_from(sp)),
-            };
-            let (more, _) = self.chassis_candidates(&whole, &field, carrier, ring);
-            if more.len() > chassis.len() {
-                (window, from_start, chassis) = (whole, field, more);
-            }
-        }
+        let (window, from_start, mut chassis) = self.ring_chassis(world, carrier, start, ring);
         let far_on = cfg.far_max_m > cfg.chassis_max_m;
         if chassis.is_empty() && !far_on {
             return Err(PlanError::NoChassisPose {
@@ -873,6 +847,48 @@ impl Planner {
         .into_solids();
         solids.extend(open_doors(carrier, feature));
         solids
+    }
+
+    /// Step 2's chassis candidates at `range` from `carrier`'s box, with the navigation window
+    /// they were found in and its distance field from `start`: the window round the box and the
+    /// start, or the whole map when free cells of the ring are out of the window's reach.
+    pub(crate) fn ring_chassis(
+        &self,
+        world: World<'_>,
+        carrier: &CarrierModel,
+        start: Pose2,
+        range: (f64, f64),
+    ) -> (NavWindow, Arc<Vec<f64>>, Vec<Chassis>) {
+        let (bmin, bmax) = box_bounds(carrier);
+        let sp = start.position();
+        let wmin = Point2::new(
+            (bmin[0] - WINDOW_MARGIN_M).min(sp.x - 0.5),
+            (bmin[1] - WINDOW_MARGIN_M).min(sp.y - 0.5),
+        );
+        let wmax = Point2::new(
+            (bmax[0] + WINDOW_MARGIN_M).max(sp.x + 0.5),
+            (bmax[1] + WINDOW_MARGIN_M).max(sp.y + 0.5),
+        );
+        let mut window = NavWindow::new(world.map, world.navigable, wmin, wmax);
+        let mut from_start = Arc::new(window.field_from(sp));
+        let (mut chassis, cut_off) = self.chassis_candidates(&window, &from_start, carrier, range);
+        if chassis.is_empty() || cut_off > 0 {
+            // The way from the start may leave the window (round a wall, through a door beyond
+            // it): when free cells of the ring are out of the window's reach, search the whole
+            // map (val house 99: only the dresser's back was reachable in the window, and its
+            // inside was skipped).
+            let whole = NavWindow::whole(world.map, world.navigable);
+            // The whole map's field from the start, shared by every feature planned from it.
+            let field = match &self.cache {
+                Some(c) => c.field_from(world.map, world.navigable, sp),
+                None => Arc::new(whole.field_from(sp)),
+            };
+            let (more, _) = self.chassis_candidates(&whole, &field, carrier, range);
+            if more.len() > chassis.len() {
+                (window, from_start, chassis) = (whole, field, more);
+            }
+        }
+        (window, from_start, chassis)
     }
 
     /// Free, reachable cells of the lattice whose distance to the carrier's box lies in

@@ -55,8 +55,21 @@ fn decided(u: &[(String, String, String)]) -> Vec<(String, String, String)> {
 
 /// `godhs sim ros2` serving the flat on domain `d` for `serve_s` seconds, with `faults`.
 fn serve_flat(d: &str, serve_s: &str, faults: &[&str]) -> std::process::Child {
+    serve_flat_with(d, serve_s, faults, None)
+}
+
+/// [`serve_flat`] with a godhs.toml for the server.
+fn serve_flat_with(
+    d: &str,
+    serve_s: &str,
+    faults: &[&str],
+    config: Option<&std::path::Path>,
+) -> std::process::Child {
     let mut cmd = Command::new(bin());
     cmd.args(["sim", "ros2", "--serve-s", serve_s, "--scene"]).arg(flat()).env("ROS_DOMAIN_ID", d);
+    if let Some(c) = config {
+        cmd.arg("--config").arg(c);
+    }
     for f in faults {
         cmd.args(["--fault", f]);
     }
@@ -184,6 +197,16 @@ fn search_against(faults: &[&str], offset: u32) -> (Option<i32>, String, String,
 
 /// [`search_against`] with more `[ros2]` keys for the client.
 fn search_with(faults: &[&str], keys: &str, offset: u32) -> (Option<i32>, String, String, String) {
+    search_served(faults, keys, offset, false)
+}
+
+/// [`search_with`], the server given the client's godhs.toml too when `shared`.
+fn search_served(
+    faults: &[&str],
+    keys: &str,
+    offset: u32,
+    shared: bool,
+) -> (Option<i32>, String, String, String) {
     let dir = tempfile_dir(&format!("ros2-fault-{offset}"));
     let cfg = dir.join("godhs.toml");
     // The server explores the flat before it publishes: on a slow or loaded machine that took
@@ -191,7 +214,7 @@ fn search_with(faults: &[&str], keys: &str, offset: u32) -> (Option<i32>, String
     std::fs::write(&cfg, format!("[ros2]\nresponse_timeout_s = 2.0\nmap_timeout_s = 60.0\n{keys}"))
         .unwrap();
     let d = domain(offset);
-    let mut server = serve_flat(&d, "60", faults);
+    let mut server = serve_flat_with(&d, "60", faults, shared.then_some(cfg.as_path()));
     let trace = dir.join("trace.jsonl");
     let out = Command::new(bin())
         .args(["ros2", "search", "--target", "orange", "--config"])
@@ -279,36 +302,10 @@ fn a_search_told_its_detector_misses_confirms_its_find() {
 fn a_served_detector_that_misses_is_searched_with_its_model() {
     // The simulator serves `realistic` and the search is told so (the same [detector] table):
     // every find is seen twice, and a bad preset is refused before anything is served.
-    let dir = tempfile_dir("ros2-served-noise");
-    let cfg = dir.join("godhs.toml");
-    std::fs::write(&cfg, "[ros2]\nresponse_timeout_s = 2.0\nmap_timeout_s = 60.0\n[detector]\npreset = \"realistic\"\n").unwrap();
-    let d = domain(12);
-    let mut server = Command::new(bin())
-        .args(["sim", "ros2", "--serve-s", "90", "--config"])
-        .arg(&cfg)
-        .arg("--scene")
-        .arg(flat())
-        .env("ROS_DOMAIN_ID", &d)
-        .stderr(Stdio::null())
-        .spawn()
-        .unwrap();
-    let trace = dir.join("trace.jsonl");
-    let out = Command::new(bin())
-        .args(["ros2", "search", "--target", "orange", "--config"])
-        .arg(&cfg)
-        .arg("--trace")
-        .arg(&trace)
-        .arg("--scene")
-        .arg(flat())
-        .env("ROS_DOMAIN_ID", &d)
-        .output()
-        .unwrap();
-    let _ = server.kill();
-    let _ = server.wait();
-    let stdout = String::from_utf8_lossy(&out.stdout);
-    assert_eq!(out.status.code(), Some(0), "{stdout}\n{}", String::from_utf8_lossy(&out.stderr));
+    let (code, stdout, stderr, trace) =
+        search_served(&[], "\n[detector]\npreset = \"realistic\"\n", 12, true);
+    assert_eq!(code, Some(0), "{stdout}\n{stderr}");
     assert!(stdout.contains("outcome:"), "{stdout}");
-    let trace = std::fs::read_to_string(&trace).unwrap_or_default();
     if stdout.contains("outcome: found") {
         let seen = trace.matches("\"target_seen\":true").count();
         assert!(seen >= 2, "the find was seen again before it counted ({seen} views): {trace}");
@@ -323,6 +320,18 @@ fn a_served_detector_that_misses_is_searched_with_its_model() {
         let err = String::from_utf8_lossy(&o.stderr);
         assert_eq!(o.status.code(), Some(2), "{flag}: {err}");
         assert!(err.contains(needle), "{flag}: {err}");
+    }
+    // The flag alone (no file) picks the served model, and the server says which.
+    for (flag, says) in [("harsh", "detector harsh"), ("none", "detector perfect")] {
+        let o = Command::new(bin())
+            .args(["sim", "ros2", "--serve-s", "0.5", "--noise", flag, "--scene"])
+            .arg(flat())
+            .env("ROS_DOMAIN_ID", domain(13))
+            .output()
+            .unwrap();
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(0), "{flag}: {err}");
+        assert!(err.contains(says), "{flag}: {err}");
     }
 }
 
