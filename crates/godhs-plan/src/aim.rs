@@ -34,10 +34,10 @@ use godhs_scene::{Feature, Point2, Pose2};
 use crate::features::CarrierModel;
 use crate::ik::IkOutcome;
 use crate::plan::{
-    box_bounds, dist3, BaseReach, CollisionCounts, EeReach, Planner, Stop, View, World,
-    CAMERA_TOP_M, WINDOW_REACH_M,
+    carrier_occluders, dist3, BaseReach, CollisionCounts, EeReach, Planner, Stop, View, World,
+    CAMERA_TOP_M,
 };
-use crate::view::{EePose, Occluders};
+use crate::view::EePose;
 
 /// Distances of an aimed camera from the point, metres: from just beyond the camera's near
 /// range plus its margin (0.2 + 0.1 m) out to about the ring views' distance from a top, so
@@ -118,7 +118,6 @@ impl Planner {
         start: Pose2,
     ) -> Result<Stop, AimError> {
         let cfg = &self.config;
-        let (bmin, bmax) = box_bounds(carrier);
         let ring = (cfg.chassis_min_m, cfg.chassis_max_m);
         let (_, _, mut chassis) = self.ring_chassis(world, carrier, start, ring);
         chassis.retain(|c| self.home_clear(c.pose, obstacles));
@@ -133,13 +132,7 @@ impl Planner {
             });
         }
         chassis.sort_by(|a, b| a.drive_m.total_cmp(&b.drive_m));
-        let occ = Occluders::near(
-            world.solids,
-            [bmin[0] - WINDOW_REACH_M, bmin[1] - WINDOW_REACH_M],
-            [bmax[0] + WINDOW_REACH_M, bmax[1] + WINDOW_REACH_M],
-            carrier.index,
-            own_shape,
-        );
+        let occ = carrier_occluders(world, carrier, own_shape);
         let bases: Vec<BaseReach> = chassis.iter().map(|c| BaseReach::new(c.pose)).collect();
         let mut found: Vec<Spot> = Vec::new();
         for (pos, ring) in aim_positions(aim.point) {

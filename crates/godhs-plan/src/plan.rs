@@ -627,7 +627,6 @@ impl Planner {
         times.features += clock.elapsed();
         let clock = std::time::Instant::now();
         let region = region?;
-        let (bmin, bmax) = box_bounds(carrier);
         let sp = start.position();
         let ring = (cfg.chassis_min_m, cfg.chassis_max_m);
         let (window, from_start, mut chassis) = self.ring_chassis(world, carrier, start, ring);
@@ -648,13 +647,7 @@ impl Planner {
                 max_m: cfg.chassis_max_m,
             });
         }
-        let occluders = Occluders::near(
-            world.solids,
-            [bmin[0] - WINDOW_REACH_M, bmin[1] - WINDOW_REACH_M],
-            [bmax[0] + WINDOW_REACH_M, bmax[1] + WINDOW_REACH_M],
-            carrier.index,
-            own_shape,
-        );
+        let occluders = carrier_occluders(world, carrier, own_shape);
         let positions = camera_positions(carrier, region.feature, cfg.ring_step_m);
         let mut cands = self.ee_candidates(&positions, &region, &occluders, &chassis);
         times.candidates += clock.elapsed();
@@ -1173,6 +1166,23 @@ impl Planner {
             }
         }
     }
+}
+
+/// What can hide `carrier`'s points from a camera: the world's solids within
+/// [`WINDOW_REACH_M`] of its box (but its own), and its own shape `own_shape`.
+pub(crate) fn carrier_occluders(
+    world: World<'_>,
+    carrier: &CarrierModel,
+    own_shape: Vec<Solid>,
+) -> Occluders {
+    let (bmin, bmax) = box_bounds(carrier);
+    Occluders::near(
+        world.solids,
+        [bmin[0] - WINDOW_REACH_M, bmin[1] - WINDOW_REACH_M],
+        [bmax[0] + WINDOW_REACH_M, bmax[1] + WINDOW_REACH_M],
+        carrier.index,
+        own_shape,
+    )
 }
 
 /// Bounds of a carrier's box in the plane.

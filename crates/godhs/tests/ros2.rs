@@ -310,28 +310,23 @@ fn a_served_detector_that_misses_is_searched_with_its_model() {
         let seen = trace.matches("\"target_seen\":true").count();
         assert!(seen >= 2, "the find was seen again before it counted ({seen} views): {trace}");
     }
-    for (flag, needle) in [("blurry", "not a detector preset"), ("none,harsh", "one preset")] {
+    // Bad presets are refused (exit 2) before serving; the flag alone (no file) picks the
+    // served model, and the server says which.
+    for (flag, serve_s, code, needle) in [
+        ("blurry", "1", 2, "not a detector preset"),
+        ("none,harsh", "1", 2, "one preset"),
+        ("harsh", "0.5", 0, "detector harsh"),
+        ("none", "0.5", 0, "detector perfect"),
+    ] {
         let o = Command::new(bin())
-            .args(["sim", "ros2", "--serve-s", "1", "--noise", flag, "--scene"])
+            .args(["sim", "ros2", "--serve-s", serve_s, "--noise", flag, "--scene"])
             .arg(flat())
             .env("ROS_DOMAIN_ID", domain(13))
             .output()
             .unwrap();
         let err = String::from_utf8_lossy(&o.stderr);
-        assert_eq!(o.status.code(), Some(2), "{flag}: {err}");
+        assert_eq!(o.status.code(), Some(code), "{flag}: {err}");
         assert!(err.contains(needle), "{flag}: {err}");
-    }
-    // The flag alone (no file) picks the served model, and the server says which.
-    for (flag, says) in [("harsh", "detector harsh"), ("none", "detector perfect")] {
-        let o = Command::new(bin())
-            .args(["sim", "ros2", "--serve-s", "0.5", "--noise", flag, "--scene"])
-            .arg(flat())
-            .env("ROS_DOMAIN_ID", domain(13))
-            .output()
-            .unwrap();
-        let err = String::from_utf8_lossy(&o.stderr);
-        assert_eq!(o.status.code(), Some(0), "{flag}: {err}");
-        assert!(err.contains(says), "{flag}: {err}");
     }
 }
 
