@@ -73,6 +73,10 @@ pub struct Provenance {
     /// How unconfirmed detections are confirmed (absent: `again`).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub confirm_view: Option<String>,
+    /// The target size views must fit in their frame, metres (`--fit-target-m`; absent: 0, the
+    /// point alone).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub fit_target_m: Option<f64>,
 }
 
 /// JSON writes an infinite limit as `null`: read it back as infinite.
@@ -125,6 +129,7 @@ impl Provenance {
                 .then(|| cfg.objective.as_str().to_owned()),
             confirm_view: (cfg.confirm_view != godhs_search::ConfirmView::Again)
                 .then(|| cfg.confirm_view.as_str().to_owned()),
+            fit_target_m: (cfg.plan.view.fit_target_m > 0.0).then_some(cfg.plan.view.fit_target_m),
         }
     }
 }

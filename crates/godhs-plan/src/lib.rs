@@ -77,4 +77,5 @@ pub use order::{
 pub use plan::{
     reaches, CollisionCounts, Fallback, PathMetrics, PlanStats, PlannerError, Stop, View, World,
 };
-pub use view::{covers, EePose, Occluders, ViewConfig};
+pub use view::{check_fit_target_m, covers, EePose, Occluders, ViewConfig};
+pub use view::{FIT_TARGET_M, MAX_FIT_TARGET_M};

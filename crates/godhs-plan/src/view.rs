@@ -16,10 +16,16 @@
 //!    camera is at most [`ViewConfig::max_incidence_rad`] (a point seen edge-on shows nothing);
 //! 4. nothing occludes it: the segment from the camera stops 1 cm short of the point without
 //!    striking a solid of the scene near the carrier, or of the carrier's own shape (its shell
-//!    when open, its top slab for a table; see `godhs_robot::carrier_optical_shape`).
+//!    when open, its top slab for a table; see `godhs_robot::carrier_optical_shape`);
+//! 5. when [`ViewConfig::fit_target_m`] is above 0 (`--fit-target-m`, off by default), a target
+//!    standing on the point fits in the frame and range: every sample point of a box of that
+//!    edge resting on it, on its normal's side, is in the frustum (the samples the simulator's
+//!    camera counts; what hides them behind a solid is not asked, the point itself being in
+//!    sight). For a detector that misses what it sees only in part; one that sees a target from
+//!    any part of it needs only the point.
 
 use godhs_robot::CameraConfig;
-use godhs_robot::{camera_looking, in_frustum, CameraPose};
+use godhs_robot::{camera_looking, in_frustum, CameraPose, Target};
 use godhs_robot::{Owner, Solid};
 use godhs_scene::Point3;
 use nalgebra::{UnitQuaternion, Vector3};
@@ -96,12 +102,59 @@ pub struct ViewConfig {
     pub camera: CameraConfig,
     /// Largest angle between a point's normal and the direction to the camera, radians.
     pub max_incidence_rad: f64,
+    /// Edge of the box that must fit in the frame, resting on a point, for a view to cover the
+    /// point, metres; 0 (the default) asks only for the point. `--fit-target-m` sets it
+    /// ([`FIT_TARGET_M`] is the size measured on train); at most [`MAX_FIT_TARGET_M`].
+    pub fit_target_m: f64,
 }
 
 impl Default for ViewConfig {
     fn default() -> Self {
-        Self { camera: CameraConfig::default(), max_incidence_rad: 80f64.to_radians() }
+        Self {
+            camera: CameraConfig::default(),
+            max_incidence_rad: 80f64.to_radians(),
+            fit_target_m: 0.0,
+        }
     }
+}
+
+/// A [`ViewConfig::fit_target_m`] for a detector that misses what is partly out of view: 0.15 m,
+/// between the median middle (0.13 m) and largest (0.17 m) dimension of the 46 targets of the
+/// first 10 ProcTHOR **train** houses' episodes, not tuned. Most of what hides a target from the
+/// simulator's camera in those episodes is the frame and range (of the hidden share of the
+/// target's sightings, 0.130 of 0.168), and the set cover puts many covered points at the
+/// frame's edge, where a target is cut. Measured on the 100 train houses (500 episodes,
+/// `docs/experiments/noise.md`, eighth round): godhs-plus under `realistic` 96.6% -> 97.0%, OSR
+/// 26.29% -> 24.59%; GODHS 94.4% -> 95.8%, OSR 36.37% -> 30.43%; under `harsh` both gain success
+/// and OSR and false finds rise (godhs-plus 0.4% -> 1.6%). Not the default: on val it cost the
+/// sweep's time and added false finds (the same round).
+pub const FIT_TARGET_M: f64 = 0.15;
+
+/// Largest [`ViewConfig::fit_target_m`] accepted: 1 m, a bound on input (larger than the
+/// objects a search looks for), not a tuned value.
+pub const MAX_FIT_TARGET_M: f64 = 1.0;
+
+/// Checks a [`ViewConfig::fit_target_m`] given by a user: finite, in [0, [`MAX_FIT_TARGET_M`]].
+pub fn check_fit_target_m(m: f64) -> Result<f64, String> {
+    if m.is_finite() && (0.0..=MAX_FIT_TARGET_M).contains(&m) {
+        Ok(m)
+    } else {
+        Err(format!(
+            "{m} is not a target size in [0, {MAX_FIT_TARGET_M}] metres\n  fix: give the edge of the \
+             box a view must fit in its frame, for example {FIT_TARGET_M}, or 0 for the point alone"
+        ))
+    }
+}
+
+/// Whether a box of edge `edge_m` resting on `sp` (on its normal's side) lies wholly in the
+/// frame and range of `camera`.
+fn fits_in_frame(cfg: &CameraConfig, camera: &CameraPose, sp: &SurfacePoint, edge_m: f64) -> bool {
+    let h = edge_m / 2.0;
+    // Lifted 5 mm off the surface, as an item rests on it.
+    let lift = h + 0.005;
+    let c = [sp.p[0] + sp.n[0] * lift, sp.p[1] + sp.n[1] * lift, sp.p[2] + sp.n[2] * lift];
+    let target = Target { center: Point3::new(c[0], c[1], c[2]), half: [h, h, h], yaw_rad: 0.0 };
+    target.samples().into_iter().all(|q| in_frustum(cfg, camera, q).is_some())
 }
 
 /// The solids that can hide a carrier's points: the scene's solids near it (walls, other
@@ -201,6 +254,9 @@ pub fn covers(
     if cos < cfg.max_incidence_rad.cos() {
         return false;
     }
+    if cfg.fit_target_m > 0.0 && !fits_in_frame(&cfg.camera, camera, sp, cfg.fit_target_m) {
+        return false;
+    }
     occluders.clear(eye, p, 0.01)
 }
 
@@ -239,5 +295,30 @@ mod tests {
         assert!(!covers(&cfg, &cam, e.position(), &side, &occ));
         let inside = SurfacePoint { p: [1.0, 0.55, 1.0], n: [-1.0, 0.0, 0.0] };
         assert!(covers(&cfg, &cam, e.position(), &inside, &occ));
+    }
+
+    #[test]
+    fn with_a_target_to_fit_a_point_at_the_frames_edge_is_not_covered() {
+        let fit = ViewConfig { fit_target_m: FIT_TARGET_M, ..ViewConfig::default() };
+        // Looking down at a table top 0.6 m below the camera.
+        let e = EePose::looking_at([0.0, 0.0, 1.4], [0.0, 0.0, 0.8]);
+        let cam = e.camera();
+        let occ = Occluders::default();
+        let up = [0.0, 0.0, 1.0];
+        let middle = SurfacePoint { p: [0.0, 0.0, 0.8], n: up };
+        assert!(covers(&fit, &cam, e.position(), &middle, &occ));
+        // Inside the frame, but a box of 0.15 m standing on it sticks out of it: covered for
+        // the point alone, not with the fit. (The frame spans 0.6 tan 30 = 0.35 m one way and
+        // 0.6 tan 16.9 = 0.18 m the other from the middle; the box's top is nearer still.)
+        let plain = ViewConfig::default();
+        let edge = [[0.33, 0.0, 0.8], [0.0, 0.33, 0.8], [-0.33, 0.0, 0.8], [0.0, -0.33, 0.8]]
+            .into_iter()
+            .map(|p| SurfacePoint { p, n: up })
+            .find(|sp| covers(&plain, &cam, e.position(), sp, &occ));
+        let edge = edge.expect("a point near the frame's long edge is in view");
+        assert!(!covers(&fit, &cam, e.position(), &edge, &occ));
+        // A box too large for the frame at that distance is never covered, even in the middle.
+        let huge = ViewConfig { fit_target_m: 0.5, ..ViewConfig::default() };
+        assert!(!covers(&huge, &cam, e.position(), &middle, &occ));
     }
 }

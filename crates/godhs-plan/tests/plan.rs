@@ -10,6 +10,7 @@ use godhs_plan::EePose;
 use godhs_plan::FeatureError;
 use godhs_plan::{execute, SensedWorld};
 use godhs_plan::{ChOrder, EeOrder, PlanConfig, PlanError, Planner, PoseMap};
+use godhs_plan::{ViewConfig, FIT_TARGET_M, MAX_FIT_TARGET_M};
 use godhs_robot::DetectionKind;
 use godhs_robot::{arm_base_in_world, camera_from_hand};
 use godhs_scene::{scene_from_str, Feature, Scene};
@@ -78,6 +79,30 @@ fn an_open_table_top_is_covered_by_views_the_arm_reaches() {
             assert!(cam.rotation.angle_to(&want.rotation) <= 1e-2);
             assert!(s.sim.panda().within_limits(&v.joints));
         }
+    }
+}
+
+#[test]
+fn views_that_must_fit_a_target_are_more_and_a_target_too_big_for_any_frame_is_seen_nowhere() {
+    let views = |m: &PoseMap| m.stops.iter().map(|s| s.views.len()).sum::<usize>();
+    let fitting = |fit_target_m: f64| {
+        let mut s = setup(room((1.0, 1.0), TABLE, ""));
+        let view = ViewConfig { fit_target_m, ..ViewConfig::default() };
+        s.planner =
+            Planner::new(&s.sim.config().spec(), PlanConfig { view, ..PlanConfig::default() })
+                .unwrap();
+        plan(&mut s, "table", Feature::Top)
+    };
+    let plain = fitting(0.0).unwrap();
+    let fit = fitting(FIT_TARGET_M).unwrap();
+    // Points at a frame's edge no longer count: the cover needs more views, and still meets
+    // its target on an open table top.
+    assert!(fit.coverage_met, "coverage {}", fit.coverage);
+    assert!(views(&fit) > views(&plain), "{} views against {}", views(&fit), views(&plain));
+    // A 1 m box fits in no frame from where the arm holds the camera: nothing is covered.
+    match fitting(MAX_FIT_TARGET_M) {
+        Ok(m) => assert_eq!((m.covered, views(&m)), (0, 0), "{m:?}"),
+        Err(e) => assert!(matches!(e, PlanError::NothingReachable { .. }), "{e:?}"),
     }
 }
 

@@ -59,6 +59,12 @@ pub(crate) struct SearchBenchArgs {
     /// once more, the default) or aimed (one view aimed at it from another pose).
     #[arg(long, default_value = "again", value_name = "VIEW")]
     pub confirm_view: String,
+    /// Views must fit a target of this size (metres, the edge of a box standing on a covered
+    /// point) in the frame, not only the point: for a detector that misses what is partly out
+    /// of view. 0 (the default) asks for the point alone; 0.15 is the size measured on train
+    /// (docs/noise.md).
+    #[arg(long, default_value_t = 0.0, value_name = "METRES")]
+    pub fit_target_m: f64,
     /// The run seed (exploration noise, target choice, the Random strategy).
     #[arg(long, default_value_t = 0)]
     pub seed: u64,
@@ -256,6 +262,8 @@ pub(crate) fn run_bench(a: &SearchBenchArgs) -> Result<ExitCode> {
         .map_err(|e| input(format!("--objective: {e}")))?;
     let confirm_view = godhs_search::ConfirmView::parse(&a.confirm_view)
         .map_err(|e| input(format!("--confirm-view: {e}")))?;
+    let fit_target_m = godhs_plan::check_fit_target_m(a.fit_target_m)
+        .map_err(|e| input(format!("--fit-target-m: {e}")))?;
     let noise = a.reasoner.detectors(a.noise.as_deref())?;
     let (reasoner, spec, reasoning_s) = a.reasoner.build(None)?;
     let cache = if matches!(spec, ReasonerSpec::Replay(_)) { "replay" } else { "off" };
@@ -269,7 +277,7 @@ pub(crate) fn run_bench(a: &SearchBenchArgs) -> Result<ExitCode> {
         // Only the first call in a process sets the global pool; later calls keep it.
         let _ = rayon::ThreadPoolBuilder::new().num_threads(n).build_global();
     }
-    let base = SearchConfig {
+    let mut base = SearchConfig {
         reasoning_s_per_call: reasoning_s,
         max_wall_s: Some(a.episode_timeout_s),
         dynamic: !a.no_dynamic,
@@ -279,6 +287,7 @@ pub(crate) fn run_bench(a: &SearchBenchArgs) -> Result<ExitCode> {
         confirm_view,
         ..SearchConfig::default()
     };
+    base.plan.view.fit_target_m = fit_target_m;
     let opts = RunOptions {
         strategies: strategies.clone(),
         targets_per_house: a.targets_per_house,

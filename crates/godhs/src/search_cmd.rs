@@ -65,6 +65,12 @@ pub(crate) struct SearchArgs {
     /// once more, the default) or aimed (one view aimed at it from another pose).
     #[arg(long, default_value = "again", value_name = "VIEW")]
     pub confirm_view: String,
+    /// Views must fit a target of this size (metres, the edge of a box standing on a covered
+    /// point) in the frame, not only the point: for a detector that misses what is partly out
+    /// of view. 0 (the default) asks for the point alone; 0.15 is the size measured on train
+    /// (docs/noise.md).
+    #[arg(long, default_value_t = 0.0, value_name = "METRES")]
+    pub fit_target_m: f64,
     /// Budget of simulated search time, seconds.
     #[arg(long, default_value_t = 7200.0)]
     pub max_time_s: f64,
@@ -167,6 +173,8 @@ pub(crate) fn run(a: &SearchArgs) -> Result<ExitCode> {
         .map_err(|e| input(format!("--objective: {e}")))?;
     let confirm_view = godhs_search::ConfirmView::parse(&a.confirm_view)
         .map_err(|e| input(format!("--confirm-view: {e}")))?;
+    let fit_target_m = godhs_plan::check_fit_target_m(a.fit_target_m)
+        .map_err(|e| input(format!("--fit-target-m: {e}")))?;
     if a.noise.as_deref().is_some_and(|n| n.contains(',')) {
         return Err(input(
             "--noise: a search runs under one preset\n  fix: name one of none, realistic, harsh (a sweep is `godhs bench search --noise none,realistic,harsh`)".into(),
@@ -210,7 +218,7 @@ pub(crate) fn run(a: &SearchArgs) -> Result<ExitCode> {
         }
         None => None,
     };
-    let cfg = SearchConfig {
+    let mut cfg = SearchConfig {
         strategy,
         seed: a.seed,
         dynamic: !a.no_dynamic,
@@ -223,6 +231,7 @@ pub(crate) fn run(a: &SearchArgs) -> Result<ExitCode> {
         confirm_view,
         ..SearchConfig::default()
     };
+    cfg.plan.view.fit_target_m = fit_target_m;
     let start_error = |e: &dyn std::fmt::Display| {
         input(format!(
             "{}: {e}\n  fix: move the scene's robot_start onto free floor",

@@ -356,6 +356,22 @@ fn search_charges_reasoning_time_by_default_and_as_told() {
 }
 
 #[test]
+fn views_that_fit_a_target_take_more_views_and_find_the_orange_too() {
+    let search = |extra: &[&str]| {
+        let mut all = vec!["search", "--scene", "examples/flat.json", "--target", "orange"];
+        all.extend(extra);
+        all.push("--json");
+        let o = godhs(&all);
+        assert!(o.status.success(), "{all:?}: {}", stderr(&o));
+        let v: serde_json::Value = serde_json::from_str(&stdout(&o)).unwrap();
+        assert_eq!(v["outcome"]["outcome"], "found", "{all:?}: {}", v["outcome"]);
+        v["metrics"]["views"].as_u64().unwrap()
+    };
+    let (point, fit) = (search(&[]), search(&["--fit-target-m", "0.15"]));
+    assert!(fit > point, "{fit} views with the fit, {point} without");
+}
+
+#[test]
 fn search_rejects_bad_input_with_exit_2() {
     for (args, needle) in [
         (vec!["--target", "orange", "--strategy", "bogus"], "unknown strategy"),
@@ -369,6 +385,9 @@ fn search_rejects_bad_input_with_exit_2() {
         (vec!["--target", "orange", "--noise", "none,harsh"], "one preset"),
         (vec!["--target", "orange", "--objective", "fast"], "--objective"),
         (vec!["--target", "orange", "--confirm-view", "twice"], "use again or aimed"),
+        (vec!["--target", "orange", "--fit-target-m=-0.1"], "--fit-target-m: -0.1 is not"),
+        (vec!["--target", "orange", "--fit-target-m", "2"], "in [0, 1] metres"),
+        (vec!["--target", "orange", "--fit-target-m", "NaN"], "--fit-target-m"),
     ] {
         let mut all = vec!["search", "--scene", "examples/flat.json"];
         all.extend(args);
