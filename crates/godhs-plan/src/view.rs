@@ -152,8 +152,8 @@ fn fits_in_frame(cfg: &CameraConfig, camera: &CameraPose, sp: &SurfacePoint, edg
     let h = edge_m / 2.0;
     // Lifted 5 mm off the surface, as an item rests on it.
     let lift = h + 0.005;
-    let c = [sp.p[0] + sp.n[0] * lift, sp.p[1] + sp.n[1] * lift, sp.p[2] + sp.n[2] * lift];
-    let target = Target { center: Point3::new(c[0], c[1], c[2]), half: [h, h, h], yaw_rad: 0.0 };
+    let at = |k: usize| sp.p[k] + sp.n[k] * lift;
+    let target = Target { center: Point3::new(at(0), at(1), at(2)), half: [h, h, h], yaw_rad: 0.0 };
     target.samples().into_iter().all(|q| in_frustum(cfg, camera, q).is_some())
 }
 

@@ -52,19 +52,8 @@ pub(crate) struct SearchBenchArgs {
     /// Default: the config file's `detector.preset`, else `none`.
     #[arg(long, value_name = "PRESETS")]
     pub noise: Option<String>,
-    /// What godhs-plus minimises: time (the default) or units (the OSR).
-    #[arg(long, default_value = "time", value_name = "OBJECTIVE")]
-    pub objective: String,
-    /// How a detection no other view of its look saw is confirmed: again (the unit's views
-    /// once more, the default) or aimed (one view aimed at it from another pose).
-    #[arg(long, default_value = "again", value_name = "VIEW")]
-    pub confirm_view: String,
-    /// Views must fit a target of this size (metres, the edge of a box standing on a covered
-    /// point) in the frame, not only the point: for a detector that misses what is partly out
-    /// of view. 0 (the default) asks for the point alone; 0.15 is the size measured on train
-    /// (docs/noise.md).
-    #[arg(long, default_value_t = 0.0, value_name = "METRES")]
-    pub fit_target_m: f64,
+    #[command(flatten)]
+    pub options: crate::search_cmd::SearchOptionArgs,
     /// The run seed (exploration noise, target choice, the Random strategy).
     #[arg(long, default_value_t = 0)]
     pub seed: u64,
@@ -258,12 +247,7 @@ pub(crate) fn run_bench(a: &SearchBenchArgs) -> Result<ExitCode> {
         })?;
         let _ = std::fs::remove_file(&probe);
     }
-    let objective = godhs_search::Objective::parse(&a.objective)
-        .map_err(|e| input(format!("--objective: {e}")))?;
-    let confirm_view = godhs_search::ConfirmView::parse(&a.confirm_view)
-        .map_err(|e| input(format!("--confirm-view: {e}")))?;
-    let fit_target_m = godhs_plan::check_fit_target_m(a.fit_target_m)
-        .map_err(|e| input(format!("--fit-target-m: {e}")))?;
+    let options = a.options.parse()?;
     let noise = a.reasoner.detectors(a.noise.as_deref())?;
     let (reasoner, spec, reasoning_s) = a.reasoner.build(None)?;
     let cache = if matches!(spec, ReasonerSpec::Replay(_)) { "replay" } else { "off" };
@@ -283,11 +267,9 @@ pub(crate) fn run_bench(a: &SearchBenchArgs) -> Result<ExitCode> {
         dynamic: !a.no_dynamic,
         leftovers: !a.no_leftovers,
         verify_finds: !targets_kind.is_label(),
-        objective,
-        confirm_view,
         ..SearchConfig::default()
     };
-    base.plan.view.fit_target_m = fit_target_m;
+    options.apply(&mut base);
     let opts = RunOptions {
         strategies: strategies.clone(),
         targets_per_house: a.targets_per_house,

@@ -58,19 +58,8 @@ pub(crate) struct SearchArgs {
     /// `[detector]` keys apply over the preset.
     #[arg(long, value_name = "PRESET")]
     pub noise: Option<String>,
-    /// What godhs-plus minimises: time (search time, the default) or units (the OSR).
-    #[arg(long, default_value = "time", value_name = "OBJECTIVE")]
-    pub objective: String,
-    /// How a detection no other view of its look saw is confirmed: again (the unit's views
-    /// once more, the default) or aimed (one view aimed at it from another pose).
-    #[arg(long, default_value = "again", value_name = "VIEW")]
-    pub confirm_view: String,
-    /// Views must fit a target of this size (metres, the edge of a box standing on a covered
-    /// point) in the frame, not only the point: for a detector that misses what is partly out
-    /// of view. 0 (the default) asks for the point alone; 0.15 is the size measured on train
-    /// (docs/noise.md).
-    #[arg(long, default_value_t = 0.0, value_name = "METRES")]
-    pub fit_target_m: f64,
+    #[command(flatten)]
+    pub options: SearchOptionArgs,
     /// Budget of simulated search time, seconds.
     #[arg(long, default_value_t = 7200.0)]
     pub max_time_s: f64,
@@ -159,6 +148,55 @@ fn goals_of(a: &SearchArgs, reasoner: &dyn Reasoner) -> Result<(Vec<Target>, Opt
     Ok((ordered, Some(said)))
 }
 
+/// The search's options shared by `godhs search` and `godhs bench search`.
+#[derive(Debug, Args)]
+pub(crate) struct SearchOptionArgs {
+    /// What godhs-plus minimises: time (search time, the default) or units (the OSR).
+    #[arg(long, default_value = "time", value_name = "OBJECTIVE")]
+    pub objective: String,
+    /// How a detection no other view of its look saw is confirmed: again (the unit's views
+    /// once more, the default) or aimed (one view aimed at it from another pose).
+    #[arg(long, default_value = "again", value_name = "VIEW")]
+    pub confirm_view: String,
+    /// Views must fit a target of this size (metres, the edge of a box standing on a covered
+    /// point) in the frame, not only the point: for a detector that misses what is partly out
+    /// of view. 0 (the default) asks for the point alone; 0.15 is the size measured on train
+    /// (docs/noise.md).
+    #[arg(long, default_value_t = 0.0, value_name = "METRES")]
+    pub fit_target_m: f64,
+}
+
+impl SearchOptionArgs {
+    /// These options checked, a bad value refused by its flag (before the command does anything).
+    pub(crate) fn parse(&self) -> Result<SearchOptions> {
+        Ok(SearchOptions {
+            objective: godhs_search::Objective::parse(&self.objective)
+                .map_err(|e| input(format!("--objective: {e}")))?,
+            confirm_view: godhs_search::ConfirmView::parse(&self.confirm_view)
+                .map_err(|e| input(format!("--confirm-view: {e}")))?,
+            fit_target_m: godhs_plan::check_fit_target_m(self.fit_target_m)
+                .map_err(|e| input(format!("--fit-target-m: {e}")))?,
+        })
+    }
+}
+
+/// [`SearchOptionArgs`] checked.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct SearchOptions {
+    objective: godhs_search::Objective,
+    confirm_view: godhs_search::ConfirmView,
+    fit_target_m: f64,
+}
+
+impl SearchOptions {
+    /// Sets these options in `cfg`.
+    pub(crate) fn apply(self, cfg: &mut SearchConfig) {
+        cfg.objective = self.objective;
+        cfg.confirm_view = self.confirm_view;
+        cfg.plan.view.fit_target_m = self.fit_target_m;
+    }
+}
+
 pub(crate) fn run(a: &SearchArgs) -> Result<ExitCode> {
     let strategy = Strategy::parse(&a.strategy).map_err(|e| input(format!("--strategy: {e}")))?;
     if a.target.as_deref().is_some_and(|t| t.trim().is_empty()) {
@@ -169,12 +207,7 @@ pub(crate) fn run(a: &SearchArgs) -> Result<ExitCode> {
     if a.max_time_s.is_nan() || a.max_time_s <= 0.0 {
         return Err(input("--max-time-s must be positive".into()));
     }
-    let objective = godhs_search::Objective::parse(&a.objective)
-        .map_err(|e| input(format!("--objective: {e}")))?;
-    let confirm_view = godhs_search::ConfirmView::parse(&a.confirm_view)
-        .map_err(|e| input(format!("--confirm-view: {e}")))?;
-    let fit_target_m = godhs_plan::check_fit_target_m(a.fit_target_m)
-        .map_err(|e| input(format!("--fit-target-m: {e}")))?;
+    let options = a.options.parse()?;
     if a.noise.as_deref().is_some_and(|n| n.contains(',')) {
         return Err(input(
             "--noise: a search runs under one preset\n  fix: name one of none, realistic, harsh (a sweep is `godhs bench search --noise none,realistic,harsh`)".into(),
@@ -227,11 +260,9 @@ pub(crate) fn run(a: &SearchArgs) -> Result<ExitCode> {
         max_time_s: a.max_time_s,
         max_reasoner_calls: a.max_calls,
         verify_finds: a.request.is_some(),
-        objective,
-        confirm_view,
         ..SearchConfig::default()
     };
-    cfg.plan.view.fit_target_m = fit_target_m;
+    options.apply(&mut cfg);
     let start_error = |e: &dyn std::fmt::Display| {
         input(format!(
             "{}: {e}\n  fix: move the scene's robot_start onto free floor",
