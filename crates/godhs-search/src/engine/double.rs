@@ -61,6 +61,9 @@ pub(super) struct Faults {
     /// The sensed map holds a wall of one cell across the room at this x, from y = 0 to this
     /// y (a doorway its inflation closed, say); the base drives past it all the same.
     pub(super) sensed_wall: Option<(f64, f64)>,
+    /// `(n, m)`: [`Faults::ghost`] is a real lemon: reported as an orange in the last `m` of each
+    /// `n` views in a row, else as a lemon (an object the detector confuses now and then).
+    pub(super) confuse: Option<(usize, usize)>,
 }
 
 /// One 6 m x 4 m room, walls all round, seen whole.
@@ -86,6 +89,8 @@ pub(super) struct Double {
     in_frame: usize,
     /// Views so far with a flickering false detection (for [`Faults::flicker`]).
     flickers: usize,
+    /// Views so far with the ghost (for [`Faults::confuse`]).
+    ghost_views: usize,
     faults: Faults,
 }
 
@@ -176,6 +181,7 @@ impl Double {
             scans: 0,
             in_frame: 0,
             flickers: 0,
+            ghost_views: 0,
             faults,
         }
     }
@@ -330,9 +336,14 @@ impl Robot for Double {
             })
         });
         if let Some(p) = ghost {
+            let label = match self.faults.confuse {
+                Some((n, m)) if self.ghost_views % n.max(1) + m < n => "lemon",
+                _ => "orange",
+            };
+            self.ghost_views += 1;
             out.push(Detection {
                 kind: DetectionKind::Item,
-                label: "orange".into(),
+                label: label.into(),
                 position: p,
                 distance_m: 1.0,
                 track: None,
@@ -858,6 +869,43 @@ mod tests {
                 assert!(r.trace.iter().any(|e| matches!(e, Event::Unconfirmed { .. })));
             }
         }
+    }
+
+    #[test]
+    fn a_confused_object_outvoted_by_its_own_label_is_never_a_find() {
+        // A lemon on the table, reported in every view: as a lemon in the first ten of each
+        // twelve views in a row, as an orange (a label the detector takes a lemon for) in the
+        // last two.
+        // Each two orange reports lie within the confirmation radius, but the lemon's reports
+        // there outweigh them (vote.rs), so no pair confirms: the search goes on to the orange
+        // in the cabinet.
+        let lemon = Some([3.0, 2.3, 0.8]);
+        for s in [Strategy::Godhs, Strategy::GodhsPlus] {
+            let faults = Faults {
+                detector: noisy(),
+                ghost: lemon,
+                confuse: Some((12, 2)),
+                ..Faults::default()
+            };
+            let r = search(faults, s, "orange");
+            assert!(
+                matches!(&r.outcome, Outcome::Found { carrier, .. } if carrier == "cabinet"),
+                "{s:?}: {:?}",
+                r.outcome
+            );
+            let held = |e: &Event| match e {
+                Event::Unconfirmed { .. } => true,
+                Event::Skip { reason, .. } => reason.contains("taken for a confusion"),
+                _ => false,
+            };
+            assert!(r.trace.iter().any(held), "{s:?}: no report of the lemon was held back");
+        }
+        // Reported as an orange in three views of four, it is an orange there as far as the
+        // reports tell: a pair confirms, a false find (the vote is no blanket veto).
+        let faults =
+            Faults { detector: noisy(), ghost: lemon, confuse: Some((4, 3)), ..Faults::default() };
+        let r = search(faults, Strategy::Godhs, "orange");
+        assert!(matches!(r.outcome, Outcome::FalseFind { .. }), "{:?}", r.outcome);
     }
 
     #[test]

@@ -89,6 +89,7 @@ mod queries;
 mod random;
 mod strategy;
 mod tally;
+mod vote;
 use crate::metrics::{Metrics, Outcome};
 use crate::trace::{r6, DecisionRecord, Event};
 use godhs_reason::Target;
@@ -273,6 +274,8 @@ pub(crate) struct Engine<'a> {
     /// only the last look's, so that detections scattered at random over many looks do not
     /// pair up by chance). Kept with their view as [`EARLIER_LOOK`].
     sightings: BTreeMap<(String, Feature), Vec<Candidate>>,
+    /// Every item report of the search's views, as votes on what each spot shows ([`vote`]).
+    votes: vote::Votes,
     /// Each unit's plan of its first look (arm obstacles, pose map, ordered stops), for looking
     /// again (kept only when the detector can miss).
     plans: BTreeMap<(String, Feature), Arc<UnitPlan>>,
@@ -385,6 +388,7 @@ pub(crate) fn run<'a>(
         unit_looks: BTreeMap::new(),
         unconfirmed: BTreeSet::new(),
         sightings: BTreeMap::new(),
+        votes: vote::Votes::default(),
         plans: BTreeMap::new(),
     };
     e.found_at = vec![None; e.goals.len()];
@@ -911,6 +915,14 @@ impl Engine<'_> {
             .cloned()
             .collect();
         let earlier = candidates.len();
+        let mut votes = std::mem::take(&mut self.votes);
+        let goals = self.goals.clone();
+        let confusion = vote::Confusion {
+            probability: self.robot.spec().detector.confusion_probability,
+            similar: &godhs_reason::similar_labels,
+        };
+        let hidden = crate::plus::hidden_share(feature);
+        let detector_model = self.robot.spec().detector;
         let mut confirmed: BTreeSet<usize> = BTreeSet::new();
         let looking = Instant::now();
         let mut result = None;
@@ -968,6 +980,20 @@ impl Engine<'_> {
                             ok
                         })
                         .collect();
+                    // Every item report votes on what its spot shows (where finds are confirmed).
+                    votes.next_view();
+                    let eye = all_stops
+                        .get(at.0)
+                        .and_then(|s| s.views.get(at.1))
+                        .map(|v| v.ee.position());
+                    for d in dets.iter().filter(|d| confirm && d.kind == DetectionKind::Item) {
+                        // The detector model's miss of this view for an item where it reported one.
+                        let miss = eye.map_or(0.5, |e| {
+                            let incidence = godhs_robot::incidence_to_horizontal(e, d.position);
+                            detector_model.miss(dist3(e, d.position), incidence, hidden)
+                        });
+                        votes.push(&d.label, d.position, miss);
+                    }
                     // Every pending goal's first match in the view.
                     let hits: Vec<(usize, Sighting)> = pending
                         .iter()
@@ -995,18 +1021,24 @@ impl Engine<'_> {
                         if confirmed.contains(g) {
                             continue;
                         }
+                        // ... and where the target's label is the one reported most there.
+                        let mid = |c: &Candidate| {
+                            [
+                                (c.2[0] + pos[0]) / 2.0,
+                                (c.2[1] + pos[1]) / 2.0,
+                                (c.2[2] + pos[2]) / 2.0,
+                            ]
+                        };
                         let again = candidates.iter().find(|c| {
-                            c.0 == *g && dist3(c.2, *pos) <= radius && (c.3 != at || c.4 < pass)
+                            c.0 == *g
+                                && dist3(c.2, *pos) <= radius
+                                && (c.3 != at || c.4 < pass)
+                                && votes.leads(&goals[*g], mid(c), radius, true, &confusion)
                         });
                         match again {
                             Some(c) => {
                                 confirmed.insert(*g);
-                                let mid = [
-                                    (c.2[0] + pos[0]) / 2.0,
-                                    (c.2[1] + pos[1]) / 2.0,
-                                    (c.2[2] + pos[2]) / 2.0,
-                                ];
-                                finds.push((*g, (label.clone(), mid)));
+                                finds.push((*g, (label.clone(), mid(c))));
                             }
                             None => candidates.push((*g, label.clone(), *pos, at, pass)),
                         }
@@ -1129,10 +1161,13 @@ impl Engine<'_> {
         // Detections never seen again: said, and the search goes on (the unit is looked at
         // again first: it showed something).
         let mut said: BTreeSet<usize> = BTreeSet::new();
+        let mut outvoted_said: BTreeSet<usize> = BTreeSet::new();
         self.unconfirmed.remove(&unit);
+        // A sighting another label outvotes at its spot is taken for a confusion: not kept.
+        let outvoted = |c: &Candidate| !votes.leads(&goals[c.0], c.2, radius, false, &confusion);
         let kept: Vec<Candidate> = candidates[earlier..]
             .iter()
-            .filter(|c| !confirmed.contains(&c.0) && self.finds[c.0].is_none())
+            .filter(|c| !confirmed.contains(&c.0) && self.finds[c.0].is_none() && !outvoted(c))
             .map(|c| (c.0, c.1.clone(), c.2, EARLIER_LOOK, 0))
             .collect();
         if kept.is_empty() {
@@ -1140,8 +1175,27 @@ impl Engine<'_> {
         } else {
             self.sightings.insert(unit.clone(), kept);
         }
-        for (g, label, pos, ..) in &candidates[earlier..] {
-            if confirmed.contains(g) || self.finds[*g].is_some() || !said.insert(*g) {
+        for c in &candidates[earlier..] {
+            let (g, label, pos) = (&c.0, &c.1, &c.2);
+            if confirmed.contains(g) || self.finds[*g].is_some() {
+                continue;
+            }
+            if outvoted(c) {
+                if !outvoted_said.insert(*g) {
+                    continue;
+                }
+                self.push(Event::Skip {
+                    t_s: now,
+                    carrier: track.to_owned(),
+                    feature: feature.to_string(),
+                    reason: format!(
+                        "a report of {label} at ({:.2}, {:.2}, {:.2}) taken for a confusion: another label was reported more often there",
+                        pos[0], pos[1], pos[2]
+                    ),
+                });
+                continue;
+            }
+            if !said.insert(*g) {
                 continue;
             }
             if *g == current {
@@ -1156,6 +1210,7 @@ impl Engine<'_> {
                 feature: feature.to_string(),
             });
         }
+        self.votes = votes;
         if let Some(f) = self.finds[current].clone() {
             self.found = Some(f);
         }
