@@ -922,7 +922,7 @@ impl Engine<'_> {
             similar: &godhs_reason::similar_labels,
         };
         let hidden = crate::plus::hidden_share(feature);
-        let detector_model = self.robot.spec().detector;
+        let detector = self.robot.spec().detector;
         let mut confirmed: BTreeSet<usize> = BTreeSet::new();
         let looking = Instant::now();
         let mut result = None;
@@ -990,7 +990,7 @@ impl Engine<'_> {
                         // The detector model's miss of this view for an item where it reported one.
                         let miss = eye.map_or(0.5, |e| {
                             let incidence = godhs_robot::incidence_to_horizontal(e, d.position);
-                            detector_model.miss(dist3(e, d.position), incidence, hidden)
+                            detector.miss(dist3(e, d.position), incidence, hidden)
                         });
                         votes.push(&d.label, d.position, miss);
                     }
@@ -1087,14 +1087,13 @@ impl Engine<'_> {
         // model's part, with the share of a target expected hidden from a view of the feature
         // kind; the planned views' gaps are the belief's `miss_probability`).
         let spot = feature_point(&model, feature);
-        let detector = self.robot.spec().detector;
         let (mut weighted, mut covers) = (0.0, 0usize);
         for ((si, vi), ..) in &seen {
             let Some(v) = stops.get(*si).and_then(|s| s.views.get(*vi)) else { continue };
             let eye = v.ee.position();
             let d = dist3(eye, spot);
             let incidence = godhs_robot::incidence_to_horizontal(eye, spot);
-            let m = detector.miss(d, incidence, crate::plus::hidden_share(feature));
+            let m = detector.miss(d, incidence, hidden);
             weighted += m * v.covers as f64;
             covers += v.covers;
         }
@@ -1430,6 +1429,6 @@ fn route_points(trail: &[Point2]) -> Vec<[f64; 2]> {
     out
 }
 
-fn dist3(a: [f64; 3], b: [f64; 3]) -> f64 {
+pub(super) fn dist3(a: [f64; 3], b: [f64; 3]) -> f64 {
     ((a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2) + (a[2] - b[2]).powi(2)).sqrt()
 }

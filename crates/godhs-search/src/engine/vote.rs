@@ -36,6 +36,8 @@ use std::collections::BTreeSet;
 
 use godhs_reason::Target;
 
+use super::dist3;
+
 /// One item report: canonical label, position, the view's number, and the detector model's miss
 /// probability of that view for an item at the position.
 #[derive(Debug, Clone)]
@@ -59,11 +61,6 @@ pub(super) struct Votes {
 pub(super) struct Confusion<'a> {
     pub(super) probability: f64,
     pub(super) similar: &'a dyn Fn(&str) -> Vec<String>,
-}
-
-/// Euclidean distance of two points.
-fn dist(a: [f64; 3], b: [f64; 3]) -> f64 {
-    ((a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2) + (a[2] - b[2]).powi(2)).sqrt()
 }
 
 /// A view's miss probability kept away from 0 and 1, so that its logarithms are finite.
@@ -108,7 +105,7 @@ impl Votes {
         let mut own: Vec<(usize, f64)> = Vec::new();
         let mut others: Vec<(&str, Vec<(usize, f64)>)> = Vec::new();
         for r in &self.reports {
-            if dist(r.position, spot) > radius {
+            if dist3(r.position, spot) > radius {
                 continue;
             }
             let views = if goal.matches(&r.label) {
