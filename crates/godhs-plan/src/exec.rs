@@ -251,13 +251,22 @@ type Joints = [f64; 7];
 /// dropped; the arm goes back home from a stop straight when that is clear, else by the way it
 /// came (each leg already checked). Without one, motions are sent as planned (for robots that
 /// check them themselves, and to measure what checking costs).
+///
+/// The robot has the last word: a motion it refuses ([`ActionError::Collision`], its own check
+/// against the world as it is, which the sensed map may place a centimetre off) leaves the arm
+/// where it was, and is taken as a blocked motion: the detour through home, else the view
+/// dropped; going home, the way it came. When an execution fails (a stop out of reach, a
+/// carrier that will not open, the robot's error), the arm is brought home by the way it came
+/// and the carrier closed before the error is returned, so that the base never drives on with
+/// the arm out; where even that is refused, the arm stands where the error left it (see
+/// [`ExecError`]) and the caller must not drive.
 pub fn execute<R: Robot + ?Sized>(
     robot: &mut R,
     carrier: &CarrierModel,
     feature: Feature,
     stops: &[Stop],
     guard: Option<ArmGuard<'_>>,
-    mut stop_when: impl FnMut(&[Detection], f64, (usize, usize)) -> bool,
+    stop_when: impl FnMut(&[Detection], f64, (usize, usize)) -> bool,
 ) -> Result<Execution, ExecError> {
     let t0 = robot.time_s();
     let b0 = robot.base_path_m();
@@ -266,19 +275,56 @@ pub fn execute<R: Robot + ?Sized>(
     if needs_open && !stops.iter().any(|s| s.base.position().distance(front) <= OPEN_REACH_M) {
         return Err(ExecError::CannotOpen(carrier.id.clone()));
     }
-    let (mut views, mut detours, mut dropped) = (0, 0, 0);
-    let mut opened = false;
-    // The configurations the arm went through since it left home at this stop.
-    let mut way: Vec<Joints> = Vec::new();
-    let done = |robot: &R, views, stopped_early, detours, dropped| Execution {
-        views,
+    let mut run = Run {
+        way: Vec::new(),
+        opened: false,
+        base: robot.pose(),
+        views: 0,
+        detours: 0,
+        dropped: 0,
+    };
+    let body = run_stops(robot, carrier, stops, guard, stop_when, needs_open, front, &mut run);
+    // The arm home and the carrier closed, whether the views ran to the end or not.
+    let ended = finish(robot, guard, run.base, &mut run.way, run.opened.then_some(carrier));
+    let stopped_early = body?;
+    ended?;
+    Ok(Execution {
+        views: run.views,
         stopped_early,
         time_s: robot.time_s() - t0,
         base_m: robot.base_path_m() - b0,
-        detours,
-        views_dropped: dropped,
-    };
-    let mut base = robot.pose();
+        detours: run.detours,
+        views_dropped: run.dropped,
+    })
+}
+
+/// What an execution has done so far.
+#[derive(Debug)]
+struct Run {
+    /// The configurations the arm went through since it left home at this stop.
+    way: Vec<Joints>,
+    /// Whether the carrier was opened.
+    opened: bool,
+    /// Where the base stands.
+    base: Pose2,
+    views: usize,
+    detours: usize,
+    dropped: usize,
+}
+
+/// The stops of [`execute`], up to the end or the stop condition (whether it held); the arm is
+/// left where the last view had it, for [`finish`].
+#[allow(clippy::too_many_arguments)]
+fn run_stops<R: Robot + ?Sized>(
+    robot: &mut R,
+    carrier: &CarrierModel,
+    stops: &[Stop],
+    guard: Option<ArmGuard<'_>>,
+    mut stop_when: impl FnMut(&[Detection], f64, (usize, usize)) -> bool,
+    needs_open: bool,
+    front: Point2,
+    run: &mut Run,
+) -> Result<bool, ExecError> {
     // The carrier is opened at the first stop within reach of its front, so that stop goes
     // first; the others keep their order.
     let first = if needs_open {
@@ -289,42 +335,71 @@ pub fn execute<R: Robot + ?Sized>(
     let order = std::iter::once(first).chain((0..stops.len()).filter(|&i| i != first));
     for si in order.take(stops.len()) {
         let s = &stops[si];
-        go_home(robot, guard, base, &mut way)?;
+        go_home(robot, guard, run.base, &mut run.way)?;
         robot.navigate_to(s.base)?;
-        base = s.base;
-        if needs_open && !opened {
+        run.base = s.base;
+        if needs_open && !run.opened {
             robot.set_open(&carrier.id, true)?;
-            opened = true;
+            run.opened = true;
         }
         for (vi, v) in s.views.iter().enumerate() {
-            let here = robot.joints();
-            match guard {
-                Some(g) if !g.clear(s.base, &here, &v.joints) => {
-                    let via_home = here != HOME_JOINTS
-                        && g.clear(s.base, &here, &HOME_JOINTS)
-                        && g.clear(s.base, &HOME_JOINTS, &v.joints);
-                    if !via_home {
-                        dropped += 1;
-                        continue;
-                    }
-                    robot.move_arm(HOME_JOINTS)?;
-                    way.clear();
-                    detours += 1;
-                }
-                _ => {}
+            if !reach_view(robot, guard, s.base, &mut run.way, &v.joints, &mut run.detours)? {
+                run.dropped += 1;
+                continue;
             }
-            robot.move_arm(v.joints)?;
-            way.push(v.joints);
             let dets = robot.look();
-            views += 1;
+            run.views += 1;
             if stop_when(&dets, robot.time_s(), (si, vi)) {
-                finish(robot, guard, base, &mut way, opened.then_some(carrier))?;
-                return Ok(done(robot, views, true, detours, dropped));
+                return Ok(true);
             }
         }
     }
-    finish(robot, guard, base, &mut way, opened.then_some(carrier))?;
-    Ok(done(robot, views, false, detours, dropped))
+    Ok(false)
+}
+
+/// Moves the arm to a view's configuration `q`: straight where the guard (if any) clears the
+/// motion and the robot takes it, else by way of home where the guard clears both legs and the
+/// robot takes them. Whether the arm got there; a motion the robot refuses leaves it where it
+/// was (`way` records where it went).
+fn reach_view<R: Robot + ?Sized>(
+    robot: &mut R,
+    guard: Option<ArmGuard<'_>>,
+    base: Pose2,
+    way: &mut Vec<Joints>,
+    q: &Joints,
+    detours: &mut usize,
+) -> Result<bool, ExecError> {
+    let here = robot.joints();
+    if guard.is_none_or(|g| g.clear(base, &here, q)) && sent(robot, *q)? {
+        way.push(*q);
+        return Ok(true);
+    }
+    let via_home = here != HOME_JOINTS
+        && guard
+            .is_none_or(|g| g.clear(base, &here, &HOME_JOINTS) && g.clear(base, &HOME_JOINTS, q));
+    if !via_home || !sent(robot, HOME_JOINTS)? {
+        return Ok(false);
+    }
+    way.clear();
+    *detours += 1;
+    if !sent(robot, *q)? {
+        return Ok(false);
+    }
+    way.push(*q);
+    Ok(true)
+}
+
+/// Sends the arm to `q`: whether it got there, `false` where the robot refused the motion and
+/// the arm stands where it stood (the robot's check said it would collide); any other error,
+/// and a refusal after which the arm is elsewhere (a controller that stopped partway), is the
+/// error.
+fn sent<R: Robot + ?Sized>(robot: &mut R, q: Joints) -> Result<bool, ExecError> {
+    let before = robot.joints();
+    match robot.move_arm(q) {
+        Ok(_) => Ok(true),
+        Err(ActionError::Collision(_)) if robot.joints() == before => Ok(false),
+        Err(e) => Err(e.into()),
+    }
 }
 
 /// Ends an execution: the arm home, and the carrier closed again if it was opened.
@@ -342,8 +417,9 @@ fn finish<R: Robot + ?Sized>(
     Ok(())
 }
 
-/// Brings the arm home: straight when that is clear (or nothing is checked), else back along
-/// `way`, the configurations it went through since it left home (each leg checked going out).
+/// Brings the arm home: straight when the guard (if any) clears it and the robot takes it, else
+/// back along `way`, the configurations it went through since it left home (each leg made going
+/// out). The robot's refusal of a leg back is the error.
 fn go_home<R: Robot + ?Sized>(
     robot: &mut R,
     guard: Option<ArmGuard<'_>>,
@@ -355,11 +431,21 @@ fn go_home<R: Robot + ?Sized>(
         return Ok(());
     }
     let straight = guard.is_none_or(|g| g.clear(base, &robot.joints(), &HOME_JOINTS));
-    if !straight {
-        way.pop();
-        while let Some(q) = way.pop() {
-            robot.move_arm(q)?;
+    if straight {
+        let before = robot.joints();
+        match robot.move_arm(HOME_JOINTS) {
+            Ok(_) => {
+                way.clear();
+                return Ok(());
+            }
+            // Refused, the arm where it stood: back the way it came, where it came some way.
+            Err(ActionError::Collision(_)) if !way.is_empty() && robot.joints() == before => {}
+            Err(e) => return Err(e.into()),
         }
+    }
+    way.pop();
+    while let Some(q) = way.pop() {
+        robot.move_arm(q)?;
     }
     robot.move_arm(HOME_JOINTS)?;
     way.clear();

@@ -481,11 +481,53 @@ fn a_blocked_arm_motion_goes_through_home_and_an_unreachable_view_is_dropped() {
     assert_eq!(taken, [(0, 0), (0, 1)]);
     assert_eq!((run.views, run.detours, run.views_dropped), (2, 1, 1), "{run:?}");
     assert_eq!(s.sim.state().joints, HOME_JOINTS);
-    // Without the guard the simulator itself refuses the sweep: a typed error, nothing moved.
-    s.sim.move_arm(HOME_JOINTS).unwrap();
-    let e = godhs_plan::execute(&mut s.sim, &model, Feature::Sides, &stops, None, |_, _, _| false)
-        .unwrap_err();
-    assert!(e.to_string().contains("the arm did not move"), "{e}");
+    // Without the guard the simulator's own check decides, and its refusals (the arm did not
+    // move) are taken the same way: the sweep by way of home, the view into the fridge dropped
+    // after the arm went home to try it, the arm home at the end.
+    let refusals = |sim: &godhs_sim::Simulator| {
+        sim.log().iter().filter(|e| e.action == "move_arm_refused").count()
+    };
+    let before = refusals(&s.sim);
+    let run =
+        godhs_plan::execute(&mut s.sim, &model, Feature::Sides, &stops, None, |_, _, _| false)
+            .unwrap();
+    assert_eq!((run.views, run.detours, run.views_dropped), (2, 2, 1), "{run:?}");
+    assert_eq!(refusals(&s.sim) - before, 3);
+    assert_eq!(s.sim.state().joints, HOME_JOINTS);
+    // A guard whose obstacles miss the fridge (a sensed map that left it out) clears every
+    // motion; the simulator refuses the same ones, with the same result.
+    let blind =
+        ArmGuard { model: s.planner.collision_model(), chain: &chain, solids: &[], memo: None };
+    let run =
+        godhs_plan::execute(&mut s.sim, &model, Feature::Sides, &stops, Some(blind), |_, _, _| {
+            false
+        })
+        .unwrap();
+    assert_eq!((run.views, run.detours, run.views_dropped), (2, 2, 1), "{run:?}");
+    assert_eq!(s.sim.state().joints, HOME_JOINTS);
+}
+
+#[test]
+fn an_execution_that_fails_midway_leaves_the_arm_home_and_the_carrier_closed() {
+    let mut s = setup(room((3.0, 2.0), FRIDGE, ORANGE));
+    let map = plan(&mut s, "fridge", Feature::Inside).unwrap();
+    let planned = map.ordered(EeOrder::Shortest, ChOrder::Shortest);
+    let model = s.world.carrier_model("fridge").unwrap();
+    // The planned stop (the fridge opened there, its views taken), then a stop off the map.
+    let off = godhs_scene::Pose2::new(40.0, 40.0, 0.0);
+    let stops =
+        vec![planned[0].clone(), godhs_plan::Stop { base: off, views: planned[0].views.clone() }];
+    let mut views = 0;
+    let e = execute(&mut s.sim, &model, Feature::Inside, &stops, None, |_, _, _| {
+        views += 1;
+        false
+    })
+    .unwrap_err();
+    assert!(matches!(e, godhs_plan::ExecError::Nav(_)), "{e:?}");
+    assert_eq!(views, planned[0].views.len());
+    assert_eq!(s.sim.state().joints, godhs_robot::HOME_JOINTS);
+    assert!(s.sim.world().open_carriers().is_empty(), "the fridge was left open");
+    assert!(s.sim.log().iter().any(|e| e.action == "close"), "{:?}", s.sim.log());
 }
 
 #[test]

@@ -64,6 +64,19 @@ pub(super) struct Faults {
     /// `(n, m)`: [`Faults::ghost`] is a real lemon: reported as an orange in the last `m` of each
     /// `n` views in a row, else as a lemon (an object the detector confuses now and then).
     pub(super) confuse: Option<(usize, usize)>,
+    /// Arm motions the robot refuses ([`ActionError::Collision`]: the arm does not move), as
+    /// its own check against a world the sensed map has a little off would.
+    pub(super) refuse_arm: Option<RefuseArm>,
+}
+
+/// Which arm motions [`Faults::refuse_arm`] refuses.
+#[derive(Debug, Clone, Copy)]
+pub(super) enum RefuseArm {
+    /// Straight home from a configuration the arm did not reach straight from home (a wall the
+    /// straight line from a later view crosses); back the way it came is clear.
+    HomeFromLaterViews,
+    /// Every motion after the first this many.
+    AllAfter(usize),
 }
 
 /// One 6 m x 4 m room, walls all round, seen whole.
@@ -91,6 +104,12 @@ pub(super) struct Double {
     flickers: usize,
     /// Views so far with the ghost (for [`Faults::confuse`]).
     ghost_views: usize,
+    /// Arm motions made, and the configurations reached straight from home (for
+    /// [`Faults::refuse_arm`]).
+    arm_moves: usize,
+    from_home: Vec<[f64; 7]>,
+    /// Drives made with the arm out of its home configuration.
+    pub(super) drove_arm_out: usize,
     faults: Faults,
 }
 
@@ -182,6 +201,9 @@ impl Double {
             in_frame: 0,
             flickers: 0,
             ghost_views: 0,
+            arm_moves: 0,
+            from_home: Vec::new(),
+            drove_arm_out: 0,
             faults,
         }
     }
@@ -260,6 +282,7 @@ impl Robot for Double {
         }
         let length_m = self.pose.position().distance(goal.position());
         let time_s = self.spec.drive_time_s(length_m, goal.yaw_rad - self.pose.yaw_rad);
+        self.drove_arm_out += usize::from(self.joints != HOME_JOINTS);
         self.pose = goal;
         self.path_m += length_m;
         self.trail.push(goal.position());
@@ -267,6 +290,23 @@ impl Robot for Double {
         Ok(Travel { length_m, time_s })
     }
     fn move_arm(&mut self, q: [f64; 7]) -> Result<f64, ActionError> {
+        let refused = match self.faults.refuse_arm {
+            None => false,
+            Some(RefuseArm::AllAfter(n)) => self.arm_moves >= n,
+            Some(RefuseArm::HomeFromLaterViews) => {
+                q == HOME_JOINTS
+                    && self.joints != HOME_JOINTS
+                    && !self.from_home.contains(&self.joints)
+            }
+        };
+        if refused {
+            self.record("move_arm_refused", 0.0, 0.0, String::new());
+            return Err(ActionError::Collision("panda_hand within 0.010 m of a wall".into()));
+        }
+        self.arm_moves += 1;
+        if self.joints == HOME_JOINTS && !self.from_home.contains(&q) {
+            self.from_home.push(q);
+        }
         let cost = self.spec.arm_time_s(&self.panda.max_speeds(), &self.joints, &q);
         self.joints = q;
         self.record("move_arm", cost, 0.0, String::new());
@@ -589,6 +629,45 @@ mod tests {
         // The Oracle reads the referee and goes straight there: one unit.
         let oracle = search(Faults::default(), Strategy::Oracle, "orange");
         assert_eq!(oracle.metrics.units[0], 1);
+    }
+
+    #[test]
+    fn an_arm_the_robot_will_not_send_straight_home_goes_back_the_way_it_came_before_the_base_drives(
+    ) {
+        // The robot refuses the straight motion home from a later view of a stop: every strategy
+        // still finds the orange, the arm goes home by the views it came through, and the base
+        // never drives with the arm out.
+        for s in Strategy::ALL {
+            let faults =
+                Faults { refuse_arm: Some(RefuseArm::HomeFromLaterViews), ..Faults::default() };
+            let (r, robot) = searched(faults, s, "orange", &EmbeddedReasoner, 0);
+            assert!(r.metrics.success, "{s:?}: {:?} {:?}", r.outcome, skips(&r));
+            assert_eq!(robot.drove_arm_out, 0, "{s:?}");
+            let refused = robot.log.iter().filter(|e| e.action == "move_arm_refused").count();
+            if s != Strategy::Oracle {
+                assert!(refused > 0, "{s:?}: the fault never came up");
+            }
+        }
+    }
+
+    #[test]
+    fn an_arm_the_robot_will_not_move_again_stops_the_search_as_a_fault_without_driving() {
+        // After its first two motions the robot refuses every one: the arm is out at a view
+        // and will not come home; the search ends as a robot fault where the base stands.
+        for s in Strategy::ALL {
+            let faults = Faults { refuse_arm: Some(RefuseArm::AllAfter(2)), ..Faults::default() };
+            let (r, robot) = searched(faults, s, "orange", &EmbeddedReasoner, 0);
+            assert_eq!(robot.drove_arm_out, 0, "{s:?}");
+            if robot.joints == HOME_JOINTS {
+                continue; // the orange was found before the arm was left out (the Oracle's unit)
+            }
+            assert!(
+                matches!(&r.outcome, Outcome::RobotFault { reason } if reason.contains("cannot go home")),
+                "{s:?}: {:?} {:?}",
+                r.outcome,
+                skips(&r)
+            );
+        }
     }
 
     #[test]

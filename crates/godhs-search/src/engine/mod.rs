@@ -706,9 +706,31 @@ impl Engine<'_> {
         v.into_iter().map(|(_, t)| t).collect()
     }
 
+    /// Whether the base may drive: the arm is home, or goes home now. An arm a failed look left
+    /// out that will not go home (every way refused) stops the search as a robot fault, with
+    /// the base where it stands: it never drives with the arm out.
+    fn arm_home_to_drive(&mut self) -> bool {
+        use godhs_robot::HOME_JOINTS;
+        if self.robot.joints() == HOME_JOINTS {
+            return true;
+        }
+        match self.robot.move_arm(HOME_JOINTS) {
+            Ok(_) => true,
+            Err(e) => {
+                let why = format!("the arm is out and cannot go home ({e}); the base stays put");
+                self.stopped = Some(format!("robot fault: {why}"));
+                self.faulted = Some(why);
+                false
+            }
+        }
+    }
+
     fn enter_room(&mut self, room: usize) {
-        let Some(r) = self.seg.rooms.get(room) else { return };
-        let entry = Pose2::new(r.entry[0], r.entry[1], self.robot.pose().yaw_rad);
+        let Some(at) = self.seg.rooms.get(room).map(|r| r.entry) else { return };
+        if !self.arm_home_to_drive() {
+            return;
+        }
+        let entry = Pose2::new(at[0], at[1], self.robot.pose().yaw_rad);
         let t_s = self.now();
         self.push(Event::EnterRoom {
             t_s,
@@ -737,6 +759,9 @@ impl Engine<'_> {
             self.scans.insert(track.to_owned(), None);
             return false;
         };
+        if !self.arm_home_to_drive() {
+            return false;
+        }
         let result = match self.world.approach_pose(&model) {
             None => Err("no free floor within 1.5 m of it".to_owned()),
             Some(p) => self.robot.navigate_to(p).map(|_| ()).map_err(|e| e.to_string()),
