@@ -662,7 +662,7 @@ mod tests {
                 continue; // the orange was found before the arm was left out (the Oracle's unit)
             }
             assert!(
-                matches!(&r.outcome, Outcome::RobotFault { reason } if reason.contains("cannot go home")),
+                matches!(&r.outcome, Outcome::RobotFault { reason } if reason.contains("could not be brought home")),
                 "{s:?}: {:?} {:?}",
                 r.outcome,
                 skips(&r)

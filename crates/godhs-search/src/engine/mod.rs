@@ -706,23 +706,18 @@ impl Engine<'_> {
         v.into_iter().map(|(_, t)| t).collect()
     }
 
-    /// Whether the base may drive: the arm is home, or goes home now. An arm a failed look left
-    /// out that will not go home (every way refused) stops the search as a robot fault, with
-    /// the base where it stands: it never drives with the arm out.
+    /// Whether the base may drive: the arm is home. A look that failed brings the arm home
+    /// itself, straight or back the way it came ([`godhs_plan::execute`]); an arm it could not
+    /// bring home stops the search as a robot fault with the base where it stands: it never
+    /// drives with the arm out, nor is the arm sent on a motion no guard has checked.
     fn arm_home_to_drive(&mut self) -> bool {
-        use godhs_robot::HOME_JOINTS;
-        if self.robot.joints() == HOME_JOINTS {
+        if self.robot.joints() == godhs_robot::HOME_JOINTS {
             return true;
         }
-        match self.robot.move_arm(HOME_JOINTS) {
-            Ok(_) => true,
-            Err(e) => {
-                let why = format!("the arm is out and cannot go home ({e}); the base stays put");
-                self.stopped = Some(format!("robot fault: {why}"));
-                self.faulted = Some(why);
-                false
-            }
-        }
+        let why = "the arm is out and could not be brought home; the base stays put".to_owned();
+        self.stopped = Some(format!("robot fault: {why}"));
+        self.faulted = Some(why);
+        false
     }
 
     fn enter_room(&mut self, room: usize) {
