@@ -65,7 +65,14 @@ pub struct Simulator {
     state: RobotState,
     time_s: f64,
     log: Vec<LogEntry>,
+    /// The LiDAR's range noise (the only draw outside a camera view).
     rng: ChaCha8Rng,
+    /// The simulator's seed, from which each camera view's draws are derived (see
+    /// [`Simulator::detect_from`]).
+    seed: u64,
+    /// How many views have been taken from each camera pose (to 0.1 mm and 1e-4 of a
+    /// quaternion component): the k-th view from a pose draws anew.
+    views_from: BTreeMap<[i64; 7], u64>,
     seen_doors: BTreeSet<usize>,
     seen_carriers: BTreeMap<usize, CarrierSighting>,
     base_path_m: f64,
@@ -159,6 +166,8 @@ impl Simulator {
             time_s: 0.0,
             log: Vec::new(),
             rng: ChaCha8Rng::seed_from_u64(seed),
+            seed,
+            views_from: BTreeMap::new(),
             seen_doors: BTreeSet::new(),
             seen_carriers: BTreeMap::new(),
             base_path_m: 0.0,
@@ -437,8 +446,8 @@ impl Simulator {
             new += items.len();
             self.seen_items.extend(items);
         }
+        // Carriers keep their labels (see `maybe_confuse`).
         for (i, label) in sightings {
-            let label = self.maybe_confuse(&label, true);
             let sighting = self.sighting_of(i, label);
             self.seen_carriers.insert(i, sighting);
             new += 1;
@@ -495,9 +504,9 @@ impl Simulator {
     /// An item's label as the detector gives it: with [`godhs_robot::DetectorModel::confusion_probability`],
     /// a similar label. Carriers keep theirs (the presets model the detection of small items;
     /// furniture recognition is taken as reliable).
-    fn maybe_confuse(&mut self, label: &str, carrier: bool) -> String {
+    fn maybe_confuse(&self, rng: &mut ChaCha8Rng, label: &str, carrier: bool) -> String {
         let p = self.config.noise.confusion_probability;
-        if carrier || p <= 0.0 || !self.rng.random_bool(p.clamp(0.0, 1.0)) {
+        if carrier || p <= 0.0 || !rng.random_bool(p.clamp(0.0, 1.0)) {
             return label.to_owned();
         }
         let similar = self.similar.get(label).filter(|v| !v.is_empty());
@@ -508,37 +517,41 @@ impl Simulator {
         if pool.is_empty() {
             return label.to_owned();
         }
-        pool[self.rng.random_range(0..pool.len())].clone()
+        pool[rng.random_range(0..pool.len())].clone()
     }
 
     /// A Poisson draw with mean `mean` (Knuth's method; means here are small).
-    fn poisson(&mut self, mean: f64) -> usize {
+    fn poisson(rng: &mut ChaCha8Rng, mean: f64) -> usize {
         if mean <= 0.0 {
             return 0;
         }
         let limit = (-mean).exp();
         let mut k = 0usize;
-        let mut prod: f64 = self.rng.random::<f64>();
+        let mut prod: f64 = rng.random::<f64>();
         while prod > limit && k < 64 {
             k += 1;
-            prod *= self.rng.random::<f64>();
+            prod *= rng.random::<f64>();
         }
         k
     }
 
     /// False detections of one view: a Poisson number, each on the top of a carrier in view, in
     /// the frame, labelled from the items plausible on a carrier of its kind.
-    fn false_detections(&mut self, camera: &CameraPose, carriers: &[usize]) -> Vec<Detection> {
-        let n = self.poisson(self.config.noise.false_per_view);
+    fn false_detections(
+        &self,
+        rng: &mut ChaCha8Rng,
+        camera: &CameraPose,
+        carriers: &[usize],
+    ) -> Vec<Detection> {
+        let n = Self::poisson(rng, self.config.noise.false_per_view);
         let mut out = Vec::new();
         if carriers.is_empty() {
             return out;
         }
         for _ in 0..n {
-            let i = carriers[self.rng.random_range(0..carriers.len())];
+            let i = carriers[rng.random_range(0..carriers.len())];
             let c = &self.scene.layout().carriers[i];
-            let (u, v): (f64, f64) =
-                (self.rng.random_range(-0.4..0.4), self.rng.random_range(-0.4..0.4));
+            let (u, v): (f64, f64) = (rng.random_range(-0.4..0.4), rng.random_range(-0.4..0.4));
             let q = c.pose.transform(Point2::new(u * c.size_m[0], v * c.size_m[1]));
             let p = Point3::new(q.x, q.y, c.top_z_m() + 0.05);
             let Some(d) = in_frustum(&self.config.camera, camera, p) else { continue };
@@ -547,7 +560,7 @@ impl Simulator {
             if pool.is_empty() {
                 continue;
             }
-            let label = pool[self.rng.random_range(0..pool.len())].clone();
+            let label = pool[rng.random_range(0..pool.len())].clone();
             out.push(Detection {
                 kind: DetectionKind::Item,
                 label,
@@ -772,12 +785,21 @@ impl Simulator {
     }
 
     /// What a camera at `camera` would see (no time passes; the planner and tests use this to
-    /// evaluate views). Noise draws still advance the seeded generator.
+    /// evaluate views).
+    ///
+    /// A noisy detector's draws for this view come from a stream of its own, derived from the
+    /// simulator's seed, the camera pose and how many views were taken from that pose before;
+    /// within the view, each carrier and item draws from its own stream, and the false
+    /// detections from another. So a view's detections do not depend on what was seen before
+    /// it elsewhere: a change to a search that adds or moves some views leaves the draws of
+    /// the views it does not touch as they were, and a paired comparison measures the change
+    /// rather than a new draw of every later view. Views stay independent (a pose seen again
+    /// draws anew), as the detector model assumes.
     pub fn detect_from(&mut self, camera: &CameraPose) -> Vec<Detection> {
         let cfg = self.config.camera;
         let mut out = Vec::new();
         let layout = self.scene.layout();
-        let mut found: Vec<Detection> = Vec::new();
+        let mut found: Vec<(usize, Detection)> = Vec::new();
         for (i, c) in layout.carriers.iter().enumerate() {
             let t = Target {
                 center: Point3::new(c.pose.x, c.pose.y, c.elevation_m + c.size_m[2] / 2.0),
@@ -787,13 +809,16 @@ impl Simulator {
             if let Some(d) =
                 visible(&cfg, camera, &t, self.world.optical(), Some(Owner::Carrier(i)))
             {
-                found.push(Detection {
-                    kind: DetectionKind::Carrier,
-                    label: c.label.clone(),
-                    position: [t.center.x, t.center.y, t.center.z],
-                    distance_m: d,
-                    track: Some(c.id.to_string()),
-                });
+                found.push((
+                    i,
+                    Detection {
+                        kind: DetectionKind::Carrier,
+                        label: c.label.clone(),
+                        position: [t.center.x, t.center.y, t.center.z],
+                        distance_m: d,
+                        track: Some(c.id.to_string()),
+                    },
+                ));
             }
         }
         let n = self.config.noise;
@@ -801,15 +826,17 @@ impl Simulator {
         let eye = camera.translation.vector;
         let eye = [eye.x, eye.y, eye.z];
         // Each detection with its hidden share and incidence (zero for carriers and for a
-        // perfect detector, which needs neither).
-        let mut found: Vec<(Detection, f64, f64)> =
-            found.into_iter().map(|d| (d, 0.0, 0.0)).collect();
+        // perfect detector, which needs neither), and the key of its draws' stream.
+        let mut found: Vec<(Detection, f64, f64, u64)> = found
+            .into_iter()
+            .map(|(i, d)| (d, 0.0, 0.0, stream_key(DetectionKind::Carrier, i)))
+            .collect();
         let in_view: Vec<usize> = found
             .iter()
-            .filter_map(|(d, _, _)| d.track.as_deref())
+            .filter_map(|(d, _, _, _)| d.track.as_deref())
             .filter_map(|t| layout.carriers.iter().position(|c| c.id.as_str() == t))
             .collect();
-        for item in &self.scene.ground_truth().items {
+        for (k, item) in self.scene.ground_truth().items.iter().enumerate() {
             let t = Target {
                 center: item.position,
                 half: [item.size_m[0] / 2.0, item.size_m[1] / 2.0, item.size_m[2] / 2.0],
@@ -833,27 +860,50 @@ impl Simulator {
                     },
                     hidden,
                     incidence,
+                    stream_key(DetectionKind::Item, k),
                 ));
             }
         }
-        for (mut det, hidden, incidence) in found {
+        if !noisy {
+            out.extend(found.into_iter().map(|(d, _, _, _)| d));
+            return out;
+        }
+        let view = self.view_seed(camera);
+        for (mut det, hidden, incidence, key) in found {
+            let mut rng = ChaCha8Rng::seed_from_u64(mix(view, key));
             let p_miss = n.miss(det.distance_m, incidence, hidden);
-            if p_miss > 0.0 && self.rng.random_bool(p_miss) {
+            if p_miss > 0.0 && rng.random_bool(p_miss) {
                 continue;
             }
-            det.label = self.maybe_confuse(&det.label, det.kind == DetectionKind::Carrier);
+            det.label =
+                self.maybe_confuse(&mut rng, &det.label, det.kind == DetectionKind::Carrier);
             if n.position_sigma_m > 0.0 && det.kind == DetectionKind::Item {
                 for v in &mut det.position {
-                    *v += gaussian(&mut self.rng) * n.position_sigma_m;
+                    *v += gaussian(&mut rng) * n.position_sigma_m;
                 }
             }
             out.push(det);
         }
         if n.false_per_view > 0.0 {
-            let extra = self.false_detections(camera, &in_view);
+            let mut rng = ChaCha8Rng::seed_from_u64(mix(view, FALSE_DETECTIONS_KEY));
+            let extra = self.false_detections(&mut rng, camera, &in_view);
             out.extend(extra);
         }
         out
+    }
+
+    /// The seed of one view's draws: the simulator's seed, the camera pose (to 0.1 mm and
+    /// 1e-4 of a unit quaternion's components) and the number of views from that pose
+    /// before this one, which it counts.
+    fn view_seed(&mut self, camera: &CameraPose) -> u64 {
+        let t = camera.translation.vector;
+        let q = camera.rotation.coords;
+        let k = |v: f64| (v * 1e4).round() as i64;
+        let key = [k(t.x), k(t.y), k(t.z), k(q.x), k(q.y), k(q.z), k(q.w)];
+        let count = self.views_from.entry(key).or_insert(0);
+        let nth = *count;
+        *count += 1;
+        key.iter().fold(mix(self.seed, nth), |h, &v| mix(h, v as u64))
     }
 
     /// Focused scanning of a carrier (Algorithm 1, line 12): its surface points visible from the
@@ -979,6 +1029,25 @@ impl Simulator {
 
 fn round6(v: f64) -> f64 {
     (v * 1e6).round() / 1e6
+}
+
+/// The stream key of a view's false detections (carriers and items use their index, with the
+/// kind in the top bits).
+const FALSE_DETECTIONS_KEY: u64 = u64::MAX;
+
+/// The stream key of a carrier's or an item's draws in a view.
+fn stream_key(kind: DetectionKind, index: usize) -> u64 {
+    let tag = if kind == DetectionKind::Carrier { 1u64 << 62 } else { 2u64 << 62 };
+    tag | index as u64
+}
+
+/// Folds `v` into the hash `h` (SplitMix64's finaliser over their combination): stable
+/// across platforms and Rust versions, unlike the standard library's hashers.
+fn mix(h: u64, v: u64) -> u64 {
+    let mut z = h ^ v.wrapping_add(0x9e37_79b9_7f4a_7c15).wrapping_add(h << 6).wrapping_add(h >> 2);
+    z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
+    z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
+    z ^ (z >> 31)
 }
 
 /// A standard normal draw (Box-Muller) from the seeded generator.

@@ -369,3 +369,61 @@ fn a_noisier_preset_misses_more_and_reports_ghosts_and_similar_labels() {
     assert!(realistic.0 < 400 && harsh.0 < realistic.0, "{realistic:?} {harsh:?}");
     assert!(harsh.1 > 0, "confusions and false detections appear: {harsh:?}");
 }
+
+#[test]
+fn a_views_draws_do_not_depend_on_the_views_before_it() {
+    use godhs_robot::DetectorModel;
+    let cfg = SimConfig { noise: DetectorModel::preset("harsh").unwrap(), ..Default::default() };
+    let eyes = [(-4.2, -4.5), (-4.0, -4.2), (-4.4, -4.8)];
+    let cams: Vec<_> = eyes
+        .iter()
+        .map(|&(x, y)| camera_looking_at(Point3::new(x, y, 1.2), Point3::new(-5.5, -4.5, 1.0)))
+        .collect();
+    // Twenty rounds over the three poses, with or without other views first.
+    let rounds = |detour: bool| {
+        let mut sim = Simulator::new(flat(), cfg, 11).unwrap();
+        if detour {
+            let other = camera_looking_at(Point3::new(2.0, 1.0, 1.2), Point3::new(3.0, 1.0, 0.8));
+            for _ in 0..7 {
+                sim.detect_from(&other);
+            }
+        }
+        (0..20).map(|_| cams.iter().map(|c| sim.detect_from(c)).collect::<Vec<_>>()).collect()
+    };
+    let plain: Vec<Vec<_>> = rounds(false);
+    assert_eq!(format!("{plain:?}"), format!("{:?}", rounds(true)));
+    // The same pose seen again draws anew.
+    let first: Vec<_> = plain.iter().map(|r| format!("{:?}", r[0])).collect();
+    assert!(first.iter().any(|f| *f != first[0]), "repeated views must not repeat their draws");
+}
+
+#[test]
+fn an_items_draws_do_not_depend_on_what_else_is_in_view() {
+    use godhs_robot::DetectorModel;
+    // An apple on the fridge's top stays in view; the orange inside shows only when it is
+    // open. The apple's reports are the same either way.
+    let apple = r#"{"id": "apple", "label": "apple", "carrier": "fridge", "feature": "top", "position": [0.5, 1.5, 1.85]}"#;
+    let items = format!("{ORANGE}, {apple}");
+    let cfg = SimConfig { noise: DetectorModel::preset("harsh").unwrap(), ..Default::default() };
+    let cam = camera_looking_at(Point3::new(1.6, 1.5, 2.2), Point3::new(0.5, 1.5, 1.4));
+    let apples = |open: bool| {
+        let mut sim = Simulator::new(two_rooms(true, (1.6, 1.5), FRIDGE, &items), cfg, 5).unwrap();
+        sim.set_open(&CarrierId::from("fridge"), open).unwrap();
+        let mut oranges = 0;
+        let mut seen = Vec::new();
+        for _ in 0..60 {
+            let dets = sim.detect_from(&cam);
+            oranges += dets.iter().filter(|d| d.label == "orange" && d.position[2] < 1.5).count();
+            let near = |d: &&godhs_robot::Detection| {
+                d.kind == DetectionKind::Item && (d.position[2] - 1.85).abs() < 0.2
+            };
+            seen.push(format!("{:?}", dets.iter().filter(near).collect::<Vec<_>>()));
+        }
+        (oranges, seen)
+    };
+    let (closed, open) = (apples(false), apples(true));
+    assert_eq!(closed.0, 0);
+    assert!(open.0 > 0, "the open fridge shows the orange");
+    assert_eq!(closed.1, open.1);
+    assert!(closed.1.iter().any(|s| s != "[]") && closed.1.iter().any(|s| s == "[]"));
+}
