@@ -77,6 +77,10 @@ pub struct Provenance {
     /// point alone).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub fit_target_m: Option<f64>,
+    /// The detector seed (`--detector-seed`; absent: 0, the views' draws from the run's seeds
+    /// alone).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub detector_seed: Option<u64>,
 }
 
 /// JSON writes an infinite limit as `null`: read it back as infinite.
@@ -130,6 +134,7 @@ impl Provenance {
             confirm_view: (cfg.confirm_view != godhs_search::ConfirmView::Again)
                 .then(|| cfg.confirm_view.as_str().to_owned()),
             fit_target_m: (cfg.plan.view.fit_target_m > 0.0).then_some(cfg.plan.view.fit_target_m),
+            detector_seed: None,
         }
     }
 }
@@ -205,6 +210,10 @@ pub struct RunOptions {
     /// The detector models the episodes run under, each by its name (`--noise`): every episode
     /// with every strategy under each, on the same exploration. One, `none`, by default.
     pub noise: Vec<(String, NoiseConfig)>,
+    /// Another draw of the detectors' noise on the same episodes
+    /// ([`godhs_sim::Simulator::set_detector_seed`]); 0, the default, draws from the episodes'
+    /// seeds alone. A perfect detector draws nothing, so it changes nothing there.
+    pub detector_seed: u64,
 }
 
 /// The default of [`RunOptions::noise`]: the perfect detector.
@@ -424,6 +433,7 @@ pub fn run_house(
             } else {
                 noisy = explored.clone();
                 noisy.robot.set_noise(*model);
+                noisy.robot.set_detector_seed(opts.detector_seed);
                 &noisy
             };
             // Finds of a category or a pair are verified, for every strategy alike.

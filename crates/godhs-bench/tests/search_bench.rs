@@ -32,6 +32,7 @@ fn opts(strategies: &[Strategy], k: usize) -> RunOptions {
         record: None,
         visibility: Some(VisibilityConfig::default()),
         noise: godhs_bench::perfect_detector(),
+        detector_seed: 0,
     }
 }
 

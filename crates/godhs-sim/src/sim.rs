@@ -67,8 +67,10 @@ pub struct Simulator {
     log: Vec<LogEntry>,
     /// The LiDAR's range noise (the only draw outside a camera view).
     rng: ChaCha8Rng,
-    /// The simulator's seed, from which each camera view's draws are derived (see
-    /// [`Simulator::detect_from`]).
+    /// The base of each camera view's draws (see [`Simulator::detect_from`]): the simulator's
+    /// seed, or one derived from it and a detector seed ([`Simulator::set_detector_seed`]).
+    draws: u64,
+    /// The simulator's seed.
     seed: u64,
     /// How many views have been taken from each camera pose (to 0.1 mm and 1e-4 of a
     /// quaternion component): the k-th view from a pose draws anew.
@@ -166,6 +168,7 @@ impl Simulator {
             time_s: 0.0,
             log: Vec::new(),
             rng: ChaCha8Rng::seed_from_u64(seed),
+            draws: seed,
             seed,
             views_from: BTreeMap::new(),
             seen_doors: BTreeSet::new(),
@@ -490,6 +493,19 @@ impl Simulator {
     /// carriers and doors does not use it). The robot's spec reports the new model.
     pub fn set_noise(&mut self, noise: crate::config::NoiseConfig) {
         self.config.noise = noise;
+    }
+
+    /// Draws the detector's noise anew, keeping everything else: with `detector_seed` 0 the
+    /// views draw from the simulator's seed alone (the default), with any other value from a
+    /// stream derived from both. The same scene, seed and actions then meet another draw of
+    /// the same detector model (a benchmark's spread over draws: `godhs bench search
+    /// --detector-seed`).
+    pub fn set_detector_seed(&mut self, detector_seed: u64) {
+        self.draws = if detector_seed == 0 {
+            self.seed
+        } else {
+            mix(mix(self.seed, DETECTOR_SEED_KEY), detector_seed)
+        };
     }
 
     /// The similar-label table of the scene's item labels from `similar` (a label to the labels
@@ -903,7 +919,7 @@ impl Simulator {
         let count = self.views_from.entry(key).or_insert(0);
         let nth = *count;
         *count += 1;
-        key.iter().fold(mix(self.seed, nth), |h, &v| mix(h, v as u64))
+        key.iter().fold(mix(self.draws, nth), |h, &v| mix(h, v as u64))
     }
 
     /// Focused scanning of a carrier (Algorithm 1, line 12): its surface points visible from the
@@ -1034,6 +1050,9 @@ fn round6(v: f64) -> f64 {
 /// The stream key of a view's false detections (carriers and items use their index, with the
 /// kind in the top bits).
 const FALSE_DETECTIONS_KEY: u64 = u64::MAX;
+
+/// The key that sets a detector seed's draws apart from the simulator's own.
+const DETECTOR_SEED_KEY: u64 = 0xde7e_c7a5_eed0_0001;
 
 /// The stream key of a carrier's or an item's draws in a view.
 fn stream_key(kind: DetectionKind, index: usize) -> u64 {

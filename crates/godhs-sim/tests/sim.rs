@@ -427,3 +427,21 @@ fn an_items_draws_do_not_depend_on_what_else_is_in_view() {
     assert_eq!(closed.1, open.1);
     assert!(closed.1.iter().any(|s| s != "[]") && closed.1.iter().any(|s| s == "[]"));
 }
+
+#[test]
+fn a_detector_seed_redraws_the_noise_and_zero_keeps_the_default_draw() {
+    use godhs_robot::DetectorModel;
+    let cfg = SimConfig { noise: DetectorModel::preset("harsh").unwrap(), ..Default::default() };
+    let cam = camera_looking_at(Point3::new(-4.2, -4.5, 1.2), Point3::new(-5.5, -4.5, 1.0));
+    let draws = |detector_seed: Option<u64>| {
+        let mut sim = Simulator::new(flat(), cfg, 3).unwrap();
+        if let Some(d) = detector_seed {
+            sim.set_detector_seed(d);
+        }
+        format!("{:?}", (0..30).map(|_| sim.detect_from(&cam)).collect::<Vec<_>>())
+    };
+    assert_eq!(draws(None), draws(Some(0)));
+    assert_eq!(draws(Some(1)), draws(Some(1)));
+    assert_ne!(draws(None), draws(Some(1)));
+    assert_ne!(draws(Some(1)), draws(Some(2)));
+}

@@ -57,6 +57,10 @@ pub(crate) struct SearchBenchArgs {
     /// The run seed (exploration noise, target choice, the Random strategy).
     #[arg(long, default_value_t = 0)]
     pub seed: u64,
+    /// Another draw of the detector's noise on the same episodes (0: the episodes' own draw).
+    /// Runs under a few detector seeds say how much a noisy figure owes to one draw.
+    #[arg(long, default_value_t = 0, value_name = "N")]
+    pub detector_seed: u64,
     /// Rerun exactly the episodes of a targets.jsonl written by an earlier run.
     #[arg(long)]
     pub episodes: Option<PathBuf>,
@@ -290,11 +294,13 @@ pub(crate) fn run_bench(a: &SearchBenchArgs) -> Result<ExitCode> {
         }),
         visibility: (!a.no_visibility).then(VisibilityConfig::default),
         noise: noise.clone(),
+        detector_seed: a.detector_seed,
     };
     let mut provenance =
         Provenance::here(a.seed, reasoner.name(), cache, &base, a.targets_per_house);
     provenance.shard = shard.map(|s| s.to_string());
     provenance.targets_kind = targets_kind;
+    provenance.detector_seed = (a.detector_seed != 0).then_some(a.detector_seed);
     if !(noise.len() == 1 && noise[0].0 == "none") {
         provenance.noise = noise.clone();
     }

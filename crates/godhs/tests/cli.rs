@@ -456,6 +456,30 @@ fn bench_sweeps_the_detector_presets_on_the_same_episodes() {
     assert!(md.contains("## Robustness") && md.contains("| harsh | godhs-plus |"), "{md}");
     let html = std::fs::read_to_string(out.join("report.html")).unwrap();
     assert!(html.contains("OSR (%) against the detector preset"), "the sweep is plotted");
+    // Another draw of the detector: the perfect detector's records stay, the noisy ones move.
+    let redrawn = tmp("noise-sweep-redrawn");
+    let args = ["--noise", "none,harsh", "--no-pictures", "--detector-seed", "5"];
+    let o = bench_flat("godhs,godhs-plus", &redrawn, &args);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let again: Vec<serde_json::Value> = std::fs::read_to_string(redrawn.join("episodes.jsonl"))
+        .unwrap()
+        .lines()
+        .map(|l| serde_json::from_str(l).unwrap())
+        .collect();
+    assert_eq!(again[0]["provenance"]["detector_seed"], 5);
+    assert!(lines[0]["provenance"].get("detector_seed").is_none());
+    let metrics = |r: &serde_json::Value| {
+        let mut m = r["metrics"].as_object().unwrap().clone();
+        m.retain(|k, _| !k.starts_with("wall_"));
+        m
+    };
+    for (a, b) in lines.iter().zip(&again) {
+        if a["noise"].is_null() {
+            assert_eq!(metrics(a), metrics(b), "a perfect detector draws nothing");
+        }
+    }
+    let moved = lines.iter().zip(&again).filter(|(a, b)| metrics(a) != metrics(b)).count();
+    assert!(moved > 0, "harsh's records are a new draw");
     let o = bench_flat("godhs", &tmp("noise-bad"), &["--noise", "none,loud"]);
     assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
     assert!(stderr(&o).contains("loud") && stderr(&o).contains("fix:"), "{}", stderr(&o));
