@@ -237,10 +237,9 @@ pub fn pick_targets_of(
 
 /// SplitMix64: a well-mixed seed from the run seed and a number.
 pub fn mix(seed: u64, n: u64) -> u64 {
-    let mut z = seed ^ n.wrapping_mul(0x9e37_79b9_7f4a_7c15).wrapping_add(0x6a09_e667_f3bc_c909);
-    z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
-    z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
-    z ^ (z >> 31)
+    godhs_sim::splitmix64(
+        seed ^ n.wrapping_mul(0x9e37_79b9_7f4a_7c15).wrapping_add(0x6a09_e667_f3bc_c909),
+    )
 }
 
 /// The simulator seed of house number `house_no` in a run seeded `seed`.

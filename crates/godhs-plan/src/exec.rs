@@ -370,34 +370,34 @@ fn reach_view<R: Robot + ?Sized>(
     detours: &mut usize,
 ) -> Result<bool, ExecError> {
     let here = robot.joints();
-    if guard.is_none_or(|g| g.clear(base, &here, q)) && sent(robot, *q)? {
+    if guard.is_none_or(|g| g.clear(base, &here, q)) && sent(robot, *q)?.is_none() {
         way.push(*q);
         return Ok(true);
     }
     let via_home = here != HOME_JOINTS
         && guard
             .is_none_or(|g| g.clear(base, &here, &HOME_JOINTS) && g.clear(base, &HOME_JOINTS, q));
-    if !via_home || !sent(robot, HOME_JOINTS)? {
+    if !via_home || sent(robot, HOME_JOINTS)?.is_some() {
         return Ok(false);
     }
     way.clear();
     *detours += 1;
-    if !sent(robot, *q)? {
+    if sent(robot, *q)?.is_some() {
         return Ok(false);
     }
     way.push(*q);
     Ok(true)
 }
 
-/// Sends the arm to `q`: whether it got there, `false` where the robot refused the motion and
-/// the arm stands where it stood (the robot's check said it would collide); any other error,
-/// and a refusal after which the arm is elsewhere (a controller that stopped partway), is the
-/// error.
-fn sent<R: Robot + ?Sized>(robot: &mut R, q: Joints) -> Result<bool, ExecError> {
+/// Sends the arm to `q`: `None` where it got there, the refusal where the robot refused the
+/// motion and the arm stands where it stood (the robot's check said it would collide); any
+/// other error, and a refusal after which the arm is elsewhere (a controller that stopped
+/// partway), is the error.
+fn sent<R: Robot + ?Sized>(robot: &mut R, q: Joints) -> Result<Option<ActionError>, ExecError> {
     let before = robot.joints();
     match robot.move_arm(q) {
-        Ok(_) => Ok(true),
-        Err(ActionError::Collision(_)) if robot.joints() == before => Ok(false),
+        Ok(_) => Ok(None),
+        Err(e @ ActionError::Collision(_)) if robot.joints() == before => Ok(Some(e)),
         Err(e) => Err(e.into()),
     }
 }
@@ -432,15 +432,14 @@ fn go_home<R: Robot + ?Sized>(
     }
     let straight = guard.is_none_or(|g| g.clear(base, &robot.joints(), &HOME_JOINTS));
     if straight {
-        let before = robot.joints();
-        match robot.move_arm(HOME_JOINTS) {
-            Ok(_) => {
+        match sent(robot, HOME_JOINTS)? {
+            None => {
                 way.clear();
                 return Ok(());
             }
             // Refused, the arm where it stood: back the way it came, where it came some way.
-            Err(ActionError::Collision(_)) if !way.is_empty() && robot.joints() == before => {}
-            Err(e) => return Err(e.into()),
+            Some(refusal) if way.is_empty() => return Err(refusal.into()),
+            Some(_) => {}
         }
     }
     way.pop();

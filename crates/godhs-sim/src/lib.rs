@@ -45,6 +45,7 @@ pub use config::{
     Resolution, TimeModel,
 };
 pub use maps::{count, true_map, CellState, OccupancyMap, TrueMap};
+pub use sim::splitmix64;
 pub use sim::{
     CarrierObservation, CarrierSighting, DoorSighting, LogEntry, ARM_CHECKS_MAX,
     LANDMARK_SENSOR_HEIGHT_M, OPEN_REACH_M, ROUTES_MAX, START_SNAP_M,

@@ -1060,10 +1060,15 @@ fn stream_key(kind: DetectionKind, index: usize) -> u64 {
     tag | index as u64
 }
 
-/// Folds `v` into the hash `h` (SplitMix64's finaliser over their combination): stable
-/// across platforms and Rust versions, unlike the standard library's hashers.
+/// Folds `v` into the hash `h` ([`splitmix64`] over their combination): stable across
+/// platforms and Rust versions, unlike the standard library's hashers.
 fn mix(h: u64, v: u64) -> u64 {
-    let mut z = h ^ v.wrapping_add(0x9e37_79b9_7f4a_7c15).wrapping_add(h << 6).wrapping_add(h >> 2);
+    splitmix64(h ^ v.wrapping_add(0x9e37_79b9_7f4a_7c15).wrapping_add(h << 6).wrapping_add(h >> 2))
+}
+
+/// SplitMix64's finaliser: a well-mixed 64-bit value from `z` (the simulator's view seeds, the
+/// benchmark's episode seeds).
+pub fn splitmix64(mut z: u64) -> u64 {
     z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
     z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
     z ^ (z >> 31)

@@ -654,6 +654,7 @@ mod tests {
     fn an_arm_the_robot_will_not_move_again_stops_the_search_as_a_fault_without_driving() {
         // After its first two motions the robot refuses every one: the arm is out at a view
         // and will not come home; the search ends as a robot fault where the base stands.
+        let mut faulted = 0;
         for s in Strategy::ALL {
             let faults = Faults { refuse_arm: Some(RefuseArm::AllAfter(2)), ..Faults::default() };
             let (r, robot) = searched(faults, s, "orange", &EmbeddedReasoner, 0);
@@ -667,7 +668,9 @@ mod tests {
                 r.outcome,
                 skips(&r)
             );
+            faulted += 1;
         }
+        assert!(faulted > 0, "no strategy met the fault");
     }
 
     #[test]
