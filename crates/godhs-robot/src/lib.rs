@@ -71,8 +71,8 @@ pub use segment::{
     SegmentedRoom, CLOSING_RADIUS_M, MIN_ROOM_M2,
 };
 pub use sensed::{
-    distances_from, field_from, navigable, occluders, shape_of, ESCAPE_M, OFF_FLOOR_M,
-    WALL_HEIGHT_M,
+    distances_from, field_from, navigable, occluders, shape_of, trail_cells, ESCAPE_M, OFF_FLOOR_M,
+    TRAIL_JOIN_M, WALL_HEIGHT_M,
 };
 pub use solid::{
     body_solid, carrier_optical_shape, open_door_solids, optical_solids, CarrierShape, Owner,

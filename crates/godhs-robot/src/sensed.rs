@@ -14,8 +14,9 @@ use crate::spec::BaseConfig;
 /// Where the base's centre may stand: known free cells of `map` outside the boxes perception
 /// reported for carriers whose underside is below the base's body (a 2D scan misses a
 /// tabletop above its plane; the detector's box does not), farther than the base's inflation
-/// radius plus one cell from everything else; and every cell of `trail`, where the base has
-/// stood (the extra cell of caution would otherwise close doorways it drove through).
+/// radius plus one cell from everything else; and every cell the base's centre passed over along
+/// `trail` ([`trail_cells`]; the extra cell of caution would otherwise close doorways it drove
+/// through).
 pub fn navigable(
     map: &OccupancyMap,
     carriers: &[CarrierSighting],
@@ -37,6 +38,55 @@ pub fn navigable(
     for p in trail {
         if let Some(k) = g.index(g.cell_of(*p)) {
             out[k] = true;
+        }
+    }
+    // Between the points, cells a range hit marked stay blocked: the base passed their corner,
+    // not their middle.
+    for k in trail_cells(&g, trail) {
+        if map.state(k) != CellState::Occupied {
+            out[k] = true;
+        }
+    }
+    out
+}
+
+/// Consecutive points of a trail at most this far apart (metres) are joined by the straight
+/// segment between them: the base drove from one to the other. The simulator's trail is a path
+/// of neighbouring cells, a robot's a sampled odometry; points farther apart (a relocalisation, a
+/// gap in the log) are not joined, so that a jump never opens a way through a wall.
+pub const TRAIL_JOIN_M: f64 = 0.5;
+
+/// The cells the base's centre crossed between consecutive points of `trail` at most
+/// [`TRAIL_JOIN_M`] apart, as a chain of side neighbours: where the segment steps from a cell to
+/// a diagonal one (through their common corner), both cells beside the step. Distances on the
+/// grid take a diagonal step only where both of those are passable, so a trail of diagonal
+/// neighbours alone (a drive at 45 degrees) would leave a base that drove in unable to find its
+/// way back out (val house 30: the base in a pocket of 27 cells after driving to a carrier in a
+/// nook, every plan from there refused as unreachable). Flat indices, in trail order, repeats
+/// kept.
+pub fn trail_cells(g: &GridGeometry, trail: &[Point2]) -> Vec<usize> {
+    let mut out = Vec::new();
+    for w in trail.windows(2) {
+        let (a, b) = (w[0], w[1]);
+        let len = a.distance(b);
+        if !len.is_finite() || len > TRAIL_JOIN_M {
+            continue;
+        }
+        // Samples a quarter of a cell apart: consecutive samples lie in the same cell or in
+        // neighbours (side or diagonal).
+        let n = ((len / (g.resolution_m / 4.0)).ceil() as usize).max(1);
+        let mut prev = g.cell_of(a);
+        for s in 1..=n {
+            let t = s as f64 / n as f64;
+            let c = g.cell_of(Point2::new(a.x + t * (b.x - a.x), a.y + t * (b.y - a.y)));
+            if c != prev {
+                if c.0 != prev.0 && c.1 != prev.1 {
+                    out.extend(g.index((c.0, prev.1)));
+                    out.extend(g.index((prev.0, c.1)));
+                }
+                out.extend(g.index(c));
+            }
+            prev = c;
         }
     }
     out
@@ -273,6 +323,53 @@ mod tests {
         let set = SolidSet::new(occluders(&m, std::slice::from_ref(&painting)));
         let hit = set.cast([0.5, 1.0, 0.5], [1.0, 0.0, 0.0], 1.1, None).map(|(_, o)| o);
         assert!(matches!(hit, Some(Owner::Wall(_))), "{hit:?}");
+    }
+
+    /// A trail of diagonal neighbours (a drive at 45 degrees) across a map the robot has not
+    /// seen: the cells it passed, from its start at (0.325, 0.325) to (1.825, 1.825).
+    fn diagonal() -> (OccupancyMap, Vec<Point2>) {
+        let g = GridGeometry::covering(Point2::new(0.0, 0.0), Point2::new(2.5, 2.5), 0.05);
+        let trail = (6..=36).map(|i| g.center((i, i))).collect();
+        (OccupancyMap::new(g), trail)
+    }
+
+    #[test]
+    fn a_base_that_drove_in_diagonally_finds_its_way_back_out() {
+        let (m, trail) = diagonal();
+        let g = m.geometry;
+        let nav = navigable(&m, &[], &crate::BaseConfig::default(), &trail);
+        let (start, end) = (trail[0], trail[trail.len() - 1]);
+        let at = |field: &[f64], p: Point2| field[g.index(g.cell_of(p)).unwrap()];
+        let back = at(&field_from(&g, &nav, end), start);
+        // Along the trail's side-neighbour chain: two cell widths a diagonal step.
+        assert!(back.is_finite(), "the way back is cut");
+        assert!(back <= 30.0 * 2.0 * g.resolution_m + 1e-9, "{back}");
+        // The trail's cells alone (its points, without the cells beside its diagonal steps)
+        // leave the base in the pocket its escape radius makes.
+        let mut points_only = vec![false; g.len()];
+        for p in &trail {
+            points_only[g.index(g.cell_of(*p)).unwrap()] = true;
+        }
+        assert!(at(&field_from(&g, &points_only, end), start).is_infinite());
+    }
+
+    #[test]
+    fn trail_points_far_apart_are_not_joined_and_occupied_cells_stay_blocked() {
+        let (mut m, _) = diagonal();
+        let g = m.geometry;
+        let (a, b) = (g.center((6, 6)), g.center((6, 6 + 20)));
+        assert!(a.distance(b) > TRAIL_JOIN_M);
+        let nav = navigable(&m, &[], &crate::BaseConfig::default(), &[a, b]);
+        assert!(field_from(&g, &nav, a)[g.index(g.cell_of(b)).unwrap()].is_infinite());
+        // One diagonal step beside a cell a range hit marked: the other side cell joins them.
+        let (c, d) = ((10, 10), (11, 11));
+        let hit = g.index((11, 10)).unwrap();
+        m.observe_obstacles(&[hit]);
+        let cells = trail_cells(&g, &[g.center(c), g.center(d)]);
+        assert!(cells.contains(&hit) && cells.contains(&g.index((10, 11)).unwrap()));
+        let nav = navigable(&m, &[], &crate::BaseConfig::default(), &[g.center(c), g.center(d)]);
+        assert!(!nav[hit]);
+        assert!(nav[g.index((10, 11)).unwrap()]);
     }
 
     #[test]
