@@ -26,7 +26,7 @@ pub enum SimulatedError {
 
 /// Enters `scene` with the default simulated robot (seeded) and explores it.
 pub fn explore_in_simulator(scene: Scene, seed: u64) -> Result<Explored<Simulator>, SimError> {
-    explore_in_simulator_with(scene, seed, NoiseConfig::default())
+    explore_in_simulator_with(scene, seed, NoiseConfig::default(), 0)
 }
 
 /// The default simulated robot in `scene` with the detector model `noise` (confusing items among
@@ -37,14 +37,17 @@ pub fn simulator_with(scene: Scene, seed: u64, noise: NoiseConfig) -> Result<Sim
     Ok(sim.with_similar_labels(similar))
 }
 
-/// [`explore_in_simulator`] with the detector model `noise` (exploration itself does not use it:
-/// the same map and carriers under every model).
+/// [`explore_in_simulator`] with the detector model `noise` and its draw `detector_seed`
+/// ([`Simulator::set_detector_seed`]; 0 the seed's own). Exploration itself does not use the
+/// detector: the same map and carriers under every model and draw.
 pub fn explore_in_simulator_with(
     scene: Scene,
     seed: u64,
     noise: NoiseConfig,
+    detector_seed: u64,
 ) -> Result<Explored<Simulator>, SimError> {
-    let sim = simulator_with(scene, seed, noise)?;
+    let mut sim = simulator_with(scene, seed, noise)?;
+    sim.set_detector_seed(detector_seed);
     let referee = sim.referee();
     Ok(explore_robot(sim, referee, seed))
 }
@@ -74,16 +77,19 @@ pub struct RecordedSearch {
 /// [`search_in_simulator`] for `goals` (one [`Target::exact`] label, or a request's targets),
 /// recorded: exploration and search written to `recorder` (the true
 /// rooms drawn under `evaluation/`), which is then finished. The same search as without the
-/// recording. The simulated detector follows `noise`.
+/// recording. The simulated detector follows `noise`, drawn by `detector_seed`
+/// ([`Simulator::set_detector_seed`]).
 pub fn search_in_simulator_recorded(
     scene: Scene,
     reasoner: &dyn Reasoner,
     goals: &[Target],
     config: &SearchConfig,
     noise: NoiseConfig,
+    detector_seed: u64,
     recorder: &Recorder,
 ) -> Result<RecordedSearch, SimulatedError> {
-    let sim = simulator_with(scene, config.seed, noise)?;
+    let mut sim = simulator_with(scene, config.seed, noise)?;
+    sim.set_detector_seed(detector_seed);
     let referee = sim.referee();
     recorder.draw_truth(&referee, sim.time_s());
     let explored = explore_robot(RecordingRobot::new(sim, recorder), referee, config.seed);

@@ -58,6 +58,10 @@ pub(crate) struct SearchArgs {
     /// `[detector]` keys apply over the preset.
     #[arg(long, value_name = "PRESET")]
     pub noise: Option<String>,
+    /// Another draw of the detector's noise on the same scene, seed and actions (0, the
+    /// default: the seed's own draw; the same as `godhs bench search --detector-seed`).
+    #[arg(long, default_value_t = 0, value_name = "N")]
+    pub detector_seed: u64,
     #[command(flatten)]
     pub options: SearchOptionArgs,
     /// Budget of simulated search time, seconds.
@@ -232,7 +236,7 @@ pub(crate) fn run(a: &SearchArgs) -> Result<ExitCode> {
     // The recording's file is created before the search, so a bad path costs nothing.
     let recorder = match &a.record {
         Some(path) => {
-            let meta: BTreeMap<String, String> = [
+            let mut meta: BTreeMap<String, String> = [
                 ("scene", a.source.scene.display().to_string()),
                 ("target", named.join(" | ")),
                 ("request", a.request.clone().unwrap_or_default()),
@@ -247,6 +251,9 @@ pub(crate) fn run(a: &SearchArgs) -> Result<ExitCode> {
             .into_iter()
             .map(|(k, v)| (k.to_owned(), v))
             .collect();
+            if a.detector_seed != 0 {
+                meta.insert("detector_seed".into(), a.detector_seed.to_string());
+            }
             Some(Recorder::create(path, &meta).map_err(|e| input(format!("--record {e}")))?)
         }
         None => None,
@@ -271,15 +278,23 @@ pub(crate) fn run(a: &SearchArgs) -> Result<ExitCode> {
     };
     let (report, explored, recorded) = match &recorder {
         Some(rec) => {
-            match search_in_simulator_recorded(scene, reasoner.as_ref(), &goals, &cfg, noise, rec) {
+            match search_in_simulator_recorded(
+                scene,
+                reasoner.as_ref(),
+                &goals,
+                &cfg,
+                noise,
+                a.detector_seed,
+                rec,
+            ) {
                 Ok(r) => (r.report, r.explored, Some(r.written)),
                 Err(SimulatedError::Sim(e)) => return Err(start_error(&e)),
                 Err(SimulatedError::Search(e)) => return Err(input(e.to_string())),
             }
         }
         None => {
-            let explored =
-                explore_in_simulator_with(scene, cfg.seed, noise).map_err(|e| start_error(&e))?;
+            let explored = explore_in_simulator_with(scene, cfg.seed, noise, a.detector_seed)
+                .map_err(|e| start_error(&e))?;
             let mut robot = explored.robot.clone();
             let report =
                 search_goals_observed(&mut robot, &explored, reasoner.as_ref(), &goals, &cfg, None)

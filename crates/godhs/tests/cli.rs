@@ -372,6 +372,31 @@ fn views_that_fit_a_target_take_more_views_and_find_the_orange_too() {
 }
 
 #[test]
+fn a_searchs_detector_seed_redraws_the_noise_and_the_same_seed_repeats_it() {
+    // The views' reports under the harsh detector, in order.
+    let views = |seed: &str| {
+        let trace = tmp(&format!("detector-seed-{seed}.jsonl"));
+        let mut all = vec!["search", "--scene", "examples/flat.json", "--target", "orange"];
+        all.extend(["--noise", "harsh", "--detector-seed", seed, "--max-time-s", "900"]);
+        all.extend(["--json", "--trace", trace.to_str().unwrap()]);
+        let o = godhs(&all);
+        assert!(o.status.success(), "{all:?}: {}", stderr(&o));
+        let text = std::fs::read_to_string(&trace).unwrap();
+        let reports: Vec<String> = text
+            .lines()
+            .map(|l| serde_json::from_str::<serde_json::Value>(l).unwrap())
+            .filter(|e| e["event"] == "view")
+            .map(|e| format!("{} {} {}", e["camera"], e["detections"], e["target_seen"]))
+            .collect();
+        assert!(!reports.is_empty(), "no views under seed {seed}");
+        reports
+    };
+    let own = views("0");
+    assert_eq!(own, views("0"), "the same draw twice");
+    assert_ne!(own, views("7"), "another detector seed, the same draws");
+}
+
+#[test]
 fn search_rejects_bad_input_with_exit_2() {
     for (args, needle) in [
         (vec!["--target", "orange", "--strategy", "bogus"], "unknown strategy"),
