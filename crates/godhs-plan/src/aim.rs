@@ -119,7 +119,7 @@ impl Planner {
     ) -> Result<Stop, AimError> {
         let cfg = &self.config;
         let ring = (cfg.chassis_min_m, cfg.chassis_max_m);
-        let (_, _, mut chassis) = self.ring_chassis(world, carrier, start, ring);
+        let (_, _, mut chassis, _) = self.ring_chassis(world, carrier, start, ring);
         chassis.retain(|c| self.home_clear(c.pose, obstacles));
         if feature == Feature::Inside && carrier.openable {
             let front = carrier.pose.transform(Point2::new(carrier.size_m[0] / 2.0, 0.0));

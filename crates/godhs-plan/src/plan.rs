@@ -629,7 +629,8 @@ impl Planner {
         let region = region?;
         let sp = start.position();
         let ring = (cfg.chassis_min_m, cfg.chassis_max_m);
-        let (window, from_start, mut chassis) = self.ring_chassis(world, carrier, start, ring);
+        let (window, from_start, mut chassis, lattice) =
+            self.ring_chassis(world, carrier, start, ring);
         let far_on = cfg.far_max_m > cfg.chassis_max_m;
         if chassis.is_empty() && !far_on {
             return Err(PlanError::NoChassisPose {
@@ -682,7 +683,8 @@ impl Planner {
                 Fallback::RingBelowTarget
             });
             let far = (cfg.chassis_max_m + 1e-9, cfg.far_max_m);
-            let (mut far_chassis, _) = self.chassis_candidates(&window, &from_start, carrier, far);
+            let (mut far_chassis, _) =
+                self.chassis_candidates(&window, &from_start, carrier, far, lattice);
             far_chassis.retain(home_clear);
             st.stats.far_chassis_candidates = far_chassis.len();
             st.stats.chassis_candidates += far_chassis.len();
@@ -844,14 +846,16 @@ impl Planner {
 
     /// Step 2's chassis candidates at `range` from `carrier`'s box, with the navigation window
     /// they were found in and its distance field from `start`: the window round the box and the
-    /// start, or the whole map when free cells of the ring are out of the window's reach.
+    /// start, or the whole map when free cells of the ring are out of the window's reach. Last,
+    /// the corner the candidates' lattice is counted from (the window's, in both cases, so the
+    /// whole map's candidates are the window's and more).
     pub(crate) fn ring_chassis(
         &self,
         world: World<'_>,
         carrier: &CarrierModel,
         start: Pose2,
         range: (f64, f64),
-    ) -> (NavWindow, Arc<Vec<f64>>, Vec<Chassis>) {
+    ) -> (NavWindow, Arc<Vec<f64>>, Vec<Chassis>, Point2) {
         let (bmin, bmax) = box_bounds(carrier);
         let sp = start.position();
         let wmin = Point2::new(
@@ -864,7 +868,9 @@ impl Planner {
         );
         let mut window = NavWindow::new(world.map, world.navigable, wmin, wmax);
         let mut from_start = Arc::new(window.field_from(sp));
-        let (mut chassis, cut_off) = self.chassis_candidates(&window, &from_start, carrier, range);
+        let lattice = Point2::new(window.geometry.x0, window.geometry.y0);
+        let (mut chassis, cut_off) =
+            self.chassis_candidates(&window, &from_start, carrier, range, lattice);
         if chassis.is_empty() || cut_off > 0 {
             // The way from the start may leave the window (round a wall, through a door beyond
             // it): when free cells of the ring are out of the window's reach, search the whole
@@ -876,31 +882,40 @@ impl Planner {
                 Some(c) => c.field_from(world.map, world.navigable, sp),
                 None => Arc::new(whole.field_from(sp)),
             };
-            let (more, _) = self.chassis_candidates(&whole, &field, carrier, range);
+            let (more, _) = self.chassis_candidates(&whole, &field, carrier, range, lattice);
             if more.len() > chassis.len() {
                 (window, from_start, chassis) = (whole, field, more);
             }
         }
-        (window, from_start, chassis)
+        (window, from_start, chassis, lattice)
     }
 
     /// Free, reachable cells of the lattice whose distance to the carrier's box lies in
     /// `range` (metres, both ends included), each facing the box; and how many free cells in
-    /// range the field does not reach.
+    /// range the field does not reach. The lattice takes every [`PlanConfig::chassis_step_m`]
+    /// of cells counted from the cell whose corner is `lattice` (a corner of the map's grid),
+    /// so that windows of one map share their candidates where they overlap.
     pub(crate) fn chassis_candidates(
         &self,
         window: &NavWindow,
         from_start: &[f64],
         carrier: &CarrierModel,
         range: (f64, f64),
+        lattice: Point2,
     ) -> (Vec<Chassis>, usize) {
         let g = &window.geometry;
         let stride = ((self.config.chassis_step_m / g.resolution_m).round() as usize).max(1);
+        // The first column and row of the lattice in this window.
+        let phase = |offset_m: f64| {
+            let cells = (offset_m / g.resolution_m).round() as i64;
+            cells.rem_euclid(stride as i64) as usize
+        };
+        let (pi, pj) = (phase(lattice.x - g.x0), phase(lattice.y - g.y0));
         let mut out = Vec::new();
         let mut cut_off = 0;
         let (hx, hy) = (carrier.size_m[0] / 2.0, carrier.size_m[1] / 2.0);
-        for j in (0..g.height).step_by(stride) {
-            for i in (0..g.width).step_by(stride) {
+        for j in (pj..g.height).step_by(stride) {
+            for i in (pi..g.width).step_by(stride) {
                 let k = j * g.width + i;
                 if !window.navigable[k] {
                     continue;
