@@ -35,7 +35,7 @@ pub fn navigable(
     // cell's free neighbour suggests, so the map is inflated by one cell more than the radius.
     let mut out: Vec<bool> =
         dilate(&g, &blocked, base.inflation_radius_m + g.resolution_m).iter().map(|b| !b).collect();
-    for p in trail {
+    for p in trail.iter().filter(|p| p.x.is_finite() && p.y.is_finite()) {
         if let Some(k) = g.index(g.cell_of(*p)) {
             out[k] = true;
         }
@@ -370,6 +370,11 @@ mod tests {
         let nav = navigable(&m, &[], &crate::BaseConfig::default(), &[g.center(c), g.center(d)]);
         assert!(!nav[hit]);
         assert!(nav[g.index((10, 11)).unwrap()]);
+        // A point that is no point (a robot's odometry gone bad) joins nothing.
+        let bad = [g.center(c), Point2::new(f64::NAN, 1.0), g.center(d)];
+        assert!(trail_cells(&g, &bad).is_empty());
+        let nav = navigable(&m, &[], &crate::BaseConfig::default(), &bad[1..2]);
+        assert!(nav.iter().all(|n| !n), "a bad point opened a cell");
     }
 
     #[test]

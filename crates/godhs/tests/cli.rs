@@ -408,6 +408,8 @@ fn search_rejects_bad_input_with_exit_2() {
         (vec!["--target", "orange", "--reasoning-s", "inf"], "--reasoning-s"),
         (vec!["--target", "orange", "--noise", "noisy"], "not a detector preset"),
         (vec!["--target", "orange", "--noise", "none,harsh"], "one preset"),
+        (vec!["--target", "orange", "--detector-seed=-1"], "--detector-seed"),
+        (vec!["--target", "orange", "--detector-seed", "lots"], "invalid value"),
         (vec!["--target", "orange", "--objective", "fast"], "--objective"),
         (vec!["--target", "orange", "--confirm-view", "twice"], "use again or aimed"),
         (vec!["--target", "orange", "--fit-target-m=-0.1"], "--fit-target-m: -0.1 is not"),
