@@ -53,7 +53,8 @@ pub fn navigable(
 /// Consecutive points of a trail at most this far apart (metres) are joined by the straight
 /// segment between them: the base drove from one to the other. The simulator's trail is a path
 /// of neighbouring cells, a robot's a sampled odometry; points farther apart (a relocalisation, a
-/// gap in the log) are not joined, so that a jump never opens a way through a wall.
+/// gap in the log) are not joined, so that a jump never opens a way through a wall. Set by that
+/// reasoning, not tuned on any split.
 pub const TRAIL_JOIN_M: f64 = 0.5;
 
 /// The cells the base's centre crossed between consecutive points of `trail` at most
