@@ -12,6 +12,11 @@
 //! two-sided exact sign test over the episodes that are not equal (`p = min(1, 2 P(X <= k))`,
 //! `X ~ Binomial(better + worse, 1/2)`, `k` the smaller count).
 //!
+//! Two strategies can be paired instead of two versions ([`pair_strategies`], `--strategy-a X
+//! --strategy-b Y`): strategy X of run A against strategy Y of run B, which may be the same run,
+//! episode by episode and under each detector preset; the pair is named `Y - X`. This is how a
+//! claim such as "godhs-plus's OSR is no worse than GODHS's" gets its paired interval.
+//!
 //! Failed episodes are treated as the summary treats them: not found (every rate 1, success and
 //! SPL 0) for the rates; path, time and calls are compared over the episodes both runs completed.
 
@@ -92,6 +97,16 @@ pub enum CompareError {
         a: String,
         /// B's strategies.
         b: String,
+    },
+    /// A strategy to pair is not in its run.
+    #[error("{path} holds no episode of strategy `{strategy}` (it holds: {present}); fix: name one of those")]
+    StrategyMissing {
+        /// The run's file.
+        path: PathBuf,
+        /// The strategy asked for.
+        strategy: String,
+        /// The strategies the run holds (detector presets left off).
+        present: String,
     },
     /// A run holds no episode.
     #[error("{path} holds no episode; fix: pass the output of a finished `godhs bench search`")]
@@ -305,6 +320,44 @@ pub fn sign_test(better: usize, worse: usize) -> f64 {
 
 type EpisodeKey = (usize, usize, String);
 
+/// A record's strategy and detector preset: `"godhs-plus (harsh)"` is `("godhs-plus", " (harsh)")`.
+fn split_preset(strategy: &str) -> (&str, &str) {
+    match strategy.find(" (") {
+        Some(k) if strategy.ends_with(')') => strategy.split_at(k),
+        _ => (strategy, ""),
+    }
+}
+
+/// Strategy `x` of run `a` and strategy `y` of run `b` as two runs of one strategy named `y - x`
+/// (under each detector preset apart), for [`compare`]: the two strategies paired episode by
+/// episode. `a` and `b` may be the same run.
+pub fn pair_strategies(a: &Run, b: &Run, x: &str, y: &str) -> Result<(Run, Run), CompareError> {
+    let only = |r: &Run, s: &str| -> Result<Run, CompareError> {
+        let results: Vec<EpisodeResult> = r
+            .results
+            .iter()
+            .filter(|e| split_preset(&e.strategy).0 == s)
+            .map(|e| {
+                let preset = split_preset(&e.strategy).1;
+                EpisodeResult { strategy: format!("{y} - {x}{preset}"), ..e.clone() }
+            })
+            .collect();
+        if results.is_empty() {
+            let mut present: Vec<&str> =
+                r.results.iter().map(|e| split_preset(&e.strategy).0).collect();
+            present.sort_unstable();
+            present.dedup();
+            return Err(CompareError::StrategyMissing {
+                path: r.path.clone(),
+                strategy: s.to_owned(),
+                present: present.join(", "),
+            });
+        }
+        Ok(Run { results, ..r.clone() })
+    };
+    Ok((only(a, x)?, only(b, y)?))
+}
+
 /// Compares run B against run A.
 pub fn compare(a: &Run, b: &Run, seed: u64) -> Result<Comparison, CompareError> {
     let episodes = |r: &Run| -> BTreeSet<EpisodeKey> {
@@ -481,6 +534,52 @@ pub fn comparison_markdown(c: &Comparison) -> String {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    fn result(house_no: usize, strategy: &str, osr: f64) -> EpisodeResult {
+        let mut values = [0.0; METRICS.len()];
+        values[0] = osr;
+        EpisodeResult {
+            house_no,
+            episode: house_no,
+            target: "Mug".into(),
+            strategy: strategy.into(),
+            ok: true,
+            values,
+        }
+    }
+
+    #[test]
+    fn two_strategies_of_one_run_pair_episode_by_episode_under_each_preset() {
+        let run = Run {
+            path: "run/episodes.jsonl".into(),
+            git: "abc".into(),
+            results: vec![
+                result(0, "godhs", 0.2),
+                result(0, "godhs-plus", 0.1),
+                result(0, "godhs (harsh)", 0.5),
+                result(0, "godhs-plus (harsh)", 0.6),
+                result(1, "godhs", 0.3),
+                result(1, "godhs-plus", 0.3),
+                result(1, "godhs (harsh)", 0.4),
+                result(1, "godhs-plus (harsh)", 0.4),
+                result(0, "coverage", 0.9),
+                result(1, "coverage", 0.9),
+            ],
+        };
+        let (a, b) = pair_strategies(&run, &run, "godhs", "godhs-plus").unwrap();
+        let c = compare(&a, &b, 0).unwrap();
+        let names: Vec<&str> = c.strategies.iter().map(|s| s.strategy.as_str()).collect();
+        assert_eq!(names, ["godhs-plus - godhs", "godhs-plus - godhs (harsh)"]);
+        let osr = &c.strategies[0].metrics[0];
+        assert_eq!((osr.better, osr.worse, osr.equal), (1, 0, 1));
+        assert!((osr.mean_a - 0.25).abs() < 1e-12 && (osr.mean_b - 0.2).abs() < 1e-12);
+        let harsh = &c.strategies[1].metrics[0];
+        assert_eq!((harsh.better, harsh.worse, harsh.equal), (0, 1, 1));
+        assert!(c.left_out.is_empty(), "coverage is not part of the pair");
+        let e = pair_strategies(&run, &run, "godhs", "oracle").unwrap_err().to_string();
+        assert!(e.contains("`oracle`") && e.contains("coverage, godhs, godhs-plus"), "{e}");
+        assert!(e.contains("fix:"), "{e}");
+    }
 
     #[test]
     fn the_sign_test_matches_hand_computed_binomials() {

@@ -33,8 +33,8 @@ mod summary;
 mod visibility;
 
 pub use compare::{
-    compare, comparison_markdown, read_run, sign_test, CompareError, Comparison, EpisodeResult,
-    MetricDiff, Run, StrategyDiff, EQUAL_WITHIN, METRICS,
+    compare, comparison_markdown, pair_strategies, read_run, sign_test, CompareError, Comparison,
+    EpisodeResult, MetricDiff, Run, StrategyDiff, EQUAL_WITHIN, METRICS,
 };
 pub use episodes::{
     eligible_targets, house_seed, is_fixture, mix, pick_targets, pick_targets_of, read_episodes,

@@ -134,6 +134,13 @@ pub(crate) struct CompareArgs {
     /// Print the comparison as JSON.
     #[arg(long)]
     pub json: bool,
+    /// Pair two strategies instead of two versions: this strategy of run A against
+    /// --strategy-b of run B (A and B may be the same folder), under each detector preset.
+    #[arg(long, value_name = "STRATEGY", requires = "strategy_b")]
+    pub strategy_a: Option<String>,
+    /// The strategy of run B paired against --strategy-a of run A.
+    #[arg(long, value_name = "STRATEGY", requires = "strategy_a")]
+    pub strategy_b: Option<String>,
 }
 
 /// `godhs bench compare A B`.
@@ -141,6 +148,10 @@ pub(crate) fn compare(args: &CompareArgs) -> Result<ExitCode> {
     use godhs_bench::{comparison_markdown, read_run};
     let pair = read_run(&args.a)
         .and_then(|a| Ok((a, read_run(&args.b)?)))
+        .and_then(|(a, b)| match (&args.strategy_a, &args.strategy_b) {
+            (Some(x), Some(y)) => godhs_bench::pair_strategies(&a, &b, x, y),
+            _ => Ok((a, b)),
+        })
         .and_then(|(a, b)| godhs_bench::compare(&a, &b, args.seed));
     let c = match pair {
         Ok(c) => c,

@@ -525,6 +525,18 @@ fn bench_compare_pairs_two_runs_and_refuses_what_it_cannot_pair() {
     let o = godhs(&["bench", "compare", a.to_str().unwrap(), b.to_str().unwrap(), "--json"]);
     let v: serde_json::Value = serde_json::from_str(&stdout(&o)).unwrap();
     assert_eq!(v["strategies"][0]["metrics"][0]["metric"], "osr");
+    // Two strategies of one run, paired.
+    let (a_s, b_s) = (a.to_str().unwrap(), b.to_str().unwrap());
+    let args = ["bench", "compare", a_s, a_s, "--strategy-a", "oracle", "--strategy-b", "godhs"];
+    let o = godhs(&args);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(stdout(&o).contains("## godhs - oracle (1 episodes"), "{}", stdout(&o));
+    let args = ["bench", "compare", a_s, b_s, "--strategy-a", "godhs", "--strategy-b", "oracle"];
+    let o = godhs(&args);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(stderr(&o).contains("`oracle`") && stderr(&o).contains("fix:"), "{}", stderr(&o));
+    let o = godhs(&["bench", "compare", a_s, a_s, "--strategy-a", "godhs"]);
+    assert_eq!(o.status.code(), Some(2), "--strategy-a needs --strategy-b: {}", stderr(&o));
     let o = godhs(&["bench", "compare", a.to_str().unwrap(), "no/such/run"]);
     assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
     assert!(stderr(&o).contains("no/such/run") && stderr(&o).contains("fix:"), "{}", stderr(&o));
