@@ -58,6 +58,12 @@ pub enum CompareError {
         /// The cause.
         source: std::io::Error,
     },
+    /// The records are gzipped (as `docs/results/` keeps them).
+    #[error("{path} is gzipped; fix: `gunzip -k {path}` and pass the episodes.jsonl it writes")]
+    Gzipped {
+        /// The file.
+        path: PathBuf,
+    },
     /// A line is not an episode record.
     #[error(
         "{path}:{line}: {detail}; fix: pass an episodes.jsonl that `godhs bench search` wrote"
@@ -167,6 +173,9 @@ fn values(m: Option<&Value>) -> Option<[f64; METRICS.len()]> {
 /// Reads a run: a `godhs bench search --out` folder (its `episodes.jsonl`) or the file itself.
 pub fn read_run(path: &Path) -> Result<Run, CompareError> {
     let file = if path.is_dir() { path.join("episodes.jsonl") } else { path.to_path_buf() };
+    if file.extension().is_some_and(|e| e == "gz") {
+        return Err(CompareError::Gzipped { path: file });
+    }
     let text = std::fs::read_to_string(&file)
         .map_err(|source| CompareError::Read { path: file.clone(), source })?;
     let mut results = Vec::new();
@@ -579,6 +588,13 @@ mod tests {
         let e = pair_strategies(&run, &run, "godhs", "oracle").unwrap_err().to_string();
         assert!(e.contains("`oracle`") && e.contains("coverage, godhs, godhs-plus"), "{e}");
         assert!(e.contains("fix:"), "{e}");
+    }
+
+    #[test]
+    fn gzipped_records_are_refused_with_the_command_that_opens_them() {
+        let e = read_run(Path::new("docs/results/units-val/episodes.jsonl.gz")).unwrap_err();
+        let e = e.to_string();
+        assert!(e.contains("gunzip -k docs/results/units-val/episodes.jsonl.gz"), "{e}");
     }
 
     #[test]
