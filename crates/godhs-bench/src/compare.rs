@@ -224,10 +224,7 @@ pub fn read_run(path: &Path) -> Result<Run, CompareError> {
             episode: uint("episode")?,
             target,
             // A sweep's records pair per strategy and detector preset.
-            strategy: match v.get("noise").and_then(Value::as_str) {
-                Some(n) if n != "none" => format!("{} ({n})", text_of("strategy")?),
-                _ => text_of("strategy")?,
-            },
+            strategy: with_preset(&text_of("strategy")?, v.get("noise").and_then(Value::as_str)),
             ok,
             values: vals,
         };
@@ -329,7 +326,17 @@ pub fn sign_test(better: usize, worse: usize) -> f64 {
 
 type EpisodeKey = (usize, usize, String);
 
-/// A record's strategy and detector preset: `"godhs-plus (harsh)"` is `("godhs-plus", " (harsh)")`.
+/// The name a record's strategy pairs under: `godhs-plus (harsh)` under a noisy preset, the
+/// strategy alone under the perfect detector. [`split_preset`] takes it apart again.
+fn with_preset(strategy: &str, noise: Option<&str>) -> String {
+    match noise {
+        Some(n) if n != "none" => format!("{strategy} ({n})"),
+        _ => strategy.to_owned(),
+    }
+}
+
+/// A [`with_preset`] name's strategy and preset: `"godhs-plus (harsh)"` is `("godhs-plus",
+/// " (harsh)")`.
 fn split_preset(strategy: &str) -> (&str, &str) {
     match strategy.find(" (") {
         Some(k) if strategy.ends_with(')') => strategy.split_at(k),
@@ -588,6 +595,17 @@ mod tests {
         let e = pair_strategies(&run, &run, "godhs", "oracle").unwrap_err().to_string();
         assert!(e.contains("`oracle`") && e.contains("coverage, godhs, godhs-plus"), "{e}");
         assert!(e.contains("fix:"), "{e}");
+    }
+
+    #[test]
+    fn a_preset_name_splits_back_into_its_strategy_and_preset() {
+        for (name, noise) in
+            [("godhs-plus", Some("harsh")), ("godhs", Some("none")), ("oracle", None)]
+        {
+            let label = with_preset(name, noise);
+            let preset = noise.filter(|n| *n != "none").map(|n| format!(" ({n})"));
+            assert_eq!(split_preset(&label), (name, preset.as_deref().unwrap_or("")));
+        }
     }
 
     #[test]
