@@ -144,7 +144,8 @@ pub struct EpisodeResult {
 pub struct Run {
     /// Where it was read from.
     pub path: PathBuf,
-    /// The git revision its records name (the first record's).
+    /// The revision its records name (the first record's): the binary's where recorded, else the
+    /// work tree's.
     pub git: String,
     /// Its episode records (houses that did not load hold no episode and are left out).
     pub results: Vec<EpisodeResult>,
@@ -201,7 +202,11 @@ pub fn read_run(path: &Path) -> Result<Run, CompareError> {
                 .ok_or_else(|| bad(format!("`{name}` is not text")))
         };
         if git.is_empty() {
-            if let Some(g) = v.pointer("/provenance/git").and_then(Value::as_str) {
+            // The binary's revision where the record has it (it made the figures), else the
+            // work tree's.
+            let build = v.pointer("/provenance/build").and_then(Value::as_str);
+            if let Some(g) = build.or_else(|| v.pointer("/provenance/git").and_then(Value::as_str))
+            {
                 git = g.to_owned();
             }
         }

@@ -59,7 +59,7 @@ pub use report::{
 };
 pub use search::{
     git_describe, perfect_detector, run_benchmark, run_house, HouseJob, Message, Provenance,
-    Record, RecordEpisodes, RunOptions, TIMED_OUT,
+    Record, RecordEpisodes, RunOptions, BUILD_REVISION, TIMED_OUT, VERSION,
 };
 pub use shard::{merge_shards, read_run_records, MergeError, Merged, Shard};
 pub use simulated::{

@@ -301,7 +301,7 @@ pub fn report_html(s: &Summary, pictures: &[Picture]) -> String {
         xml(&p.reasoner),
         xml(&p.cache),
         p.seed,
-        xml(&p.git),
+        xml(&p.revision()),
         xml(&p.cpu),
         s.wall_s
     );

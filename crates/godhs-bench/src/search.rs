@@ -34,8 +34,13 @@ pub const TIMED_OUT: &str = "timed out";
 pub struct Provenance {
     /// The run seed.
     pub seed: u64,
-    /// `git describe --always --dirty` of the working tree, or `unknown`.
+    /// `git describe --always --dirty` of the working directory the run started in, or
+    /// `unknown`.
     pub git: String,
+    /// The revision the binary was built from ([`BUILD_REVISION`]); absent in records older than
+    /// it. Where it differs from `git`, the binary, not the tree, made the figures.
+    #[serde(default, skip_serializing_if = "String::is_empty")]
+    pub build: String,
     /// The CPU model.
     pub cpu: String,
     /// The reasoner and model.
@@ -88,6 +93,14 @@ fn null_is_infinite<'de, D: Deserializer<'de>>(d: D) -> Result<f64, D::Error> {
     Ok(Option::<f64>::deserialize(d)?.unwrap_or(f64::INFINITY))
 }
 
+/// `git describe --always --dirty` of the workspace this code was built from, or `unknown`
+/// (stamped by the build script; a builder without git may set `GODHS_BUILD_GIT`).
+pub const BUILD_REVISION: &str = env!("GODHS_BUILD_GIT");
+
+/// The version line of the `godhs` binary: the package version and [`BUILD_REVISION`].
+pub const VERSION: &str =
+    concat!(env!("CARGO_PKG_VERSION"), " (git ", env!("GODHS_BUILD_GIT"), ")");
+
 /// `git describe --always --dirty` of the working directory, or `unknown`.
 pub fn git_describe() -> String {
     std::process::Command::new("git")
@@ -101,6 +114,17 @@ pub fn git_describe() -> String {
 }
 
 impl Provenance {
+    /// The revision behind the figures, for a summary's first line: the binary's, with the work
+    /// tree's beside it where the two differ (`abc1234 (run in a tree at def5678)`), the tree's
+    /// alone for a record older than the binary's stamp.
+    pub fn revision(&self) -> String {
+        if self.build.is_empty() || self.build == self.git {
+            self.git.clone()
+        } else {
+            format!("{} (run in a tree at {})", self.build, self.git)
+        }
+    }
+
     /// The provenance of this process (git revision, CPU).
     pub fn here(seed: u64, reasoner: &str, cache: &str, cfg: &SearchConfig, k: usize) -> Self {
         let git = git_describe();
@@ -116,6 +140,7 @@ impl Provenance {
         Self {
             seed,
             git,
+            build: BUILD_REVISION.to_owned(),
             cpu,
             reasoner: reasoner.to_owned(),
             cache: cache.to_owned(),
@@ -553,4 +578,25 @@ pub fn run_benchmark(
             }
         }
     });
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_revision_is_the_binarys_with_the_tree_beside_it_where_they_differ() {
+        let at = |git: &str, build: &str| Provenance {
+            git: git.into(),
+            build: build.into(),
+            ..Provenance::default()
+        };
+        assert_eq!(at("abc1234", "abc1234").revision(), "abc1234");
+        assert_eq!(at("abc1234", "").revision(), "abc1234", "a record older than the stamp");
+        assert_eq!(
+            at("abc1234", "def5678-dirty").revision(),
+            "def5678-dirty (run in a tree at abc1234)"
+        );
+        assert!(!BUILD_REVISION.is_empty() && VERSION.contains(BUILD_REVISION));
+    }
 }

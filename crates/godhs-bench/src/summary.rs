@@ -626,7 +626,7 @@ pub fn summary_markdown(s: &Summary) -> String {
     let _ = writeln!(
         o,
         "{} houses, {} episodes ({} targets per house), reasoner `{}` (cache {}), seed {}, git {}, {}; wall time {:.1} s.\n",
-        s.houses, s.episodes, p.targets_per_house, p.reasoner, p.cache, p.seed, p.git, p.cpu, s.wall_s
+        s.houses, s.episodes, p.targets_per_house, p.reasoner, p.cache, p.seed, p.revision(), p.cpu, s.wall_s
     );
     let _ = writeln!(
         o,

@@ -125,3 +125,17 @@ fn broken_files_are_named_with_their_line() {
     let empty = write("empty", &[]);
     assert!(matches!(read_run(&empty), Err(CompareError::Empty { .. })));
 }
+
+#[test]
+fn a_run_is_named_by_the_binary_that_made_it_where_its_records_say() {
+    let older = read_run(&run("revision-older", 0.0, &["godhs"])).unwrap();
+    assert_eq!(older.git, "abc", "a record without `build` is named by its work tree");
+    let stamped: Vec<String> =
+        std::fs::read_to_string(run("revision-stamped", 0.0, &["godhs"]).join("episodes.jsonl"))
+            .unwrap()
+            .lines()
+            .map(|l| l.replace(r#"{"git":"abc"}"#, r#"{"git":"abc","build":"def-dirty"}"#))
+            .collect();
+    let stamped = read_run(&write("revision-stamped", &stamped)).unwrap();
+    assert_eq!(stamped.git, "def-dirty");
+}

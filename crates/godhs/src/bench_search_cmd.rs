@@ -285,6 +285,7 @@ pub(crate) fn run_bench(a: &SearchBenchArgs) -> Result<ExitCode> {
             strategies: record_strategies.clone(),
             metadata: [
                 ("git".to_owned(), git_describe()),
+                ("build".to_owned(), godhs_bench::BUILD_REVISION.to_owned()),
                 ("godhs_version".to_owned(), env!("CARGO_PKG_VERSION").to_owned()),
                 ("reasoner".to_owned(), reasoner.name().to_owned()),
                 ("reasoning_s_per_call".to_owned(), reasoning_s.to_string()),

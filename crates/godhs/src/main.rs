@@ -23,7 +23,7 @@ mod sim_cmd;
 
 /// godhs: find objects in unseen houses with language-guided hierarchical search (GODHS).
 #[derive(Debug, Parser)]
-#[command(name = "godhs", version, about, long_about = None, propagate_version = true)]
+#[command(name = "godhs", version = godhs_bench::VERSION, about, long_about = None, propagate_version = true)]
 struct Cli {
     #[command(subcommand)]
     command: Command,

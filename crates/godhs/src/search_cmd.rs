@@ -246,6 +246,7 @@ pub(crate) fn run(a: &SearchArgs) -> Result<ExitCode> {
                 ("reasoning_s_per_call", reasoning_s.to_string()),
                 ("max_time_s", a.max_time_s.to_string()),
                 ("git", git_describe()),
+                ("build", godhs_bench::BUILD_REVISION.to_owned()),
                 ("godhs_version", env!("CARGO_PKG_VERSION").to_owned()),
             ]
             .into_iter()

@@ -563,6 +563,11 @@ fn bench_search_writes_every_output_on_the_flat() {
     let first: serde_json::Value = serde_json::from_str(lines.lines().next().unwrap()).unwrap();
     assert_eq!(first["provenance"]["reasoner"], "embedded");
     assert!(first["metrics"]["osr"].is_number());
+    // Each record names the revision the binary was built from, the one `--version` prints.
+    let version = stdout(&godhs(&["--version"]));
+    let build = first["provenance"]["build"].as_str().expect("provenance.build");
+    assert!(!build.is_empty());
+    assert!(version.trim().ends_with(&format!("(git {build})")), "{version} against {build}");
     let page = std::fs::read_to_string(out.join("report.html")).unwrap();
     assert!(page.contains("Chosen episodes") && page.contains("oracle (best)"), "pictures");
     // Rerunning the written episode list gives the same table.
