@@ -78,21 +78,24 @@ pub struct RecordedSearch {
 /// recorded: exploration and search written to `recorder` (the true
 /// rooms drawn under `evaluation/`), which is then finished. The same search as without the
 /// recording. The simulated detector follows `noise`, drawn by `detector_seed`
-/// ([`Simulator::set_detector_seed`]).
+/// ([`Simulator::set_detector_seed`]); the simulator and its exploration are seeded `sim_seed`
+/// (a benchmark episode's `explore_seed`), the search `config.seed` (its `seed`).
+#[allow(clippy::too_many_arguments)]
 pub fn search_in_simulator_recorded(
     scene: Scene,
     reasoner: &dyn Reasoner,
     goals: &[Target],
     config: &SearchConfig,
+    sim_seed: u64,
     noise: NoiseConfig,
     detector_seed: u64,
     recorder: &Recorder,
 ) -> Result<RecordedSearch, SimulatedError> {
-    let mut sim = simulator_with(scene, config.seed, noise)?;
+    let mut sim = simulator_with(scene, sim_seed, noise)?;
     sim.set_detector_seed(detector_seed);
     let referee = sim.referee();
     recorder.draw_truth(&referee, sim.time_s());
-    let explored = explore_robot(RecordingRobot::new(sim, recorder), referee, config.seed);
+    let explored = explore_robot(RecordingRobot::new(sim, recorder), referee, sim_seed);
     let mut robot = explored.robot.clone();
     let (report, written) =
         search_and_finish(&mut robot, &explored, reasoner, goals, config, recorder)?;

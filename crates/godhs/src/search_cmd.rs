@@ -44,6 +44,11 @@ pub(crate) struct SearchArgs {
     /// Seed of the simulator and of the random strategy.
     #[arg(long, default_value_t = 0)]
     pub seed: u64,
+    /// Seed of the search alone (the random strategy's draws), the simulator and its
+    /// exploration keeping --seed: a benchmark record's `seed` where --seed is its
+    /// `explore_seed`, to replay it exactly (default: --seed).
+    #[arg(long, value_name = "N")]
+    pub search_seed: Option<u64>,
     /// Keep the paper's static order (no re-evaluation after failed looks).
     #[arg(long)]
     pub no_dynamic: bool,
@@ -255,13 +260,16 @@ pub(crate) fn run(a: &SearchArgs) -> Result<ExitCode> {
             if a.detector_seed != 0 {
                 meta.insert("detector_seed".into(), a.detector_seed.to_string());
             }
+            if let Some(search_seed) = a.search_seed {
+                meta.insert("search_seed".into(), search_seed.to_string());
+            }
             Some(Recorder::create(path, &meta).map_err(|e| input(format!("--record {e}")))?)
         }
         None => None,
     };
     let mut cfg = SearchConfig {
         strategy,
-        seed: a.seed,
+        seed: a.search_seed.unwrap_or(a.seed),
         dynamic: !a.no_dynamic,
         leftovers: !a.no_leftovers,
         reasoning_s_per_call: reasoning_s,
@@ -284,6 +292,7 @@ pub(crate) fn run(a: &SearchArgs) -> Result<ExitCode> {
                 reasoner.as_ref(),
                 &goals,
                 &cfg,
+                a.seed,
                 noise,
                 a.detector_seed,
                 rec,
@@ -294,7 +303,7 @@ pub(crate) fn run(a: &SearchArgs) -> Result<ExitCode> {
             }
         }
         None => {
-            let explored = explore_in_simulator_with(scene, cfg.seed, noise, a.detector_seed)
+            let explored = explore_in_simulator_with(scene, a.seed, noise, a.detector_seed)
                 .map_err(|e| start_error(&e))?;
             let mut robot = explored.robot.clone();
             let report =

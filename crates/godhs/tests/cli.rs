@@ -329,6 +329,28 @@ fn search_finds_the_orange_in_the_fridge_and_writes_trace_and_map() {
 }
 
 #[test]
+fn search_seed_draws_the_search_anew_on_the_same_exploration() {
+    let run = |extra: &[&str]| {
+        let args = [
+            &["search", "--scene", "examples/flat.json", "--target", "orange"][..],
+            &["--strategy", "random", "--seed", "3", "--json"],
+            extra,
+        ]
+        .concat();
+        let o = godhs(&args);
+        assert!(o.status.success(), "{}", stderr(&o));
+        let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+        let m = &v["metrics"];
+        (m["exploration_path_m"].clone(), m["units"].clone(), m["base_path_m"].clone())
+    };
+    let own = run(&[]);
+    assert_eq!(own, run(&["--search-seed", "3"]), "the default is --seed");
+    let draws: Vec<_> = (4..7).map(|s| run(&["--search-seed", &s.to_string()])).collect();
+    assert!(draws.iter().all(|d| d.0 == own.0), "the exploration keeps --seed");
+    assert!(draws.iter().any(|d| d != &own), "another search seed, another random order");
+}
+
+#[test]
 fn search_charges_reasoning_time_by_default_and_as_told() {
     let reasoning = |extra: &[&str]| {
         let mut args = vec!["search", "--scene", "examples/flat.json", "--target", "orange"];
