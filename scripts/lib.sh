@@ -26,7 +26,8 @@ print(exe)
 }
 
 # write_run_md DEST COMMAND...: DEST/run.md naming the command, the git revision (RESULTS_GIT
-# when set: take it before the run writes anything tracked), the machine and the date.
+# when set: take it before the run writes anything tracked), the build of the binary that wrote
+# DEST/episodes.jsonl.gz where there is one, the machine and the date.
 write_run_md() {
   local dest="$1"
   shift
@@ -36,6 +37,10 @@ write_run_md() {
     echo
     echo "- Command: \`$*\`"
     echo "- Git: ${RESULTS_GIT:-$(git describe --always --dirty 2>/dev/null || echo unknown)}"
+    if [ -f "$dest/episodes.jsonl.gz" ]; then
+      echo "- Build (the binary that wrote the records, their \`provenance.build\`): $(gzip -dc "$dest/episodes.jsonl.gz" | head -n 1 \
+        | python3 -c 'import json, sys; print(json.loads(sys.stdin.read()).get("provenance", {}).get("build") or "not recorded")')"
+    fi
     echo "- Machine: $(nproc) cores, $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | sed 's/^ *//'), $(awk '/MemTotal/ {printf "%.0f GiB", $2 / 1048576}' /proc/meminfo)"
     echo "- Date: $(date -u +%Y-%m-%d)"
   } > "$dest/run.md"
