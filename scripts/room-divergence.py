@@ -8,10 +8,11 @@ Usage:
                              [--objective units|time]
 
 RUN_DIR holds the run's episodes.jsonl (or give the file, gzipped as docs/results keeps it); HOUSES.jsonl is the ProcTHOR file
-the run read (the episode's house_no is its index there); --assets defaults to the
-asset-database.json beside it. Each episode is traced for both
-strategies (its explore seed and target from the record), which reproduces the record; the
-traces are kept in --traces (default: a temporary folder) and reused when there.
+the run read (the record's index is its place there); --assets defaults to the
+asset-database.json beside it. Each episode is traced for both strategies with the command
+that replays its record (scripts/episode_records.py, as scripts/replay-episodes runs it;
+--objective overrides the record's); the traces are kept in --traces (default: a temporary
+folder) and reused when there.
 
 Printed: per episode, the first room each strategy enters, the probability SortRooms gave it,
 godhs-plus's first carrier, the top rooms; then the counts by
@@ -23,40 +24,33 @@ A diagnostic for docs/experiments (no figure of the benchmark depends on it); st
 """
 import argparse
 import collections
-import gzip
 import json
 import os
 import subprocess
 import sys
 import tempfile
 
+sys.dont_write_bytecode = True  # no __pycache__ beside the scripts
+from episode_records import read, search_command  # noqa: E402
+
 TIE = 1e-3  # SortRooms probabilities this close are the same room to the reasoner
 
 
 def records(path):
-    if os.path.isdir(path):
-        path = os.path.join(path, "episodes.jsonl")
     by_episode = collections.defaultdict(dict)
-    opener = gzip.open if path.endswith(".gz") else open
-    with opener(path, "rt", encoding="utf-8") as f:
-        for line in f:
-            if not line.strip():
-                continue
-            r = json.loads(line)
-            if r.get("status") != "ok" or r.get("noise", "none") != "none":
-                continue
-            by_episode[(r["house_no"], r["episode"])][r["strategy"]] = r
+    for r in read(path):
+        if r.get("status") != "ok" or r.get("noise", "none") != "none":
+            continue
+        by_episode[(r["house_no"], r["episode"])][r["strategy"]] = r
     return by_episode
 
 
 def trace(args, r, strategy):
     out = os.path.join(args.traces, f"{r['house_no']}-{r['episode']}-{strategy}.jsonl")
     if not os.path.exists(out):
-        cmd = [args.godhs, "search", "--scene", args.houses, "--index", str(r["house_no"]),
-               "--seed", str(r["explore_seed"]), "--target", r["target"],
-               "--strategy", strategy, "--objective", args.objective, "--trace", out, "--json"]
-        if args.assets:
-            cmd += ["--assets", args.assets]
+        config = os.path.join(args.traces, "godhs.toml")
+        cmd = search_command(dict(r, strategy=strategy), args.godhs, args.houses, args.assets,
+                             config, objective=args.objective) + ["--trace", out]
         done = subprocess.run(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
         if done.returncode != 0:
             sys.exit(f"room-divergence: {' '.join(cmd)} failed: {done.stderr.strip()}")
@@ -75,7 +69,8 @@ def main():
     p.add_argument("--assets")
     p.add_argument("--godhs", default="target/release/godhs")
     p.add_argument("--traces")
-    p.add_argument("--objective", default="units", choices=["units", "time"])
+    p.add_argument("--objective", choices=["units", "time"],
+                   help="godhs-plus's objective for the traces (default: the record's)")
     args = p.parse_args()
     if not os.path.exists(args.godhs):
         sys.exit(f"room-divergence: {args.godhs} is missing; fix: cargo build --release -p godhs")
