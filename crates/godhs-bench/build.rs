@@ -15,7 +15,16 @@ use std::process::Command;
 fn main() {
     println!("cargo:rerun-if-env-changed=GODHS_BUILD_GIT");
     let revision = match std::env::var("GODHS_BUILD_GIT") {
-        Ok(given) if !given.trim().is_empty() => given.trim().to_owned(),
+        Ok(given) if !given.trim().is_empty() => {
+            let given = given.trim();
+            // One line: cargo reads the script's output line by line.
+            assert!(
+                !given.chars().any(char::is_control),
+                "GODHS_BUILD_GIT={given:?}: a revision is one line of text; fix: set it to one \
+                 word such as `git describe --always --dirty` prints"
+            );
+            given.to_owned()
+        }
         _ => from_git().unwrap_or_else(|| "unknown".to_owned()),
     };
     println!("cargo:rustc-env=GODHS_BUILD_GIT={revision}");
