@@ -143,6 +143,27 @@ impl SensedWorld {
     /// from the next room, where its focused scan would see nothing: val house 29). `None` when
     /// the base can stand nowhere that close, and the nearest cell when every one is walled off.
     pub fn approach_pose(&self, carrier: &CarrierModel) -> Option<Pose2> {
+        self.approach_pose_where(carrier, &|_| true)
+    }
+
+    /// Another approach pose where [`SensedWorld::approach_pose`]'s could not be driven to: the
+    /// same cells in the same order, only those `allowed` (the caller's test: reachable on its
+    /// map, away from the poses that failed), the first not walled off, else the first. `None`
+    /// when no allowed cell lies within 1.5 m of the box.
+    pub fn approach_pose_where(
+        &self,
+        carrier: &CarrierModel,
+        allowed: &dyn Fn(Point2) -> bool,
+    ) -> Option<Pose2> {
+        let cells: Vec<Point2> =
+            self.approach_cells(carrier).into_iter().filter(|c| allowed(*c)).collect();
+        let c = cells.iter().find(|c| !self.walled_off(carrier, **c)).or(cells.first()).copied()?;
+        Some(Pose2::new(c.x, c.y, (carrier.pose.y - c.y).atan2(carrier.pose.x - c.x)))
+    }
+
+    /// The navigable cells within 1.5 m of a carrier's box, nearest to the point 0.7 m before
+    /// its front first (ties in raster order).
+    fn approach_cells(&self, carrier: &CarrierModel) -> Vec<Point2> {
         let g = &self.geometry;
         let (hx, hy) = (carrier.size_m[0] / 2.0, carrier.size_m[1] / 2.0);
         let want = carrier.pose.transform(Point2::new(hx + 0.7, 0.0));
@@ -167,12 +188,7 @@ impl SensedWorld {
         }
         // Nearest first, ties in raster order (the sort is stable).
         cells.sort_by(|a, b| a.0.total_cmp(&b.0));
-        let c = cells
-            .iter()
-            .find(|(_, c)| !self.walled_off(carrier, *c))
-            .or(cells.first())
-            .map(|(_, c)| *c)?;
-        Some(Pose2::new(c.x, c.y, (carrier.pose.y - c.y).atan2(carrier.pose.x - c.x)))
+        cells.into_iter().map(|(_, c)| c).collect()
     }
 }
 

@@ -29,7 +29,8 @@ mod trace;
 
 pub use config::{Confirm, ConfirmView, Objective, SearchConfig, Strategy};
 pub use engine::{
-    confirm_radius_m, SearchReport, CONFIRM_FLOOR_M, CONFIRM_RADIUS_M, LOOK_AGAIN_MISS, MAX_LOOKS,
+    confirm_radius_m, SearchReport, APPROACH_APART_M, APPROACH_TRIES, CONFIRM_FLOOR_M,
+    CONFIRM_RADIUS_M, LOOK_AGAIN_MISS, MAX_LOOKS,
 };
 pub use metrics::{Metrics, Outcome};
 

@@ -28,6 +28,9 @@ use crate::{search_robot, Explored, SearchConfig, SearchReport, Strategy};
 pub(super) struct Faults {
     /// Navigation to a goal within 1.6 m of this point is aborted.
     pub(super) abort_near: Option<Point2>,
+    /// No path leads to a goal within this distance of this point (a pocket of the floor the
+    /// base cannot enter).
+    pub(super) pocket: Option<(Point2, f64)>,
     /// The focused scan of this track returns no points.
     pub(super) empty_scan: Option<&'static str>,
     /// Opening anything is refused.
@@ -279,6 +282,16 @@ impl Robot for Double {
         if self.faults.abort_near.is_some_and(|p| p.distance(goal.position()) < 1.6) {
             self.record("navigate_failed", 0.0, 0.0, "aborted".into());
             return Err(NavError::Aborted("the controller gave up".into()));
+        }
+        if self.faults.pocket.is_some_and(|(p, r)| p.distance(goal.position()) < r) {
+            self.record("navigate_failed", 0.0, 0.0, "unreachable".into());
+            let here = self.pose;
+            return Err(NavError::Unreachable {
+                x: goal.x,
+                y: goal.y,
+                from_x: here.x,
+                from_y: here.y,
+            });
         }
         let length_m = self.pose.position().distance(goal.position());
         let time_s = self.spec.drive_time_s(length_m, goal.yaw_rad - self.pose.yaw_rad);
@@ -682,6 +695,44 @@ mod tests {
         assert!(skips(&r).iter().any(|s| s.contains("navigation aborted")), "{:?}", skips(&r));
         let cup = search(faults, Strategy::Coverage, "cup");
         assert!(cup.metrics.success, "{:?}", skips(&cup));
+    }
+
+    #[test]
+    fn a_carrier_whose_approach_pose_lies_in_a_pocket_is_approached_from_another() {
+        // The cell the robot first drives to, to see the cabinet, lies in a pocket: the search
+        // drives to another and finds the orange there.
+        let (_, clean) =
+            searched(Faults::default(), Strategy::Coverage, "orange", &EmbeddedReasoner, 0);
+        let cabinet = Point2::new(0.35, 2.0);
+        let first = goals(&clean)
+            .into_iter()
+            .find(|g| g.distance(cabinet) < 1.6)
+            .expect("a goal near the cabinet");
+        let faults = Faults { pocket: Some((first, 0.1)), ..Faults::default() };
+        let (r, robot) = searched(faults, Strategy::Coverage, "orange", &EmbeddedReasoner, 0);
+        assert!(r.metrics.success, "{:?}", skips(&r));
+        assert!(robot.log.iter().any(|e| e.action == "navigate_failed"), "the pocket was met");
+        assert!(goals(&robot).iter().all(|g| g.distance(first) >= 0.1));
+    }
+
+    #[test]
+    fn a_carrier_no_approach_pose_reaches_is_skipped_after_a_bounded_number_of_tries() {
+        // Every cell within reach of the cabinet lies in the pocket: a few other approach poses
+        // are tried, then the cabinet is skipped saying so, and the search ends typed.
+        let faults = Faults { pocket: Some((Point2::new(0.35, 2.0), 2.3)), ..Faults::default() };
+        let r = search(faults, Strategy::Coverage, "orange");
+        assert_eq!(r.outcome, Outcome::NotFound);
+        let reason = skips(&r)
+            .into_iter()
+            .find(|s| s.contains("other approach poses failed too"))
+            .unwrap_or_else(|| panic!("{:?}", skips(&r)));
+        let tried: usize = reason
+            .split("; ")
+            .nth(1)
+            .and_then(|t| t.split(' ').next())
+            .and_then(|n| n.parse().ok())
+            .expect("a count");
+        assert!((1..=crate::APPROACH_TRIES).contains(&tried), "{reason}");
     }
 
     #[test]

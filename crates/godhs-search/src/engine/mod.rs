@@ -69,6 +69,7 @@ use godhs_plan::{ChOrder, EeOrder, PlanTimes, Planner, Stop};
 use godhs_reason::{Decision, ReasonError, Reasoner};
 use godhs_robot::CarrierObservation;
 use godhs_robot::DetectionKind;
+use godhs_robot::NavError;
 use godhs_robot::Referee;
 use godhs_robot::Robot;
 use godhs_robot::{segment_rooms, Segmentation};
@@ -142,6 +143,18 @@ type ViewSeen = ((usize, usize), usize, Vec<(usize, Sighting)>, Vec<(usize, Sigh
 /// probability by the detector model (set by reasoning, not tuned: one look in ten that would
 /// have missed; the `realistic` preset's views at arm's length miss about one in ten).
 pub const LOOK_AGAIN_MISS: f64 = 0.1;
+
+/// Approach poses tried after the first when the drive to a carrier's approach pose fails
+/// (unreachable, or blocked on the robot's own map) before the carrier is skipped. Set by what
+/// the robot must do, not tuned: without them, a carrier whose nearest approach cell lies in a
+/// pocket the base cannot enter was never searched (train house 36: a bed 0.7 m from the
+/// robot); each failed try costs no time in the simulator, a real base's planner answers at
+/// once too.
+pub const APPROACH_TRIES: usize = 4;
+
+/// How far another approach pose stands from every one that failed, metres (a cell beside a
+/// failed one is most likely in the same pocket).
+pub const APPROACH_APART_M: f64 = 0.5;
 
 /// Most looks at one unit (the first included), for GODHS's looking again and godhs-plus's.
 /// Chosen on the ProcTHOR **train** houses under `realistic` (500 episodes, GODHS and
@@ -743,6 +756,43 @@ impl Engine<'_> {
         }
     }
 
+    /// Drives to another approach pose of a carrier where the first could not be driven to (a
+    /// pocket of the sensed map the base cannot get out of or into, a cell the robot's own map
+    /// has blocked): up to [`APPROACH_TRIES`] more, each the nearest to the carrier's front of
+    /// the cells within 1.5 m of its box that the sensed map reaches from where the robot
+    /// stands and that lie [`APPROACH_APART_M`] from every pose that failed. The pose driven to
+    /// becomes the carrier's approach pose. `Err(n)`: none could be driven to, `n` tried.
+    fn approach_elsewhere(
+        &mut self,
+        track: &str,
+        model: &CarrierModel,
+        first: Pose2,
+    ) -> Result<(), usize> {
+        let mut failed: Vec<Point2> = vec![first.position()];
+        for _ in 0..APPROACH_TRIES {
+            let field = self.field_here();
+            let next = {
+                let allowed = |c: Point2| {
+                    self.field_at(&field, [c.x, c.y]).is_finite()
+                        && failed.iter().all(|f| f.distance(c) >= APPROACH_APART_M)
+                };
+                self.world.approach_pose_where(model, &allowed)
+            };
+            let Some(p) = next else { break };
+            match self.robot.navigate_to(p) {
+                Ok(_) => {
+                    self.approaches.insert(track.to_owned(), Some(p));
+                    return Ok(());
+                }
+                Err(NavError::Unreachable { .. } | NavError::GoalBlocked { .. }) => {
+                    failed.push(p.position());
+                }
+                Err(_) => break,
+            }
+        }
+        Err(failed.len() - 1)
+    }
+
     /// Goes to a carrier and focus-scans it, once.
     fn scan(&mut self, track: &str) -> bool {
         if let Some(obs) = self.scans.get(track) {
@@ -759,7 +809,19 @@ impl Engine<'_> {
         }
         let result = match self.world.approach_pose(&model) {
             None => Err("no free floor within 1.5 m of it".to_owned()),
-            Some(p) => self.robot.navigate_to(p).map(|_| ()).map_err(|e| e.to_string()),
+            Some(p) => match self.robot.navigate_to(p) {
+                Ok(_) => Ok(()),
+                Err(e @ (NavError::Unreachable { .. } | NavError::GoalBlocked { .. })) => {
+                    self.approach_elsewhere(track, &model, p).map_err(|n| {
+                        if n == 0 {
+                            e.to_string()
+                        } else {
+                            format!("{e}; {n} other approach poses failed too")
+                        }
+                    })
+                }
+                Err(e) => Err(e.to_string()),
+            },
         };
         if let Err(reason) = result {
             let t_s = self.now();
