@@ -2,9 +2,10 @@
 //! target or several (a request's; [`godhs_reason::Target`], each matched by its labels).
 //!
 //! Every strategy shares the same primitive, *looking at one search unit* (a carrier and one of
-//! its features): go to the carrier and focus-scan it (once per carrier), plan the feature's views
-//! with the planner (our exact orders), execute them, and after every view check the detections
-//! for the target. Strategies differ only in the order of units. Each lives in its own module
+//! its features): go to the carrier and focus-scan it (once per carrier; where its approach pose
+//! cannot be driven to, from up to [`APPROACH_TRIES`] other cells before it is skipped), plan the
+//! feature's views with the planner (our exact orders), execute them, and after every view check
+//! the detections for the target. Strategies differ only in the order of units. Each lives in its own module
 //! (`godhs`, `coverage`, `random`, `oracle`, `flat`, `godhs_plus`) behind one trait
 //! (`strategy::SearchStrategy`, registered in `strategy::of`); the engine's state is private to
 //! this module, and the metrics are taken from it by `tally`. The orders:
