@@ -770,8 +770,9 @@ impl Engine<'_> {
         first: Pose2,
     ) -> Result<(), usize> {
         let mut failed: Vec<Point2> = vec![first.position()];
+        // A drive that failed left the base where it stood: one field serves every try.
+        let field = self.field_here();
         for _ in 0..APPROACH_TRIES {
-            let field = self.field_here();
             let next = {
                 let allowed = |c: Point2| {
                     self.field_at(&field, [c.x, c.y]).is_finite()
@@ -813,12 +814,12 @@ impl Engine<'_> {
             Some(p) => match self.robot.navigate_to(p) {
                 Ok(_) => Ok(()),
                 Err(e @ (NavError::Unreachable { .. } | NavError::GoalBlocked { .. })) => {
-                    self.approach_elsewhere(track, &model, p).map_err(|n| {
-                        if n == 0 {
-                            e.to_string()
-                        } else {
-                            format!("{e}; {n} other approach poses failed too")
-                        }
+                    self.approach_elsewhere(track, &model, p).map_err(|n| match n {
+                        0 => format!(
+                            "{e}; no other free cell within 1.5 m of it is reachable on the \
+                             sensed map"
+                        ),
+                        n => format!("{e}; {n} other approach poses failed too"),
                     })
                 }
                 Err(e) => Err(e.to_string()),
